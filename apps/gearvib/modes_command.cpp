@@ -1,0 +1,51 @@
+#include <iostream>
+
+#include "commands.hpp"
+#include "gearvib/lumped/classify.hpp"
+#include "gearvib/lumped/gear_train.hpp"
+#include "gearvib/lumped/modes.hpp"
+#include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/lumped/system.hpp"
+#include "gearvib/lumped/write_modes.hpp"
+
+namespace gearvib::app {
+
+void add_modes_command(CLI::App& app, ModesOptions& o) {
+  auto* cmd = app.add_subcommand("modes", "natural frequencies, mode shapes and Table-1 "
+                                          "classification of the lumped model");
+  cmd->add_option("scene", o.scene, "scene file (TOML)")->required();
+  cmd->add_option("--json", o.json, "write frequencies, shapes and classification as JSON");
+  cmd->add_option("--csv", o.csv, "write the frequency/classification table as CSV");
+  cmd->add_option("--shaft-model", o.shaft_model, "model every counter-shaft as this")
+      ->check(CLI::IsMember({"timoshenko", "rigid"}));
+  cmd->add_flag("--raw-entries", o.raw_entries,
+                "classify on raw eigenvector entries (the paper's) instead of arc lengths r*theta");
+  cmd->add_flag("-q,--quiet", o.quiet, "do not print the table");
+}
+
+int run_modes(const ModesOptions& o) {
+  lumped::Scene scene = io::read_scene(o.scene);
+  if (o.shaft_model == "rigid") scene = lumped::with_shaft_model(scene, lumped::ShaftModel::rigid);
+  if (o.shaft_model == "timoshenko")
+    scene = lumped::with_shaft_model(scene, lumped::ShaftModel::timoshenko);
+  const lumped::GearTrain train = lumped::make_gear_train(scene);
+  const lumped::System system = lumped::assemble(train);
+  const lumped::ModalResult modes = lumped::solve_modes(system);
+  lumped::ClassifyOptions classify;
+  classify.arc_length = !o.raw_entries;
+  const auto classes = lumped::classify_modes(system, modes, classify);
+
+  io::ModesReport report{scene.title, o.scene, &system, &modes, &classes, train.n_rigid_shafts()};
+  if (modes.status == lumped::ModalStatus::failed) {
+    std::cerr << "gearvib: error: " << o.scene << ": the modal solve failed: " << modes.message << "\n";
+    return kExitFailure;
+  }
+  if (!o.json.empty()) io::write_output(o.json, io::modes_json(report), {o.scene});
+  if (!o.csv.empty()) io::write_output(o.csv, io::modes_csv(report), {o.scene});
+  if (!o.quiet) std::cout << io::modes_table(report);
+  if (modes.status == lumped::ModalStatus::inaccurate)
+    std::cerr << "gearvib: warning: " << o.scene << ": " << modes.message << "\n";
+  return kExitSuccess;
+}
+
+}  // namespace gearvib::app

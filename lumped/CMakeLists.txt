@@ -1,0 +1,16 @@
+add_library(gearvib_lumped
+  src/scene.cpp
+  src/read_scene.cpp
+  src/mesh_spring.cpp
+  src/timoshenko.cpp
+  src/gear_train.cpp
+  src/system.cpp
+  src/modes.cpp
+  src/classify.cpp
+  src/write_modes.cpp)
+add_library(gearvib::lumped ALIAS gearvib_lumped)
+target_include_directories(gearvib_lumped PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(gearvib_lumped
+  PUBLIC Eigen3::Eigen
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

@@ -1,0 +1,124 @@
+#pragma once
+/// \file
+/// The scene: one transmission as the user wrote it (../shared/SCENE.md), a plain validated value.
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gearvib::lumped {
+
+/// Isotropic linear-elastic material.
+struct Material {
+  double youngs_modulus = 0.0;  ///< E, Pa, > 0
+  double poisson_ratio = 0.0;   ///< ν, in (−1, 0.5)
+  double density = 0.0;         ///< ρ, kg/m³, > 0
+};
+
+/// Bearing springs acting on a gear body's own centre coordinates; absent entries are zero.
+struct Bearing {
+  double x = 0.0, y = 0.0, z = 0.0;  ///< translational stiffness, N/m, ≥ 0
+  std::array<double, 2> tilt{0.0, 0.0};  ///< tilt stiffness about Y and Z, N m/rad, ≥ 0
+};
+
+/// One gear body (pinion or gear) of a mesh.
+struct GearBody {
+  int teeth = 0;                 ///< number of teeth, ≥ 1
+  double pitch_radius = 0.0;     ///< m, > 0
+  double face_width = 0.0;       ///< m, > 0
+  std::optional<double> outer_radius;  ///< m, disc outer radius (default: pitch radius)
+  std::optional<double> bore_radius;   ///< m, disc inner radius (default: shaft radius or 0)
+  std::optional<double> mass;          ///< kg, overrides the disc's mass
+  std::optional<std::array<double, 3>> inertia;  ///< [I_x, I_y, I_z], kg m², overrides the disc's
+  std::optional<Material> material;    ///< overrides the scene material for this body
+  Bearing bearing;
+};
+
+/// One harmonic of a mesh's static transmission error.
+struct TransmissionErrorHarmonic {
+  int harmonic = 1;        ///< k ≥ 1: excites at k × the mesh frequency
+  double amplitude = 0.0;  ///< m, peak value, ≥ 0
+  double phase = 0.0;      ///< Φ_i,k, degrees
+};
+
+/// Mean rotation of a mesh's pinion: cw means γ = +1, ccw means γ = −1.
+enum class Rotation { cw, ccw };
+
+/// One gear pair i = 1..n.
+struct Mesh {
+  Rotation rotation = Rotation::cw;
+  double position_angle = 0.0;  ///< β_i, degrees; 0 on mesh 1
+  double pressure_angle = 0.0;  ///< φ_i, normal pressure angle, degrees, in (0, 90)
+  double helix_angle = 0.0;     ///< ψ_i, degrees, in (−90, 90), + for a right-handed pinion
+  double stiffness = 0.0;       ///< k_m,i, averaged mesh stiffness, N/m, > 0
+  GearBody pinion, gear;
+  std::vector<TransmissionErrorHarmonic> transmission_error;
+};
+
+/// How a counter-shaft is modelled.
+enum class ShaftModel { timoshenko, rigid };
+
+/// Counter-shaft i = 1..n−1, joining gear i to pinion i+1 along +X.
+struct Countershaft {
+  double length = 0.0;         ///< L_s,i, centre of gear i to centre of pinion i+1, m, > 0
+  double diameter = 0.0;       ///< m, > 0
+  double bore_diameter = 0.0;  ///< m, in [0, diameter)
+  ShaftModel model = ShaftModel::timoshenko;
+  std::optional<Material> material;  ///< overrides the scene material for this shaft
+  int elements = 1;  ///< Timoshenko elements along the shaft (paper: 1), 1..1000
+};
+
+/// Engine or load: one torsional inertia on a torsional spring to its gear body.
+struct Rotor {
+  double inertia = 0.0;              ///< kg m², > 0
+  double torsional_stiffness = 0.0;  ///< N m/rad, ≥ 0
+};
+
+/// A whole transmission as read from a scene file.
+struct Scene {
+  std::string title;
+  Material material;
+  Rotor engine, load;
+  std::vector<Mesh> meshes;                ///< n ≥ 1 gear pairs in the order power flows
+  std::vector<Countershaft> countershafts; ///< exactly n − 1
+  std::optional<double> modal_ratio;       ///< ζ of every flexible mode, in [0, 1)
+  std::optional<double> input_speed_rpm;   ///< pinion-1 shaft speed, rpm, > 0
+
+  /// Number of meshes n.
+  int n_meshes() const { return static_cast<int>(meshes.size()); }
+};
+
+/// One violated rule of a scene: the key path (`mesh[2].pressure_angle`, 1-based indices) and
+/// the whole sentence (`mesh[2].pressure_angle = 95: must lie in (0, 90) degrees`).
+struct ValidationIssue {
+  std::string key_path;
+  std::string sentence;
+};
+
+/// The first rule that the scene violates, or nothing when it is valid. Checks every value's
+/// range and finiteness and the consistency between tables (counter-shaft count, bores).
+std::optional<ValidationIssue> first_validation_issue(const Scene& scene);
+
+/// The sentence of first_validation_issue(), or "" when the scene is valid.
+std::string validation_error(const Scene& scene);
+
+/// Shortest round-trip text of a number, as used in every message (`95`, `0.02`, `4e+08`).
+std::string format_number(double value);
+
+/// The radius of a counter-shaft, m.
+inline double radius(const Countershaft& shaft) { return 0.5 * shaft.diameter; }
+
+/// `"cw"` or `"ccw"`.
+const char* to_string(Rotation rotation);
+/// `"timoshenko"` or `"rigid"`.
+const char* to_string(ShaftModel model);
+
+}  // namespace gearvib::lumped
+
+namespace gearvib::lumped {
+
+/// The scene with every counter-shaft modelled as `model` (a rigid shaft has one element).
+Scene with_shaft_model(Scene scene, ShaftModel model);
+
+}  // namespace gearvib::lumped

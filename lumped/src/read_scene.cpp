@@ -1,0 +1,449 @@
+#include "gearvib/lumped/read_scene.hpp"
+
+#include <algorithm>
+#include <climits>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <vector>
+
+#include <toml++/toml.h>
+
+namespace gearvib::io {
+
+namespace {
+
+using lumped::format_number;
+
+constexpr std::uintmax_t kMaxSceneBytes = 4u << 20;  // a scene is a few kB; refuse the absurd
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1 : 0)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+/// The TOML text of a value, shortened for a one-line message.
+std::string value_text(const toml::node& node) {
+  std::ostringstream out;
+  if (const auto* s = node.as_string()) {
+    out << '"' << s->get() << '"';
+  } else if (const auto* d = node.as_floating_point()) {
+    out << format_number(d->get());
+  } else if (const auto* i = node.as_integer()) {
+    out << i->get();
+  } else if (const auto* b = node.as_boolean()) {
+    out << (b->get() ? "true" : "false");
+  } else if (node.is_table()) {
+    out << "{...}";
+  } else if (node.is_array()) {
+    out << "[...]";
+  } else if (const auto* d = node.as_date()) {
+    out << *d;
+  } else if (const auto* t = node.as_time()) {
+    out << *t;
+  } else if (const auto* dt = node.as_date_time()) {
+    out << *dt;
+  }
+  std::string text = out.str();
+  for (char& ch : text)
+    if (ch == '\n' || ch == '\r') ch = ' ';
+  if (text.size() > 40) text = text.substr(0, 37) + "...";
+  return text;
+}
+
+const char* type_name(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::date: return "a date";
+    case toml::node_type::time: return "a time";
+    case toml::node_type::date_time: return "a date-time";
+    default: return "nothing";
+  }
+}
+
+/// Reads one scene: type checks, unknown keys and required keys here; value rules in
+/// lumped::first_validation_issue(). Remembers the line of every key for the messages.
+class SceneReader {
+ public:
+  explicit SceneReader(std::string source) : source_(std::move(source)) {}
+
+  lumped::Scene read(const toml::table& root) {
+    lumped::Scene scene;
+    allow(root, "", {"title", "material", "engine", "load", "mesh", "countershaft", "damping",
+                     "operating"});
+    if (const auto* title = root.get("title")) {
+      const auto* s = title->as_string();
+      if (!s) fail_type(*title, "title", "must be a string");
+      scene.title = s->get();
+    }
+    scene.material = material(required_table(root, "material", ""), "material");
+    scene.engine = rotor(required_table(root, "engine", ""), "engine");
+    scene.load = rotor(required_table(root, "load", ""), "load");
+
+    const auto meshes = array_of_tables(root, "mesh", "", /*required=*/true);
+    for (std::size_t i = 0; i < meshes.size(); ++i) {
+      std::optional<lumped::Rotation> previous;
+      if (i > 0) previous = scene.meshes.back().rotation;
+      scene.meshes.push_back(mesh(*meshes[i], indexed("mesh", i), previous));
+    }
+    const auto shafts = array_of_tables(root, "countershaft", "", /*required=*/false);
+    for (std::size_t i = 0; i < shafts.size(); ++i)
+      scene.countershafts.push_back(countershaft(*shafts[i], indexed("countershaft", i)));
+
+    if (const auto* t = optional_table(root, "damping", "")) {
+      allow(*t, "damping", {"modal_ratio"});
+      scene.modal_ratio = required_number(*t, "modal_ratio", "damping", "modal damping ratio");
+    }
+    if (const auto* t = optional_table(root, "operating", "")) {
+      allow(*t, "operating", {"input_speed_rpm"});
+      scene.input_speed_rpm =
+          required_number(*t, "input_speed_rpm", "operating", "pinion-1 shaft speed, rpm");
+    }
+
+    if (const auto issue = lumped::first_validation_issue(scene)) fail(line_of(issue->key_path), issue->sentence);
+    return scene;
+  }
+
+ private:
+  std::string source_;
+  std::map<std::string, int> lines_;  // key path → line in the file
+
+  [[noreturn]] void fail(int line, const std::string& sentence) const {
+    std::string where = source_;
+    if (line > 0) where += ":" + std::to_string(line);
+    throw InputError(where + ": " + sentence);
+  }
+  [[noreturn]] void fail_type(const toml::node& node, const std::string& path,
+                              const std::string& rule) const {
+    fail(line(node), path + " = " + value_text(node) + ": " + rule + " (found " + type_name(node) + ")");
+  }
+
+  static int line(const toml::node& node) { return static_cast<int>(node.source().begin.line); }
+
+  static std::string join(const std::string& parent, std::string_view key) {
+    return parent.empty() ? std::string(key) : parent + "." + std::string(key);
+  }
+  static std::string indexed(const std::string& path, std::size_t i) {
+    return path + "[" + std::to_string(i + 1) + "]";
+  }
+
+  void remember(const std::string& path, const toml::node& node) { lines_[path] = line(node); }
+
+  /// The line of a key path, or of its nearest enclosing key that was read.
+  int line_of(std::string path) const {
+    while (!path.empty()) {
+      if (const auto it = lines_.find(path); it != lines_.end()) return it->second;
+      const auto cut = path.find_last_of(".[");
+      if (cut == std::string::npos) break;
+      path.resize(cut);
+    }
+    return 0;
+  }
+
+  void allow(const toml::table& table, const std::string& path,
+             std::initializer_list<std::string_view> keys) {
+    for (const auto& [key, node] : table) {
+      const std::string_view name = key.str();
+      if (std::find(keys.begin(), keys.end(), name) != keys.end()) continue;
+      std::string_view best;
+      std::size_t best_distance = 3;
+      for (const auto candidate : keys) {
+        const std::size_t d = edit_distance(name, candidate);
+        if (d < best_distance && d <= std::max<std::size_t>(1, candidate.size() / 3)) {
+          best = candidate;
+          best_distance = d;
+        }
+      }
+      std::string sentence = join(path, name) + ": unknown key";
+      if (!best.empty()) sentence += " (did you mean '" + std::string(best) + "'?)";
+      sentence += "; ";
+      sentence += path.empty() ? "the top level" : path;
+      sentence += " takes:";
+      for (const auto candidate : keys) sentence += " " + std::string(candidate);
+      fail(line(node), sentence);
+    }
+  }
+
+  int table_line(const toml::table& table, const std::string& path) const {
+    const int l = static_cast<int>(table.source().begin.line);
+    return l > 0 ? l : line_of(path);
+  }
+
+  [[noreturn]] void fail_missing(const toml::table& table, const std::string& path,
+                                 std::string_view key, const std::string& meaning) const {
+    fail(table_line(table, path),
+         join(path, key) + ": required key is missing (" + meaning + ")");
+  }
+
+  const toml::table* optional_table(const toml::table& parent, std::string_view key,
+                                    const std::string& path) {
+    const auto* node = parent.get(key);
+    if (!node) return nullptr;
+    const std::string p = join(path, key);
+    remember(p, *node);
+    const auto* table = node->as_table();
+    if (!table) fail_type(*node, p, "must be a table");
+    return table;
+  }
+
+  const toml::table& required_table(const toml::table& parent, std::string_view key,
+                                    const std::string& path) {
+    const auto* table = optional_table(parent, key, path);
+    if (!table) fail_missing(parent, path, key, "a table [" + join(path, key) + "]");
+    return *table;
+  }
+
+  std::vector<const toml::table*> array_of_tables(const toml::table& parent, std::string_view key,
+                                                  const std::string& path, bool required) {
+    std::vector<const toml::table*> tables;
+    const auto* node = parent.get(key);
+    const std::string p = join(path, key);
+    if (!node) {
+      if (required) fail_missing(parent, path, key, "at least one [[" + p + "]] table");
+      return tables;
+    }
+    remember(p, *node);
+    const auto* array = node->as_array();
+    if (!array) fail_type(*node, p, "must be an array of tables, written [[" + p + "]]");
+    constexpr std::size_t kMaxEntries = 10000;
+    if (array->size() > kMaxEntries)
+      fail(line(*node), p + ": " + std::to_string(array->size()) + " entries: at most " +
+                            std::to_string(kMaxEntries) + " are accepted");
+    for (std::size_t i = 0; i < array->size(); ++i) {
+      const auto& element = *array->get(i);
+      remember(indexed(p, i), element);
+      const auto* table = element.as_table();
+      if (!table) fail_type(element, indexed(p, i), "must be a table");
+      tables.push_back(table);
+    }
+    return tables;
+  }
+
+  double to_number(const toml::node& node, const std::string& path) {
+    remember(path, node);
+    if (const auto* d = node.as_floating_point()) return d->get();
+    if (const auto* i = node.as_integer()) return static_cast<double>(i->get());
+    fail_type(node, path, "must be a number");
+  }
+
+  std::optional<double> optional_number(const toml::table& t, std::string_view key,
+                                        const std::string& path) {
+    const auto* node = t.get(key);
+    if (!node) return std::nullopt;
+    return to_number(*node, join(path, key));
+  }
+
+  double required_number(const toml::table& t, std::string_view key, const std::string& path,
+                         const std::string& meaning) {
+    const auto value = optional_number(t, key, path);
+    if (!value) fail_missing(t, path, key, meaning);
+    return *value;
+  }
+
+  std::optional<int> optional_integer(const toml::table& t, std::string_view key,
+                                      const std::string& path) {
+    const auto* node = t.get(key);
+    if (!node) return std::nullopt;
+    const std::string p = join(path, key);
+    remember(p, *node);
+    const auto* i = node->as_integer();
+    if (!i) fail_type(*node, p, "must be an integer");
+    const std::int64_t v = i->get();
+    if (v < INT_MIN || v > INT_MAX) fail(line(*node), p + " = " + std::to_string(v) + ": out of range");
+    return static_cast<int>(v);
+  }
+
+  std::optional<std::string> optional_string(const toml::table& t, std::string_view key,
+                                             const std::string& path) {
+    const auto* node = t.get(key);
+    if (!node) return std::nullopt;
+    const std::string p = join(path, key);
+    remember(p, *node);
+    const auto* s = node->as_string();
+    if (!s) fail_type(*node, p, "must be a string");
+    return s->get();
+  }
+
+  template <std::size_t N>
+  std::optional<std::array<double, N>> optional_numbers(const toml::table& t, std::string_view key,
+                                                        const std::string& path,
+                                                        const std::string& meaning) {
+    const auto* node = t.get(key);
+    if (!node) return std::nullopt;
+    const std::string p = join(path, key);
+    remember(p, *node);
+    const auto* array = node->as_array();
+    if (!array || array->size() != N)
+      fail(line(*node), p + " = " + value_text(*node) + ": must be an array of " +
+                            std::to_string(N) + " numbers " + meaning);
+    std::array<double, N> values{};
+    for (std::size_t k = 0; k < N; ++k) values[k] = to_number(*array->get(k), indexed(p, k));
+    return values;
+  }
+
+  lumped::Material material(const toml::table& t, const std::string& path) {
+    allow(t, path, {"youngs_modulus", "poisson_ratio", "density"});
+    lumped::Material m;
+    m.youngs_modulus = required_number(t, "youngs_modulus", path, "Young's modulus, Pa");
+    m.poisson_ratio = required_number(t, "poisson_ratio", path, "Poisson's ratio");
+    m.density = required_number(t, "density", path, "density, kg/m^3");
+    return m;
+  }
+
+  lumped::Rotor rotor(const toml::table& t, const std::string& path) {
+    allow(t, path, {"inertia", "torsional_stiffness"});
+    lumped::Rotor r;
+    r.inertia = required_number(t, "inertia", path, "torsional inertia, kg m^2");
+    r.torsional_stiffness =
+        required_number(t, "torsional_stiffness", path, "torsional stiffness, N m/rad");
+    return r;
+  }
+
+  lumped::GearBody body(const toml::table& t, const std::string& path) {
+    allow(t, path, {"teeth", "pitch_radius", "face_width", "outer_radius", "bore_radius", "mass",
+                    "inertia", "material", "bearing"});
+    lumped::GearBody b;
+    const auto teeth = optional_integer(t, "teeth", path);
+    if (!teeth) fail_missing(t, path, "teeth", "number of teeth");
+    b.teeth = *teeth;
+    b.pitch_radius = required_number(t, "pitch_radius", path, "pitch radius, m");
+    b.face_width = required_number(t, "face_width", path, "face width, m");
+    b.outer_radius = optional_number(t, "outer_radius", path);
+    b.bore_radius = optional_number(t, "bore_radius", path);
+    b.mass = optional_number(t, "mass", path);
+    b.inertia = optional_numbers<3>(t, "inertia", path, "[I_x, I_y, I_z] in kg m^2");
+    if (const auto* m = optional_table(t, "material", path))
+      b.material = material(*m, join(path, "material"));
+    if (const auto* bt = optional_table(t, "bearing", path)) {
+      const std::string p = join(path, "bearing");
+      allow(*bt, p, {"x", "y", "z", "tilt"});
+      b.bearing.x = optional_number(*bt, "x", p).value_or(0.0);
+      b.bearing.y = optional_number(*bt, "y", p).value_or(0.0);
+      b.bearing.z = optional_number(*bt, "z", p).value_or(0.0);
+      if (const auto tilt = optional_numbers<2>(*bt, "tilt", p, "[k_theta_y, k_theta_z] in N m/rad"))
+        b.bearing.tilt = *tilt;
+    }
+    return b;
+  }
+
+  lumped::Mesh mesh(const toml::table& t, const std::string& path,
+                    std::optional<lumped::Rotation> previous) {
+    allow(t, path, {"rotation", "position_angle", "pressure_angle", "helix_angle", "stiffness",
+                    "pinion", "gear", "transmission_error"});
+    lumped::Mesh m;
+    if (const auto rotation = optional_string(t, "rotation", path)) {
+      if (*rotation == "cw")
+        m.rotation = lumped::Rotation::cw;
+      else if (*rotation == "ccw")
+        m.rotation = lumped::Rotation::ccw;
+      else
+        fail(line_of(join(path, "rotation")),
+             join(path, "rotation") + " = \"" + *rotation + "\": must be \"cw\" or \"ccw\"");
+    } else if (previous) {
+      // External gears: pinion i+1 turns with gear i, opposite to pinion i.
+      m.rotation = *previous == lumped::Rotation::cw ? lumped::Rotation::ccw : lumped::Rotation::cw;
+    } else {
+      fail_missing(t, path, "rotation", "\"cw\" or \"ccw\", the pinion's mean rotation; required on mesh 1");
+    }
+    m.position_angle = optional_number(t, "position_angle", path).value_or(0.0);
+    m.pressure_angle = required_number(t, "pressure_angle", path, "normal pressure angle, degrees");
+    m.helix_angle = optional_number(t, "helix_angle", path).value_or(0.0);
+    m.stiffness = required_number(t, "stiffness", path, "mean mesh stiffness, N/m");
+    m.pinion = body(required_table(t, "pinion", path), join(path, "pinion"));
+    m.gear = body(required_table(t, "gear", path), join(path, "gear"));
+    const auto errors = array_of_tables(t, "transmission_error", path, /*required=*/false);
+    for (std::size_t k = 0; k < errors.size(); ++k) {
+      const std::string p = indexed(join(path, "transmission_error"), k);
+      const auto& e = *errors[k];
+      allow(e, p, {"harmonic", "amplitude", "phase"});
+      lumped::TransmissionErrorHarmonic h;
+      const auto harmonic = optional_integer(e, "harmonic", p);
+      if (!harmonic) fail_missing(e, p, "harmonic", "k, the multiple of the mesh frequency");
+      h.harmonic = *harmonic;
+      h.amplitude = required_number(e, "amplitude", p, "peak transmission error, m");
+      h.phase = optional_number(e, "phase", p).value_or(0.0);
+      m.transmission_error.push_back(h);
+    }
+    return m;
+  }
+
+  lumped::Countershaft countershaft(const toml::table& t, const std::string& path) {
+    allow(t, path, {"length", "diameter", "bore_diameter", "model", "material", "elements"});
+    lumped::Countershaft s;
+    s.length = required_number(t, "length", path, "gear-to-pinion centre distance along X, m");
+    s.diameter = required_number(t, "diameter", path, "outer diameter, m");
+    s.bore_diameter = optional_number(t, "bore_diameter", path).value_or(0.0);
+    const auto model = optional_string(t, "model", path);
+    if (!model) fail_missing(t, path, "model", "\"timoshenko\" or \"rigid\"");
+    if (*model == "timoshenko")
+      s.model = lumped::ShaftModel::timoshenko;
+    else if (*model == "rigid")
+      s.model = lumped::ShaftModel::rigid;
+    else
+      fail(line_of(join(path, "model")),
+           join(path, "model") + " = \"" + *model + "\": must be \"timoshenko\" or \"rigid\"");
+    if (const auto* m = optional_table(t, "material", path))
+      s.material = material(*m, join(path, "material"));
+    s.elements = optional_integer(t, "elements", path).value_or(1);
+    return s;
+  }
+};
+
+}  // namespace
+
+lumped::Scene parse_scene(std::string_view text, const std::string& source_name) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    const auto& begin = e.source().begin;
+    std::string where = source_name;
+    if (begin.line > 0) where += ":" + std::to_string(begin.line);
+    std::string what(e.description());
+    for (char& ch : what)
+      if (ch == '\n' || ch == '\r') ch = ' ';
+    throw InputError(where + ": not valid TOML: " + what);
+  }
+  return SceneReader(source_name).read(root);
+}
+
+lumped::Scene read_scene(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) throw InputError(path + ": cannot read the scene: no such file");
+  if (fs::is_directory(status)) throw InputError(path + ": cannot read the scene: it is a directory");
+  if (!fs::is_regular_file(status))
+    throw InputError(path + ": cannot read the scene: not a regular file");
+  const auto size = fs::file_size(path, ec);
+  if (!ec && size > kMaxSceneBytes)
+    throw InputError(path + ": cannot read the scene: " + std::to_string(size) +
+                     " bytes, more than the " + std::to_string(kMaxSceneBytes) +
+                     " that a scene may have");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot read the scene: permission denied or unreadable");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw InputError(path + ": the scene is empty");
+  return parse_scene(text, path);
+}
+
+}  // namespace gearvib::io

@@ -1,0 +1,215 @@
+#include "gearvib/lumped/scene.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <set>
+
+namespace gearvib::lumped {
+
+std::string format_number(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
+}
+
+const char* to_string(Rotation rotation) { return rotation == Rotation::cw ? "cw" : "ccw"; }
+
+const char* to_string(ShaftModel model) {
+  return model == ShaftModel::rigid ? "rigid" : "timoshenko";
+}
+
+namespace {
+
+/// Collects the first violated rule; every check is a no-op once one has been found.
+class Checker {
+ public:
+  bool failed() const { return issue_.has_value(); }
+  std::optional<ValidationIssue> issue() const { return issue_; }
+
+  void fail(const std::string& path, const std::string& sentence) {
+    if (!issue_) issue_ = ValidationIssue{path, sentence};
+  }
+  void fail_value(const std::string& path, double value, const std::string& rule) {
+    fail(path, path + " = " + format_number(value) + ": " + rule);
+  }
+
+  /// value finite and > 0
+  void positive(const std::string& path, double value, const std::string& unit) {
+    if (!std::isfinite(value))
+      fail_value(path, value, "must be a finite number");
+    else if (!(value > 0.0))
+      fail_value(path, value, "must be greater than 0" + unit);
+  }
+  /// value finite and ≥ 0
+  void non_negative(const std::string& path, double value, const std::string& unit) {
+    if (!std::isfinite(value))
+      fail_value(path, value, "must be a finite number");
+    else if (value < 0.0)
+      fail_value(path, value, "must not be negative" + unit);
+  }
+  /// value finite and in the open interval (lo, hi)
+  void open_interval(const std::string& path, double value, double lo, double hi,
+                     const std::string& unit) {
+    if (!std::isfinite(value))
+      fail_value(path, value, "must be a finite number");
+    else if (!(value > lo && value < hi))
+      fail_value(path, value,
+                 "must lie in (" + format_number(lo) + ", " + format_number(hi) + ")" + unit);
+  }
+  void finite(const std::string& path, double value) {
+    if (!std::isfinite(value)) fail_value(path, value, "must be a finite number");
+  }
+
+ private:
+  std::optional<ValidationIssue> issue_;
+};
+
+void check_material(Checker& c, const std::string& path, const Material& m) {
+  c.positive(path + ".youngs_modulus", m.youngs_modulus, " Pa");
+  c.open_interval(path + ".poisson_ratio", m.poisson_ratio, -1.0, 0.5, "");
+  c.positive(path + ".density", m.density, " kg/m^3");
+}
+
+void check_rotor(Checker& c, const std::string& path, const Rotor& r) {
+  c.positive(path + ".inertia", r.inertia,
+             " kg m^2 (a massless coordinate has no natural frequency)");
+  c.non_negative(path + ".torsional_stiffness", r.torsional_stiffness, " N m/rad");
+}
+
+void check_body(Checker& c, const std::string& path, const GearBody& b,
+                std::optional<double> shaft_radius, const std::string& shaft_path) {
+  if (b.teeth < 1)
+    c.fail(path + ".teeth", path + ".teeth = " + std::to_string(b.teeth) + ": must be at least 1");
+  c.positive(path + ".pitch_radius", b.pitch_radius, " m");
+  c.positive(path + ".face_width", b.face_width, " m");
+  if (b.outer_radius) c.positive(path + ".outer_radius", *b.outer_radius, " m");
+  if (b.bore_radius) c.non_negative(path + ".bore_radius", *b.bore_radius, " m");
+  if (b.mass) c.positive(path + ".mass", *b.mass, " kg");
+  if (b.inertia) {
+    static const char* const axis[3] = {"x", "y", "z"};
+    for (int k = 0; k < 3; ++k)
+      c.positive(path + ".inertia[" + std::to_string(k + 1) + "]", (*b.inertia)[k],
+                 std::string(" kg m^2 (I_") + axis[k] + ")");
+  }
+  if (b.material) check_material(c, path + ".material", *b.material);
+  c.non_negative(path + ".bearing.x", b.bearing.x, " N/m");
+  c.non_negative(path + ".bearing.y", b.bearing.y, " N/m");
+  c.non_negative(path + ".bearing.z", b.bearing.z, " N/m");
+  c.non_negative(path + ".bearing.tilt[1]", b.bearing.tilt[0], " N m/rad");
+  c.non_negative(path + ".bearing.tilt[2]", b.bearing.tilt[1], " N m/rad");
+  if (c.failed()) return;
+  // The disc must have material between its bore and its rim, unless the user gave both its
+  // mass and its inertia (then the disc dimensions are not used for them).
+  if (b.mass && b.inertia) return;
+  const double outer = b.outer_radius.value_or(b.pitch_radius);
+  if (b.bore_radius) {
+    if (!(*b.bore_radius < outer))
+      c.fail_value(path + ".bore_radius", *b.bore_radius,
+                   "must be smaller than the outer radius " + format_number(outer) + " m");
+  } else if (shaft_radius && !(*shaft_radius < outer)) {
+    c.fail(path, path + ": the radius " + format_number(*shaft_radius) + " m of " + shaft_path +
+                     " must be smaller than the body's outer radius " + format_number(outer) +
+                     " m (give bore_radius, outer_radius, or mass and inertia)");
+  }
+}
+
+}  // namespace
+
+std::optional<ValidationIssue> first_validation_issue(const Scene& scene) {
+  Checker c;
+  check_material(c, "material", scene.material);
+  check_rotor(c, "engine", scene.engine);
+  check_rotor(c, "load", scene.load);
+
+  const int n = scene.n_meshes();
+  constexpr int kMaxMeshes = 200;
+  if (n < 1) c.fail("mesh", "mesh: at least one [[mesh]] is required");
+  if (n > kMaxMeshes)
+    c.fail("mesh", "mesh: " + std::to_string(n) + " meshes given: at most " +
+                       std::to_string(kMaxMeshes) + " are supported");
+  if (c.failed()) return c.issue();
+  if (static_cast<int>(scene.countershafts.size()) != n - 1)
+    c.fail("countershaft", "countershaft: " + std::to_string(scene.countershafts.size()) +
+                               " [[countershaft]] given for " + std::to_string(n) +
+                               (n == 1 ? " mesh" : " meshes") +
+                               ": must be n - 1 = " + std::to_string(n - 1));
+  if (c.failed()) return c.issue();
+
+  for (int i = 0; i < n; ++i) {
+    const Mesh& m = scene.meshes[i];
+    const std::string p = "mesh[" + std::to_string(i + 1) + "]";
+    c.finite(p + ".position_angle", m.position_angle);
+    if (i == 0 && m.position_angle != 0.0)
+      c.fail_value(p + ".position_angle", m.position_angle,
+                   "must be 0 on mesh 1 (its pinion-to-gear line defines the Y axis)");
+    c.open_interval(p + ".pressure_angle", m.pressure_angle, 0.0, 90.0, " degrees");
+    c.open_interval(p + ".helix_angle", m.helix_angle, -90.0, 90.0, " degrees");
+    c.positive(p + ".stiffness", m.stiffness, " N/m");
+    // Pinion i sits on counter-shaft i-1 (i > 1), gear i on counter-shaft i (i < n).
+    std::optional<double> pinion_shaft, gear_shaft;
+    if (i > 0) pinion_shaft = radius(scene.countershafts[i - 1]);
+    if (i < n - 1) gear_shaft = radius(scene.countershafts[i]);
+    check_body(c, p + ".pinion", m.pinion, pinion_shaft, "countershaft[" + std::to_string(i) + "]");
+    check_body(c, p + ".gear", m.gear, gear_shaft, "countershaft[" + std::to_string(i + 1) + "]");
+    std::set<int> seen;
+    for (std::size_t k = 0; k < m.transmission_error.size(); ++k) {
+      const auto& e = m.transmission_error[k];
+      const std::string q = p + ".transmission_error[" + std::to_string(k + 1) + "]";
+      constexpr int kMaxHarmonic = 1000;
+      if (e.harmonic < 1 || e.harmonic > kMaxHarmonic)
+        c.fail(q + ".harmonic", q + ".harmonic = " + std::to_string(e.harmonic) +
+                                    ": must lie in 1..." + std::to_string(kMaxHarmonic));
+      else if (!seen.insert(e.harmonic).second)
+        c.fail(q + ".harmonic", q + ".harmonic = " + std::to_string(e.harmonic) +
+                                    ": this harmonic is already given for " + p);
+      c.non_negative(q + ".amplitude", e.amplitude, " m");
+      c.finite(q + ".phase", e.phase);
+    }
+  }
+  for (std::size_t i = 0; i < scene.countershafts.size(); ++i) {
+    const Countershaft& s = scene.countershafts[i];
+    const std::string p = "countershaft[" + std::to_string(i + 1) + "]";
+    c.positive(p + ".length", s.length, " m");
+    c.positive(p + ".diameter", s.diameter, " m");
+    c.non_negative(p + ".bore_diameter", s.bore_diameter, " m");
+    if (!c.failed() && !(s.bore_diameter < s.diameter))
+      c.fail_value(p + ".bore_diameter", s.bore_diameter,
+                   "must be smaller than the diameter " + format_number(s.diameter) + " m");
+    constexpr int kMaxElements = 1000;
+    if (s.elements < 1 || s.elements > kMaxElements)
+      c.fail(p + ".elements", p + ".elements = " + std::to_string(s.elements) + ": must lie in 1..." +
+                                  std::to_string(kMaxElements));
+    else if (s.model == ShaftModel::rigid && s.elements != 1)
+      c.fail(p + ".elements", p + ".elements = " + std::to_string(s.elements) +
+                                  ": a rigid counter-shaft has no elements (use model = \"timoshenko\")");
+    if (s.material) check_material(c, p + ".material", *s.material);
+  }
+  if (scene.modal_ratio) {
+    const double z = *scene.modal_ratio;
+    if (!std::isfinite(z) || z < 0.0 || z >= 1.0)
+      c.fail_value("damping.modal_ratio", z, "must lie in [0, 1)");
+  }
+  if (scene.input_speed_rpm) c.positive("operating.input_speed_rpm", *scene.input_speed_rpm, " rpm");
+  return c.issue();
+}
+
+std::string validation_error(const Scene& scene) {
+  const auto issue = first_validation_issue(scene);
+  return issue ? issue->sentence : std::string();
+}
+
+}  // namespace gearvib::lumped
+
+namespace gearvib::lumped {
+
+Scene with_shaft_model(Scene scene, ShaftModel model) {
+  for (auto& shaft : scene.countershafts) {
+    shaft.model = model;
+    if (model == ShaftModel::rigid) shaft.elements = 1;
+  }
+  return scene;
+}
+
+}  // namespace gearvib::lumped

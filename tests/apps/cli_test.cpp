@@ -1,0 +1,114 @@
+// The gearvib program as a user runs it: exit status, messages and the files it writes.
+#include <cstdio>
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CommandResult {
+  int status = -1;
+  std::string output;  // stdout and stderr together
+};
+
+CommandResult run(const std::string& arguments) {
+  const std::string command = std::string(GEARVIB_EXECUTABLE) + " " + arguments + " 2>&1";
+  CommandResult r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  char buffer[4096];
+  std::size_t n;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) r.output.append(buffer, n);
+  const int status = pclose(pipe);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string scene(const std::string& name) {
+  return std::string(GEARVIB_SOURCE_DIR) + "/scenes/" + name;
+}
+
+fs::path scratch() {
+  const fs::path dir = fs::temp_directory_path() / "gearvib_cli_test";
+  fs::create_directories(dir);
+  return dir;
+}
+
+TEST(Cli, ModesWritesJsonWithTheDocumentedKeys) {
+  const std::string json = (scratch() / "n3.json").string();
+  const std::string csv = (scratch() / "n3.csv").string();
+  const CommandResult r = run("modes " + scene("n3_trihelical.toml") + " --json " + json + " --csv " + csv);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("30 coordinates"), std::string::npos) << r.output;
+  std::ifstream in(json);
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["dofs"], 30);
+  EXPECT_EQ(j["coordinates"].size(), 30u);
+  EXPECT_EQ(j["coordinates"][0], "engine.theta_x");
+  EXPECT_EQ(j["frequencies_hz"].size(), 30u);
+  EXPECT_EQ(j["rigid_body_modes"], 5);
+  EXPECT_EQ(j["shapes"].size(), 30u);
+  EXPECT_EQ(j["shapes"][0].size(), 30u);
+  EXPECT_LT(j["max_residual"].get<double>(), 1e-12);
+  const auto f = j["frequencies_hz"].get<std::vector<double>>();
+  EXPECT_TRUE(std::is_sorted(f.begin(), f.end()));
+  std::ifstream csv_in(csv);
+  std::string header;
+  std::getline(csv_in, header);
+  EXPECT_EQ(header.rfind("mode,frequency_hz,rigid,dominant", 0), 0u);
+  int rows = 0;
+  for (std::string line; std::getline(csv_in, line);) ++rows;
+  EXPECT_EQ(rows, 30);
+}
+
+TEST(Cli, ShaftModelOverrideChangesTheDimension) {
+  const std::string json = (scratch() / "n3_flex.json").string();
+  ASSERT_EQ(run("modes -q " + scene("n3_trihelical.toml") + " --shaft-model timoshenko --json " + json).status, 0);
+  std::ifstream in(json);
+  EXPECT_EQ(nlohmann::json::parse(in)["dofs"], 38);
+}
+
+TEST(Cli, BadSceneExitsTwoWithOneLineNamingTheKey) {
+  const fs::path bad = scratch() / "bad.toml";
+  std::ifstream src(scene("n1_spur_pair.toml"));
+  std::stringstream text;
+  text << src.rdbuf();
+  std::string s = text.str();
+  s.replace(s.find("stiffness = 4.0e8"), 17, "stifness = 4.0e8");
+  std::ofstream(bad) << s;
+  const CommandResult r = run("modes " + bad.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_NE(r.output.find("mesh[1].stifness: unknown key (did you mean 'stiffness'?)"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.rfind("gearvib: error: " + bad.string() + ":", 0), 0u) << r.output;
+}
+
+TEST(Cli, BadFlagsAndMissingFilesExitTwo) {
+  EXPECT_EQ(run("modes").status, 2);
+  EXPECT_EQ(run("modes " + scene("n1_spur_pair.toml") + " --shaft-model stiff").status, 2);
+  EXPECT_EQ(run("frobnicate").status, 2);
+  EXPECT_EQ(run("modes /nonexistent/scene.toml").status, 2);
+  EXPECT_EQ(run("modes " + scratch().string()).status, 2);
+  EXPECT_EQ(run("--help").status, 0);
+  EXPECT_EQ(run("modes --help").status, 0);
+}
+
+TEST(Cli, NeverOverwritesTheScene) {
+  const fs::path copy = scratch() / "keep.toml";
+  fs::copy_file(scene("n1_spur_pair.toml"), copy, fs::copy_options::overwrite_existing);
+  const auto before = fs::file_size(copy);
+  const CommandResult r = run("modes " + copy.string() + " --json " + copy.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("refusing to overwrite an input file"), std::string::npos) << r.output;
+  EXPECT_EQ(fs::file_size(copy), before);
+  EXPECT_EQ(run("modes -q " + copy.string()).status, 0);
+}
+
+}  // namespace

@@ -1,0 +1,217 @@
+// Scene reading: every example scene loads; every kind of bad input is rejected with the exact
+// one-line sentence that names the file, the line, the key path, the value and the rule.
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "gearvib/lumped/read_scene.hpp"
+
+namespace gearvib {
+namespace {
+
+// A valid n = 2 scene; the line numbers in the expected messages refer to this text.
+constexpr const char* kBase = R"(title = "test"
+[material]
+youngs_modulus = 2.06e11
+poisson_ratio = 0.3
+density = 7850.0
+[engine]
+inertia = 0.1
+torsional_stiffness = 2.0e3
+[load]
+inertia = 0.1
+torsional_stiffness = 2.0e3
+[[mesh]]
+rotation = "cw"
+pressure_angle = 20.0
+stiffness = 4.0e8
+  [mesh.pinion]
+  teeth = 50
+  pitch_radius = 0.075
+  face_width = 0.02
+  bearing = { x = 1.0e8, y = 5.0e8, z = 5.0e8 }
+  [mesh.gear]
+  teeth = 50
+  pitch_radius = 0.075
+  face_width = 0.02
+[[mesh]]
+position_angle = 30.0
+pressure_angle = 20.0
+helix_angle = 15.0
+stiffness = 4.0e8
+  [mesh.pinion]
+  teeth = 50
+  pitch_radius = 0.075
+  face_width = 0.02
+  [mesh.gear]
+  teeth = 50
+  pitch_radius = 0.075
+  face_width = 0.02
+  [[mesh.transmission_error]]
+  harmonic = 1
+  amplitude = 1.0e-6
+[[countershaft]]
+length = 0.19
+diameter = 0.04
+model = "timoshenko"
+)";
+
+std::string replaced(const std::string& from, const std::string& to) {
+  std::string text = kBase;
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    io::parse_scene(text, "scene.toml");
+  } catch (const io::InputError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+TEST(SceneReader, ReadsTheBaseScene) {
+  const auto scene = io::parse_scene(kBase, "scene.toml");
+  ASSERT_EQ(scene.n_meshes(), 2);
+  EXPECT_EQ(scene.title, "test");
+  EXPECT_EQ(scene.meshes[0].rotation, lumped::Rotation::cw);
+  // A later mesh without `rotation` turns opposite to the mesh before (external gears).
+  EXPECT_EQ(scene.meshes[1].rotation, lumped::Rotation::ccw);
+  EXPECT_DOUBLE_EQ(scene.meshes[1].position_angle, 30.0);
+  EXPECT_DOUBLE_EQ(scene.meshes[1].helix_angle, 15.0);
+  EXPECT_DOUBLE_EQ(scene.meshes[0].helix_angle, 0.0);
+  EXPECT_DOUBLE_EQ(scene.meshes[0].pinion.bearing.y, 5.0e8);
+  EXPECT_DOUBLE_EQ(scene.meshes[0].gear.bearing.y, 0.0);  // absent bearing: zero
+  ASSERT_EQ(scene.meshes[1].transmission_error.size(), 1u);
+  EXPECT_DOUBLE_EQ(scene.meshes[1].transmission_error[0].phase, 0.0);
+  ASSERT_EQ(scene.countershafts.size(), 1u);
+  EXPECT_EQ(scene.countershafts[0].elements, 1);
+  EXPECT_FALSE(scene.modal_ratio.has_value());
+}
+
+TEST(SceneReader, AcceptsIntegersForNumbers) {
+  const auto scene = io::parse_scene(replaced("density = 7850.0", "density = 7850"), "s.toml");
+  EXPECT_DOUBLE_EQ(scene.material.density, 7850.0);
+}
+
+TEST(SceneReader, ReadsEveryExampleScene) {
+  const std::filesystem::path dir = std::filesystem::path(GEARVIB_SOURCE_DIR) / "scenes";
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".toml") continue;
+    EXPECT_NO_THROW(io::read_scene(entry.path().string())) << entry.path();
+    ++count;
+  }
+  EXPECT_GE(count, 4);
+}
+
+struct BadScene {
+  const char* from;
+  const char* to;
+  const char* message;
+};
+
+class SceneReaderRejects : public ::testing::TestWithParam<BadScene> {};
+
+TEST_P(SceneReaderRejects, WithTheExactSentence) {
+  const BadScene& c = GetParam();
+  EXPECT_EQ(error_of(replaced(c.from, c.to)), c.message);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, SceneReaderRejects,
+    ::testing::Values(
+        BadScene{"  pitch_radius = 0.075\n  face_width = 0.02\n  bearing",
+                 "  pitch_radius = 0.075\n  face_width = 0.02\n  stifness = 4e8\n  bearing",
+                 "scene.toml:20: mesh[1].pinion.stifness: unknown key; mesh[1].pinion takes: teeth "
+                 "pitch_radius face_width outer_radius bore_radius mass inertia material bearing"},
+        BadScene{"stiffness = 4.0e8\n  [mesh.pinion]", "stifness = 4.0e8\n  [mesh.pinion]",
+                 "scene.toml:15: mesh[1].stifness: unknown key (did you mean 'stiffness'?); mesh[1] "
+                 "takes: rotation position_angle pressure_angle helix_angle stiffness pinion gear "
+                 "transmission_error"},
+        BadScene{"pressure_angle = 20.0\nhelix_angle = 15.0", "pressure_angle = 95\nhelix_angle = 15.0",
+                 "scene.toml:27: mesh[2].pressure_angle = 95: must lie in (0, 90) degrees"},
+        BadScene{"position_angle = 30.0", "position_angle = \"30\"",
+                 "scene.toml:26: mesh[2].position_angle = \"30\": must be a number (found a string)"},
+        BadScene{"rotation = \"cw\"", "rotation = \"clockwise\"",
+                 "scene.toml:13: mesh[1].rotation = \"clockwise\": must be \"cw\" or \"ccw\""},
+        BadScene{"rotation = \"cw\"\n", "",
+                 "scene.toml:12: mesh[1].rotation: required key is missing (\"cw\" or \"ccw\", the "
+                 "pinion's mean rotation; required on mesh 1)"},
+        BadScene{"rotation = \"cw\"", "rotation = \"cw\"\nposition_angle = 10",
+                 "scene.toml:14: mesh[1].position_angle = 10: must be 0 on mesh 1 (its "
+                 "pinion-to-gear line defines the Y axis)"},
+        BadScene{"  teeth = 50\n  pitch_radius = 0.075\n  face_width = 0.02\n  bearing",
+                 "  teeth = 50.5\n  pitch_radius = 0.075\n  face_width = 0.02\n  bearing",
+                 "scene.toml:17: mesh[1].pinion.teeth = 50.5: must be an integer (found a number)"},
+        BadScene{"bearing = { x = 1.0e8, y = 5.0e8, z = 5.0e8 }", "bearing = { x = 1.0e8, y = -5.0e8 }",
+                 "scene.toml:20: mesh[1].pinion.bearing.y = -5e+08: must not be negative N/m"},
+        BadScene{"bearing = { x = 1.0e8, y = 5.0e8, z = 5.0e8 }", "bearing = { x = nan }",
+                 "scene.toml:20: mesh[1].pinion.bearing.x = nan: must be a finite number"},
+        BadScene{"bearing = { x = 1.0e8, y = 5.0e8, z = 5.0e8 }", "bearing = { tilt = [1.0, 2.0, 3.0] }",
+                 "scene.toml:20: mesh[1].pinion.bearing.tilt = [...]: must be an array of 2 numbers "
+                 "[k_theta_y, k_theta_z] in N m/rad"},
+        BadScene{"density = 7850.0", "density = inf",
+                 "scene.toml:5: material.density = inf: must be a finite number"},
+        BadScene{"poisson_ratio = 0.3", "poisson_ratio = 0.5",
+                 "scene.toml:4: material.poisson_ratio = 0.5: must lie in (-1, 0.5)"},
+        BadScene{"[engine]\ninertia = 0.1", "[engine]\ninertia = 0.0",
+                 "scene.toml:7: engine.inertia = 0: must be greater than 0 kg m^2 (a massless "
+                 "coordinate has no natural frequency)"},
+        BadScene{"[load]\ninertia = 0.1\n", "[load]\n",
+                 "scene.toml:9: load.inertia: required key is missing (torsional inertia, kg m^2)"},
+        BadScene{"[[countershaft]]\nlength = 0.19\ndiameter = 0.04\nmodel = \"timoshenko\"\n", "",
+                 "scene.toml: countershaft: 0 [[countershaft]] given for 2 meshes: must be n - 1 = 1"},
+        BadScene{"model = \"timoshenko\"", "model = \"rigid\"\nelements = 4",
+                 "scene.toml:45: countershaft[1].elements = 4: a rigid counter-shaft has no "
+                 "elements (use model = \"timoshenko\")"},
+        BadScene{"diameter = 0.04", "diameter = 0.04\nbore_diameter = 0.05",
+                 "scene.toml:44: countershaft[1].bore_diameter = 0.05: must be smaller than the "
+                 "diameter 0.04 m"},
+        BadScene{"diameter = 0.04", "diameter = 0.2",
+                 "scene.toml:21: mesh[1].gear: the radius 0.1 m of countershaft[1] must be smaller "
+                 "than the body's outer radius 0.075 m (give bore_radius, outer_radius, or mass "
+                 "and inertia)"},
+        BadScene{"  harmonic = 1\n", "  harmonic = 1\n  harmonic = 2\n",
+                 "scene.toml:40: not valid TOML: Error while parsing key-value pair: cannot redefine existing integer 'harmonic'"},
+        BadScene{"  harmonic = 1\n  amplitude = 1.0e-6\n",
+                 "  harmonic = 1\n  amplitude = 1.0e-6\n  [[mesh.transmission_error]]\n  harmonic = 1\n  amplitude = 2e-6\n",
+                 "scene.toml:42: mesh[2].transmission_error[2].harmonic = 1: this harmonic is "
+                 "already given for mesh[2]"},
+        BadScene{"[[countershaft]]", "[countershaft]",
+                 "scene.toml:41: countershaft = {...}: must be an array of tables, written "
+                 "[[countershaft]] (found a table)"},
+        BadScene{"title = \"test\"", "title = \"test\"\n[fem]\norder = 2",
+                 "scene.toml:2: fem: unknown key; the top level takes: title material engine load "
+                 "mesh countershaft damping operating"},
+        BadScene{"stiffness = 4.0e8\n  [mesh.pinion]", "stiffness = 4.0e8\n  [mesh.pinion\n",
+                 "scene.toml:16: not valid TOML: Error while parsing table header: expected ']', saw '\\n'"}));
+
+TEST(SceneReader, RejectsEmptyMissingAndDirectoryFiles) {
+  const auto dir = std::filesystem::temp_directory_path() / "gearvib_reader_test";
+  std::filesystem::create_directories(dir);
+  const auto empty = (dir / "empty.toml").string();
+  std::ofstream(empty) << "\n  \n";
+  auto message = [](const std::string& path) {
+    try {
+      io::read_scene(path);
+    } catch (const io::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(message(empty), empty + ": the scene is empty");
+  EXPECT_EQ(message(dir.string()), dir.string() + ": cannot read the scene: it is a directory");
+  const auto missing = (dir / "missing.toml").string();
+  EXPECT_EQ(message(missing), missing + ": cannot read the scene: no such file");
+  const auto binary = (dir / "binary.toml").string();
+  std::ofstream(binary, std::ios::binary) << std::string("title = \"\xff\xfe\"\n");
+  EXPECT_NE(message(binary).find(binary + ":1: not valid TOML:"), std::string::npos) << message(binary);
+}
+
+}  // namespace
+}  // namespace gearvib
