@@ -8,7 +8,7 @@
 #include "gearvib/lumped/read_scene.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"gearvib: natural frequencies, mode shapes and forced response of n-mesh "
+  CLI::App app{"gearvib: natural frequencies and mode shapes of n-mesh "
                "counter-shaft gear transmissions (Lim & Li lumped model)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "gearvib 0.1.0");

@@ -37,27 +37,19 @@ class Assembler {
 
   System build() {
     const int n_solved = static_cast<int>(system_.coordinates.size());
-    K_ = Eigen::MatrixXd::Zero(n_solved, n_solved);
-    M_ = Eigen::MatrixXd::Zero(n_solved, n_solved);
+    system_.stiffness = Eigen::MatrixXd::Zero(n_solved, n_solved);
+    mass_full_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(map_.size()));
     add_bodies();
     add_meshes();
     add_rotors();
     add_shafts();
-    system_.stiffness = K_;
-    system_.mass = M_.diagonal();
-#ifndef NDEBUG
-    // The quasi-rigid shaft's lever arms are measured from the mass centre of its two lumped
-    // ends, so Tᵀ M T is diagonal; anything else is a bug in the layout.
-    for (int i = 0; i < n_solved; ++i)
-      for (int j = 0; j < n_solved; ++j)
-        if (i != j) assert(std::abs(M_(i, j)) <= 1e-12 * std::sqrt(M_(i, i) * M_(j, j)));
-#endif
+    system_.mass = reduced_mass();
     std::vector<Eigen::Triplet<double>> triplets;
     for (int f = 0; f < static_cast<int>(map_.size()); ++f)
       for (const Term& t : map_[f]) triplets.emplace_back(f, t.solved, t.coefficient);
     system_.expansion.resize(static_cast<int>(map_.size()), n_solved);
     system_.expansion.setFromTriplets(triplets.begin(), triplets.end());
-    return system_;
+    return std::move(system_);
   }
 
  private:
@@ -65,7 +57,25 @@ class Assembler {
   System system_;
   std::vector<std::vector<Term>> map_;  // full coordinate → terms in solved coordinates
   std::vector<std::vector<int>> shaft_nodes_;  // per shaft: full offsets of its nodes, gear to pinion
-  Eigen::MatrixXd K_, M_;
+  Eigen::VectorXd mass_full_;  // the diagonal of M on the full coordinates
+
+  /// diag(Tᵀ M T). The quasi-rigid shaft's lever arms are measured from the mass centre of its
+  /// two lumped ends, so Tᵀ M T is diagonal; its off-diagonal terms are checked in debug builds.
+  Eigen::VectorXd reduced_mass() const {
+    Eigen::VectorXd m = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(system_.coordinates.size()));
+    for (std::size_t f = 0; f < map_.size(); ++f)
+      for (const Term& t : map_[f]) m(t.solved) += t.coefficient * t.coefficient * mass_full_(f);
+#ifndef NDEBUG
+    Eigen::MatrixXd full = Eigen::MatrixXd::Zero(m.size(), m.size());
+    for (std::size_t f = 0; f < map_.size(); ++f)
+      for (const Term& a : map_[f])
+        for (const Term& b : map_[f]) full(a.solved, b.solved) += a.coefficient * b.coefficient * mass_full_(f);
+    for (Eigen::Index i = 0; i < m.size(); ++i)
+      for (Eigen::Index j = 0; j < m.size(); ++j)
+        if (i != j) assert(std::abs(full(i, j)) <= 1e-12 * std::sqrt(m(i) * m(j)));
+#endif
+    return m;
+  }
 
   int new_solved(const std::string& label, Family family) {
     system_.coordinates.push_back({label, family});
@@ -166,9 +176,13 @@ class Assembler {
             target(ta.solved, tb.solved) += ta.coefficient * tb.coefficient * value;
       }
   }
-  /// target += Tᵀ diag(d) T on the full coordinates `dofs`.
-  void add_diagonal(Eigen::MatrixXd& target, const std::vector<int>& dofs, const Eigen::VectorXd& d) {
-    add(target, dofs, Eigen::MatrixXd(d.asDiagonal()));
+  /// K += Tᵀ diag(d) T on the full coordinates `dofs`.
+  void add_diagonal_stiffness(const std::vector<int>& dofs, const Eigen::VectorXd& d) {
+    add(system_.stiffness, dofs, Eigen::MatrixXd(d.asDiagonal()));
+  }
+  /// M_full += diag(d) on the full coordinates `dofs`.
+  void add_mass(const std::vector<int>& dofs, const Eigen::VectorXd& d) {
+    for (std::size_t a = 0; a < dofs.size(); ++a) mass_full_(dofs[a]) += d(static_cast<Eigen::Index>(a));
   }
   static std::vector<int> range(int offset, int count) {
     std::vector<int> dofs(count);
@@ -184,8 +198,8 @@ class Assembler {
       m << body.mass, body.mass, body.mass, body.inertia;
       k << body.bearing.x, body.bearing.y, body.bearing.z, 0.0, body.bearing.tilt[0],
           body.bearing.tilt[1];
-      add_diagonal(M_, dofs, m);
-      add_diagonal(K_, dofs, k);
+      add_mass(dofs, m);
+      add_diagonal_stiffness(dofs, k);
     }
   }
 
@@ -195,7 +209,7 @@ class Assembler {
       std::vector<int> dofs = range(system_.body_offset[2 * i], 6);
       const auto gear = range(system_.body_offset[2 * i + 1], 6);
       dofs.insert(dofs.end(), gear.begin(), gear.end());
-      add(K_, dofs, Eigen::MatrixXd(pair.stiffness * pair.coupling * pair.coupling.transpose()));
+      add(system_.stiffness, dofs, Eigen::MatrixXd(pair.stiffness * pair.coupling * pair.coupling.transpose()));
       system_.mesh_coupling.push_back(pair.coupling);
       system_.mesh_stiffness.push_back(pair.stiffness);
     }
@@ -204,8 +218,8 @@ class Assembler {
   void add_rotor(int rotor_index, int body_theta_x, const Inertia& rotor) {
     Eigen::Matrix2d k;
     k << 1.0, -1.0, -1.0, 1.0;
-    add(K_, {rotor_index, body_theta_x}, Eigen::Matrix2d(rotor.stiffness * k));
-    add(M_, {rotor_index}, Eigen::Matrix<double, 1, 1>(rotor.inertia));
+    add(system_.stiffness, {rotor_index, body_theta_x}, Eigen::Matrix2d(rotor.stiffness * k));
+    add_mass({rotor_index}, Eigen::VectorXd::Constant(1, rotor.inertia));
   }
 
   void add_rotors() {
@@ -229,10 +243,10 @@ class Assembler {
         std::vector<int> dofs = range(nodes[e], 6);
         const auto second = range(nodes[e + 1], 6);
         dofs.insert(dofs.end(), second.begin(), second.end());
-        add_diagonal(M_, range(nodes[e], 6), m);
-        add_diagonal(M_, range(nodes[e + 1], 6), m);
+        add_mass(range(nodes[e], 6), m);
+        add_mass(range(nodes[e + 1], 6), m);
         if (s.model == ShaftModel::timoshenko) {
-          add(K_, dofs, timoshenko_stiffness(s.section, le));
+          add(system_.stiffness, dofs, timoshenko_stiffness(s.section, le));
         } else {
           // The paper's K_C: elastic in u_x and θ_x only; bending is taken away by T.
           Eigen::Matrix<double, 12, 12> k = Eigen::Matrix<double, 12, 12>::Zero();
@@ -240,7 +254,7 @@ class Assembler {
           const double torsion = s.section.shear_modulus * s.section.polar_moment / s.length;
           k(0, 0) = k(6, 6) = axial, k(0, 6) = k(6, 0) = -axial;
           k(3, 3) = k(9, 9) = torsion, k(3, 9) = k(9, 3) = -torsion;
-          add(K_, dofs, k);
+          add(system_.stiffness, dofs, k);
         }
       }
     }
@@ -250,6 +264,7 @@ class Assembler {
 }  // namespace
 
 System assemble(const GearTrain& train) { return Assembler(train).build(); }
+
 
 Eigen::MatrixXd mesh_deflections(const System& system, const Eigen::MatrixXd& full) {
   const int n = static_cast<int>(system.mesh_coupling.size());

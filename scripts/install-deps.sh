@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Installs the Debian packages that gearvib needs and this machine lacks (nothing else).
+set -euo pipefail
+packages=(g++ cmake make pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev
+          libcli11-dev libgtest-dev libbenchmark-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+echo "install-deps: installing ${missing[*]}"
+$sudo apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
