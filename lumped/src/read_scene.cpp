@@ -187,7 +187,8 @@ class SceneReader {
 
   [[noreturn]] void fail_missing(const toml::table& table, const std::string& path,
                                  std::string_view key, const std::string& meaning) const {
-    fail(table_line(table, path),
+    // A key missing at the top level has no line of its own to point at.
+    fail(path.empty() ? 0 : table_line(table, path),
          join(path, key) + ": required key is missing (" + meaning + ")");
   }
 

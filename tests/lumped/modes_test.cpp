@@ -109,6 +109,23 @@ TEST(Modes, UnityRatioDualMeshWithRigidShaftMatchesClosedForm) {
   EXPECT_EQ(res.n_rigid, 7);
 }
 
+TEST(Modes, EngineAndLoadOnTheirCouplingsMatchClosedForm) {
+  // Gear bodies a million times heavier than engine and load hold still: the engine and the
+  // load each swing on their own coupling, ω² = k/I.
+  Scene s = generic_scene(2);
+  for (auto& m : s.meshes) {
+    m.pinion = point_body(0.05, 1e6, 1e6, 1e6, 1e9);
+    m.gear = point_body(0.05, 1e6, 1e6, 1e6, 1e9);
+  }
+  s.engine = {0.02, 3.0e3};
+  s.load = {0.5, 1.2e4};
+  const ModalResult r = solve(s);
+  for (double omega2 : {3.0e3 / 0.02, 1.2e4 / 0.5}) {
+    const double f = std::sqrt(omega2) / (2.0 * M_PI);
+    EXPECT_NEAR(nearest(r, f), f, 1e-6 * f);  // the bodies' motion shifts ω² by I/I_body = 2e-8
+  }
+}
+
 TEST(Modes, RigidBodyCountsOnKnownScenes) {
   EXPECT_EQ(solve(example("n2_dual_mesh.toml")).n_rigid, 5);
   EXPECT_EQ(solve(example("n3_trihelical.toml")).n_rigid, 5);

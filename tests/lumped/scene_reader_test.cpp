@@ -191,6 +191,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"stiffness = 4.0e8\n  [mesh.pinion]", "stiffness = 4.0e8\n  [mesh.pinion\n",
                  "scene.toml:16: not valid TOML: Error while parsing table header: expected ']', saw '\\n'"}));
 
+TEST(SceneReader, NamesAMissingTopLevelTableWithoutALine) {
+  EXPECT_EQ(error_of("title = \"only a title\"\n"),
+            "scene.toml: material: required key is missing (a table [material])");
+}
+
 TEST(SceneReader, RejectsEmptyMissingAndDirectoryFiles) {
   const auto dir = std::filesystem::temp_directory_path() / "gearvib_reader_test";
   std::filesystem::create_directories(dir);
