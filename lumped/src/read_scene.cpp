@@ -145,6 +145,15 @@ class SceneReader {
 
   void remember(const std::string& path, const toml::node& node) { lines_[path] = line(node); }
 
+  /// The node of `key` in `t` (null when absent), its key path in `key_path`, its line remembered.
+  const toml::node* find(const toml::table& t, std::string_view key, const std::string& path,
+                         std::string& key_path) {
+    key_path = join(path, key);
+    const auto* node = t.get(key);
+    if (node) remember(key_path, *node);
+    return node;
+  }
+
   /// The line of a key path, or of its nearest enclosing key that was read.
   int line_of(std::string path) const {
     while (!path.empty()) {
@@ -194,10 +203,9 @@ class SceneReader {
 
   const toml::table* optional_table(const toml::table& parent, std::string_view key,
                                     const std::string& path) {
-    const auto* node = parent.get(key);
+    std::string p;
+    const auto* node = find(parent, key, path, p);
     if (!node) return nullptr;
-    const std::string p = join(path, key);
-    remember(p, *node);
     const auto* table = node->as_table();
     if (!table) fail_type(*node, p, "must be a table");
     return table;
@@ -213,13 +221,12 @@ class SceneReader {
   std::vector<const toml::table*> array_of_tables(const toml::table& parent, std::string_view key,
                                                   const std::string& path, bool required) {
     std::vector<const toml::table*> tables;
-    const auto* node = parent.get(key);
-    const std::string p = join(path, key);
+    std::string p;
+    const auto* node = find(parent, key, path, p);
     if (!node) {
       if (required) fail_missing(parent, path, key, "at least one [[" + p + "]] table");
       return tables;
     }
-    remember(p, *node);
     const auto* array = node->as_array();
     if (!array) fail_type(*node, p, "must be an array of tables, written [[" + p + "]]");
     constexpr std::size_t kMaxEntries = 10000;
@@ -259,10 +266,9 @@ class SceneReader {
 
   std::optional<int> optional_integer(const toml::table& t, std::string_view key,
                                       const std::string& path) {
-    const auto* node = t.get(key);
+    std::string p;
+    const auto* node = find(t, key, path, p);
     if (!node) return std::nullopt;
-    const std::string p = join(path, key);
-    remember(p, *node);
     const auto* i = node->as_integer();
     if (!i) fail_type(*node, p, "must be an integer");
     const std::int64_t v = i->get();
@@ -272,23 +278,37 @@ class SceneReader {
 
   std::optional<std::string> optional_string(const toml::table& t, std::string_view key,
                                              const std::string& path) {
-    const auto* node = t.get(key);
+    std::string p;
+    const auto* node = find(t, key, path, p);
     if (!node) return std::nullopt;
-    const std::string p = join(path, key);
-    remember(p, *node);
     const auto* s = node->as_string();
     if (!s) fail_type(*node, p, "must be a string");
     return s->get();
+  }
+
+  /// A string key that must be one of `choices` (name, value), as its value.
+  template <typename Enum>
+  std::optional<Enum> optional_choice(const toml::table& t, std::string_view key, const std::string& path,
+                                      std::initializer_list<std::pair<const char*, Enum>> choices) {
+    const auto text = optional_string(t, key, path);
+    if (!text) return std::nullopt;
+    std::string names;
+    for (const auto& [name, value] : choices) {
+      if (*text == name) return value;
+      names += names.empty() ? "" : " or ";
+      names += "\"" + std::string(name) + "\"";
+    }
+    const std::string p = join(path, key);
+    fail(line_of(p), p + " = \"" + *text + "\": must be " + names);
   }
 
   template <std::size_t N>
   std::optional<std::array<double, N>> optional_numbers(const toml::table& t, std::string_view key,
                                                         const std::string& path,
                                                         const std::string& meaning) {
-    const auto* node = t.get(key);
+    std::string p;
+    const auto* node = find(t, key, path, p);
     if (!node) return std::nullopt;
-    const std::string p = join(path, key);
-    remember(p, *node);
     const auto* array = node->as_array();
     if (!array || array->size() != N)
       fail(line(*node), p + " = " + value_text(*node) + ": must be an array of " +
@@ -348,14 +368,9 @@ class SceneReader {
     allow(t, path, {"rotation", "position_angle", "pressure_angle", "helix_angle", "stiffness",
                     "pinion", "gear", "transmission_error"});
     lumped::Mesh m;
-    if (const auto rotation = optional_string(t, "rotation", path)) {
-      if (*rotation == "cw")
-        m.rotation = lumped::Rotation::cw;
-      else if (*rotation == "ccw")
-        m.rotation = lumped::Rotation::ccw;
-      else
-        fail(line_of(join(path, "rotation")),
-             join(path, "rotation") + " = \"" + *rotation + "\": must be \"cw\" or \"ccw\"");
+    if (const auto rotation = optional_choice<lumped::Rotation>(
+            t, "rotation", path, {{"cw", lumped::Rotation::cw}, {"ccw", lumped::Rotation::ccw}})) {
+      m.rotation = *rotation;
     } else if (previous) {
       // External gears: pinion i+1 turns with gear i, opposite to pinion i.
       m.rotation = *previous == lumped::Rotation::cw ? lumped::Rotation::ccw : lumped::Rotation::cw;
@@ -390,15 +405,11 @@ class SceneReader {
     s.length = required_number(t, "length", path, "gear-to-pinion centre distance along X, m");
     s.diameter = required_number(t, "diameter", path, "outer diameter, m");
     s.bore_diameter = optional_number(t, "bore_diameter", path).value_or(0.0);
-    const auto model = optional_string(t, "model", path);
+    const auto model = optional_choice<lumped::ShaftModel>(
+        t, "model", path,
+        {{"timoshenko", lumped::ShaftModel::timoshenko}, {"rigid", lumped::ShaftModel::rigid}});
     if (!model) fail_missing(t, path, "model", "\"timoshenko\" or \"rigid\"");
-    if (*model == "timoshenko")
-      s.model = lumped::ShaftModel::timoshenko;
-    else if (*model == "rigid")
-      s.model = lumped::ShaftModel::rigid;
-    else
-      fail(line_of(join(path, "model")),
-           join(path, "model") + " = \"" + *model + "\": must be \"timoshenko\" or \"rigid\"");
+    s.model = *model;
     if (const auto* m = optional_table(t, "material", path))
       s.material = material(*m, join(path, "material"));
     s.elements = optional_integer(t, "elements", path).value_or(1);
