@@ -44,7 +44,8 @@ std::string modes_table(const ModesReport& r) {
   std::ostringstream out;
   if (!r.title.empty()) out << r.title << "\n";
   out << system.n_dofs() << " coordinates";
-  if (r.n_rigid_shafts > 0) out << " (" << r.n_rigid_shafts << " quasi-rigid counter-shafts)";
+  if (r.n_rigid_shafts > 0)
+    out << " (" << r.n_rigid_shafts << " quasi-rigid counter-shaft" << (r.n_rigid_shafts > 1 ? "s" : "") << ")";
   out << ", " << modes.n_rigid << " rigid-body modes, " << (modes.n_modes() - modes.n_rigid)
       << " flexible\n";
   out << "max relative residual " << scientific(modes.max_residual) << ", |Phi^T M Phi - I| "

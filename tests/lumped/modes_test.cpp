@@ -253,7 +253,7 @@ TEST(Modes, ShapesAreMassNormalisedAndReducedMassIsDiagonal) {
   const ModalResult r = solve(example("n3_mixed_shafts.toml"), &system);
   const Eigen::MatrixXd gram = r.shapes.transpose() * system.mass.asDiagonal() * r.shapes;
   EXPECT_LT((gram - Eigen::MatrixXd::Identity(r.n_modes(), r.n_modes())).cwiseAbs().maxCoeff(), 1e-12);
-  // Full-coordinate kinetic energy of the expanded shapes equals the solved one.
+  // One rigid counter-shaft (−4) and three inner nodes of the 4-element one (+18).
   const Scene scene = example("n3_mixed_shafts.toml");
   const GearTrain train = make_gear_train(scene);
   EXPECT_EQ(train.n_rigid_shafts(), 1);
