@@ -2,7 +2,7 @@
 # Installs the Debian packages that gearvib needs and this machine lacks (nothing else).
 set -euo pipefail
 packages=(g++ cmake make pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev
-          libcli11-dev libgtest-dev libbenchmark-dev)
+          libcli11-dev libgtest-dev libbenchmark-dev libmpfrc++-dev libmpfr-dev libgmp-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

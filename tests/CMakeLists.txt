@@ -6,9 +6,21 @@ gearvib_add_test(lumped_tests
     lumped/modes_test.cpp
     lumped/classify_test.cpp
     lumped/test_scenes.cpp
+    lumped/fuzz_regression_test.cpp
   LIBS gearvib::lumped)
+# The stability suite's reference solves in 256-bit arithmetic (MPFR, Debian libmpfrc++-dev).
+if(GEARVIB_HAVE_MPFR)
+  gearvib_add_test(stability_tests
+    SOURCES lumped/stability_test.cpp lumped/stability_cases.cpp lumped/test_scenes.cpp
+    LIBS gearvib::lumped ${MPFR_LIBRARY} ${GMP_LIBRARY})
+  target_include_directories(stability_tests PRIVATE ${MPREAL_INCLUDE_DIR})
+else()
+  message(WARNING "mpreal.h, libmpfr or libgmp not found: the stability suite is not built "
+                  "(install libmpfrc++-dev)")
+endif()
 gearvib_add_test(compare_tests SOURCES compare/mac_test.cpp LIBS gearvib::compare)
-gearvib_add_test(cli_tests SOURCES apps/cli_test.cpp LIBS gearvib::lumped)
+gearvib_add_test(cli_tests SOURCES apps/cli_test.cpp apps/hostile_input_test.cpp LIBS gearvib::lumped)
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/cli_timeouts.cmake")
 target_compile_definitions(cli_tests PRIVATE GEARVIB_EXECUTABLE="$<TARGET_FILE:gearvib>")
 add_dependencies(cli_tests gearvib)
 

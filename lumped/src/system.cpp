@@ -3,6 +3,9 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <map>
+
+#include <Eigen/Eigenvalues>
 
 namespace gearvib::lumped {
 
@@ -49,6 +52,8 @@ class Assembler {
       for (const Term& t : map_[f]) triplets.emplace_back(f, t.solved, t.coefficient);
     system_.expansion.resize(static_cast<int>(map_.size()), n_solved);
     system_.expansion.setFromTriplets(triplets.begin(), triplets.end());
+    system_.constraint_rows.resize(n_rows_, n_solved);
+    system_.constraint_rows.setFromTriplets(rows_.begin(), rows_.end());
     return std::move(system_);
   }
 
@@ -58,6 +63,27 @@ class Assembler {
   std::vector<std::vector<Term>> map_;  // full coordinate → terms in solved coordinates
   std::vector<std::vector<int>> shaft_nodes_;  // per shaft: full offsets of its nodes, gear to pinion
   Eigen::VectorXd mass_full_;  // the diagonal of M on the full coordinates
+  std::vector<Eigen::Triplet<double>> rows_;  // System::constraint_rows
+  int n_rows_ = 0;
+
+  /// Records the deformation rows of a spring element with local stiffness k on the full
+  /// coordinates `dofs`: the eigenvectors of k with non-zero eigenvalues, mapped through T.
+  template <typename Matrix>
+  void add_constraint_rows(const std::vector<int>& dofs, const Matrix& k) {
+    const int m = static_cast<int>(dofs.size());
+    Eigen::MatrixXd local = k;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(local);
+    const double top = eig.eigenvalues().cwiseAbs().maxCoeff();
+    for (int r = 0; r < m; ++r) {
+      if (!(eig.eigenvalues()(r) > 1e-12 * top)) continue;
+      std::map<int, double> row;
+      for (int a = 0; a < m; ++a)
+        for (const Term& t : map_[dofs[a]]) row[t.solved] += t.coefficient * eig.eigenvectors()(a, r);
+      for (const auto& [col, value] : row)
+        if (value != 0.0) rows_.emplace_back(n_rows_, col, value);
+      ++n_rows_;
+    }
+  }
 
   /// diag(Tᵀ M T). The quasi-rigid shaft's lever arms are measured from the mass centre of its
   /// two lumped ends, so Tᵀ M T is diagonal; its off-diagonal terms are checked in debug builds.
@@ -163,6 +189,14 @@ class Assembler {
     shaft_nodes_[i] = {system_.body_offset[2 * i + 1], system_.body_offset[2 * i + 2]};
   }
 
+  /// K += Tᵀ k T for the symmetric positive semi-definite stiffness k of one spring element on
+  /// the full coordinates `dofs`, and its deformation rows.
+  template <typename Matrix>
+  void add_element(const std::vector<int>& dofs, const Matrix& k) {
+    add(system_.stiffness, dofs, k);
+    add_constraint_rows(dofs, k);
+  }
+
   /// target += Tᵀ k T for a symmetric k on the full coordinates `dofs`.
   template <typename Matrix>
   void add(Eigen::MatrixXd& target, const std::vector<int>& dofs, const Matrix& k) {
@@ -176,9 +210,10 @@ class Assembler {
             target(ta.solved, tb.solved) += ta.coefficient * tb.coefficient * value;
       }
   }
-  /// K += Tᵀ diag(d) T on the full coordinates `dofs`.
+  /// K += Tᵀ diag(d) T on the full coordinates `dofs`: one spring per non-zero entry.
   void add_diagonal_stiffness(const std::vector<int>& dofs, const Eigen::VectorXd& d) {
-    add(system_.stiffness, dofs, Eigen::MatrixXd(d.asDiagonal()));
+    for (std::size_t a = 0; a < dofs.size(); ++a)
+      if (d(a) != 0.0) add_element({dofs[a]}, Eigen::Matrix<double, 1, 1>(d(a)));
   }
   /// M_full += diag(d) on the full coordinates `dofs`.
   void add_mass(const std::vector<int>& dofs, const Eigen::VectorXd& d) {
@@ -209,7 +244,7 @@ class Assembler {
       std::vector<int> dofs = range(system_.body_offset[2 * i], 6);
       const auto gear = range(system_.body_offset[2 * i + 1], 6);
       dofs.insert(dofs.end(), gear.begin(), gear.end());
-      add(system_.stiffness, dofs, Eigen::MatrixXd(pair.stiffness * pair.coupling * pair.coupling.transpose()));
+      add_element(dofs, Eigen::MatrixXd(pair.stiffness * pair.coupling * pair.coupling.transpose()));
       system_.mesh_coupling.push_back(pair.coupling);
       system_.mesh_stiffness.push_back(pair.stiffness);
     }
@@ -218,7 +253,7 @@ class Assembler {
   void add_rotor(int rotor_index, int body_theta_x, const Inertia& rotor) {
     Eigen::Matrix2d k;
     k << 1.0, -1.0, -1.0, 1.0;
-    add(system_.stiffness, {rotor_index, body_theta_x}, Eigen::Matrix2d(rotor.stiffness * k));
+    add_element({rotor_index, body_theta_x}, Eigen::Matrix2d(rotor.stiffness * k));
     add_mass({rotor_index}, Eigen::VectorXd::Constant(1, rotor.inertia));
   }
 
@@ -246,7 +281,7 @@ class Assembler {
         add_mass(range(nodes[e], 6), m);
         add_mass(range(nodes[e + 1], 6), m);
         if (s.model == ShaftModel::timoshenko) {
-          add(system_.stiffness, dofs, timoshenko_stiffness(s.section, le));
+          add_element(dofs, timoshenko_stiffness(s.section, le));
         } else {
           // The paper's K_C: elastic in u_x and θ_x only; bending is taken away by T.
           Eigen::Matrix<double, 12, 12> k = Eigen::Matrix<double, 12, 12>::Zero();
@@ -254,7 +289,7 @@ class Assembler {
           const double torsion = s.section.shear_modulus * s.section.polar_moment / s.length;
           k(0, 0) = k(6, 6) = axial, k(0, 6) = k(6, 0) = -axial;
           k(3, 3) = k(9, 9) = torsion, k(3, 9) = k(9, 3) = -torsion;
-          add(system_.stiffness, dofs, k);
+          add_element(dofs, k);
         }
       }
     }

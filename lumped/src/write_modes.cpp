@@ -50,7 +50,9 @@ std::string modes_table(const ModesReport& r) {
       << " flexible\n";
   out << "max relative residual " << scientific(modes.max_residual) << ", |Phi^T M Phi - I| "
       << scientific(modes.orthogonality_error) << ", status " << lumped::to_string(modes.status)
-      << "\n\n";
+      << "\n";
+  out << modes.precision << " precision, omega^2 range " << scientific(modes.condition)
+      << ", frequencies keep >= " << fixed(modes.min_digits, 1) << " significant digits\n\n";
   char line[512];
   std::snprintf(line, sizeof line, "%5s %12s  %-10s  %-14s %-14s %-14s %-16s %s\n", "mode", "f (Hz)",
                 "family", kFamilyColumn[0], kFamilyColumn[1], kFamilyColumn[2], kFamilyColumn[3],
@@ -92,6 +94,10 @@ std::string modes_json(const ModesReport& r) {
   j["eigenvalues_rad2_per_s2"] =
       std::vector<double>(modes.eigenvalues.data(), modes.eigenvalues.data() + modes.n_modes());
   j["rigid_body_modes"] = modes.n_rigid;
+  j["precision"] = modes.precision;
+  j["condition"] = modes.condition;
+  j["min_digits"] = modes.min_digits;
+  j["digits"] = std::vector<double>(modes.digits.data(), modes.digits.data() + modes.n_modes());
   j["max_residual"] = modes.max_residual;
   j["orthogonality_error"] = modes.orthogonality_error;
   j["status"] = lumped::to_string(modes.status);
@@ -130,12 +136,12 @@ std::string modes_csv(const ModesReport& r) {
   const auto& modes = *r.modes;
   const auto& classes = *r.classes;
   std::ostringstream out;
-  out << "mode,frequency_hz,rigid,dominant,share_axial,share_transverse,share_torsional,"
+  out << "mode,frequency_hz,digits,rigid,dominant,share_axial,share_transverse,share_torsional,"
          "share_tilt,u_x,u_y_u_z,theta_x,theta_y_theta_z,mesh_strain_energy\n";
   for (int m = 0; m < modes.n_modes(); ++m) {
     const auto& c = classes[m];
     out << m + 1 << ',' << lumped::format_number(modes.frequencies_hz(m)) << ','
-        << (c.rigid ? "true" : "false") << ',' << c.dominant;
+        << fixed(modes.digits(m), 1) << ',' << (c.rigid ? "true" : "false") << ',' << c.dominant;
     for (double s : c.energy_share) out << ',' << lumped::format_number(s);
     for (const auto& l : c.locations) out << ',' << csv_quote(lumped::format_locations(l));
     out << ',' << csv_quote(lumped::format_mesh_energy(c));

@@ -61,7 +61,9 @@ TEST(Cli, ModesWritesJsonWithTheDocumentedKeys) {
   std::ifstream csv_in(csv);
   std::string header;
   std::getline(csv_in, header);
-  EXPECT_EQ(header.rfind("mode,frequency_hz,rigid,dominant", 0), 0u);
+  EXPECT_EQ(header.rfind("mode,frequency_hz,digits,rigid,dominant", 0), 0u);
+  EXPECT_EQ(j["precision"], "double");
+  EXPECT_GT(j["min_digits"].get<double>(), 10.0);
   int rows = 0;
   for (std::string line; std::getline(csv_in, line);) ++rows;
   EXPECT_EQ(rows, 30);

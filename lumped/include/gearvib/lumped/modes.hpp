@@ -12,10 +12,15 @@ namespace gearvib::lumped {
 
 /// Options of solve_modes().
 struct ModalOptions {
-  /// A mode is a rigid-body mode when ω² ≤ rigid_tolerance · ω²_max. Relative to the spectrum,
-  /// never an absolute frequency: a dense symmetric eigensolver resolves ω² only to about
-  /// ε · ω²_max (ε = 2.2e-16), so below this bound a computed ω² is indistinguishable from 0.
-  double rigid_tolerance = 1e-11;
+  /// Take the number of rigid-body modes from the structure of K (structural_rigid_modes(),
+  /// independent of stiffness magnitudes); false counts the eigenvalues below the resolution.
+  bool check_null_space = true;
+  /// Re-solve in long double (64-bit mantissa) when double keeps fewer than
+  /// `fallback_digits` digits on some flexible mode or cannot separate it from zero.
+  bool extended_precision = true;
+  double fallback_digits = 8.0;
+  /// Below this many significant digits on any flexible frequency the result is `inaccurate`.
+  double min_digits = 6.0;
   /// Above this max relative residual or M-orthogonality error the result is `inaccurate`.
   double accuracy_tolerance = 1e-9;
 };
@@ -32,6 +37,12 @@ struct ModalResult {
   Eigen::VectorXd frequencies_hz;  ///< ω/2π, Hz, ascending; exactly 0 for rigid-body modes
   Eigen::MatrixXd shapes;          ///< n_dofs × n_dofs, column r mass-normalised: ΦᵀMΦ = I
   int n_rigid = 0;                 ///< rigid-body modes: the first n_rigid columns
+  /// Estimated significant digits of each frequency: −log10(n ε ω²_max / (2 ω_r²)), the
+  /// dense solver's absolute eigenvalue error n ε ω²_max relative to the mode (0 for rigid).
+  Eigen::VectorXd digits;
+  double min_digits = 0.0;    ///< the least over flexible modes (16 when there are none)
+  double condition = 1.0;     ///< ω²_max / ω²_min over flexible modes
+  std::string precision = "double";  ///< arithmetic of the solve: "double" or "long double"
   double max_residual = 0.0;  ///< max_r ‖Kφ_r − ω_r²Mφ_r‖ / (‖K‖_F ‖φ_r‖)
   double orthogonality_error = 0.0;  ///< max |ΦᵀMΦ − I|
   ModalStatus status = ModalStatus::success;
@@ -41,9 +52,17 @@ struct ModalResult {
   bool is_rigid(int mode) const { return mode < n_rigid; }
 };
 
+/// The number of rigid-body modes, dim null(K), from the rank of the system's stiffness-free
+/// constraint rows (rotations scaled by the mean pitch radius to lengths), by column-pivoted
+/// QR with threshold 1e-10: independent of how stiff each spring is, so a 1e13 N/m mesh beside
+/// a 1e2 N m/rad coupling does not blur it.
+int structural_rigid_modes(const System& system);
+
 /// Solves the dense symmetric eigenproblem (K − ω²M)φ = 0 for all modes. M is diagonal, so it
 /// solves M^{-1/2} K M^{-1/2} v = ω² v (Eigen's SelfAdjointEigenSolver, tridiagonal QR) and
 /// φ = M^{-1/2} v: the symmetric scaling also equilibrates translations against rotations.
+/// The first structural_rigid_modes() modes are the rigid-body ones. When double precision
+/// cannot resolve a flexible mode (see ModalOptions) it solves again in long double.
 /// Never throws for numerical trouble: a failed or inaccurate solve says so in status/message.
 ModalResult solve_modes(const System& system, const ModalOptions& options = {});
 

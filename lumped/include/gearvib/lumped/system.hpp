@@ -40,6 +40,10 @@ struct System {
   /// bodies 2i and 2i+1, and k_m,i in N/m.
   std::vector<Eigen::Matrix<double, 12, 1>> mesh_coupling;
   std::vector<double> mesh_stiffness;
+  /// The stiffness-free deformation rows of every spring element (bearing components, meshes,
+  /// couplings, shaft elements), unit length, on the solved coordinates: K = Σ k_e b_e b_eᵀ
+  /// over them with k_e > 0, so null(K) = null(B) whatever the stiffness magnitudes.
+  Eigen::SparseMatrix<double> constraint_rows;
   int engine_index = 0;  ///< engine.theta_x in the full vector
   int load_index = 0;    ///< load.theta_x in the full vector
 
