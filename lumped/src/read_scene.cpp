@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <climits>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -33,11 +34,31 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
   return row[b.size()];
 }
 
+/// User text made safe for a one-line message: control characters escaped, long text cut.
+std::string printable(std::string_view text) {
+  std::string out;
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '\n') out += "\\n";
+    else if (c == '\r') out += "\\r";
+    else if (c == '\t') out += "\\t";
+    else if (c < 0x20 || c == 0x7f) {
+      char buffer[8];
+      std::snprintf(buffer, sizeof buffer, "\\x%02x", c);
+      out += buffer;
+    } else {
+      out += ch;
+    }
+    if (out.size() > 60) return out.substr(0, 57) + "...";
+  }
+  return out;
+}
+
 /// The TOML text of a value, shortened for a one-line message.
 std::string value_text(const toml::node& node) {
   std::ostringstream out;
   if (const auto* s = node.as_string()) {
-    out << '"' << s->get() << '"';
+    out << '"' << printable(s->get()) << '"';
   } else if (const auto* d = node.as_floating_point()) {
     out << format_number(d->get());
   } else if (const auto* i = node.as_integer()) {
@@ -179,7 +200,7 @@ class SceneReader {
           best_distance = d;
         }
       }
-      std::string sentence = join(path, name) + ": unknown key";
+      std::string sentence = join(path, printable(name)) + ": unknown key";
       if (!best.empty()) sentence += " (did you mean '" + std::string(best) + "'?)";
       sentence += "; ";
       sentence += path.empty() ? "the top level" : path;
@@ -299,7 +320,7 @@ class SceneReader {
       names += "\"" + std::string(name) + "\"";
     }
     const std::string p = join(path, key);
-    fail(line_of(p), p + " = \"" + *text + "\": must be " + names);
+    fail(line_of(p), p + " = \"" + printable(*text) + "\": must be " + names);
   }
 
   template <std::size_t N>
