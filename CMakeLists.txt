@@ -20,6 +20,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
 
 # 256-bit reference solves of the stability suite (Debian libmpfrc++-dev, MPFR, GMP).
 find_path(MPREAL_INCLUDE_DIR mpreal.h)
@@ -33,9 +34,25 @@ endif()
 add_feature_info(mpfr GEARVIB_HAVE_MPFR "256-bit reference of the stability suite (libmpfrc++-dev)")
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 flags Eigen's AVX-512 intrinsics as maybe-uninitialized (a known false positive).
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
+# The programs are built on the machine that runs them (scripts/build.sh, CI): where its CPU
+# has AVX2 and FMA, use them (Eigen's dense kernels and the response kernel run about twice as
+# fast). AVX-512 is left out: GCC 12 miscompiles-or-warns on Eigen 3.4's AVX-512 paths.
+option(GEARVIB_VECTORIZE "Use AVX2 and FMA when this machine has them" ON)
+if(GEARVIB_VECTORIZE AND EXISTS /proc/cpuinfo)
+  file(READ /proc/cpuinfo GEARVIB_CPUINFO)
+  if(GEARVIB_CPUINFO MATCHES " avx2" AND GEARVIB_CPUINFO MATCHES " fma")
+    add_compile_options(-mavx2 -mfma)
+    set(GEARVIB_AVX2 ON)
+  endif()
+endif()
+add_feature_info(avx2 GEARVIB_AVX2 "AVX2 and FMA code paths")
 
-add_subdirectory(lumped)
 add_subdirectory(compare)
+add_subdirectory(lumped)
 add_subdirectory(fem)
 add_subdirectory(apps/gearvib)
 

@@ -7,10 +7,14 @@ add_library(gearvib_lumped
   src/system.cpp
   src/modes.cpp
   src/classify.cpp
-  src/write_modes.cpp)
+  src/write_modes.cpp
+  src/response.cpp
+  src/plot_svg.cpp
+  src/scene_path.cpp
+  src/sweep.cpp)
 add_library(gearvib::lumped ALIAS gearvib_lumped)
 target_include_directories(gearvib_lumped PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(gearvib_lumped
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen gearvib::compare Threads::Threads
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

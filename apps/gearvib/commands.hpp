@@ -3,6 +3,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -23,5 +24,43 @@ struct ModesOptions {
 
 void add_modes_command(CLI::App& app, ModesOptions& options);
 int run_modes(const ModesOptions& options);
+
+/// Options of `gearvib response`.
+struct ResponseCommandOptions {
+  std::string scene;
+  double from = 10.0, to = 5000.0, step = 0.0;
+  int points = 1000;
+  std::string axis = "mesh", method = "modal";
+  int modes = -1;
+  std::vector<std::string> outputs;
+  int excite = 0;  ///< 1-based mesh, 0 = all
+  std::vector<int> harmonics;
+  bool unit_error = false;
+  double damping = -1.0;
+  std::string csv, svg;
+  bool quiet = false;
+};
+
+void add_response_command(CLI::App& app, ResponseCommandOptions& options);
+int run_response(const ResponseCommandOptions& options);
+
+/// Options of `gearvib sweep`.
+struct SweepCommandOptions {
+  std::string scene;
+  std::vector<std::string> sets, measures;
+  std::string band = "1000:3000";
+  double band_step = 2.0;
+  std::string axis = "excitation";
+  int excite = 0;
+  std::vector<int> harmonics;
+  bool unit_error = false;
+  double damping = -1.0;
+  int frequencies = 0, threads = 0;
+  std::string csv, plot;
+  bool quiet = false, timing = false;
+};
+
+void add_sweep_command(CLI::App& app, SweepCommandOptions& options);
+int run_sweep(const SweepCommandOptions& options);
 
 }  // namespace gearvib::app

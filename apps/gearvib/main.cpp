@@ -15,6 +15,10 @@ int main(int argc, char** argv) {
 
   gearvib::app::ModesOptions modes_options;
   gearvib::app::add_modes_command(app, modes_options);
+  gearvib::app::ResponseCommandOptions response_options;
+  gearvib::app::add_response_command(app, response_options);
+  gearvib::app::SweepCommandOptions sweep_options;
+  gearvib::app::add_sweep_command(app, sweep_options);
 
   try {
     app.parse(argc, argv);
@@ -32,6 +36,8 @@ int main(int argc, char** argv) {
 
   try {
     if (app.got_subcommand("modes")) return gearvib::app::run_modes(modes_options);
+    if (app.got_subcommand("response")) return gearvib::app::run_response(response_options);
+    if (app.got_subcommand("sweep")) return gearvib::app::run_sweep(sweep_options);
   } catch (const gearvib::io::InputError& e) {
     std::cerr << "gearvib: error: " << e.what() << "\n";
     return gearvib::app::kExitBadInput;

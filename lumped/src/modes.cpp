@@ -21,7 +21,7 @@ const char* to_string(ModalStatus status) {
 
 int structural_rigid_modes(const System& system) {
   const int n = system.n_dofs();
-  if (system.constraint_rows.rows() == 0) return n;
+  if (system.constraint_rows.rows() == 0) return system.constraint_rows.cols() == n ? n : -1;
   double length = 0.0;
   for (double r : system.body_radius) length += r;
   length = system.body_radius.empty() ? 1.0 : length / system.body_radius.size();
@@ -125,16 +125,18 @@ ModalResult solve_modes(const System& system, const ModalOptions& options) {
   for (int r = result.n_rigid; r < n; ++r)
     result.frequencies_hz(r) = std::sqrt(std::max(result.eigenvalues(r), 0.0)) / (2.0 * M_PI);
 
-  const double k_norm = K.norm();
-  const Eigen::MatrixXd residual =
-      K * result.shapes - m.asDiagonal() * result.shapes * result.eigenvalues.asDiagonal();
-  for (int r = 0; r < n; ++r) {
-    const double denominator = k_norm * result.shapes.col(r).norm();
-    if (denominator > 0.0)
-      result.max_residual = std::max(result.max_residual, residual.col(r).norm() / denominator);
+  if (options.diagnostics) {
+    const double k_norm = K.norm();
+    const Eigen::MatrixXd residual =
+        K * result.shapes - m.asDiagonal() * result.shapes * result.eigenvalues.asDiagonal();
+    for (int r = 0; r < n; ++r) {
+      const double denominator = k_norm * result.shapes.col(r).norm();
+      if (denominator > 0.0)
+        result.max_residual = std::max(result.max_residual, residual.col(r).norm() / denominator);
+    }
+    const Eigen::MatrixXd gram = result.shapes.transpose() * m.asDiagonal() * result.shapes;
+    result.orthogonality_error = (gram - Eigen::MatrixXd::Identity(n, n)).cwiseAbs().maxCoeff();
   }
-  const Eigen::MatrixXd gram = result.shapes.transpose() * m.asDiagonal() * result.shapes;
-  result.orthogonality_error = (gram - Eigen::MatrixXd::Identity(n, n)).cwiseAbs().maxCoeff();
 
   // A clearly negative ω² cannot come from a positive semi-definite K.
   const double top = result.eigenvalues.cwiseAbs().maxCoeff();

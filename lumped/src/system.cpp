@@ -36,7 +36,8 @@ struct Term {
 /// coordinates straight into the solved coordinates (Tᵀ k T, term by term).
 class Assembler {
  public:
-  explicit Assembler(const GearTrain& train) : train_(train) { layout(); }
+  explicit Assembler(const GearTrain& train, bool with_meshes = true)
+      : train_(train), with_meshes_(with_meshes) { layout(); }
 
   System build() {
     const int n_solved = static_cast<int>(system_.coordinates.size());
@@ -59,6 +60,7 @@ class Assembler {
 
  private:
   const GearTrain& train_;
+  bool with_meshes_ = true;
   System system_;
   std::vector<std::vector<Term>> map_;  // full coordinate → terms in solved coordinates
   std::vector<std::vector<int>> shaft_nodes_;  // per shaft: full offsets of its nodes, gear to pinion
@@ -241,12 +243,13 @@ class Assembler {
   void add_meshes() {
     for (int i = 0; i < train_.n_meshes(); ++i) {
       const MeshPair& pair = train_.meshes[i];
+      system_.mesh_coupling.push_back(pair.coupling);
+      system_.mesh_stiffness.push_back(pair.stiffness);
+      if (!with_meshes_) continue;
       std::vector<int> dofs = range(system_.body_offset[2 * i], 6);
       const auto gear = range(system_.body_offset[2 * i + 1], 6);
       dofs.insert(dofs.end(), gear.begin(), gear.end());
       add_element(dofs, Eigen::MatrixXd(pair.stiffness * pair.coupling * pair.coupling.transpose()));
-      system_.mesh_coupling.push_back(pair.coupling);
-      system_.mesh_stiffness.push_back(pair.stiffness);
     }
   }
 
@@ -299,6 +302,25 @@ class Assembler {
 }  // namespace
 
 System assemble(const GearTrain& train) { return Assembler(train).build(); }
+
+Eigen::MatrixXd stiffness_without_meshes(const GearTrain& train) {
+  return Assembler(train, /*with_meshes=*/false).build().stiffness;
+}
+
+void set_meshes(System& system, const Eigen::MatrixXd& base, const GearTrain& train) {
+  system.stiffness = base;
+  for (int i = 0; i < train.n_meshes(); ++i) {
+    const MeshPair& pair = train.meshes[i];
+    system.mesh_coupling[i] = pair.coupling;
+    system.mesh_stiffness[i] = pair.stiffness;
+    Eigen::VectorXd full = Eigen::VectorXd::Zero(system.n_full_dofs());
+    full.segment<6>(system.body_offset[2 * i]) = pair.coupling.head<6>();
+    full.segment<6>(system.body_offset[2 * i + 1]) = pair.coupling.tail<6>();
+    const Eigen::VectorXd v = system.expansion.transpose() * full;
+    system.stiffness.noalias() += pair.stiffness * v * v.transpose();
+  }
+  system.constraint_rows = Eigen::SparseMatrix<double>();
+}
 
 
 Eigen::MatrixXd mesh_deflections(const System& system, const Eigen::MatrixXd& full) {

@@ -23,6 +23,8 @@ struct ModalOptions {
   double min_digits = 6.0;
   /// Above this max relative residual or M-orthogonality error the result is `inaccurate`.
   double accuracy_tolerance = 1e-9;
+  /// Compute max_residual and orthogonality_error (two O(n³) products); sweeps may skip them.
+  bool diagnostics = true;
 };
 
 /// How a modal solve ended.
@@ -55,7 +57,8 @@ struct ModalResult {
 /// The number of rigid-body modes, dim null(K), from the rank of the system's stiffness-free
 /// constraint rows (rotations scaled by the mean pitch radius to lengths), by column-pivoted
 /// QR with threshold 1e-10: independent of how stiff each spring is, so a 1e13 N/m mesh beside
-/// a 1e2 N m/rad coupling does not blur it.
+/// a 1e2 N m/rad coupling does not blur it. −1 when the system carries no constraint rows
+/// (after set_meshes()); solve_modes() then counts eigenvalues below its resolution.
 int structural_rigid_modes(const System& system);
 
 /// Solves the dense symmetric eigenproblem (K − ω²M)φ = 0 for all modes. M is diagonal, so it

@@ -56,6 +56,15 @@ struct System {
 /// (axial and torsional springs, then T). Cost O(n_dofs²) for the dense K.
 System assemble(const GearTrain& train);
 
+/// K without the mesh springs: the part of K that position angles, pressure and helix angles
+/// and mesh stiffnesses leave unchanged. Same layout as assemble(train).
+Eigen::MatrixXd stiffness_without_meshes(const GearTrain& train);
+
+/// Replaces the mesh springs of `system` by those of `train` (same bodies, shafts and layout;
+/// only mesh angles or stiffnesses differ): K = `base` + Σ k_m,i (Tᵀw_i)(Tᵀw_i)ᵀ. The constraint
+/// rows are dropped, so solve_modes() falls back to counting rigid modes by eigenvalue.
+void set_meshes(System& system, const Eigen::MatrixXd& base, const GearTrain& train);
+
 /// δ_i = w_i · {u_p,i, u_g,i} of every mesh for full-coordinate vectors (columns of `full`):
 /// n_meshes × full.cols().
 Eigen::MatrixXd mesh_deflections(const System& system, const Eigen::MatrixXd& full);

@@ -1,0 +1,156 @@
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "commands.hpp"
+#include "gearvib/lumped/plot_svg.hpp"
+#include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/lumped/sweep.hpp"
+#include "gearvib/lumped/write_modes.hpp"
+
+namespace gearvib::app {
+
+void add_sweep_command(CLI::App& app, SweepCommandOptions& o) {
+  auto* cmd = app.add_subcommand("sweep", "1-D or 2-D study over numeric scene keys: natural "
+                                          "frequencies, peak mesh forces, mesh powers, output peaks");
+  cmd->add_option("scene", o.scene, "scene file (TOML)")->required();
+  cmd->add_option("--set", o.sets, "PATH=FROM:TO:STEP, e.g. mesh[3].position_angle=0:360:1 (once or twice)")
+      ->required();
+  cmd->add_option("--measure", o.measures,
+                  "frequencies, peak_force:I, power:I, power, peak:OUTPUT (repeatable)")->required();
+  cmd->add_option("--band", o.band, "FROM:TO band of the response measures, Hz (default 1000:3000)");
+  cmd->add_option("--band-step", o.band_step, "frequency resolution in the band, Hz (default 2)");
+  cmd->add_option("--axis", o.axis, "band axis: excitation frequency (default) or mesh-1 mesh frequency")
+      ->check(CLI::IsMember({"mesh", "excitation"}));
+  cmd->add_option("--excite", o.excite, "excite mesh I alone (1-based; default all)");
+  cmd->add_option("--harmonics", o.harmonics, "only these harmonics")->delimiter(',');
+  cmd->add_flag("--unit-error", o.unit_error, "1 m error amplitudes (harmonic 1 where the scene has none)");
+  cmd->add_option("--damping", o.damping, "modal damping ratio (default the scene's)");
+  cmd->add_option("--frequencies", o.frequencies, "frequencies: the lowest N flexible modes (default all)");
+  cmd->add_option("--threads", o.threads, "worker threads (default all cores)");
+  cmd->add_option("--csv", o.csv, "write the result table as CSV");
+  cmd->add_option("--plot", o.plot, "write PREFIX<measure>.svg: lines for 1-D, heat maps for 2-D");
+  cmd->add_flag("--timing", o.timing, "print the time spent per stage");
+  cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors");
+}
+
+int run_sweep(const SweepCommandOptions& o) {
+  const lumped::Scene scene = io::read_scene(o.scene);
+  lumped::SweepOptions s;
+  try {
+    for (const auto& set : o.sets) {
+      const auto eq = set.find('=');
+      if (eq == std::string::npos) throw std::invalid_argument("--set " + set + ": expected PATH=FROM:TO:STEP");
+      s.parameters.push_back({set.substr(0, eq), lumped::parse_range(set.substr(eq + 1))});
+    }
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError(std::string("--set: ") + e.what());
+  }
+  const auto colon = o.band.find(':');
+  try {
+    if (colon == std::string::npos) throw std::invalid_argument("");
+    s.band_from = std::stod(o.band.substr(0, colon));
+    s.band_to = std::stod(o.band.substr(colon + 1));
+  } catch (const std::exception&) {
+    throw io::InputError("--band " + o.band + ": expected FROM:TO in Hz");
+  }
+  s.band_step = o.band_step;
+  s.measures = o.measures;
+  s.axis = o.axis == "mesh" ? lumped::Axis::mesh_frequency : lumped::Axis::excitation;
+  s.excite = o.excite - 1;
+  s.harmonics = o.harmonics;
+  s.unit_error = o.unit_error;
+  if (o.damping >= 0.0) s.damping = o.damping;
+  s.n_frequencies = o.frequencies;
+  s.threads = o.threads;
+  const bool bar = !o.quiet && isatty(STDERR_FILENO);
+  auto progress = [&](long done, long total) {
+    if (!bar) return;
+    const int width = 40, filled = static_cast<int>(width * done / std::max(1L, total));
+    std::fprintf(stderr, "\r[%s%s] %3d%% %ld/%ld points", std::string(filled, '#').c_str(),
+                 std::string(width - filled, ' ').c_str(), static_cast<int>(100 * done / std::max(1L, total)), done, total);
+    if (done == total) std::fprintf(stderr, "\n");
+  };
+  lumped::SweepResult r;
+  try {
+    r = lumped::sweep(scene, s, progress);
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError(o.scene + ": " + e.what());
+  }
+
+  if (!o.csv.empty()) {
+    std::ostringstream csv;
+    for (std::size_t c = 0; c < r.columns.size(); ++c) csv << (c ? "," : "") << r.columns[c];
+    csv << '\n';
+    for (Eigen::Index p = 0; p < r.table.rows(); ++p) {
+      for (Eigen::Index c = 0; c < r.table.cols(); ++c) csv << (c ? "," : "") << lumped::format_number(r.table(p, c));
+      csv << '\n';
+    }
+    io::write_output(o.csv, csv.str(), {o.scene});
+  }
+  const int n_par = static_cast<int>(s.parameters.size());
+  if (!o.plot.empty()) {
+    const std::string title = scene.title.empty() ? o.scene : scene.title;
+    if (n_par == 1) {
+      const Eigen::VectorXd x = r.table.col(0);
+      std::vector<io::Series> freq;
+      for (int c = 1; c < static_cast<int>(r.columns.size()); ++c) {
+        const std::string& name = r.columns[c];
+        if (name[0] == 'f' && name.find("_hz") != std::string::npos) {
+          freq.push_back({name, x, r.table.col(c)});
+        } else {
+          io::write_output(o.plot + name + ".svg",
+                           io::line_plot_svg(title, s.parameters[0].path, name, {{name, x, r.table.col(c)}}, true), {o.scene});
+        }
+      }
+      if (!freq.empty())
+        io::write_output(o.plot + "frequencies.svg",
+                         io::line_plot_svg(title + ": tracked natural frequencies", s.parameters[0].path,
+                                           "natural frequency (Hz)", freq, false), {o.scene});
+    } else {
+      const auto& p0 = s.parameters[0].values;
+      const auto& p1 = s.parameters[1].values;
+      const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(p1.data(), static_cast<Eigen::Index>(p1.size()));
+      const Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(p0.data(), static_cast<Eigen::Index>(p0.size()));
+      for (int c = 2; c < static_cast<int>(r.columns.size()); ++c) {
+        Eigen::MatrixXd grid(y.size(), x.size());
+        for (Eigen::Index i = 0; i < y.size(); ++i)
+          for (Eigen::Index j = 0; j < x.size(); ++j) grid(i, j) = r.table(i * x.size() + j, c);
+        io::write_output(o.plot + r.columns[c] + ".svg",
+                         io::heat_map_svg(title, s.parameters[1].path, s.parameters[0].path, r.columns[c], x, y, grid),
+                         {o.scene});
+      }
+    }
+  }
+  if (!o.quiet) {
+    std::printf("%ld points in %.2f s wall; %d failed%s%s\n", static_cast<long>(r.table.rows()), r.wall_seconds,
+                r.n_failed, r.n_failed ? ", first: " : "", r.first_failure.c_str());
+    for (std::size_t c = n_par; c < r.columns.size(); ++c) {
+      Eigen::Index lo = 0, hi = 0;
+      const Eigen::VectorXd col = r.table.col(static_cast<Eigen::Index>(c));
+      if (col.hasNaN()) continue;
+      const double min = col.minCoeff(&lo), max = col.maxCoeff(&hi);
+      std::printf("  %-22s min %.5g at %s, max %.5g at %s\n", r.columns[c].c_str(), min,
+                  [&](Eigen::Index p) {
+                    std::string at;
+                    for (int k = 0; k < n_par; ++k) at += (k ? ", " : "") + r.columns[k] + " = " + lumped::format_number(r.table(p, k));
+                    return at;
+                  }(lo).c_str(),
+                  max,
+                  [&](Eigen::Index p) {
+                    std::string at;
+                    for (int k = 0; k < n_par; ++k) at += (k ? ", " : "") + r.columns[k] + " = " + lumped::format_number(r.table(p, k));
+                    return at;
+                  }(hi).c_str());
+    }
+  }
+  if (o.timing)
+    std::printf("time per stage (thread-seconds): model %.3f, eigen-solve %.3f, response %.3f, reduction %.3f\n",
+                r.timing.model, r.timing.eigen, r.timing.response, r.timing.reduction);
+  return r.n_failed ? kExitFailure : kExitSuccess;
+}
+
+}  // namespace gearvib::app

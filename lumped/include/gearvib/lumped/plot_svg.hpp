@@ -1,0 +1,28 @@
+#pragma once
+/// \file
+/// Self-contained SVG plots: line plots (linear or log y) and heat maps with a colour bar.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace gearvib::io {
+
+/// One curve of a line plot.
+struct Series {
+  std::string label;
+  Eigen::VectorXd x, y;
+};
+
+/// A line plot with labelled axes; `log_y` plots log10 of positive values (others dropped).
+std::string line_plot_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
+                          const std::vector<Series>& series, bool log_y);
+
+/// A heat map of `values` (rows along y, columns along x) over the grid `x` × `y`, with a
+/// colour bar labelled `value_label`.
+std::string heat_map_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
+                         const std::string& value_label, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                         const Eigen::MatrixXd& values);
+
+}  // namespace gearvib::io

@@ -1,0 +1,98 @@
+#pragma once
+/// \file
+/// Forced response to transmission-error excitation (the paper's Section 2, end): direct
+/// solution of (K − ω²M + iωC)U = F with modal damping, or modal expansion.
+
+#include <complex>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "gearvib/lumped/modes.hpp"
+#include "gearvib/lumped/scene.hpp"
+#include "gearvib/lumped/system.hpp"
+
+namespace gearvib::lumped {
+
+/// One harmonic of one mesh's static transmission error: e_j,k = amplitude · exp(iΦ).
+struct ErrorComponent {
+  int mesh = 0;                       ///< j, 0-based
+  int harmonic = 1;                   ///< k
+  std::complex<double> amplitude;     ///< m, complex (phase Φ_j,k)
+  double frequency_ratio = 1.0;       ///< excitation frequency = frequency_ratio · x
+};
+
+/// What the x-axis of a response is.
+enum class Axis {
+  mesh_frequency,  ///< x = mesh-1 mesh frequency; harmonic k of mesh j excites at k f_m,j(x)
+  excitation,      ///< x = the excitation frequency of every component
+};
+
+/// f_m,j / f_m,1 for every mesh j from the teeth (each counter-shaft turns at the previous
+/// shaft speed × N_p,i/N_g,i; f_m,j = N_p,j × its shaft speed).
+std::vector<double> mesh_frequency_ratios(const Scene& scene);
+
+/// The error components of the scene's [[mesh.transmission_error]] tables: only mesh
+/// `excite` (0-based) when ≥ 0, only the harmonics in `harmonics` when not empty, and with
+/// |e| = 1 m (phase kept) when `unit_error`. Frequency ratios follow `axis`.
+std::vector<ErrorComponent> error_components(const Scene& scene, Axis axis, int excite = -1,
+                                             const std::vector<int>& harmonics = {},
+                                             bool unit_error = false);
+
+/// A response quantity.
+enum class Quantity {
+  displacement,             ///< of a full coordinate (m or rad)
+  velocity,                 ///< iω ×
+  acceleration,             ///< −ω² ×
+  tangential_acceleration,  ///< r_pitch · θ̈_x of a body (m/s²), the paper's r_g,2 θ̈_x,g2
+  transmission_error,       ///< dynamic transmission error δ_i = w_i · u + e_i (m)
+  mesh_force,               ///< F_m,i = k_m,i δ_i (N)
+};
+
+/// One output: a quantity of a full coordinate, a body or a mesh (all 0-based).
+struct Output {
+  Quantity quantity = Quantity::mesh_force;
+  int index = 0;      ///< full coordinate, body, or mesh
+  std::string label;  ///< e.g. `force:1`, `acc:gear2.theta_x`
+  std::string unit;   ///< e.g. `N`, `m/s^2`
+};
+
+/// Parses an output specification: `force:I`, `delta:I` (meshes 1-based), `disp:LABEL`,
+/// `vel:LABEL`, `acc:LABEL` (full coordinate labels as in `full_coordinates`) or
+/// `tangential_acc:BODY` (`gear2`). Throws std::invalid_argument with the rule.
+Output parse_output(const System& system, const std::string& spec);
+
+/// How to solve for the response.
+enum class ResponseMethod { direct, modal };
+
+/// Options of response_magnitudes().
+struct ResponseOptions {
+  ResponseMethod method = ResponseMethod::modal;
+  int n_modes = -1;            ///< modal: the lowest this many modes (rigid ones included); −1 all
+  double damping_ratio = 0.0;  ///< ζ of every flexible mode
+};
+
+/// The complex response U (solved coordinates) to one error component at circular frequency
+/// ω (rad/s): direct LU of K − ω²M + iωC, C = M Φ diag(2ζω_r) Φᵀ M, or modal expansion.
+Eigen::VectorXcd harmonic_response(const System& system, const ModalResult& modes,
+                                   const ErrorComponent& component, double omega,
+                                   const ResponseOptions& options);
+
+/// The complex value of `output` for the response `u` (solved coordinates) to `component` at ω.
+std::complex<double> output_value(const System& system, const Output& output,
+                                  const ErrorComponent& component, const Eigen::VectorXcd& u,
+                                  double omega);
+
+/// |Y(x)| of every output at every x (Hz), harmonics and meshes combined incoherently:
+/// |Y| = sqrt(Σ_c |Y_c(f_c)|²), f_c = frequency_ratio_c · x. outputs × points.
+Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& modes,
+                                    const std::vector<ErrorComponent>& components,
+                                    const std::vector<Output>& outputs, const Eigen::VectorXd& x_hz,
+                                    const ResponseOptions& options);
+
+/// ∫ k |δ|² dx over the grid by the trapezoidal rule: the mesh power P_m,i of the paper
+/// in N·m·Hz = W, with |δ| the incoherent magnitude at each x.
+double band_power(const Eigen::VectorXd& x_hz, const Eigen::VectorXd& delta_magnitude, double stiffness);
+
+}  // namespace gearvib::lumped

@@ -1,0 +1,167 @@
+#include "gearvib/lumped/plot_svg.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace gearvib::io {
+
+namespace {
+
+constexpr int kWidth = 860, kHeight = 520;
+constexpr int kLeft = 90, kRight = 200, kTop = 50, kBottom = 70;
+const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
+                                "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+
+std::string escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else out += c;
+  }
+  return out;
+}
+
+std::string number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+/// About `count` round tick values spanning [lo, hi].
+std::vector<double> ticks(double lo, double hi, int count) {
+  std::vector<double> t;
+  if (!(hi > lo)) return {lo};
+  const double raw = (hi - lo) / count;
+  const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = magnitude;
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (m * magnitude >= raw) {
+      step = m * magnitude;
+      break;
+    }
+  for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) t.push_back(std::abs(v) < 1e-12 * step ? 0.0 : v);
+  return t;
+}
+
+void header(std::ostringstream& s, const std::string& title) {
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kWidth << "\" height=\"" << kHeight
+    << "\" font-family=\"sans-serif\" font-size=\"13\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+    << "<text x=\"" << (kLeft + (kWidth - kLeft - kRight) / 2) << "\" y=\"28\" text-anchor=\"middle\" font-size=\"16\">"
+    << escape(title) << "</text>\n";
+}
+
+void axes(std::ostringstream& s, const std::string& x_label, const std::string& y_label, double x0, double x1,
+          double y0, double y1, bool log_y) {
+  const int w = kWidth - kLeft - kRight, h = kHeight - kTop - kBottom;
+  s << "<rect x=\"" << kLeft << "\" y=\"" << kTop << "\" width=\"" << w << "\" height=\"" << h
+    << "\" fill=\"none\" stroke=\"black\"/>\n";
+  for (double t : ticks(x0, x1, 8)) {
+    const double px = kLeft + (t - x0) / (x1 - x0) * w;
+    s << "<line x1=\"" << px << "\" y1=\"" << kTop << "\" x2=\"" << px << "\" y2=\"" << kTop + h
+      << "\" stroke=\"#ddd\"/><text x=\"" << px << "\" y=\"" << kTop + h + 18 << "\" text-anchor=\"middle\">"
+      << number(t) << "</text>\n";
+  }
+  const std::vector<double> yt = log_y ? [&] {
+    std::vector<double> t;
+    for (double e = std::ceil(y0); e <= y1 + 1e-9; e += std::max(1.0, std::floor((y1 - y0) / 8))) t.push_back(e);
+    return t;
+  }() : ticks(y0, y1, 6);
+  for (double t : yt) {
+    const double py = kTop + h - (t - y0) / (y1 - y0) * h;
+    s << "<line x1=\"" << kLeft << "\" y1=\"" << py << "\" x2=\"" << kLeft + w << "\" y2=\"" << py
+      << "\" stroke=\"#ddd\"/><text x=\"" << kLeft - 6 << "\" y=\"" << py + 4 << "\" text-anchor=\"end\">"
+      << (log_y ? "1e" + number(t) : number(t)) << "</text>\n";
+  }
+  s << "<text x=\"" << kLeft + w / 2 << "\" y=\"" << kHeight - 25 << "\" text-anchor=\"middle\">" << escape(x_label)
+    << "</text>\n<text transform=\"translate(22," << kTop + h / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
+    << escape(y_label) << "</text>\n";
+}
+
+/// Viridis-like colour for t in [0, 1].
+std::string colour(double t) {
+  static const double stops[5][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+  t = std::clamp(t, 0.0, 1.0) * 4.0;
+  const int i = std::min(3, static_cast<int>(t));
+  const double f = t - i;
+  char b[16];
+  std::snprintf(b, sizeof b, "#%02x%02x%02x", static_cast<int>(stops[i][0] + f * (stops[i + 1][0] - stops[i][0])),
+                static_cast<int>(stops[i][1] + f * (stops[i + 1][1] - stops[i][1])),
+                static_cast<int>(stops[i][2] + f * (stops[i + 1][2] - stops[i][2])));
+  return b;
+}
+
+}  // namespace
+
+std::string line_plot_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
+                          const std::vector<Series>& series, bool log_y) {
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  auto yv = [log_y](double v) { return log_y ? (v > 0.0 ? std::log10(v) : NAN) : v; };
+  for (const auto& s : series)
+    for (Eigen::Index i = 0; i < s.x.size(); ++i) {
+      const double y = yv(s.y(i));
+      if (!std::isfinite(y) || !std::isfinite(s.x(i))) continue;
+      x0 = std::min(x0, s.x(i)), x1 = std::max(x1, s.x(i)), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    }
+  if (!(x1 > x0)) x0 -= 0.5, x1 += 0.5;
+  if (!(y1 > y0)) y0 -= 0.5, y1 += 0.5;
+  if (log_y) y0 = std::floor(y0), y1 = std::ceil(y1);
+  else { const double pad = 0.05 * (y1 - y0); y0 -= pad, y1 += pad; }
+  std::ostringstream s;
+  header(s, title);
+  axes(s, x_label, y_label, x0, x1, y0, y1, log_y);
+  const int w = kWidth - kLeft - kRight, h = kHeight - kTop - kBottom;
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const auto& c = series[k];
+    s << "<polyline fill=\"none\" stroke-width=\"1.5\" stroke=\"" << kColours[k % 10] << "\" points=\"";
+    for (Eigen::Index i = 0; i < c.x.size(); ++i) {
+      const double y = yv(c.y(i));
+      if (!std::isfinite(y)) continue;
+      s << number(kLeft + (c.x(i) - x0) / (x1 - x0) * w) << ',' << number(kTop + h - (y - y0) / (y1 - y0) * h) << ' ';
+    }
+    s << "\"/>\n<line x1=\"" << kWidth - kRight + 15 << "\" y1=\"" << kTop + 12 + 20 * k << "\" x2=\""
+      << kWidth - kRight + 40 << "\" y2=\"" << kTop + 12 + 20 * k << "\" stroke-width=\"2\" stroke=\"" << kColours[k % 10]
+      << "\"/><text x=\"" << kWidth - kRight + 46 << "\" y=\"" << kTop + 16 + 20 * k << "\">" << escape(c.label)
+      << "</text>\n";
+  }
+  s << "</svg>\n";
+  return s.str();
+}
+
+std::string heat_map_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
+                         const std::string& value_label, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                         const Eigen::MatrixXd& values) {
+  std::ostringstream s;
+  header(s, title);
+  const double x0 = x.minCoeff(), x1 = x.maxCoeff() > x0 ? x.maxCoeff() : x0 + 1;
+  const double y0 = y.minCoeff(), y1 = y.maxCoeff() > y0 ? y.maxCoeff() : y0 + 1;
+  const double lo = values.minCoeff(), hi = values.maxCoeff() > lo ? values.maxCoeff() : lo + 1;
+  const int w = kWidth - kLeft - kRight, h = kHeight - kTop - kBottom;
+  // Cells are drawn at most 200 × 200 (nearest grid point), so a 361 × 361 map stays small.
+  const int nx = std::min<int>(200, static_cast<int>(x.size())), ny = std::min<int>(200, static_cast<int>(y.size()));
+  const double cw = static_cast<double>(w) / nx, ch = static_cast<double>(h) / ny;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int ci = static_cast<int>(std::lround(i * (x.size() - 1.0) / std::max(1, nx - 1)));
+      const int cj = static_cast<int>(std::lround(j * (y.size() - 1.0) / std::max(1, ny - 1)));
+      s << "<rect x=\"" << number(kLeft + i * cw) << "\" y=\"" << number(kTop + h - (j + 1) * ch) << "\" width=\""
+        << number(cw + 0.6) << "\" height=\"" << number(ch + 0.6) << "\" fill=\""
+        << colour((values(cj, ci) - lo) / (hi - lo)) << "\"/>\n";
+    }
+  axes(s, x_label, y_label, x0, x1, y0, y1, false);
+  const int bx = kWidth - kRight + 30;
+  for (int k = 0; k < 100; ++k)
+    s << "<rect x=\"" << bx << "\" y=\"" << number(kTop + h - (k + 1) * h / 100.0) << "\" width=\"20\" height=\""
+      << number(h / 100.0 + 0.6) << "\" fill=\"" << colour(k / 99.0) << "\"/>\n";
+  for (double t : ticks(lo, hi, 6))
+    s << "<text x=\"" << bx + 26 << "\" y=\"" << number(kTop + h - (t - lo) / (hi - lo) * h + 4) << "\">" << number(t)
+      << "</text>\n";
+  s << "<text transform=\"translate(" << kWidth - 18 << "," << kTop + h / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
+    << escape(value_label) << "</text>\n</svg>\n";
+  return s.str();
+}
+
+}  // namespace gearvib::io

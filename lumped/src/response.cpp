@@ -1,0 +1,291 @@
+#include "gearvib/lumped/response.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <Eigen/LU>
+
+namespace gearvib::lumped {
+
+namespace {
+
+constexpr std::complex<double> kI(0.0, 1.0);
+
+/// w_j on the full coordinates (zero outside pinion j and gear j).
+Eigen::VectorXd full_mesh_vector(const System& system, int mesh) {
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(system.n_full_dofs());
+  w.segment<6>(system.body_offset[2 * mesh]) = system.mesh_coupling[mesh].head<6>();
+  w.segment<6>(system.body_offset[2 * mesh + 1]) = system.mesh_coupling[mesh].tail<6>();
+  return w;
+}
+
+/// F = −k_m,j e_j Tᵀ w_j on the solved coordinates, for e_j = 1.
+Eigen::VectorXd unit_force(const System& system, int mesh) {
+  return -system.mesh_stiffness[mesh] * (system.expansion.transpose() * full_mesh_vector(system, mesh));
+}
+
+/// The row g with output = g · U (solved coordinates) before the ω factor and the e term.
+Eigen::VectorXd output_row(const System& system, const Output& o) {
+  Eigen::VectorXd full = Eigen::VectorXd::Zero(system.n_full_dofs());
+  switch (o.quantity) {
+    case Quantity::displacement:
+    case Quantity::velocity:
+    case Quantity::acceleration: full(o.index) = 1.0; break;
+    case Quantity::tangential_acceleration:
+      full(system.body_offset[o.index] + 3) = system.body_radius[o.index];
+      break;
+    case Quantity::transmission_error: full = full_mesh_vector(system, o.index); break;
+    case Quantity::mesh_force:
+      full = system.mesh_stiffness[o.index] * full_mesh_vector(system, o.index);
+      break;
+  }
+  return system.expansion.transpose() * full;
+}
+
+/// The factor of the ω-dependence of an output: 1, iω or −ω².
+std::complex<double> omega_factor(Quantity q, double omega) {
+  switch (q) {
+    case Quantity::velocity: return kI * omega;
+    case Quantity::acceleration:
+    case Quantity::tangential_acceleration: return -omega * omega;
+    default: return 1.0;
+  }
+}
+
+/// The part of an output that the error itself contributes: e_j for δ_j, k_j e_j for F_m,j.
+std::complex<double> direct_term(const System& system, const Output& o, const ErrorComponent& c) {
+  if (o.index != c.mesh) return 0.0;
+  if (o.quantity == Quantity::transmission_error) return c.amplitude;
+  if (o.quantity == Quantity::mesh_force) return system.mesh_stiffness[c.mesh] * c.amplitude;
+  return 0.0;
+}
+
+int kept_modes(const ModalResult& modes, const ResponseOptions& options) {
+  return options.n_modes < 0 ? modes.n_modes() : std::min(options.n_modes, modes.n_modes());
+}
+
+/// 1 / (ω_r² − ω² + 2iζω_rω); rigid-body modes are undamped.
+std::complex<double> modal_receptance(const ModalResult& modes, int r, double omega, double zeta) {
+  const double wr = r < modes.n_rigid ? 0.0 : 2.0 * M_PI * modes.frequencies_hz(r);
+  return 1.0 / std::complex<double>(wr * wr - omega * omega, 2.0 * zeta * wr * omega);
+}
+
+}  // namespace
+
+std::vector<double> mesh_frequency_ratios(const Scene& scene) {
+  std::vector<double> ratios;
+  double shaft = 1.0;  // shaft speed of pinion j relative to pinion 1
+  for (const Mesh& m : scene.meshes) {
+    ratios.push_back(shaft * m.pinion.teeth / scene.meshes.front().pinion.teeth);
+    shaft *= static_cast<double>(m.pinion.teeth) / m.gear.teeth;
+  }
+  return ratios;
+}
+
+std::vector<ErrorComponent> error_components(const Scene& scene, Axis axis, int excite,
+                                             const std::vector<int>& harmonics, bool unit_error) {
+  const auto ratios = mesh_frequency_ratios(scene);
+  std::vector<ErrorComponent> components;
+  for (int j = 0; j < scene.n_meshes(); ++j) {
+    if (excite >= 0 && j != excite) continue;
+    for (const auto& e : scene.meshes[j].transmission_error) {
+      if (!harmonics.empty() && std::find(harmonics.begin(), harmonics.end(), e.harmonic) == harmonics.end())
+        continue;
+      ErrorComponent c;
+      c.mesh = j;
+      c.harmonic = e.harmonic;
+      c.amplitude = std::polar(unit_error ? 1.0 : e.amplitude, e.phase * M_PI / 180.0);
+      c.frequency_ratio = axis == Axis::mesh_frequency ? e.harmonic * ratios[j] : 1.0;
+      components.push_back(c);
+    }
+  }
+  return components;
+}
+
+Output parse_output(const System& system, const std::string& spec) {
+  const auto colon = spec.find(':');
+  if (colon == std::string::npos)
+    throw std::invalid_argument("output '" + spec + "': expected KIND:WHAT, e.g. force:1, acc:gear2.theta_x");
+  const std::string kind = spec.substr(0, colon), what = spec.substr(colon + 1);
+  Output o;
+  o.label = spec;
+  if (kind == "force" || kind == "delta") {
+    int mesh = 0;
+    try {
+      std::size_t used = 0;
+      mesh = std::stoi(what, &used);
+      if (used != what.size()) mesh = 0;
+    } catch (const std::exception&) {
+      mesh = 0;
+    }
+    const int n = static_cast<int>(system.mesh_stiffness.size());
+    if (mesh < 1 || mesh > n)
+      throw std::invalid_argument("output '" + spec + "': the mesh must be 1.." + std::to_string(n));
+    o.quantity = kind == "force" ? Quantity::mesh_force : Quantity::transmission_error;
+    o.index = mesh - 1;
+    o.unit = kind == "force" ? "N" : "m";
+    return o;
+  }
+  if (kind == "tangential_acc") {
+    for (std::size_t b = 0; b < system.body_offset.size(); ++b) {
+      const std::string& label = system.full_coordinates[system.body_offset[b]].label;
+      if (label.substr(0, label.find('.')) == what) {
+        o.quantity = Quantity::tangential_acceleration;
+        o.index = static_cast<int>(b);
+        o.unit = "m/s^2";
+        return o;
+      }
+    }
+    throw std::invalid_argument("output '" + spec + "': no gear body named '" + what + "' (pinion1, gear1, ...)");
+  }
+  if (kind == "disp" || kind == "vel" || kind == "acc") {
+    for (int f = 0; f < system.n_full_dofs(); ++f) {
+      if (system.full_coordinates[f].label != what) continue;
+      const bool rotation = what.find("theta") != std::string::npos;
+      o.quantity = kind == "disp" ? Quantity::displacement
+                                  : kind == "vel" ? Quantity::velocity : Quantity::acceleration;
+      o.index = f;
+      o.unit = std::string(rotation ? "rad" : "m") + (kind == "vel" ? "/s" : kind == "acc" ? "/s^2" : "");
+      return o;
+    }
+    throw std::invalid_argument("output '" + spec + "': no coordinate '" + what +
+                                "' (labels as in gearvib modes --json full_coordinates)");
+  }
+  throw std::invalid_argument("output '" + spec + "': KIND must be force, delta, disp, vel, acc or tangential_acc");
+}
+
+Eigen::VectorXcd harmonic_response(const System& system, const ModalResult& modes,
+                                   const ErrorComponent& c, double omega,
+                                   const ResponseOptions& options) {
+  const Eigen::VectorXcd F = (unit_force(system, c.mesh) * c.amplitude).eval();
+  const Eigen::MatrixXd& Q = modes.shapes;
+  if (options.method == ResponseMethod::direct) {
+    Eigen::VectorXd damping = Eigen::VectorXd::Zero(modes.n_modes());
+    for (int r = modes.n_rigid; r < modes.n_modes(); ++r)
+      damping(r) = 2.0 * options.damping_ratio * 2.0 * M_PI * modes.frequencies_hz(r);
+    // Q^-T = M Q for mass-normalised Q, so C = M Q diag(2ζω_r) Qᵀ M.
+    const Eigen::MatrixXd MQ = system.mass.asDiagonal() * Q;
+    const Eigen::MatrixXd C = MQ * damping.asDiagonal() * MQ.transpose();
+    Eigen::MatrixXcd D = (system.stiffness - omega * omega * Eigen::MatrixXd(system.mass.asDiagonal())).cast<std::complex<double>>();
+    D += kI * omega * C;
+    return Eigen::PartialPivLU<Eigen::MatrixXcd>(D).solve(F);
+  }
+  Eigen::VectorXcd u = Eigen::VectorXcd::Zero(system.n_dofs());
+  for (int r = 0; r < kept_modes(modes, options); ++r)
+    u += Q.col(r) * (Q.col(r).dot(F.real()) + kI * Q.col(r).dot(F.imag())) *
+         modal_receptance(modes, r, omega, options.damping_ratio);
+  return u;
+}
+
+std::complex<double> output_value(const System& system, const Output& o, const ErrorComponent& c,
+                                  const Eigen::VectorXcd& u, double omega) {
+  const Eigen::VectorXd g = output_row(system, o);
+  const std::complex<double> value = (g.cast<std::complex<double>>().transpose() * u)(0);
+  return omega_factor(o.quantity, omega) * value + direct_term(system, o, c);
+}
+
+Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& modes,
+                                    const std::vector<ErrorComponent>& components,
+                                    const std::vector<Output>& outputs, const Eigen::VectorXd& x_hz,
+                                    const ResponseOptions& options) {
+  const int n_out = static_cast<int>(outputs.size());
+  const int n_x = static_cast<int>(x_hz.size());
+  Eigen::MatrixXd power = Eigen::MatrixXd::Zero(n_out, n_x);  // Σ_c |Y_c|²
+  if (options.method == ResponseMethod::direct) {
+    for (const auto& c : components)
+      for (int p = 0; p < n_x; ++p) {
+        const double omega = 2.0 * M_PI * c.frequency_ratio * x_hz(p);
+        const Eigen::VectorXcd u = harmonic_response(system, modes, c, omega, options);
+        for (int o = 0; o < n_out; ++o) power(o, p) += std::norm(output_value(system, outputs[o], c, u, omega));
+      }
+    return power.cwiseSqrt();
+  }
+  // Modal: Y_c(ω) = factor(ω) Σ_r g_o·φ_r (φ_r·F_c) H_r(ω) e_c + direct term, for all points
+  // at once: H (modes × points, shared by components with the same frequency ratio) and a
+  // (real outputs × modes) times (complex modes × points) product, in arrays reused per thread.
+  // Rigid-body modes are left out: a transmission-error force −k e w does no work on a motion
+  // that does not deform the mesh (w · φ_rigid = 0), so their terms vanish.
+  const int first = modes.n_rigid;
+  const int n_modes = std::max(0, kept_modes(modes, options) - first);
+  const Eigen::MatrixXd Q = modes.shapes.middleCols(first, n_modes);
+  Eigen::MatrixXd G(n_out, system.n_dofs());
+  for (int o = 0; o < n_out; ++o) G.row(o) = output_row(system, outputs[o]).transpose();
+  const Eigen::MatrixXd GQ = G * Q;  // outputs × modes
+  Eigen::ArrayXd wr(n_modes);
+  for (int r = 0; r < n_modes; ++r) wr(r) = 2.0 * M_PI * modes.frequencies_hz(first + r);
+  thread_local Eigen::MatrixXd A;
+  thread_local std::vector<double> y_re, y_im;
+  thread_local Eigen::ArrayXXd acc;
+  acc.setZero(n_out, n_x);
+  // Components that share a frequency ratio (all of them on the excitation axis) share the
+  // receptances: rows (component, output) of A = GQ diag(φᵀF_c) go through one blocked kernel
+  // that forms H_r for a block of points and accumulates Y = A H, vectorised over the points.
+  constexpr int kBlock = 16;
+  std::vector<bool> done(components.size(), false);
+  for (std::size_t c0 = 0; c0 < components.size(); ++c0) {
+    if (done[c0]) continue;
+    const double ratio = components[c0].frequency_ratio;
+    std::vector<std::size_t> group;
+    for (std::size_t c = c0; c < components.size(); ++c)
+      if (!done[c] && components[c].frequency_ratio == ratio) group.push_back(c), done[c] = true;
+    const int rows = n_out * static_cast<int>(group.size());
+    A.resize(rows, n_modes);
+    for (std::size_t g = 0; g < group.size(); ++g) {
+      const Eigen::VectorXd modal_force = Q.transpose() * unit_force(system, components[group[g]].mesh);
+      A.middleRows(static_cast<Eigen::Index>(g) * n_out, n_out) = GQ * modal_force.asDiagonal();
+    }
+    y_re.assign(static_cast<std::size_t>(rows) * kBlock, 0.0);
+    y_im.assign(static_cast<std::size_t>(rows) * kBlock, 0.0);
+    using Block = Eigen::Array<double, kBlock, 1>;  // fixed size: Eigen's packet (SIMD) code
+    for (int p0 = 0; p0 < n_x; p0 += kBlock) {
+      const int nb = std::min(kBlock, n_x - p0);
+      Block w;
+      for (int q = 0; q < kBlock; ++q) w(q) = 2.0 * M_PI * ratio * x_hz(std::min(p0 + q, n_x - 1));
+      const Block w2 = w.square();
+      std::fill(y_re.begin(), y_re.end(), 0.0);
+      std::fill(y_im.begin(), y_im.end(), 0.0);
+      for (int r = 0; r < n_modes; ++r) {
+        const Block re = wr(r) * wr(r) - w2;
+        const Block im = (2.0 * options.damping_ratio * wr(r)) * w;
+        const Block inv = (re.square() + im.square()).inverse();
+        const Block hr = re * inv, hi = -im * inv;
+        for (int k = 0; k < rows; ++k) {
+          const double a = A(k, r);
+          Eigen::Map<Block>(y_re.data() + static_cast<std::size_t>(k) * kBlock) += a * hr;
+          Eigen::Map<Block>(y_im.data() + static_cast<std::size_t>(k) * kBlock) += a * hi;
+        }
+      }
+      for (std::size_t g = 0; g < group.size(); ++g) {
+        const ErrorComponent& c = components[group[g]];
+        const double er = c.amplitude.real(), ei = c.amplitude.imag();
+        for (int o = 0; o < n_out; ++o) {
+          const std::complex<double> d = direct_term(system, outputs[o], c);
+          const Quantity quantity = outputs[o].quantity;
+          const std::size_t k = (g * n_out + o) * kBlock;
+          for (int q = 0; q < nb; ++q) {
+            double re = y_re[k + q] * er - y_im[k + q] * ei, im = y_re[k + q] * ei + y_im[k + q] * er;
+            if (quantity == Quantity::velocity) {
+              const double t = re;
+              re = -w(q) * im, im = w(q) * t;
+            } else if (quantity == Quantity::acceleration || quantity == Quantity::tangential_acceleration) {
+              re *= -w2(q), im *= -w2(q);
+            }
+            re += d.real(), im += d.imag();
+            acc(o, p0 + q) += re * re + im * im;
+          }
+        }
+      }
+    }
+  }
+  return acc.sqrt().matrix();
+}
+
+double band_power(const Eigen::VectorXd& x, const Eigen::VectorXd& delta, double stiffness) {
+  double sum = 0.0;
+  for (Eigen::Index p = 1; p < x.size(); ++p)
+    sum += 0.5 * (x(p) - x(p - 1)) * (delta(p) * delta(p) + delta(p - 1) * delta(p - 1));
+  return stiffness * sum;
+}
+
+}  // namespace gearvib::lumped
