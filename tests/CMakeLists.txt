@@ -7,6 +7,7 @@ gearvib_add_test(lumped_tests
     lumped/classify_test.cpp
     lumped/test_scenes.cpp
     lumped/fuzz_regression_test.cpp
+    lumped/response_test.cpp
   LIBS gearvib::lumped)
 # The stability suite's reference solves in 256-bit arithmetic (MPFR, Debian libmpfrc++-dev).
 if(GEARVIB_HAVE_MPFR)

@@ -114,3 +114,60 @@ TEST(Cli, NeverOverwritesTheScene) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, ResponseWritesCsvAndSvg) {
+  const std::string csv = (scratch() / "r.csv").string(), svg = (scratch() / "r.svg").string();
+  const CommandResult r = run("response " + scene("n2_dual_mesh.toml") +
+                              " --from 500 --to 3000 --points 200 --output tangential_acc:gear2 --csv " + csv +
+                              " --svg " + svg);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("total mesh power P_m"), std::string::npos) << r.output;
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "mesh1_frequency_hz,tangential_acc:gear2 [m/s^2]");
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) ++rows;
+  EXPECT_EQ(rows, 200);
+  std::ifstream plot(svg);
+  std::stringstream text;
+  text << plot.rdbuf();
+  EXPECT_EQ(text.str().rfind("<svg", 0), 0u);
+  EXPECT_NE(text.str().find("<polyline"), std::string::npos);
+}
+
+TEST(Cli, ResponseAndSweepRejectBadInputWithTwo) {
+  EXPECT_EQ(run("response " + scene("n2_dual_mesh.toml") + " --output force:9").status, 2);
+  EXPECT_EQ(run("response " + scene("n2_dual_mesh.toml") + " --from 100 --to 50").status, 2);
+  EXPECT_EQ(run("response " + scene("n3_mixed_shafts.toml") + " --axis excitation --excite 7").status, 2);
+  EXPECT_EQ(run("sweep " + scene("n3_trihelical.toml") + " --set mesh[4].position_angle=0:10:1 --measure power").status, 2);
+  EXPECT_EQ(run("sweep " + scene("n3_trihelical.toml") + " --set mesh[2].position_angle=0:10 --measure power").status, 2);
+  EXPECT_EQ(run("sweep " + scene("n3_trihelical.toml") + " --set mesh[2].position_angle=0:10:5 --measure speed").status, 2);
+  // A point outside the scene's rules fails that point (exit 1) and says which rule.
+  const CommandResult r = run("sweep " + scene("n3_trihelical.toml") + " --set mesh[2].pressure_angle=80:100:10 --measure frequencies");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("mesh[2].pressure_angle = 90: must lie in (0, 90) degrees"), std::string::npos) << r.output;
+}
+
+TEST(Cli, SweepWritesTableAndHeatMaps) {
+  const std::string csv = (scratch() / "map.csv").string();
+  const std::string prefix = (scratch() / "map_").string();
+  const CommandResult r = run("sweep " + scene("n3_trihelical.toml") +
+                              " --set mesh[2].position_angle=0:360:60 --set mesh[3].position_angle=0:360:90"
+                              " --measure peak_force:3 --measure power --unit-error --band-step 10 --csv " + csv +
+                              " --plot " + prefix + " -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "mesh[2].position_angle,mesh[3].position_angle,peak_force_3_n,power_total_w");
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) ++rows;
+  EXPECT_EQ(rows, 7 * 5);
+  EXPECT_TRUE(fs::exists(prefix + "peak_force_3_n.svg"));
+  EXPECT_TRUE(fs::exists(prefix + "power_total_w.svg"));
+}
+
+}  // namespace
