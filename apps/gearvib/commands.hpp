@@ -38,6 +38,8 @@ struct ResponseCommandOptions {
   bool unit_error = false;
   double damping = -1.0;
   std::string csv, svg;
+  std::vector<std::string> sets;  ///< PATH=VALUE applied to the scene
+  std::string family;             ///< PATH=FROM:TO:STEP, one curve per value
   bool quiet = false;
 };
 

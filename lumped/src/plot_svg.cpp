@@ -9,8 +9,8 @@ namespace gearvib::io {
 
 namespace {
 
-constexpr int kWidth = 860, kHeight = 520;
-constexpr int kLeft = 90, kRight = 200, kTop = 50, kBottom = 70;
+constexpr int kWidth = 1100, kHeight = 520;
+constexpr int kLeft = 90, kRight = 440, kTop = 50, kBottom = 70;
 const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
                                 "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
 
@@ -140,8 +140,9 @@ std::string heat_map_svg(const std::string& title, const std::string& x_label, c
   const double y0 = y.minCoeff(), y1 = y.maxCoeff() > y0 ? y.maxCoeff() : y0 + 1;
   const double lo = values.minCoeff(), hi = values.maxCoeff() > lo ? values.maxCoeff() : lo + 1;
   const int w = kWidth - kLeft - kRight, h = kHeight - kTop - kBottom;
-  // Cells are drawn at most 200 × 200 (nearest grid point), so a 361 × 361 map stays small.
-  const int nx = std::min<int>(200, static_cast<int>(x.size())), ny = std::min<int>(200, static_cast<int>(y.size()));
+  // Cells are drawn at most 100 × 100 (nearest grid point), so a 361 × 361 map stays < 1 MB;
+  // the CSV holds every point.
+  const int nx = std::min<int>(100, static_cast<int>(x.size())), ny = std::min<int>(100, static_cast<int>(y.size()));
   const double cw = static_cast<double>(w) / nx, ch = static_cast<double>(h) / ny;
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {

@@ -193,17 +193,25 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
   const int n_x = static_cast<int>(x_hz.size());
   Eigen::MatrixXd power = Eigen::MatrixXd::Zero(n_out, n_x);  // Σ_c |Y_c|²
   if (options.method == ResponseMethod::direct) {
-    for (const auto& c : components)
+    // Components at the same frequency add coherently, different frequencies in power.
+    std::vector<bool> done(components.size(), false);
+    for (std::size_t c0 = 0; c0 < components.size(); ++c0) {
+      if (done[c0]) continue;
+      std::vector<std::size_t> group;
+      for (std::size_t c = c0; c < components.size(); ++c)
+        if (!done[c] && components[c].frequency_ratio == components[c0].frequency_ratio) group.push_back(c), done[c] = true;
       for (int p = 0; p < n_x; ++p) {
-        const double omega = 2.0 * M_PI * c.frequency_ratio * x_hz(p);
-        const Eigen::VectorXcd u = harmonic_response(system, modes, c, omega, options);
-        for (int o = 0; o < n_out; ++o) power(o, p) += std::norm(output_value(system, outputs[o], c, u, omega));
+        const double omega = 2.0 * M_PI * components[c0].frequency_ratio * x_hz(p);
+        Eigen::VectorXcd sum = Eigen::VectorXcd::Zero(n_out);
+        for (std::size_t c : group) {
+          const Eigen::VectorXcd u = harmonic_response(system, modes, components[c], omega, options);
+          for (int o = 0; o < n_out; ++o) sum(o) += output_value(system, outputs[o], components[c], u, omega);
+        }
+        for (int o = 0; o < n_out; ++o) power(o, p) += std::norm(sum(o));
       }
+    }
     return power.cwiseSqrt();
   }
-  // Modal: Y_c(ω) = factor(ω) Σ_r g_o·φ_r (φ_r·F_c) H_r(ω) e_c + direct term, for all points
-  // at once: H (modes × points, shared by components with the same frequency ratio) and a
-  // (real outputs × modes) times (complex modes × points) product, in arrays reused per thread.
   // Rigid-body modes are left out: a transmission-error force −k e w does no work on a motion
   // that does not deform the mesh (w · φ_rigid = 0), so their terms vanish.
   const int first = modes.n_rigid;
@@ -256,24 +264,29 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
           Eigen::Map<Block>(y_im.data() + static_cast<std::size_t>(k) * kBlock) += a * hi;
         }
       }
-      for (std::size_t g = 0; g < group.size(); ++g) {
-        const ErrorComponent& c = components[group[g]];
-        const double er = c.amplitude.real(), ei = c.amplitude.imag();
-        for (int o = 0; o < n_out; ++o) {
-          const std::complex<double> d = direct_term(system, outputs[o], c);
-          const Quantity quantity = outputs[o].quantity;
-          const std::size_t k = (g * n_out + o) * kBlock;
-          for (int q = 0; q < nb; ++q) {
-            double re = y_re[k + q] * er - y_im[k + q] * ei, im = y_re[k + q] * ei + y_im[k + q] * er;
+      // Components at the same frequency add coherently (their phases matter: e_1,k and e_2,k
+      // of a unity-ratio pair); different frequencies add in power (the paper's incoherent
+      // harmonics).
+      for (int o = 0; o < n_out; ++o) {
+        const Quantity quantity = outputs[o].quantity;
+        for (int q = 0; q < nb; ++q) {
+          double sum_re = 0.0, sum_im = 0.0;
+          for (std::size_t g = 0; g < group.size(); ++g) {
+            const ErrorComponent& c = components[group[g]];
+            const double er = c.amplitude.real(), ei = c.amplitude.imag();
+            const std::size_t k = (g * n_out + o) * kBlock + q;
+            double re = y_re[k] * er - y_im[k] * ei, im = y_re[k] * ei + y_im[k] * er;
             if (quantity == Quantity::velocity) {
               const double t = re;
               re = -w(q) * im, im = w(q) * t;
             } else if (quantity == Quantity::acceleration || quantity == Quantity::tangential_acceleration) {
               re *= -w2(q), im *= -w2(q);
             }
-            re += d.real(), im += d.imag();
-            acc(o, p0 + q) += re * re + im * im;
+            const std::complex<double> d = direct_term(system, outputs[o], c);
+            sum_re += re + d.real();
+            sum_im += im + d.imag();
           }
+          acc(o, p0 + q) += sum_re * sum_re + sum_im * sum_im;
         }
       }
     }

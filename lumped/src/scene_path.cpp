@@ -84,6 +84,15 @@ SceneKey scene_key(const Scene& scene, const std::string& path) {
       else if (k == "helix_angle") key.set = [i](Scene& s, double v) { s.meshes[i].helix_angle = v; };
       else if (k == "stiffness") key.set = [i](Scene& s, double v) { s.meshes[i].stiffness = v; };
       else throw unknown();
+    } else if (k == "transmission_error" && t[1].second == 0) {
+      // mesh[i].transmission_error.phase / .amplitude: every harmonic of that mesh at once.
+      need(3);
+      key.kind = ChangeKind::forcing;
+      if (t[2].first == "amplitude")
+        key.set = [i](Scene& s, double v) { for (auto& e : s.meshes[i].transmission_error) e.amplitude = v; };
+      else if (t[2].first == "phase")
+        key.set = [i](Scene& s, double v) { for (auto& e : s.meshes[i].transmission_error) e.phase = v; };
+      else throw unknown();
     } else if (k == "transmission_error") {
       need(3);
       const int h = t[1].second - 1;
@@ -151,6 +160,17 @@ SceneKey scene_key(const Scene& scene, const std::string& path) {
     } else {
       throw unknown();
     }
+  } else if (head == "rotation" && t.size() == 1 && t[0].second == 0) {
+    // γ_1 = +1 (cw) or −1 (ccw); every later mesh turns opposite to the one before.
+    key.kind = ChangeKind::meshes;
+    key.set = [path](Scene& s, double v) {
+      if (v != 1.0 && v != -1.0) throw std::invalid_argument(path + " = " + format_number(v) + ": must be 1 (cw) or -1 (ccw)");
+      Rotation r = v > 0 ? Rotation::cw : Rotation::ccw;
+      for (auto& m : s.meshes) {
+        m.rotation = r;
+        r = r == Rotation::cw ? Rotation::ccw : Rotation::cw;
+      }
+    };
   } else if (head == "damping" && t.size() == 2 && t[1].first == "modal_ratio") {
     key.kind = ChangeKind::forcing;
     key.set = [](Scene& s, double v) { s.modal_ratio = v; };

@@ -185,8 +185,14 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
       };
       auto t = Clock::now();
       Scene scene = scene0;
-      keys[0].set(scene, o.parameters[0].values[i0]);
-      if (keys.size() > 1) keys[1].set(scene, o.parameters[1].values[i1]);
+      try {
+        keys[0].set(scene, o.parameters[0].values[i0]);
+        if (keys.size() > 1) keys[1].set(scene, o.parameters[1].values[i1]);
+      } catch (const std::invalid_argument& e) {
+        fail(e.what());
+        ++done;
+        continue;
+      }
       if (const auto issue = first_validation_issue(scene)) {
         fail(issue->sentence);
         ++done;

@@ -83,6 +83,32 @@ TEST(Response, DirectAndModalAgreeWithAllModes) {
   }
 }
 
+TEST(Response, ComponentsAtOneFrequencyAddCoherentlyOthersInPower) {
+  // Unity-ratio n = 2: e_1,1 and e_2,1 excite at the same frequency and superpose (phase
+  // matters); harmonics 1 and 2 are different frequencies and add in power.
+  const Scene s = example("n2_dual_mesh.toml");
+  const System system = assemble(make_gear_train(s));
+  const ModalResult modes = solve_modes(system);
+  ResponseOptions o;
+  o.damping_ratio = 0.02;
+  const Output out = parse_output(system, "tangential_acc:gear2");
+  const double f = 2300.0, w = 2.0 * M_PI * f;
+  ErrorComponent a = unit_component(0), b = unit_component(1, 2.0), h2 = unit_component(0);
+  h2.harmonic = 2;
+  h2.frequency_ratio = 2.0;
+  auto value = [&](const ErrorComponent& c, double omega) {
+    return output_value(system, out, c, harmonic_response(system, modes, c, omega, o), omega);
+  };
+  const Eigen::VectorXd x = Eigen::VectorXd::Constant(1, f);
+  for (ResponseMethod method : {ResponseMethod::modal, ResponseMethod::direct}) {
+    o.method = method;
+    const double coherent = std::abs(value(a, w) + value(b, w));
+    EXPECT_NEAR(response_magnitudes(system, modes, {a, b}, {out}, x, o)(0, 0), coherent, 1e-9 * coherent);
+    const double in_power = std::sqrt(std::norm(value(a, w)) + std::norm(value(h2, 2.0 * w)));
+    EXPECT_NEAR(response_magnitudes(system, modes, {a, h2}, {out}, x, o)(0, 0), in_power, 1e-9 * in_power);
+  }
+}
+
 TEST(Response, TransferIsReciprocal) {
   // The dynamic stiffness is symmetric, so the pitch-line response of mesh j to a unit force
   // along mesh i equals that of mesh i to a unit force along mesh j.

@@ -84,8 +84,9 @@ std::complex<double> output_value(const System& system, const Output& output,
                                   const ErrorComponent& component, const Eigen::VectorXcd& u,
                                   double omega);
 
-/// |Y(x)| of every output at every x (Hz), harmonics and meshes combined incoherently:
-/// |Y| = sqrt(Σ_c |Y_c(f_c)|²), f_c = frequency_ratio_c · x. outputs × points.
+/// |Y(x)| of every output at every x (Hz), f_c = frequency_ratio_c · x: components at the same
+/// frequency add coherently (phases matter), different frequencies add in power, as the
+/// paper's incoherent harmonics: |Y| = sqrt(Σ_f |Σ_{c at f} Y_c|²). outputs × points.
 Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& modes,
                                     const std::vector<ErrorComponent>& components,
                                     const std::vector<Output>& outputs, const Eigen::VectorXd& x_hz,

@@ -20,8 +20,10 @@ enum class ChangeKind {
 /// material.*, engine.* / load.*, mesh[i].{position_angle, pressure_angle, helix_angle,
 /// stiffness}, mesh[i].{pinion,gear}.{teeth, pitch_radius, face_width, outer_radius,
 /// bore_radius, mass, inertia[k], bearing.{x,y,z,tilt[k]}, material.*},
-/// mesh[i].transmission_error[k].{amplitude, phase}, countershaft[i].{length, diameter,
-/// bore_diameter, elements, material.*}, damping.modal_ratio, operating.input_speed_rpm.
+/// mesh[i].transmission_error[k].{amplitude, phase} (without [k]: every harmonic of mesh i),
+/// countershaft[i].{length, diameter, bore_diameter, elements, material.*},
+/// damping.modal_ratio, operating.input_speed_rpm, and `rotation` = γ_1 (±1, later meshes
+/// alternate).
 /// Throws std::invalid_argument naming the path when it is not such a key of `scene`.
 struct SceneKey {
   std::string path;
