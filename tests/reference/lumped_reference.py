@@ -9,7 +9,10 @@ from the paper's equations and ../shared/MODEL.md rather than from gearvib's cod
 
 It generates random scenes (n = 1..3, spur and helical, cw and ccw, any beta, both shaft
 models, bearings with zeros and tilt springs), runs `gearvib modes --json` on each and checks
-the dimension, the rigid-body count and every flexible frequency to 1e-8 relative.
+the dimension, the rigid-body count and every flexible frequency to 1e-8 relative; on the
+first 8 scenes also `gearvib response` (unit errors on every mesh, excitation axis, zeta 0.03)
+against a direct complex solve with C = M Q diag(2 zeta w_r) Q^T M: every mesh force at four
+frequencies to 1e-8.
 
 Usage: lumped_reference.py GEARVIB_EXECUTABLE [N_SCENES] [SEED]
 """
@@ -69,8 +72,14 @@ def timoshenko(E, nu, ro, ri, L):
 
 
 def jacobi_eigenvalues(a):
+    return jacobi(a)[0]
+
+
+def jacobi(a):
+    """Eigenvalues (ascending) and eigenvectors (columns) of a symmetric matrix."""
     n = len(a)
     a = [row[:] for row in a]
+    v = [[1.0 if i == j else 0.0 for j in range(n)] for i in range(n)]
     for sweep in range(100):
         off = sum(a[i][j] ** 2 for i in range(n) for j in range(n) if i != j)
         diag = sum(a[i][i] ** 2 for i in range(n))
@@ -90,10 +99,14 @@ def jacobi_eigenvalues(a):
                 for k in range(n):
                     apk, aqk = a[p][k], a[q][k]
                     a[p][k], a[q][k] = c * apk - s * aqk, s * apk + c * aqk
-    return sorted(a[i][i] for i in range(n))
+                for k in range(n):
+                    vkp, vkq = v[k][p], v[k][q]
+                    v[k][p], v[k][q] = c * vkp - s * vkq, s * vkp + c * vkq
+    order = sorted(range(n), key=lambda i: a[i][i])
+    return [a[i][i] for i in order], [[v[k][i] for i in order] for k in range(n)]
 
 
-def model(scene):
+def model(scene, want_all=False):
     """Full M (diagonal, as a list), K and T of MODEL.md; returns (K_red, M_red)."""
     mat = scene["material"]
     n = len(scene["mesh"])
@@ -137,12 +150,14 @@ def model(scene):
             for c, v in enumerate([br.get("x", 0.0), br.get("y", 0.0), br.get("z", 0.0), 0.0, tilt[0], tilt[1]]):
                 K[o + c][o + c] += v
     # Meshes, eq. (3).
+    mesh_rows = []
     for i, mesh in enumerate(scene["mesh"]):
         gamma = 1 if mesh["rotation"] == "cw" else -1
         w = eq3_row(math.radians(mesh["pressure_angle"]), math.radians(mesh.get("helix_angle", 0.0)),
                     math.radians(mesh.get("position_angle", 0.0)), gamma,
                     mesh["pinion"]["pitch_radius"], mesh["gear"]["pitch_radius"])
         dofs = [idx[("p", i)] + c for c in range(6)] + [idx[("g", i)] + c for c in range(6)]
+        mesh_rows.append((dofs, w, mesh["stiffness"]))
         for a in range(12):
             for b in range(12):
                 K[dofs[a]][dofs[b]] += mesh["stiffness"] * w[a] * w[b]
@@ -211,6 +226,10 @@ def model(scene):
     KT = [[sum(K[r][k] * T[k][c] for k in range(nfull) if T[k][c]) for c in range(reduced)] for r in range(nfull)]
     Kr = [[sum(T[k][r] * KT[k][c] for k in range(nfull) if T[k][r]) for c in range(reduced)] for r in range(reduced)]
     Mr = [[sum(T[k][r] * M[k] * T[k][c] for k in range(nfull)) for c in range(reduced)] for r in range(reduced)]
+    if want_all:
+        # Each mesh row on the solved coordinates: w_i T.
+        rows = [([sum(w[a] * T[dofs[a]][c] for a in range(12)) for c in range(reduced)], k) for dofs, w, k in mesh_rows]
+        return Kr, Mr, rows
     return Kr, Mr
 
 
@@ -226,6 +245,47 @@ def frequencies(scene):
     lam = jacobi_eigenvalues(A)
     top = max(abs(v) for v in lam)
     return n, [0.0 if v <= 1e-11 * top else math.sqrt(v) / (2 * math.pi) for v in lam]
+
+
+def complex_solve(A, b):
+    """Gaussian elimination with partial pivoting, complex."""
+    n = len(A)
+    A = [row[:] + [b[i]] for i, row in enumerate(A)]
+    for c in range(n):
+        p = max(range(c, n), key=lambda r: abs(A[r][c]))
+        A[c], A[p] = A[p], A[c]
+        for r in range(c + 1, n):
+            f = A[r][c] / A[c][c]
+            if f != 0:
+                for k in range(c, n + 1):
+                    A[r][k] -= f * A[c][k]
+    x = [0j] * n
+    for r in range(n - 1, -1, -1):
+        x[r] = (A[r][n] - sum(A[r][k] * x[k] for k in range(r + 1, n))) / A[r][r]
+    return x
+
+
+def mesh_forces(scene, zeta, freqs_hz):
+    """|F_m,i| for unit errors e_j = 1 m on every mesh at the same frequency (added coherently),
+    by direct solution of (K - w^2 M + i w C) U = F, C = M Q diag(2 zeta w_r) Q^T M."""
+    Kr, Mr, rows = model(scene, want_all=True)
+    n = len(Kr)
+    m = [Mr[i][i] for i in range(n)]
+    d = [1 / math.sqrt(v) for v in m]
+    lam, V = jacobi([[d[i] * Kr[i][j] * d[j] for j in range(n)] for i in range(n)])
+    top = max(abs(v) for v in lam)
+    Q = [[d[i] * V[i][r] for r in range(n)] for i in range(n)]
+    damp = [0.0 if lam[r] <= 1e-11 * top else 2 * zeta * math.sqrt(lam[r]) for r in range(n)]
+    MQ = [[m[i] * Q[i][r] for r in range(n)] for i in range(n)]
+    C = [[sum(MQ[i][r] * damp[r] * MQ[j][r] for r in range(n)) for j in range(n)] for i in range(n)]
+    F = [sum(-k * w[c] for w, k in rows) for c in range(n)]  # e_j = 1 on every mesh
+    out = []
+    for f in freqs_hz:
+        w = 2 * math.pi * f
+        A = [[Kr[i][j] - w * w * (m[i] if i == j else 0.0) + 1j * w * C[i][j] for j in range(n)] for i in range(n)]
+        u = complex_solve(A, [complex(v) for v in F])
+        out.append([abs(k * (sum(wr[c] * u[c] for c in range(n)) + 1.0)) for wr, k in rows])
+    return out
 
 
 def random_scene(rng):
@@ -304,6 +364,7 @@ def main():
     count = int(sys.argv[2]) if len(sys.argv) > 2 else 20
     rng = random.Random(int(sys.argv[3]) if len(sys.argv) > 3 else 2026)
     failures, worst = 0, 0.0
+    worst_response = [0.0]
     with tempfile.TemporaryDirectory() as tmp:
         for case in range(count):
             scene = random_scene(rng)
@@ -331,8 +392,32 @@ def main():
                 failures += 1
                 print(f"case {case}: mismatch, dofs {result['dofs']} vs {dofs}, rigid "
                       f"{result['rigid_body_modes']} vs {sum(1 for x in ref if x == 0.0)}\n{to_toml(scene)}")
+            if case < 8:  # forced response on the first scenes (the direct solve is slow in Python)
+                csv = os.path.join(tmp, f"scene{case}.csv")
+                freqs = [137.0, 911.0, 2333.0, 4100.0]
+                ok_r = True
+                for f_hz in freqs:
+                    args = [exe, "response", "-q", path, "--axis", "excitation", "--unit-error", "--harmonics", "1",
+                            "--damping", "0.03", "--from", repr(f_hz), "--to", repr(f_hz * (1 + 1e-9)), "--points", "2",
+                            "--csv", csv]
+                    run = subprocess.run(args, capture_output=True, text=True)
+                    if run.returncode != 0:
+                        print(f"case {case}: response exited {run.returncode}: {run.stderr.strip()}")
+                        ok_r = False
+                        break
+                    with open(csv) as f:
+                        got = [float(v) for v in f.read().splitlines()[1].split(",")[1:]]
+                    ref = mesh_forces(scene, 0.03, [f_hz])[0]
+                    for a, b in zip(got, ref):
+                        err = abs(a - b) / b
+                        worst_response[0] = max(worst_response[0], err)
+                        ok_r &= err <= RTOL
+                if not ok_r:
+                    failures += 1
+                    print(f"case {case}: forced response mismatch\n{to_toml(scene)}")
     print(f"lumped reference: {count - failures} passed, {failures} failed "
-          f"(worst relative frequency difference {worst:.1e}, tolerance {RTOL:.0e})")
+          f"(worst relative frequency difference {worst:.1e}, worst mesh-force difference "
+          f"{worst_response[0]:.1e}, tolerance {RTOL:.0e})")
     sys.exit(1 if failures else 0)
 
 
