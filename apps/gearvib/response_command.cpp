@@ -134,9 +134,7 @@ int run_response(const ResponseCommandOptions& o) {
                            "--damping in [0, 1)");
     if (o.excite < 0 || o.excite > scene.n_meshes())
       throw io::InputError("--excite " + std::to_string(o.excite) + ": must be a mesh 1.." + std::to_string(scene.n_meshes()));
-    if (o.unit_error)
-      for (auto& m : scene.meshes)
-        if (m.transmission_error.empty()) m.transmission_error.push_back({1, 1.0, 0.0});
+    if (o.unit_error) scene = lumped::with_unit_errors(scene);
     const auto components = lumped::error_components(scene, axis, o.excite - 1, o.harmonics, o.unit_error);
     if (components.empty())
       throw io::InputError(o.scene + ": no transmission error to excite with: add [[mesh.transmission_error]] "

@@ -128,23 +128,18 @@ int run_sweep(const SweepCommandOptions& o) {
   if (!o.quiet) {
     std::printf("%ld points in %.2f s wall; %d failed%s%s\n", static_cast<long>(r.table.rows()), r.wall_seconds,
                 r.n_failed, r.n_failed ? ", first: " : "", r.first_failure.c_str());
+    auto where = [&](Eigen::Index p) {
+      std::string at;
+      for (int k = 0; k < n_par; ++k) at += (k ? ", " : "") + r.columns[k] + " = " + lumped::format_number(r.table(p, k));
+      return at;
+    };
     for (std::size_t c = n_par; c < r.columns.size(); ++c) {
       Eigen::Index lo = 0, hi = 0;
       const Eigen::VectorXd col = r.table.col(static_cast<Eigen::Index>(c));
       if (col.hasNaN()) continue;
       const double min = col.minCoeff(&lo), max = col.maxCoeff(&hi);
-      std::printf("  %-22s min %.5g at %s, max %.5g at %s\n", r.columns[c].c_str(), min,
-                  [&](Eigen::Index p) {
-                    std::string at;
-                    for (int k = 0; k < n_par; ++k) at += (k ? ", " : "") + r.columns[k] + " = " + lumped::format_number(r.table(p, k));
-                    return at;
-                  }(lo).c_str(),
-                  max,
-                  [&](Eigen::Index p) {
-                    std::string at;
-                    for (int k = 0; k < n_par; ++k) at += (k ? ", " : "") + r.columns[k] + " = " + lumped::format_number(r.table(p, k));
-                    return at;
-                  }(hi).c_str());
+      std::printf("  %-22s min %.5g at %s, max %.5g at %s\n", r.columns[c].c_str(), min, where(lo).c_str(), max,
+                  where(hi).c_str());
     }
   }
   if (o.timing)

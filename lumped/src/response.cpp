@@ -12,14 +12,6 @@ namespace {
 
 constexpr std::complex<double> kI(0.0, 1.0);
 
-/// w_j on the full coordinates (zero outside pinion j and gear j).
-Eigen::VectorXd full_mesh_vector(const System& system, int mesh) {
-  Eigen::VectorXd w = Eigen::VectorXd::Zero(system.n_full_dofs());
-  w.segment<6>(system.body_offset[2 * mesh]) = system.mesh_coupling[mesh].head<6>();
-  w.segment<6>(system.body_offset[2 * mesh + 1]) = system.mesh_coupling[mesh].tail<6>();
-  return w;
-}
-
 /// F = −k_m,j e_j Tᵀ w_j on the solved coordinates, for e_j = 1.
 Eigen::VectorXd unit_force(const System& system, int mesh) {
   return -system.mesh_stiffness[mesh] * (system.expansion.transpose() * full_mesh_vector(system, mesh));
@@ -81,6 +73,12 @@ std::vector<double> mesh_frequency_ratios(const Scene& scene) {
     shaft *= static_cast<double>(m.pinion.teeth) / m.gear.teeth;
   }
   return ratios;
+}
+
+Scene with_unit_errors(Scene scene) {
+  for (auto& m : scene.meshes)
+    if (m.transmission_error.empty()) m.transmission_error.push_back({1, 1.0, 0.0});
+  return scene;
 }
 
 std::vector<ErrorComponent> error_components(const Scene& scene, Axis axis, int excite,

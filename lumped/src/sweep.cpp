@@ -83,10 +83,7 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
     kind = std::max(kind, keys.back().kind);
   }
 
-  Scene scene0 = base;
-  if (o.unit_error)
-    for (auto& m : scene0.meshes)
-      if (m.transmission_error.empty()) m.transmission_error.push_back({1, 1.0, 0.0});
+  const Scene scene0 = o.unit_error ? with_unit_errors(base) : base;
   const GearTrain train0 = make_gear_train(scene0);
   const System system0 = assemble(train0);
 

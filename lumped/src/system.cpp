@@ -307,16 +307,20 @@ Eigen::MatrixXd stiffness_without_meshes(const GearTrain& train) {
   return Assembler(train, /*with_meshes=*/false).build().stiffness;
 }
 
+Eigen::VectorXd full_mesh_vector(const System& system, int mesh) {
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(system.n_full_dofs());
+  w.segment<6>(system.body_offset[2 * mesh]) = system.mesh_coupling[mesh].head<6>();
+  w.segment<6>(system.body_offset[2 * mesh + 1]) = system.mesh_coupling[mesh].tail<6>();
+  return w;
+}
+
 void set_meshes(System& system, const Eigen::MatrixXd& base, const GearTrain& train) {
   system.stiffness = base;
   for (int i = 0; i < train.n_meshes(); ++i) {
     const MeshPair& pair = train.meshes[i];
     system.mesh_coupling[i] = pair.coupling;
     system.mesh_stiffness[i] = pair.stiffness;
-    Eigen::VectorXd full = Eigen::VectorXd::Zero(system.n_full_dofs());
-    full.segment<6>(system.body_offset[2 * i]) = pair.coupling.head<6>();
-    full.segment<6>(system.body_offset[2 * i + 1]) = pair.coupling.tail<6>();
-    const Eigen::VectorXd v = system.expansion.transpose() * full;
+    const Eigen::VectorXd v = system.expansion.transpose() * full_mesh_vector(system, i);
     system.stiffness.noalias() += pair.stiffness * v * v.transpose();
   }
   system.constraint_rows = Eigen::SparseMatrix<double>();

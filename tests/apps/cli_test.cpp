@@ -8,27 +8,15 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "run_command.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int status = -1;
-  std::string output;  // stdout and stderr together
-};
+using gearvib::test::CommandResult;
 
-CommandResult run(const std::string& arguments) {
-  const std::string command = std::string(GEARVIB_EXECUTABLE) + " " + arguments + " 2>&1";
-  CommandResult r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  char buffer[4096];
-  std::size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) r.output.append(buffer, n);
-  const int status = pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CommandResult run(const std::string& arguments) { return gearvib::test::run_gearvib(arguments); }
 
 std::string scene(const std::string& name) {
   return std::string(GEARVIB_SOURCE_DIR) + "/scenes/" + name;

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "run_command.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -68,15 +70,9 @@ std::vector<Hostile> cases() {
 }
 
 int run(const std::string& arguments, std::string& output) {
-  const std::string command = std::string(GEARVIB_EXECUTABLE) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return -1;
-  char buffer[4096];
-  std::size_t n;
-  output.clear();
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, n);
-  const int status = pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const auto r = gearvib::test::run_gearvib(arguments);
+  output = r.output;
+  return r.status;
 }
 
 TEST(HostileInput, EachExitsTwoWithOneLineNamingFileAndProblem) {

@@ -146,12 +146,7 @@ TEST(Response, StaticLimitIsTheStiffnessSolution) {
   const ModalResult modes = solve_modes(system, mo);
   ASSERT_EQ(modes.n_rigid, 0);
   const auto c = unit_component(1);
-  const Eigen::VectorXd F = -system.mesh_stiffness[1] * (system.expansion.transpose() * [&] {
-    Eigen::VectorXd w = Eigen::VectorXd::Zero(system.n_full_dofs());
-    w.segment<6>(system.body_offset[2]) = system.mesh_coupling[1].head<6>();
-    w.segment<6>(system.body_offset[3]) = system.mesh_coupling[1].tail<6>();
-    return w;
-  }()) * 1e-6;
+  const Eigen::VectorXd F = -system.mesh_stiffness[1] * (system.expansion.transpose() * full_mesh_vector(system, 1)) * 1e-6;
   const Eigen::VectorXd u_static = system.stiffness.ldlt().solve(F);
   for (ResponseMethod method : {ResponseMethod::modal, ResponseMethod::direct}) {
     ResponseOptions o;

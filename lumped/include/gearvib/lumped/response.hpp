@@ -33,6 +33,10 @@ enum class Axis {
 /// shaft speed × N_p,i/N_g,i; f_m,j = N_p,j × its shaft speed).
 std::vector<double> mesh_frequency_ratios(const Scene& scene);
 
+/// The scene with a 1 m fundamental (harmonic 1, phase 0) on every mesh that has no
+/// transmission-error table, for studies per unit error.
+Scene with_unit_errors(Scene scene);
+
 /// The error components of the scene's [[mesh.transmission_error]] tables: only mesh
 /// `excite` (0-based) when ≥ 0, only the harmonics in `harmonics` when not empty, and with
 /// |e| = 1 m (phase kept) when `unit_error`. Frequency ratios follow `axis`.

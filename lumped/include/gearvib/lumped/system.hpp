@@ -65,6 +65,9 @@ Eigen::MatrixXd stiffness_without_meshes(const GearTrain& train);
 /// rows are dropped, so solve_modes() falls back to counting rigid modes by eigenvalue.
 void set_meshes(System& system, const Eigen::MatrixXd& base, const GearTrain& train);
 
+/// w_i of mesh i (0-based) on the full coordinates: zero outside pinion i and gear i.
+Eigen::VectorXd full_mesh_vector(const System& system, int mesh);
+
 /// δ_i = w_i · {u_p,i, u_g,i} of every mesh for full-coordinate vectors (columns of `full`):
 /// n_meshes × full.cols().
 Eigen::MatrixXd mesh_deflections(const System& system, const Eigen::MatrixXd& full);
