@@ -1,5 +1,6 @@
 #include "gearvib/lumped/response.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -191,13 +192,15 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
   const int n_x = static_cast<int>(x_hz.size());
   Eigen::MatrixXd power = Eigen::MatrixXd::Zero(n_out, n_x);  // Σ_c |Y_c|²
   if (options.method == ResponseMethod::direct) {
-    // Components at the same frequency add coherently, different frequencies in power.
+    // Components of one harmonic at one frequency add coherently; others in power.
     std::vector<bool> done(components.size(), false);
     for (std::size_t c0 = 0; c0 < components.size(); ++c0) {
       if (done[c0]) continue;
       std::vector<std::size_t> group;
       for (std::size_t c = c0; c < components.size(); ++c)
-        if (!done[c] && components[c].frequency_ratio == components[c0].frequency_ratio) group.push_back(c), done[c] = true;
+        if (!done[c] && components[c].frequency_ratio == components[c0].frequency_ratio &&
+            components[c].harmonic == components[c0].harmonic)
+          group.push_back(c), done[c] = true;
       for (int p = 0; p < n_x; ++p) {
         const double omega = 2.0 * M_PI * components[c0].frequency_ratio * x_hz(p);
         Eigen::VectorXcd sum = Eigen::VectorXcd::Zero(n_out);
@@ -235,6 +238,14 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
     std::vector<std::size_t> group;
     for (std::size_t c = c0; c < components.size(); ++c)
       if (!done[c] && components[c].frequency_ratio == ratio) group.push_back(c), done[c] = true;
+    std::vector<std::vector<std::size_t>> by_harmonic;  // members of the group per harmonic
+    for (std::size_t g = 0; g < group.size(); ++g) {
+      auto it = std::find_if(by_harmonic.begin(), by_harmonic.end(), [&](const auto& m) {
+        return components[group[m.front()]].harmonic == components[group[g]].harmonic;
+      });
+      if (it == by_harmonic.end()) by_harmonic.push_back({g});
+      else it->push_back(g);
+    }
     const int rows = n_out * static_cast<int>(group.size());
     A.resize(rows, n_modes);
     for (std::size_t g = 0; g < group.size(); ++g) {
@@ -262,29 +273,34 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
           Eigen::Map<Block>(y_im.data() + static_cast<std::size_t>(k) * kBlock) += a * hi;
         }
       }
-      // Components at the same frequency add coherently (their phases matter: e_1,k and e_2,k
-      // of a unity-ratio pair); different frequencies add in power (the paper's incoherent
-      // harmonics).
-      for (int o = 0; o < n_out; ++o) {
-        const Quantity quantity = outputs[o].quantity;
-        for (int q = 0; q < nb; ++q) {
-          double sum_re = 0.0, sum_im = 0.0;
-          for (std::size_t g = 0; g < group.size(); ++g) {
+      // Components of one harmonic at one frequency add coherently (the meshes excited
+      // together: the phase of e_1,k against e_2,k of a unity-ratio pair matters); different
+      // harmonics add in power, as the paper's incoherent harmonics, and so do different
+      // frequencies.
+      for (const auto& members : by_harmonic) {
+        for (int o = 0; o < n_out; ++o) {
+          Block sum_re = Block::Zero(), sum_im = Block::Zero();
+          for (std::size_t g : members) {
             const ErrorComponent& c = components[group[g]];
             const double er = c.amplitude.real(), ei = c.amplitude.imag();
-            const std::size_t k = (g * n_out + o) * kBlock + q;
-            double re = y_re[k] * er - y_im[k] * ei, im = y_re[k] * ei + y_im[k] * er;
+            const std::size_t k = (g * n_out + o) * kBlock;
+            const Eigen::Map<const Block> yr(y_re.data() + k), yi(y_im.data() + k);
+            Block re = yr * er - yi * ei, im = yr * ei + yi * er;
+            const Quantity quantity = outputs[o].quantity;
             if (quantity == Quantity::velocity) {
-              const double t = re;
-              re = -w(q) * im, im = w(q) * t;
+              const Block t = re;
+              re = -w * im;
+              im = w * t;
             } else if (quantity == Quantity::acceleration || quantity == Quantity::tangential_acceleration) {
-              re *= -w2(q), im *= -w2(q);
+              re *= -w2;
+              im *= -w2;
             }
             const std::complex<double> d = direct_term(system, outputs[o], c);
             sum_re += re + d.real();
             sum_im += im + d.imag();
           }
-          acc(o, p0 + q) += sum_re * sum_re + sum_im * sum_im;
+          const Block magnitude2 = sum_re.square() + sum_im.square();
+          acc.row(o).segment(p0, nb) += magnitude2.head(nb).transpose();
         }
       }
     }

@@ -83,9 +83,9 @@ TEST(Response, DirectAndModalAgreeWithAllModes) {
   }
 }
 
-TEST(Response, ComponentsAtOneFrequencyAddCoherentlyOthersInPower) {
+TEST(Response, OneHarmonicAtOneFrequencyAddsCoherentlyOthersInPower) {
   // Unity-ratio n = 2: e_1,1 and e_2,1 excite at the same frequency and superpose (phase
-  // matters); harmonics 1 and 2 are different frequencies and add in power.
+  // matters); different harmonics add in power.
   const Scene s = example("n2_dual_mesh.toml");
   const System system = assemble(make_gear_train(s));
   const ModalResult modes = solve_modes(system);
@@ -106,6 +106,12 @@ TEST(Response, ComponentsAtOneFrequencyAddCoherentlyOthersInPower) {
     EXPECT_NEAR(response_magnitudes(system, modes, {a, b}, {out}, x, o)(0, 0), coherent, 1e-9 * coherent);
     const double in_power = std::sqrt(std::norm(value(a, w)) + std::norm(value(h2, 2.0 * w)));
     EXPECT_NEAR(response_magnitudes(system, modes, {a, h2}, {out}, x, o)(0, 0), in_power, 1e-9 * in_power);
+    // Harmonic 2 of mesh 2 put at the same frequency as harmonic 1 of mesh 1 (as on the
+    // excitation axis): still different harmonics, still added in power.
+    ErrorComponent b2 = b;
+    b2.harmonic = 2;
+    const double harmonics = std::sqrt(std::norm(value(a, w)) + std::norm(value(b2, w)));
+    EXPECT_NEAR(response_magnitudes(system, modes, {a, b2}, {out}, x, o)(0, 0), harmonics, 1e-9 * harmonics);
   }
 }
 

@@ -88,9 +88,10 @@ std::complex<double> output_value(const System& system, const Output& output,
                                   const ErrorComponent& component, const Eigen::VectorXcd& u,
                                   double omega);
 
-/// |Y(x)| of every output at every x (Hz), f_c = frequency_ratio_c · x: components at the same
-/// frequency add coherently (phases matter), different frequencies add in power, as the
-/// paper's incoherent harmonics: |Y| = sqrt(Σ_f |Σ_{c at f} Y_c|²). outputs × points.
+/// |Y(x)| of every output at every x (Hz), f_c = frequency_ratio_c · x: components of the same
+/// harmonic at the same frequency add coherently (meshes excited together, phases matter);
+/// different harmonics add in power, as the paper's incoherent harmonics, and so do different
+/// frequencies: |Y| = sqrt(Σ_{k,f} |Σ_{c of harmonic k at f} Y_c|²). outputs × points.
 Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& modes,
                                     const std::vector<ErrorComponent>& components,
                                     const std::vector<Output>& outputs, const Eigen::VectorXd& x_hz,
