@@ -7,11 +7,17 @@
 
 #include <CLI/CLI.hpp>
 
+#include "gearvib/lumped/modes.hpp"
+
 namespace gearvib::app {
 
 constexpr int kExitSuccess = 0;
 constexpr int kExitFailure = 1;   ///< the computation failed (a numerical status), or a bug
 constexpr int kExitBadInput = 2;  ///< the user's input (scene, flags) is wrong
+
+/// Reports a failed (error) or inaccurate (warning) modal solve of `where` on stderr; false
+/// when the solve failed and the command must stop with kExitFailure.
+bool report_modal_status(const lumped::ModalResult& modes, const std::string& where);
 
 /// Options of `gearvib modes`.
 struct ModesOptions {

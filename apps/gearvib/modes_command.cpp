@@ -23,6 +23,16 @@ void add_modes_command(CLI::App& app, ModesOptions& o) {
   cmd->add_flag("-q,--quiet", o.quiet, "do not print the table");
 }
 
+bool report_modal_status(const lumped::ModalResult& modes, const std::string& where) {
+  if (modes.status == lumped::ModalStatus::failed) {
+    std::cerr << "gearvib: error: " << where << ": the modal solve failed: " << modes.message << "\n";
+    return false;
+  }
+  if (modes.status == lumped::ModalStatus::inaccurate)
+    std::cerr << "gearvib: warning: " << where << ": " << modes.message << "\n";
+  return true;
+}
+
 int run_modes(const ModesOptions& o) {
   lumped::Scene scene = io::read_scene(o.scene);
   if (o.shaft_model == "rigid") scene = lumped::with_shaft_model(scene, lumped::ShaftModel::rigid);
@@ -31,20 +41,15 @@ int run_modes(const ModesOptions& o) {
   const lumped::GearTrain train = lumped::make_gear_train(scene);
   const lumped::System system = lumped::assemble(train);
   const lumped::ModalResult modes = lumped::solve_modes(system);
+  if (!report_modal_status(modes, o.scene)) return kExitFailure;
   lumped::ClassifyOptions classify;
   classify.arc_length = !o.raw_entries;
   const auto classes = lumped::classify_modes(system, modes, classify);
 
   io::ModesReport report{scene.title, o.scene, &system, &modes, &classes, train.n_rigid_shafts()};
-  if (modes.status == lumped::ModalStatus::failed) {
-    std::cerr << "gearvib: error: " << o.scene << ": the modal solve failed: " << modes.message << "\n";
-    return kExitFailure;
-  }
   if (!o.json.empty()) io::write_output(o.json, io::modes_json(report), {o.scene});
   if (!o.csv.empty()) io::write_output(o.csv, io::modes_csv(report), {o.scene});
   if (!o.quiet) std::cout << io::modes_table(report);
-  if (modes.status == lumped::ModalStatus::inaccurate)
-    std::cerr << "gearvib: warning: " << o.scene << ": " << modes.message << "\n";
   return kExitSuccess;
 }
 

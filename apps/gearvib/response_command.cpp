@@ -141,12 +141,7 @@ int run_response(const ResponseCommandOptions& o) {
                            "tables, or use --unit-error (check --excite and --harmonics)");
     const lumped::System system = lumped::assemble(lumped::make_gear_train(scene));
     const lumped::ModalResult modes = lumped::solve_modes(system);
-    if (modes.status == lumped::ModalStatus::failed) {
-      std::cerr << "gearvib: error: " << o.scene << suffix << ": the modal solve failed: " << modes.message << "\n";
-      return kExitFailure;
-    }
-    if (modes.status == lumped::ModalStatus::inaccurate)
-      std::cerr << "gearvib: warning: " << o.scene << suffix << ": " << modes.message << "\n";
+    if (!report_modal_status(modes, o.scene + suffix)) return kExitFailure;
     std::vector<lumped::Output> outputs;
     try {
       for (const auto& spec : o.outputs) outputs.push_back(lumped::parse_output(system, spec));

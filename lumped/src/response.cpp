@@ -154,22 +154,33 @@ Output parse_output(const System& system, const std::string& spec) {
   throw std::invalid_argument("output '" + spec + "': KIND must be force, delta, disp, vel, acc or tangential_acc");
 }
 
+namespace {
+
+/// C = M Q diag(2ζω_r) Qᵀ M: modal damping, as Q^-T = M Q for mass-normalised Q.
+Eigen::MatrixXd modal_damping(const System& system, const ModalResult& modes, double zeta) {
+  Eigen::VectorXd damping = Eigen::VectorXd::Zero(modes.n_modes());
+  for (int r = modes.n_rigid; r < modes.n_modes(); ++r) damping(r) = 2.0 * zeta * 2.0 * M_PI * modes.frequencies_hz(r);
+  const Eigen::MatrixXd MQ = system.mass.asDiagonal() * modes.shapes;
+  return MQ * damping.asDiagonal() * MQ.transpose();
+}
+
+/// The LU factors of K − ω²M + iωC.
+Eigen::PartialPivLU<Eigen::MatrixXcd> dynamic_stiffness(const System& system, const Eigen::MatrixXd& C, double omega) {
+  Eigen::MatrixXcd D = system.stiffness.cast<std::complex<double>>();
+  D.diagonal() -= (omega * omega * system.mass).cast<std::complex<double>>();
+  D += kI * omega * C;
+  return Eigen::PartialPivLU<Eigen::MatrixXcd>(D);
+}
+
+}  // namespace
+
 Eigen::VectorXcd harmonic_response(const System& system, const ModalResult& modes,
                                    const ErrorComponent& c, double omega,
                                    const ResponseOptions& options) {
   const Eigen::VectorXcd F = (unit_force(system, c.mesh) * c.amplitude).eval();
+  if (options.method == ResponseMethod::direct)
+    return dynamic_stiffness(system, modal_damping(system, modes, options.damping_ratio), omega).solve(F);
   const Eigen::MatrixXd& Q = modes.shapes;
-  if (options.method == ResponseMethod::direct) {
-    Eigen::VectorXd damping = Eigen::VectorXd::Zero(modes.n_modes());
-    for (int r = modes.n_rigid; r < modes.n_modes(); ++r)
-      damping(r) = 2.0 * options.damping_ratio * 2.0 * M_PI * modes.frequencies_hz(r);
-    // Q^-T = M Q for mass-normalised Q, so C = M Q diag(2ζω_r) Qᵀ M.
-    const Eigen::MatrixXd MQ = system.mass.asDiagonal() * Q;
-    const Eigen::MatrixXd C = MQ * damping.asDiagonal() * MQ.transpose();
-    Eigen::MatrixXcd D = (system.stiffness - omega * omega * Eigen::MatrixXd(system.mass.asDiagonal())).cast<std::complex<double>>();
-    D += kI * omega * C;
-    return Eigen::PartialPivLU<Eigen::MatrixXcd>(D).solve(F);
-  }
   Eigen::VectorXcd u = Eigen::VectorXcd::Zero(system.n_dofs());
   for (int r = 0; r < kept_modes(modes, options); ++r)
     u += Q.col(r) * (Q.col(r).dot(F.real()) + kI * Q.col(r).dot(F.imag())) *
@@ -190,8 +201,11 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
                                     const ResponseOptions& options) {
   const int n_out = static_cast<int>(outputs.size());
   const int n_x = static_cast<int>(x_hz.size());
-  Eigen::MatrixXd power = Eigen::MatrixXd::Zero(n_out, n_x);  // Σ_c |Y_c|²
+  Eigen::MatrixXd G(n_out, system.n_dofs());  // output = factor(ω) · G U + direct term
+  for (int o = 0; o < n_out; ++o) G.row(o) = output_row(system, outputs[o]).transpose();
   if (options.method == ResponseMethod::direct) {
+    Eigen::MatrixXd power = Eigen::MatrixXd::Zero(n_out, n_x);  // Σ |Y|²
+    const Eigen::MatrixXd C = modal_damping(system, modes, options.damping_ratio);
     // Components of one harmonic at one frequency add coherently; others in power.
     std::vector<bool> done(components.size(), false);
     for (std::size_t c0 = 0; c0 < components.size(); ++c0) {
@@ -201,14 +215,21 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
         if (!done[c] && components[c].frequency_ratio == components[c0].frequency_ratio &&
             components[c].harmonic == components[c0].harmonic)
           group.push_back(c), done[c] = true;
+      // One factorisation per frequency serves every component of the group.
+      Eigen::MatrixXcd F(system.n_dofs(), static_cast<Eigen::Index>(group.size()));
+      for (std::size_t g = 0; g < group.size(); ++g)
+        F.col(static_cast<Eigen::Index>(g)) = unit_force(system, components[group[g]].mesh) * components[group[g]].amplitude;
       for (int p = 0; p < n_x; ++p) {
         const double omega = 2.0 * M_PI * components[c0].frequency_ratio * x_hz(p);
-        Eigen::VectorXcd sum = Eigen::VectorXcd::Zero(n_out);
-        for (std::size_t c : group) {
-          const Eigen::VectorXcd u = harmonic_response(system, modes, components[c], omega, options);
-          for (int o = 0; o < n_out; ++o) sum(o) += output_value(system, outputs[o], components[c], u, omega);
+        const Eigen::MatrixXcd U = dynamic_stiffness(system, C, omega).solve(F);
+        const Eigen::MatrixXcd Y = G.cast<std::complex<double>>() * U;  // outputs × components
+        for (int o = 0; o < n_out; ++o) {
+          std::complex<double> sum = 0.0;
+          for (std::size_t g = 0; g < group.size(); ++g)
+            sum += omega_factor(outputs[o].quantity, omega) * Y(o, static_cast<Eigen::Index>(g)) +
+                   direct_term(system, outputs[o], components[group[g]]);
+          power(o, p) += std::norm(sum);
         }
-        for (int o = 0; o < n_out; ++o) power(o, p) += std::norm(sum(o));
       }
     }
     return power.cwiseSqrt();
@@ -218,8 +239,6 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
   const int first = modes.n_rigid;
   const int n_modes = std::max(0, kept_modes(modes, options) - first);
   const Eigen::MatrixXd Q = modes.shapes.middleCols(first, n_modes);
-  Eigen::MatrixXd G(n_out, system.n_dofs());
-  for (int o = 0; o < n_out; ++o) G.row(o) = output_row(system, outputs[o]).transpose();
   const Eigen::MatrixXd GQ = G * Q;  // outputs × modes
   Eigen::ArrayXd wr(n_modes);
   for (int r = 0; r < n_modes; ++r) wr(r) = 2.0 * M_PI * modes.frequencies_hz(first + r);

@@ -175,7 +175,7 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
       const std::size_t i0 = static_cast<std::size_t>(point) / n1, i1 = static_cast<std::size_t>(point) % n1;
       auto row = result.table.row(point);
       row(0) = o.parameters[0].values[i0];
-      if (n1 > 1 || o.parameters.size() > 1) row(1) = o.parameters[1].values[i1];
+      if (o.parameters.size() > 1) row(1) = o.parameters[1].values[i1];
       auto fail = [&](const std::string& why) {
         std::lock_guard<std::mutex> lock(mutex);
         if (result.n_failed++ == 0) result.first_failure = why;
