@@ -2,7 +2,11 @@
 # Installs the Debian packages that gearvib needs and this machine lacks (nothing else).
 set -euo pipefail
 packages=(g++ cmake make pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev
-          libcli11-dev libgtest-dev libbenchmark-dev libmpfrc++-dev libmpfr-dev libgmp-dev)
+          libcli11-dev libgtest-dev libbenchmark-dev libmpfrc++-dev libmpfr-dev libgmp-dev
+          # The FE model (fem/): deal.II 9.4 (pulls PETSc, SLEPc, Trilinos, SuiteSparse/CHOLMOD),
+          # the Gmsh C++ API and program, Spectra's Lanczos; CalculiX is the independent FE code
+          # of the FE benchmark and checks.
+          libdeal.ii-dev libgmsh-dev gmsh libspectra-dev libsuitesparse-dev calculix-ccx)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -104,16 +104,52 @@ class SceneReader {
  public:
   explicit SceneReader(std::string source) : source_(std::move(source)) {}
 
-  lumped::Scene read(const toml::table& root) {
+  /// `[fem]`; a relative mesh_file is resolved against the folder of the scene file.
+  lumped::FemSettings fem(const toml::table& t) {
+    allow(t, "fem", {"order", "element_size", "curvature_elements", "modes", "coupling_surface",
+                     "mesh_file"});
+    lumped::FemSettings f;
+    f.order = optional_integer(t, "order", "fem").value_or(f.order);
+    f.element_size = optional_number(t, "element_size", "fem");
+    f.curvature_elements = optional_integer(t, "curvature_elements", "fem").value_or(f.curvature_elements);
+    f.modes = optional_integer(t, "modes", "fem").value_or(f.modes);
+    f.coupling_surface = optional_choice<lumped::CouplingSurface>(t, "coupling_surface", "fem",
+                                         {{"rim", lumped::CouplingSurface::rim},
+                                          {"bore", lumped::CouplingSurface::bore},
+                                          {"body", lumped::CouplingSurface::body}})
+                             .value_or(f.coupling_surface);
+    if (auto file = optional_string(t, "mesh_file", "fem")) {
+      std::filesystem::path path(*file);
+      if (!file->empty() && path.is_relative())
+        path = std::filesystem::path(source_).parent_path() / path;
+      f.mesh_file = file->empty() ? *file : path.lexically_normal().string();
+    }
+    return f;
+  }
+
+  lumped::Scene read(const toml::table& root, SceneContent content) {
     lumped::Scene scene;
-    allow(root, "", {"title", "material", "engine", "load", "mesh", "countershaft", "damping",
-                     "operating"});
+    const bool transmission = root.contains("mesh") || root.contains("engine") ||
+                              root.contains("load") || root.contains("countershaft");
+    if (!transmission && content == SceneContent::transmission_or_material) {
+      // A scene for the free elastic bodies of a mesh file: [material] and [fem] only.
+      allow(root, "", {"title", "material", "fem"});
+      scene.material_only = true;
+    } else {
+      allow(root, "", {"title", "material", "engine", "load", "mesh", "countershaft", "damping",
+                       "operating", "fem"});
+    }
     if (const auto* title = root.get("title")) {
       const auto* s = title->as_string();
       if (!s) fail_type(*title, "title", "must be a string");
       scene.title = s->get();
     }
     scene.material = material(required_table(root, "material", ""), "material");
+    if (const auto* t = optional_table(root, "fem", "")) scene.fem = fem(*t);
+    if (scene.material_only) {
+      if (const auto issue = lumped::first_validation_issue(scene)) fail(line_of(issue->key_path), issue->sentence);
+      return scene;
+    }
     scene.engine = rotor(required_table(root, "engine", ""), "engine");
     scene.load = rotor(required_table(root, "load", ""), "load");
 
@@ -440,7 +476,8 @@ class SceneReader {
 
 }  // namespace
 
-lumped::Scene parse_scene(std::string_view text, const std::string& source_name) {
+lumped::Scene parse_scene(std::string_view text, const std::string& source_name,
+                          SceneContent content) {
   toml::table root;
   try {
     root = toml::parse(text, source_name);
@@ -453,10 +490,10 @@ lumped::Scene parse_scene(std::string_view text, const std::string& source_name)
       if (ch == '\n' || ch == '\r') ch = ' ';
     throw InputError(where + ": not valid TOML: " + what);
   }
-  return SceneReader(source_name).read(root);
+  return SceneReader(source_name).read(root, content);
 }
 
-lumped::Scene read_scene(const std::string& path) {
+lumped::Scene read_scene(const std::string& path, SceneContent content) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const auto status = fs::status(path, ec);
@@ -476,7 +513,7 @@ lumped::Scene read_scene(const std::string& path) {
   const std::string text = buffer.str();
   if (text.find_first_not_of(" \t\r\n") == std::string::npos)
     throw InputError(path + ": the scene is empty");
-  return parse_scene(text, path);
+  return parse_scene(text, path, content);
 }
 
 }  // namespace gearvib::io

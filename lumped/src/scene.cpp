@@ -20,6 +20,15 @@ const char* to_string(ShaftModel model) {
   return model == ShaftModel::rigid ? "rigid" : "timoshenko";
 }
 
+const char* to_string(CouplingSurface surface) {
+  switch (surface) {
+    case CouplingSurface::rim: return "rim";
+    case CouplingSurface::bore: return "bore";
+    case CouplingSurface::body: return "body";
+  }
+  return "";
+}
+
 namespace {
 
 /// Collects the first violated rule; every check is a no-op once one has been found.
@@ -117,9 +126,28 @@ void check_body(Checker& c, const std::string& path, const GearBody& b,
 
 }  // namespace
 
+static void check_fem(Checker& c, const FemSettings& f) {
+  if (f.order != 1 && f.order != 2)
+    c.fail("fem.order", "fem.order = " + std::to_string(f.order) + ": must be 1 or 2");
+  if (f.element_size) c.positive("fem.element_size", *f.element_size, " m");
+  constexpr int kMaxCurvature = 360;
+  if (f.curvature_elements < 6 || f.curvature_elements > kMaxCurvature)
+    c.fail("fem.curvature_elements", "fem.curvature_elements = " +
+                                         std::to_string(f.curvature_elements) + ": must lie in 6..." +
+                                         std::to_string(kMaxCurvature));
+  constexpr int kMaxModes = 2000;
+  if (f.modes < 1 || f.modes > kMaxModes)
+    c.fail("fem.modes", "fem.modes = " + std::to_string(f.modes) + ": must lie in 1..." +
+                            std::to_string(kMaxModes));
+  if (f.mesh_file && f.mesh_file->empty()) c.fail("fem.mesh_file", "fem.mesh_file = \"\": must name a file");
+}
+
 std::optional<ValidationIssue> first_validation_issue(const Scene& scene) {
   Checker c;
   check_material(c, "material", scene.material);
+  check_fem(c, scene.fem);
+  if (scene.material_only) return c.issue();
+  if (scene.meshes.empty()) c.fail("mesh", "mesh: required key is missing (at least one [[mesh]] table)");
   check_rotor(c, "engine", scene.engine);
   check_rotor(c, "load", scene.load);
 

@@ -36,8 +36,8 @@ struct Term {
 /// coordinates straight into the solved coordinates (Tᵀ k T, term by term).
 class Assembler {
  public:
-  explicit Assembler(const GearTrain& train, bool with_meshes = true)
-      : train_(train), with_meshes_(with_meshes) { layout(); }
+  explicit Assembler(const GearTrain& train, bool with_meshes = true, bool with_shafts = true)
+      : train_(train), with_meshes_(with_meshes), with_shafts_(with_shafts) { layout(); }
 
   System build() {
     const int n_solved = static_cast<int>(system_.coordinates.size());
@@ -46,7 +46,7 @@ class Assembler {
     add_bodies();
     add_meshes();
     add_rotors();
-    add_shafts();
+    if (with_shafts_) add_shafts();
     system_.mass = reduced_mass();
     std::vector<Eigen::Triplet<double>> triplets;
     for (int f = 0; f < static_cast<int>(map_.size()); ++f)
@@ -61,6 +61,7 @@ class Assembler {
  private:
   const GearTrain& train_;
   bool with_meshes_ = true;
+  bool with_shafts_ = true;
   System system_;
   std::vector<std::vector<Term>> map_;  // full coordinate → terms in solved coordinates
   std::vector<std::vector<int>> shaft_nodes_;  // per shaft: full offsets of its nodes, gear to pinion
@@ -305,6 +306,15 @@ System assemble(const GearTrain& train) { return Assembler(train).build(); }
 
 Eigen::MatrixXd stiffness_without_meshes(const GearTrain& train) {
   return Assembler(train, /*with_meshes=*/false).build().stiffness;
+}
+
+System assemble_springs(const GearTrain& train) {
+  GearTrain bodies_only = train;
+  for (Shaft& shaft : bodies_only.shafts) {
+    shaft.model = ShaftModel::timoshenko;  // 6 coordinates per body, T = I
+    shaft.elements = 1;
+  }
+  return Assembler(bodies_only, /*with_meshes=*/true, /*with_shafts=*/false).build();
 }
 
 Eigen::VectorXd full_mesh_vector(const System& system, int mesh) {

@@ -185,11 +185,50 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"[[countershaft]]", "[countershaft]",
                  "scene.toml:41: countershaft = {...}: must be an array of tables, written "
                  "[[countershaft]] (found a table)"},
-        BadScene{"title = \"test\"", "title = \"test\"\n[fem]\norder = 2",
-                 "scene.toml:2: fem: unknown key; the top level takes: title material engine load "
-                 "mesh countershaft damping operating"},
+        BadScene{"title = \"test\"", "title = \"test\"\n[fem]\norder = 3",
+                 "scene.toml:3: fem.order = 3: must be 1 or 2"},
+        BadScene{"title = \"test\"", "title = \"test\"\n[fem]\nelement_size = -0.01",
+                 "scene.toml:3: fem.element_size = -0.01: must be greater than 0 m"},
+        BadScene{"title = \"test\"", "title = \"test\"\n[fem]\nmodes = 0",
+                 "scene.toml:3: fem.modes = 0: must lie in 1...2000"},
+        BadScene{"title = \"test\"", "title = \"test\"\n[fem]\ncurvature_elements = 3",
+                 "scene.toml:3: fem.curvature_elements = 3: must lie in 6...360"},
+        BadScene{"title = \"test\"", "title = \"test\"\n[fem]\ncoupling_surface = \"hub\"",
+                 "scene.toml:3: fem.coupling_surface = \"hub\": must be \"rim\" or \"bore\" or \"body\""},
+        BadScene{"title = \"test\"", "title = \"test\"\n[fem]\nelement_sise = 0.01",
+                 "scene.toml:3: fem.element_sise: unknown key (did you mean 'element_size'?); fem "
+                 "takes: order element_size curvature_elements modes coupling_surface mesh_file"},
         BadScene{"stiffness = 4.0e8\n  [mesh.pinion]", "stiffness = 4.0e8\n  [mesh.pinion\n",
                  "scene.toml:16: not valid TOML: Error while parsing table header: expected ']', saw '\\n'"}));
+
+TEST(SceneReader, ReadsFemSettingsAndResolvesTheMeshFileAgainstTheScene) {
+  const auto scene = io::parse_scene(
+      "[material]\nyoungs_modulus = 2e11\npoisson_ratio = 0.3\ndensity = 7850\n"
+      "[fem]\norder = 1\nelement_size = 0.004\nmodes = 12\ncoupling_surface = \"bore\"\n"
+      "mesh_file = \"blank.msh\"\n",
+      "dir/sub/body.toml", io::SceneContent::transmission_or_material);
+  EXPECT_TRUE(scene.material_only);
+  EXPECT_EQ(scene.fem.order, 1);
+  EXPECT_DOUBLE_EQ(*scene.fem.element_size, 0.004);
+  EXPECT_EQ(scene.fem.modes, 12);
+  EXPECT_EQ(scene.fem.coupling_surface, lumped::CouplingSurface::bore);
+  EXPECT_EQ(*scene.fem.mesh_file, "dir/sub/blank.msh");
+}
+
+TEST(SceneReader, AMaterialOnlySceneIsRefusedWhereATransmissionIsNeeded) {
+  const std::string text = "[material]\nyoungs_modulus = 2e11\npoisson_ratio = 0.3\ndensity = 7850\n";
+  EXPECT_EQ(error_of(text), "scene.toml: engine: required key is missing (a table [engine])");
+  EXPECT_NO_THROW(io::parse_scene(text, "scene.toml", io::SceneContent::transmission_or_material));
+  // A material-only scene takes nothing else.
+  try {
+    io::parse_scene(text + "[damping]\nmodal_ratio = 0.01\n", "scene.toml",
+                    io::SceneContent::transmission_or_material);
+    ADD_FAILURE() << "accepted";
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "scene.toml:5: damping: unknown key; the top level takes: title material fem");
+  }
+}
 
 TEST(SceneReader, NamesAMissingTopLevelTableWithoutALine) {
   EXPECT_EQ(error_of("title = \"only a title\"\n"),

@@ -17,12 +17,19 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// What a scene file must describe.
+enum class SceneContent {
+  transmission,             ///< a gear train: [material], [engine], [load], [[mesh]], …
+  transmission_or_material  ///< that, or [material] (and [fem]) alone, for free elastic bodies
+};
 /// Reads and validates the scene file at `path`. Throws InputError for a missing, unreadable
 /// or oversized file, malformed TOML, an unknown or misspelt key, a missing required key, a
 /// wrong type, or a value that violates a rule of first_validation_issue().
-lumped::Scene read_scene(const std::string& path);
+lumped::Scene read_scene(const std::string& path,
+                         SceneContent content = SceneContent::transmission);
 
 /// As read_scene(), from TOML text; `source_name` stands for the file in messages.
-lumped::Scene parse_scene(std::string_view text, const std::string& source_name);
+lumped::Scene parse_scene(std::string_view text, const std::string& source_name,
+                          SceneContent content = SceneContent::transmission);
 
 }  // namespace gearvib::io

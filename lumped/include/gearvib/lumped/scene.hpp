@@ -75,6 +75,23 @@ struct Rotor {
   double torsional_stiffness = 0.0;  ///< N m/rad, ≥ 0
 };
 
+/// The surface of a gear body that its reference node is tied to (rigidly, RBE2-type) in the
+/// FE model.
+enum class CouplingSurface {
+  rim,   ///< the outer cylindrical face (where the teeth carry the mesh force); the default
+  bore,  ///< the inner cylindrical face, including the interface with the counter-shaft
+  body   ///< every node of the body: the gear body is rigid, only the shafts deform
+};
+/// The `[fem]` table: settings of the 3-D finite-element model (fem/), read and validated with
+/// the scene so that a misspelt key stops the run like any other.
+struct FemSettings {
+  int order = 2;                          ///< polynomial degree of the tetrahedra, 1 or 2
+  std::optional<double> element_size;     ///< m, largest edge; default from the geometry
+  int curvature_elements = 24;            ///< elements per full circle on curved faces, ≥ 6
+  int modes = 30;                         ///< flexible modes to compute, ≥ 1
+  CouplingSurface coupling_surface = CouplingSurface::rim;
+  std::optional<std::string> mesh_file;   ///< an existing mesh, resolved against the scene's folder
+};
 /// A whole transmission as read from a scene file.
 struct Scene {
   std::string title;
@@ -84,6 +101,10 @@ struct Scene {
   std::vector<Countershaft> countershafts; ///< exactly n − 1
   std::optional<double> modal_ratio;       ///< ζ of every flexible mode, in [0, 1)
   std::optional<double> input_speed_rpm;   ///< pinion-1 shaft speed, rpm, > 0
+  FemSettings fem;                         ///< the `[fem]` table (defaults when absent)
+  /// A scene of `[material]` (and `[fem]`) only, for the free elastic bodies of a mesh file
+  /// (`gearvib fem --mesh`); it has no meshes, engine or load.
+  bool material_only = false;
 
   /// Number of meshes n.
   int n_meshes() const { return static_cast<int>(meshes.size()); }
@@ -113,6 +134,8 @@ inline double radius(const Countershaft& shaft) { return 0.5 * shaft.diameter; }
 const char* to_string(Rotation rotation);
 /// `"timoshenko"` or `"rigid"`.
 const char* to_string(ShaftModel model);
+/// `"rim"`, `"bore"` or `"body"`.
+const char* to_string(CouplingSurface surface);
 
 }  // namespace gearvib::lumped
 
