@@ -1,5 +1,47 @@
-# The 3-D finite-element model (deal.II + Gmsh) arrives with the FE issue. It is built only
-# when deal.II is found, so that the lumped solver and compare build and test without it.
+# The 3-D finite-element model (deal.II + Gmsh + CHOLMOD + Spectra). Built only when deal.II is
+# found, so that the lumped solver and compare build and test without it; check.sh and CI pass
+# GEARVIB_REQUIRE_FEM=ON so that a machine without it fails loudly instead of skipping.
+option(GEARVIB_REQUIRE_FEM "Stop when the FE model's dependencies are missing" OFF)
 find_package(deal.II 9.4 QUIET HINTS ${DEAL_II_DIR} $ENV{DEAL_II_DIR})
-set(GEARVIB_HAVE_DEALII ${deal.II_FOUND} PARENT_SCOPE)
-add_feature_info(fem deal.II_FOUND "3-D FE model with deal.II (not yet implemented)")
+find_path(GMSH_INCLUDE_DIR gmsh.h)
+find_library(GMSH_LIBRARY gmsh)
+find_path(SPECTRA_INCLUDE_DIR Spectra/SymGEigsShiftSolver.h)
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
+find_library(CHOLMOD_LIBRARY cholmod)
+find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig)
+if(deal.II_FOUND AND GMSH_INCLUDE_DIR AND GMSH_LIBRARY AND SPECTRA_INCLUDE_DIR AND CHOLMOD_INCLUDE_DIR
+   AND CHOLMOD_LIBRARY)
+  set(GEARVIB_HAVE_FEM ON)
+else()
+  set(GEARVIB_HAVE_FEM OFF)
+  if(GEARVIB_REQUIRE_FEM)
+    message(FATAL_ERROR "the FE model needs deal.II 9.4 (${deal.II_FOUND}), Gmsh (${GMSH_LIBRARY}), "
+                        "Spectra (${SPECTRA_INCLUDE_DIR}) and CHOLMOD (${CHOLMOD_LIBRARY}): run "
+                        "scripts/install-deps.sh")
+  endif()
+endif()
+set(GEARVIB_HAVE_FEM ${GEARVIB_HAVE_FEM} PARENT_SCOPE)
+add_feature_info(fem GEARVIB_HAVE_FEM "3-D FE model (deal.II, Gmsh, CHOLMOD, Spectra): gearvib fem, gearvib mesh")
+if(NOT GEARVIB_HAVE_FEM)
+  return()
+endif()
+
+add_library(gearvib_fem
+  src/mesh_data.cpp
+  src/read_msh.cpp
+  src/layout.cpp
+  src/generate_mesh.cpp
+  src/problem.cpp
+  src/model.cpp
+  src/write_fem.cpp)
+add_library(gearvib::fem ALIAS gearvib_fem)
+target_include_directories(gearvib_fem PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_include_directories(gearvib_fem SYSTEM PRIVATE ${GMSH_INCLUDE_DIR} ${SPECTRA_INCLUDE_DIR} ${CHOLMOD_INCLUDE_DIR})
+# deal_ii_setup_target uses the plain target_link_libraries signature, so this target does too.
+if(CMAKE_BUILD_TYPE STREQUAL "Debug")
+  deal_ii_setup_target(gearvib_fem DEBUG)
+else()
+  deal_ii_setup_target(gearvib_fem RELEASE)
+endif()
+target_link_libraries(gearvib_fem gearvib_lumped nlohmann_json::nlohmann_json ${GMSH_LIBRARY}
+                      ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})

@@ -6,7 +6,9 @@ packages=(g++ cmake make pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-j
           # The FE model (fem/): deal.II 9.4 (pulls PETSc, SLEPc, Trilinos, SuiteSparse/CHOLMOD),
           # the Gmsh C++ API and program, Spectra's Lanczos; CalculiX is the independent FE code
           # of the FE benchmark and checks.
-          libdeal.ii-dev libgmsh-dev gmsh libspectra-dev libsuitesparse-dev calculix-ccx)
+          libdeal.ii-dev libgmsh-dev gmsh libspectra-dev libsuitesparse-dev calculix-ccx
+          # An optimized BLAS for CHOLMOD: the n = 2 FE benchmark runs 2x faster than with netlib.
+          libopenblas0-pthread)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

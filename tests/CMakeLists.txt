@@ -35,3 +35,13 @@ if(Python3_Interpreter_FOUND)
 else()
   message(WARNING "python3 not found: the independent lumped reference test is skipped")
 endif()
+
+# The FE model (deal.II + Gmsh), built only with it.
+if(GEARVIB_HAVE_FEM)
+  gearvib_add_test(fem_tests
+    SOURCES fem/fem_test_support.cpp fem/beam_test.cpp fem/springs_test.cpp fem/mesh_file_test.cpp
+            fem/fem_cli_test.cpp
+    LIBS gearvib::fem)
+  target_compile_definitions(fem_tests PRIVATE GEARVIB_EXECUTABLE="$<TARGET_FILE:gearvib>")
+  add_dependencies(fem_tests gearvib gearvib-fem)
+endif()

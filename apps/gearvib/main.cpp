@@ -1,11 +1,45 @@
 // gearvib: vibration of multi-mesh counter-shaft gear transmissions. One program, subcommands.
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
 #include "gearvib/lumped/read_scene.hpp"
+
+namespace {
+
+/// Runs `gearvib-fem SUBCOMMAND ARGS…` from gearvib's own folder in place of this process: the FE
+/// commands link deal.II and Gmsh, which the lumped commands must not load.
+int run_fe_program(const std::string& subcommand, const std::vector<std::string>& args) {
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const auto program = (ec ? std::filesystem::path(".") : self.parent_path()) / "gearvib-fem";
+  if (!std::filesystem::exists(program, ec)) {
+    std::cerr << "gearvib: error: 'gearvib " << subcommand << "' needs the FE model, which this "
+              << "build does not have (" << program.string() << " is missing): run "
+              << "scripts/install-deps.sh and rebuild\n";
+    return gearvib::app::kExitFailure;
+  }
+  std::vector<std::string> words{program.string(), subcommand};
+  words.insert(words.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  std::cout.flush();
+  execv(program.c_str(), argv.data());
+  std::cerr << "gearvib: error: cannot run " << program.string() << ": " << std::strerror(errno) << "\n";
+  return gearvib::app::kExitFailure;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"gearvib: natural frequencies and mode shapes of n-mesh "
@@ -20,6 +54,17 @@ int main(int argc, char** argv) {
   gearvib::app::SweepCommandOptions sweep_options;
   gearvib::app::add_sweep_command(app, sweep_options);
 
+  // The FE commands, run by gearvib-fem (their options and --help are its own).
+  const std::vector<std::pair<const char*, const char*>> fe_commands = {
+      {"fem", "natural frequencies and mode shapes of the 3-D FE model (deal.II); see 'gearvib fem --help'"},
+      {"mesh", "mesh a scene's bodies with Gmsh (.msh or .inp); see 'gearvib mesh --help'"}};
+  for (const auto& [name, description] : fe_commands) {
+    auto* sub = app.add_subcommand(name, description);
+    sub->prefix_command();
+    sub->set_help_flag();
+    sub->allow_extras();
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -33,6 +78,9 @@ int main(int argc, char** argv) {
               << "Run 'gearvib --help' or 'gearvib SUBCOMMAND --help' for usage.\n";
     return gearvib::app::kExitBadInput;
   }
+
+  for (const auto& [name, description] : fe_commands)
+    if (app.got_subcommand(name)) return run_fe_program(name, app.get_subcommand(name)->remaining());
 
   try {
     if (app.got_subcommand("modes")) return gearvib::app::run_modes(modes_options);

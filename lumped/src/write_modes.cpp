@@ -150,14 +150,23 @@ std::string modes_csv(const ModesReport& r) {
   return out.str();
 }
 
-void write_output(const std::string& path, const std::string& content,
-                  const std::vector<std::string>& inputs) {
+void check_output_path(const std::string& path, const std::vector<std::string>& inputs) {
   namespace fs = std::filesystem;
   std::error_code ec;
   for (const auto& input : inputs)
     if (fs::exists(path, ec) && fs::equivalent(path, input, ec))
       throw InputError(path + ": refusing to overwrite an input file with output");
   if (fs::is_directory(path, ec)) throw InputError(path + ": cannot write output: it is a directory");
+  const fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty() && !fs::is_directory(parent, ec))
+    throw InputError(path + ": cannot write output: the folder does not exist");
+}
+
+void write_output(const std::string& path, const std::string& content,
+                  const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  check_output_path(path, inputs);
   const fs::path target(path);
   const fs::path temporary = target.string() + ".tmp-gearvib";
   {

@@ -36,7 +36,7 @@ struct ModeClass {
   std::array<std::vector<Participation>, 4> locations;
   /// Share of the mode's kinetic energy in each family (engine, load and shaft coordinates
   /// included); sums to 1.
-  std::array<double, 4> energy_share{0.0, 0.0, 0.0, 0.0};
+  std::array<double, 4> energy_share{{0.0, 0.0, 0.0, 0.0}};
   /// Per mesh i: δ_i of the mass-normalised mode, and the share k_m,i δ_i² / ω² of the mode's
   /// strain energy stored in that mesh (0 for rigid-body modes).
   std::vector<double> mesh_deflection;

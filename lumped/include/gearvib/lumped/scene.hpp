@@ -19,7 +19,7 @@ struct Material {
 /// Bearing springs acting on a gear body's own centre coordinates; absent entries are zero.
 struct Bearing {
   double x = 0.0, y = 0.0, z = 0.0;  ///< translational stiffness, N/m, ≥ 0
-  std::array<double, 2> tilt{0.0, 0.0};  ///< tilt stiffness about Y and Z, N m/rad, ≥ 0
+  std::array<double, 2> tilt{{0.0, 0.0}};  ///< tilt stiffness about Y and Z, N m/rad, ≥ 0
 };
 
 /// One gear body (pinion or gear) of a mesh.

@@ -34,6 +34,9 @@ std::string modes_json(const ModesReport& report);
 /// four Table 1 columns.
 std::string modes_csv(const ModesReport& report);
 
+/// Throws InputError when `path` cannot take output: one of `inputs`, a directory, or in a
+/// folder that does not exist. Long runs call it before they start.
+void check_output_path(const std::string& path, const std::vector<std::string>& inputs);
 /// Writes `content` to `path` through a temporary file and a rename, so that a failed write
 /// leaves no half file. Throws InputError when `path` is one of `inputs` (nothing a user wrote
 /// is overwritten), a directory, or cannot be written.

@@ -1,0 +1,138 @@
+#include "fem_commands.hpp"
+
+#include <chrono>
+#include <iostream>
+#include <sstream>
+
+#include "../gearvib/commands.hpp"
+#include "gearvib/fem/generate_mesh.hpp"
+#include "gearvib/fem/layout.hpp"
+#include "gearvib/fem/model.hpp"
+#include "gearvib/fem/read_msh.hpp"
+#include "gearvib/fem/write_fem.hpp"
+#include "gearvib/lumped/gear_train.hpp"
+#include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/lumped/write_modes.hpp"
+
+namespace gearvib::app {
+
+void add_fem_command(CLI::App& app, FemOptions& o) {
+  auto* cmd = app.add_subcommand("fem", "natural frequencies and mode shapes of the 3-D FE model "
+                                        "(deal.II), with each gear body's fitted rigid-body motion");
+  cmd->add_option("scene", o.scene, "scene file (TOML); [material] alone with --mesh solves free bodies")->required();
+  cmd->add_option("--mesh", o.mesh, "use this mesh (ASCII MSH 4.1 or 2.2) instead of [fem] mesh_file or Gmsh");
+  cmd->add_option("--modes", o.modes, "flexible modes to compute ([fem] modes, default 30)")->check(CLI::Range(1, 2000));
+  cmd->add_option("--order", o.order, "element order 1 or 2 ([fem] order, default 2)")->check(CLI::IsMember({1, 2}));
+  cmd->add_option("--element-size", o.element_size, "largest element edge, m ([fem] element_size)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--coupling", o.coupling, "surface tied to each reference node ([fem] coupling_surface)")
+      ->check(CLI::IsMember({"rim", "bore", "body"}));
+  cmd->add_option("--shift", o.shift, "Lanczos shift sigma, rad^2/s^2, < 0 (default -(0.2*2*pi*f1)^2, f1 from the lumped model)")
+      ->check(CLI::Range(-1e300, -1e-300));
+  cmd->add_option("--json", o.json, "write frequencies, fitted shapes, health and cost as JSON");
+  cmd->add_option("--vtu", o.vtu, "write the mode shapes as VTU (ParaView)");
+  cmd->add_option("--write-mesh", o.write_mesh, "also write the mesh used (.msh)");
+  cmd->add_flag("--shapes", o.shapes, "print every fitted coordinate of each mode");
+  cmd->add_flag("-q,--quiet", o.quiet, "no progress and no table");
+}
+
+int run_fem(const FemOptions& o) {
+  const auto progress = [&](const std::string& line) {
+    if (!o.quiet) std::cerr << "gearvib fem: " << line << std::endl;
+  };
+  lumped::Scene scene = io::read_scene(o.scene, io::SceneContent::transmission_or_material);
+  if (!o.mesh.empty()) scene.fem.mesh_file = o.mesh;
+  if (o.modes > 0) scene.fem.modes = o.modes;
+  if (o.order > 0) scene.fem.order = o.order;
+  if (o.element_size > 0.0) scene.fem.element_size = o.element_size;
+  if (o.coupling == "rim") scene.fem.coupling_surface = lumped::CouplingSurface::rim;
+  if (o.coupling == "bore") scene.fem.coupling_surface = lumped::CouplingSurface::bore;
+  if (o.coupling == "body") scene.fem.coupling_surface = lumped::CouplingSurface::body;
+  std::vector<std::string> inputs{o.scene};
+  if (scene.fem.mesh_file) inputs.push_back(*scene.fem.mesh_file);
+  for (const auto* out : {&o.json, &o.vtu, &o.write_mesh})
+    if (!out->empty()) io::check_output_path(*out, inputs);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  progress(scene.fem.mesh_file ? "reading " + *scene.fem.mesh_file : "meshing the scene with Gmsh");
+  fem::MeshData mesh = fem::scene_mesh(scene, o.scene);
+  {
+    std::ostringstream line;
+    line.precision(3);
+    line << "mesh: " << mesh.n_nodes() << " nodes, " << mesh.n_cells() << " tetrahedra in "
+         << mesh.groups.size() << " bodies ("
+         << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s)";
+    progress(line.str());
+  }
+  if (mesh.n_second_order_cells > 0)
+    progress("note: " + std::to_string(mesh.n_second_order_cells) +
+             " 10-node tetrahedra read as straight-sided (corner nodes only)");
+  if (!o.write_mesh.empty()) {
+    if (scene.fem.mesh_file || scene.material_only)
+      throw io::InputError("--write-mesh " + o.write_mesh + ": only a generated mesh can be written");
+    fem::MeshOptions mo;
+    const fem::Layout layout = fem::make_layout(scene, o.scene);
+    mo.element_size = scene.fem.element_size.value_or(layout.default_element_size());
+    mo.curvature_elements = scene.fem.curvature_elements;
+    fem::write_mesh(layout, mo, o.write_mesh);
+  }
+  const double mesh_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string mesh_name = scene.fem.mesh_file.value_or("generated from " + o.scene);
+  const fem::Problem problem = fem::make_problem(scene, std::move(mesh), o.scene);
+
+  fem::SolveOptions so;
+  so.modes = scene.fem.modes;
+  so.shift = o.shift;
+  so.progress = progress;
+  fem::Solution solution = fem::solve(problem, so);
+  solution.costs.insert(solution.costs.begin(), fem::StageCost{"mesh", mesh_seconds, 0.0});
+  if (solution.status == fem::Status::failed) {
+    std::cerr << "gearvib: error: " << o.scene << ": the FE modal solve failed: " << solution.message << "\n";
+    return kExitFailure;
+  }
+  if (solution.status == fem::Status::inaccurate)
+    std::cerr << "gearvib: warning: " << o.scene << ": " << solution.message << "\n";
+
+  io::FemReport report{scene.title, o.scene, mesh_name, &solution};
+  if (!o.json.empty()) io::write_output(o.json, io::fem_json(report), inputs);
+  if (!o.vtu.empty()) io::write_vtu(solution, o.vtu, inputs);
+  if (!o.quiet) {
+    std::vector<double> radius;
+    if (!scene.material_only)
+      for (const auto& b : lumped::make_gear_train(scene).bodies) radius.push_back(b.pitch_radius);
+    std::cout << io::fem_table(report, radius, o.shapes);
+  }
+  return kExitSuccess;
+}
+
+void add_mesh_command(CLI::App& app, MeshCommandOptions& o) {
+  auto* cmd = app.add_subcommand("mesh", "mesh a scene's gear bodies and counter-shafts with Gmsh "
+                                         "(physical volumes pinion_1, gear_1, countershaft_1, ...)");
+  cmd->add_option("scene", o.scene, "scene file (TOML)")->required();
+  cmd->add_option("-o,--output", o.output, "mesh file: .msh (ASCII MSH 4.1) or .inp (Abaqus/CalculiX)")->required();
+  cmd->add_option("--order", o.order, "element order: 1 (tet4) or 2 (tet10, straight edges)")
+      ->check(CLI::IsMember({1, 2}));
+  cmd->add_option("--element-size", o.element_size, "largest element edge, m ([fem] element_size)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--curvature-elements", o.curvature_elements,
+                  "elements per full circle on curved faces ([fem] curvature_elements)")
+      ->check(CLI::Range(6, 360));
+  cmd->add_flag("-v,--verbose", o.verbose, "show Gmsh's log");
+}
+
+int run_mesh(const MeshCommandOptions& o) {
+  const lumped::Scene scene = io::read_scene(o.scene);
+  io::check_output_path(o.output, {o.scene});
+  const fem::Layout layout = fem::make_layout(scene, o.scene);
+  fem::MeshOptions mo;
+  mo.element_size = o.element_size > 0 ? o.element_size : scene.fem.element_size.value_or(layout.default_element_size());
+  mo.curvature_elements = o.curvature_elements > 0 ? o.curvature_elements : scene.fem.curvature_elements;
+  mo.order = o.order;
+  mo.verbose = o.verbose;
+  fem::write_mesh(layout, mo, o.output);
+  std::cout << "gearvib mesh: wrote " << o.output << " (element size " << mo.element_size << " m, order "
+            << mo.order << ")\n";
+  return kExitSuccess;
+}
+
+}  // namespace gearvib::app

@@ -1,0 +1,41 @@
+// gearvib-fem: the FE subcommands of gearvib (fem, mesh). `gearvib fem …` runs this program, so
+// that the lumped commands never load deal.II or Gmsh.
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "../gearvib/commands.hpp"
+#include "fem_commands.hpp"
+#include "gearvib/lumped/read_scene.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"gearvib-fem: the 3-D FE model of gearvib (run it as 'gearvib fem' or 'gearvib mesh')"};
+  app.name("gearvib");
+  app.require_subcommand(1);
+  gearvib::app::FemOptions fem_options;
+  gearvib::app::add_fem_command(app, fem_options);
+  gearvib::app::MeshCommandOptions mesh_options;
+  gearvib::app::add_mesh_command(app, mesh_options);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "gearvib: error: " << e.what() << "\n"
+              << "Run 'gearvib SUBCOMMAND --help' for usage.\n";
+    return gearvib::app::kExitBadInput;
+  }
+  try {
+    if (app.got_subcommand("fem")) return gearvib::app::run_fem(fem_options);
+    if (app.got_subcommand("mesh")) return gearvib::app::run_mesh(mesh_options);
+  } catch (const gearvib::io::InputError& e) {
+    std::cerr << "gearvib: error: " << e.what() << "\n";
+    return gearvib::app::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "gearvib: internal error: " << e.what() << "\n";
+    return gearvib::app::kExitFailure;
+  }
+  return gearvib::app::kExitFailure;
+}

@@ -1,0 +1,31 @@
+#pragma once
+/// \file
+/// Meshing a Layout with the Gmsh C++ API (OpenCASCADE kernel): every disc and shaft a volume,
+/// each counter-shaft fused conformally with its two discs, one named physical volume per body.
+#include <functional>
+#include <string>
+
+#include "gearvib/fem/layout.hpp"
+#include "gearvib/fem/mesh_data.hpp"
+
+namespace gearvib::fem {
+
+/// How to mesh.
+struct MeshOptions {
+  double element_size = 0.0;    ///< m, the largest element edge (> 0)
+  int curvature_elements = 24;  ///< elements per full circle on curved faces
+  /// Order of the elements written by write_mesh(): 1 (tet4) or 2 (tet10 with straight edges,
+  /// Mesh.SecondOrderLinear, the geometry that the FE model's straight-sided cells have).
+  int order = 1;
+  bool verbose = false;         ///< let Gmsh print its log
+};
+
+/// Meshes the layout in memory (first-order tetrahedra; the FE model raises the order itself).
+MeshData generate_mesh(const Layout& layout, const MeshOptions& options);
+
+/// Meshes the layout and writes it to `path`: ASCII MSH 4.1 for `.msh`, Abaqus input (for
+/// CalculiX) for `.inp`, chosen by the extension. Writes a temporary file beside `path` and
+/// renames it, so that a failed run leaves any earlier file intact.
+void write_mesh(const Layout& layout, const MeshOptions& options, const std::string& path);
+
+}  // namespace gearvib::fem

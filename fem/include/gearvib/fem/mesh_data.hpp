@@ -1,0 +1,47 @@
+#pragma once
+/// \file
+/// A tetrahedral volume mesh with named body groups: what the FE model is built from, whether
+/// Gmsh generated it from a scene or a user gave it as a mesh file. No deal.II, no Gmsh here.
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace gearvib::fem {
+
+/// A named set of cells (a Gmsh physical volume: `pinion_1`, `gear_1`, `countershaft_1`, …).
+struct Group {
+  int tag = 0;       ///< the physical tag in the file
+  std::string name;  ///< the physical name
+};
+
+/// Straight-sided tetrahedra (corner nodes only) with one group per cell.
+struct MeshData {
+  std::vector<Eigen::Vector3d> nodes;       ///< m
+  std::vector<std::array<int, 4>> cells;    ///< node indices, positively oriented
+  std::vector<int> cell_group;              ///< index into `groups`, per cell
+  std::vector<Group> groups;
+  std::string source;                       ///< file name or "generated", for messages
+  int n_second_order_cells = 0;             ///< tet10 cells read (their mid-edge nodes unused)
+
+  int n_cells() const { return static_cast<int>(cells.size()); }
+  int n_nodes() const { return static_cast<int>(nodes.size()); }
+  /// Index of the group named `name`, or −1.
+  int group_index(const std::string& name) const;
+  /// Number of cells in group `g`.
+  int n_cells_in(int g) const;
+};
+
+/// Signed volume of cell c (positive when the cell is positively oriented), m³.
+double signed_volume(const MeshData& mesh, int c);
+
+/// The number of connected pieces of the mesh (cells that share a node are connected).
+int n_connected_pieces(const MeshData& mesh);
+
+/// Checks what every FE run relies on and throws io::InputError naming `mesh.source` when it
+/// fails: at least one cell, every cell in a group, no inverted or degenerate cell, node
+/// indices in range.
+void check_mesh(const MeshData& mesh);
+
+}  // namespace gearvib::fem

@@ -1,0 +1,34 @@
+#pragma once
+/// \file
+/// Writing FE results: JSON (frequencies, fitted body motions, health, cost), a text table, and
+/// VTU files of the mode shapes for ParaView (deal.II DataOut).
+#include <string>
+#include <vector>
+
+#include "gearvib/fem/model.hpp"
+
+namespace gearvib::io {
+
+/// What a report says about where the results came from.
+struct FemReport {
+  std::string title, scene, mesh;
+  const fem::Solution* solution = nullptr;
+};
+
+/// JSON: `dofs`, `fe_dofs`, `frequencies_hz`, `eigenvalues_rad2_per_s2`, `rigid_body_modes`,
+/// `max_residual`, `orthogonality_error`, `coordinates` (labels) and `fitted_shapes` (one array
+/// per mode in that order), `bodies` (group name and mass), `stages` (seconds and memory).
+std::string fem_json(const FemReport& report);
+
+/// A text table: one line per mode with its frequency and the largest fitted coordinates
+/// (rotations as arc lengths r·θ with r the body's radius), or every fitted coordinate when
+/// `all_coordinates`.
+std::string fem_table(const FemReport& report, const std::vector<double>& body_radius,
+                      bool all_coordinates);
+
+/// The mode shapes (vector fields `mode_01`, …) and the body of each cell, as one VTU file,
+/// through a temporary file and a rename. Refuses to overwrite any of `inputs`.
+void write_vtu(const fem::Solution& solution, const std::string& path,
+               const std::vector<std::string>& inputs);
+
+}  // namespace gearvib::io

@@ -1,0 +1,177 @@
+#include "gearvib/fem/generate_mesh.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+
+#include <gmsh.h>
+
+#include "gearvib/lumped/read_scene.hpp"
+
+namespace gearvib::fem {
+
+namespace {
+
+/// One Gmsh session per call; Gmsh keeps global state, so sessions never overlap.
+class GmshSession {
+ public:
+  explicit GmshSession(bool verbose) {
+    gmsh::initialize(0, nullptr, /*readConfigFiles=*/false);
+    gmsh::option::setNumber("General.Terminal", verbose ? 1 : 0);
+    gmsh::option::setNumber("General.Verbosity", verbose ? 5 : 1);
+    gmsh::model::add("gearvib");
+  }
+  ~GmshSession() { gmsh::finalize(); }
+  GmshSession(const GmshSession&) = delete;
+  GmshSession& operator=(const GmshSession&) = delete;
+};
+
+/// A solid or hollow cylinder as an OpenCASCADE volume; returns its tag.
+int add_cylinder(const Cylinder& c) {
+  namespace occ = gmsh::model::occ;
+  const int outer = occ::addCylinder(c.start.x(), c.start.y(), c.start.z(), c.length, 0, 0, c.outer_radius);
+  if (c.inner_radius <= 0.0) return outer;
+  const int inner = occ::addCylinder(c.start.x(), c.start.y(), c.start.z(), c.length, 0, 0, c.inner_radius);
+  gmsh::vectorpair out;
+  std::vector<gmsh::vectorpair> map;
+  occ::cut({{3, outer}}, {{3, inner}}, out, map);
+  if (out.size() != 1) throw std::runtime_error("Gmsh: cutting the bore of " + c.group + " failed");
+  return out.front().second;
+}
+
+/// Builds the geometry and the mesh in the current Gmsh model; physical volume k+1 is group k
+/// of `names` (bodies, then shafts).
+void build(const Layout& layout, const MeshOptions& options, std::vector<std::string>& names) {
+  namespace occ = gmsh::model::occ;
+  std::vector<std::vector<int>> volumes;  // per group
+  std::vector<int> body_volume;
+  for (const Cylinder& c : layout.bodies) {
+    names.push_back(c.group);
+    body_volume.push_back(add_cylinder(c));
+    volumes.push_back({body_volume.back()});
+  }
+  for (std::size_t i = 0; i < layout.shafts.size(); ++i) {
+    const Cylinder& s = layout.shafts[i];
+    names.push_back(s.group);
+    const int shaft = add_cylinder(s);
+    // Fuse the shaft conformally with gear i (body 2i+1) and pinion i+1 (body 2i+2) only, so
+    // that the discs of one mesh, which touch at the pitch point, stay apart.
+    const int gear = static_cast<int>(2 * i + 1), pinion = static_cast<int>(2 * i + 2);
+    gmsh::vectorpair out;
+    std::vector<gmsh::vectorpair> map;
+    occ::fragment({{3, shaft}}, {{3, body_volume[gear]}, {3, body_volume[pinion]}}, out, map);
+    if (map.size() != 3) throw std::runtime_error("Gmsh: fusing " + s.group + " with its discs failed");
+    std::vector<int> pieces[3];
+    for (int k = 0; k < 3; ++k)
+      for (const auto& [dim, tag] : map[k])
+        if (dim == 3) pieces[k].push_back(tag);
+    volumes.push_back(pieces[0]);
+    volumes[gear] = pieces[1];
+    volumes[pinion] = pieces[2];
+  }
+  occ::synchronize();
+  for (std::size_t g = 0; g < names.size(); ++g) {
+    const int tag = static_cast<int>(g) + 1;
+    gmsh::model::addPhysicalGroup(3, volumes[g], tag);
+    gmsh::model::setPhysicalName(3, tag, names[g]);
+  }
+  gmsh::option::setNumber("Mesh.MeshSizeMax", options.element_size);
+  gmsh::option::setNumber("Mesh.MeshSizeMin", 0.0);
+  gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", options.curvature_elements);
+  gmsh::option::setNumber("Mesh.ElementOrder", 1);
+  gmsh::model::mesh::generate(3);
+  if (options.order == 2) {
+    gmsh::option::setNumber("Mesh.SecondOrderLinear", 1);
+    gmsh::model::mesh::setOrder(2);
+  }
+}
+
+void check_options(const MeshOptions& options) {
+  if (!(options.element_size > 0.0) || !std::isfinite(options.element_size))
+    throw io::InputError("element size " + lumped::format_number(options.element_size) + ": must be greater than 0 m");
+  if (options.order != 1 && options.order != 2)
+    throw io::InputError("mesh order " + std::to_string(options.order) + ": must be 1 or 2");
+}
+
+template <typename F>
+auto with_gmsh(const MeshOptions& options, F&& f) {
+  check_options(options);
+  GmshSession session(options.verbose);
+  try {
+    return f();
+  } catch (const io::InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("Gmsh failed to mesh the scene: ") + e.what());
+  } catch (...) {
+    std::string last;
+    gmsh::logger::getLastError(last);
+    throw std::runtime_error("Gmsh failed to mesh the scene: " + (last.empty() ? "unknown error" : last));
+  }
+}
+
+}  // namespace
+
+MeshData generate_mesh(const Layout& layout, const MeshOptions& options) {
+  MeshOptions first = options;
+  first.order = 1;
+  return with_gmsh(first, [&] {
+    std::vector<std::string> names;
+    build(layout, first, names);
+    MeshData mesh;
+    mesh.source = "the generated mesh";
+    std::vector<std::size_t> node_tags;
+    std::vector<double> coords, parametric;
+    gmsh::model::mesh::getNodes(node_tags, coords, parametric, -1, -1, false, false);
+    std::map<std::size_t, int> index;
+    for (std::size_t k = 0; k < node_tags.size(); ++k) {
+      index[node_tags[k]] = static_cast<int>(k);
+      mesh.nodes.emplace_back(coords[3 * k], coords[3 * k + 1], coords[3 * k + 2]);
+    }
+    for (std::size_t g = 0; g < names.size(); ++g) {
+      mesh.groups.push_back({static_cast<int>(g) + 1, names[g]});
+      std::vector<int> entities;
+      gmsh::model::getEntitiesForPhysicalGroup(3, static_cast<int>(g) + 1, entities);
+      for (int entity : entities) {
+        std::vector<std::size_t> element_tags, element_nodes;
+        gmsh::model::mesh::getElementsByType(4, element_tags, element_nodes, entity);
+        for (std::size_t e = 0; e < element_tags.size(); ++e) {
+          std::array<int, 4> cell{};
+          for (int k = 0; k < 4; ++k) cell[k] = index.at(element_nodes[4 * e + k]);
+          mesh.cells.push_back(cell);
+          mesh.cell_group.push_back(static_cast<int>(g));
+        }
+      }
+    }
+    check_mesh(mesh);
+    return mesh;
+  });
+}
+
+void write_mesh(const Layout& layout, const MeshOptions& options, const std::string& path) {
+  namespace fs = std::filesystem;
+  const std::string extension = fs::path(path).extension().string();
+  if (extension != ".msh" && extension != ".inp")
+    throw io::InputError(path + ": the mesh file must end in .msh (Gmsh MSH 4.1) or .inp (Abaqus, for CalculiX)");
+  // Gmsh picks the format from the extension, so the temporary file keeps it.
+  const fs::path target(path);
+  const fs::path temporary = target.parent_path() / (".gearvib-" + target.stem().string() + ".tmp" + extension);
+  with_gmsh(options, [&] {
+    std::vector<std::string> names;
+    build(layout, options, names);
+    gmsh::option::setNumber("Mesh.MshFileVersion", 4.1);
+    gmsh::option::setNumber("Mesh.Binary", 0);
+    gmsh::option::setNumber("Mesh.SaveAll", 0);
+    gmsh::write(temporary.string());
+    return 0;
+  });
+  std::error_code ec;
+  fs::rename(temporary, target, ec);
+  if (ec) {
+    fs::remove(temporary, ec);
+    throw io::InputError(path + ": cannot write the mesh file");
+  }
+}
+
+}  // namespace gearvib::fem

@@ -1,0 +1,141 @@
+// The FE problem of a scene: groups, materials, reference nodes and the lumped springs.
+#include <algorithm>
+#include <cmath>
+
+#include "gearvib/fem/generate_mesh.hpp"
+#include "gearvib/fem/layout.hpp"
+#include "gearvib/fem/model.hpp"
+#include "gearvib/fem/read_msh.hpp"
+#include "gearvib/lumped/gear_train.hpp"
+#include "gearvib/lumped/modes.hpp"
+#include "gearvib/lumped/read_scene.hpp"
+
+namespace gearvib::fem {
+
+const char* to_string(Status status) {
+  switch (status) {
+    case Status::success: return "success";
+    case Status::inaccurate: return "inaccurate";
+    case Status::failed: return "failed";
+  }
+  return "";
+}
+
+MassProperties mass_properties(const MeshData& mesh, int group, double density,
+                               const Eigen::Vector3d& about) {
+  MassProperties p;
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();  // ∫ρ r rᵀ dV about `about`
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();
+  for (int c = 0; c < mesh.n_cells(); ++c) {
+    if (mesh.cell_group[c] != group) continue;
+    const double m = density * signed_volume(mesh, c);
+    Eigen::Vector3d s = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d r = mesh.nodes[mesh.cells[c][k]] - about;
+      s += r;
+      sum += r * r.transpose();
+    }
+    // Exact for a linear tetrahedron: ∫ r rᵀ dV = V/20 (Σ r_a r_aᵀ + s sᵀ).
+    second += m / 20.0 * (sum + s * s.transpose());
+    first += m * s / 4.0;
+    p.mass += m;
+  }
+  if (p.mass > 0.0) p.centroid = about + first / p.mass;
+  p.inertia = second.trace() * Eigen::Matrix3d::Identity() - second;
+  return p;
+}
+
+MeshData scene_mesh(const lumped::Scene& scene, const std::string& scene_source) {
+  if (scene.fem.mesh_file) return io::read_msh(*scene.fem.mesh_file);
+  if (scene.material_only)
+    throw io::InputError(scene_source + ": a scene of [material] only needs a mesh: give --mesh "
+                         "FILE.msh or [fem] mesh_file");
+  const Layout layout = make_layout(scene, scene_source);
+  MeshOptions options;
+  options.element_size = scene.fem.element_size.value_or(layout.default_element_size());
+  options.curvature_elements = scene.fem.curvature_elements;
+  return generate_mesh(layout, options);
+}
+
+namespace {
+
+/// Lowest flexible frequency of a free solid of this size: 5 c t / L² (t, L the smallest and
+/// largest extents), between a slender beam's first bending and a block's first mode.
+double free_body_estimate_hz(const MeshData& mesh, const lumped::Material& m) {
+  Eigen::Vector3d lo = mesh.nodes.front(), hi = mesh.nodes.front();
+  for (const auto& x : mesh.nodes) {
+    lo = lo.cwiseMin(x);
+    hi = hi.cwiseMax(x);
+  }
+  const Eigen::Vector3d extent = hi - lo;
+  const double c = std::sqrt(m.youngs_modulus / m.density);
+  return 5.0 * c * extent.minCoeff() / (extent.maxCoeff() * extent.maxCoeff()) / (2.0 * M_PI);
+}
+
+}  // namespace
+
+Problem make_problem(const lumped::Scene& scene, MeshData mesh, const std::string& scene_source) {
+  Problem p;
+  p.order = scene.fem.order;
+  p.source = scene_source;
+  const auto fail = [&](const std::string& sentence) { throw io::InputError(mesh.source + ": " + sentence); };
+  if (scene.material_only) {
+    p.materials.assign(mesh.groups.size(), scene.material);
+    for (std::size_t g = 0; g < mesh.groups.size(); ++g)
+      if (mesh.n_cells_in(static_cast<int>(g)) == 0)
+        fail("physical volume '" + mesh.groups[g].name + "' has no elements");
+    p.expected_rigid = 6 * n_connected_pieces(mesh);
+    p.frequency_estimate_hz = free_body_estimate_hz(mesh, scene.material);
+    p.mesh = std::move(mesh);
+    return p;
+  }
+
+  const Layout layout = make_layout(scene, scene_source);
+  std::vector<const Cylinder*> expected;
+  for (const Cylinder& c : layout.bodies) expected.push_back(&c);
+  for (const Cylinder& c : layout.shafts) expected.push_back(&c);
+  std::string names;
+  for (const Cylinder* c : expected) names += (names.empty() ? "" : ", ") + c->group;
+  p.materials.assign(mesh.groups.size(), scene.material);
+  for (std::size_t g = 0; g < mesh.groups.size(); ++g) {
+    const auto it = std::find_if(expected.begin(), expected.end(),
+                                 [&](const Cylinder* c) { return c->group == mesh.groups[g].name; });
+    if (it == expected.end())
+      fail("physical volume '" + mesh.groups[g].name + "' is not a body of the scene " +
+           scene_source + ", which has: " + names);
+    p.materials[g] = (*it)->material;
+  }
+  for (const Cylinder* c : expected) {
+    const int g = mesh.group_index(c->group);
+    if (g < 0) fail("no physical volume '" + c->group + "': the scene " + scene_source + " needs " + names);
+    if (mesh.n_cells_in(g) == 0) fail("physical volume '" + c->group + "' has no elements");
+  }
+
+  const lumped::GearTrain train = lumped::make_gear_train(scene);
+  const lumped::System springs = lumped::assemble_springs(train);
+  p.extra = springs.full_coordinates;
+  p.extra_stiffness = springs.stiffness;
+  p.extra_mass = springs.mass;
+  for (std::size_t b = 0; b < train.bodies.size(); ++b) {
+    ReferenceNode r;
+    r.name = train.bodies[b].name;
+    r.group = mesh.group_index(layout.bodies[b].group);
+    r.centre = layout.centres[b];
+    r.surface = scene.fem.coupling_surface;
+    r.offset = springs.body_offset[b];
+    p.extra_mass.segment<6>(r.offset).setZero();  // the body's mass is in its solid
+    p.references.push_back(r);
+  }
+  // The lumped model of the same scene (Timoshenko shafts) gives the rigid-body count of the
+  // structure and the first flexible frequency for the shift.
+  const lumped::ModalResult lumped_modes =
+      lumped::solve_modes(lumped::assemble(lumped::make_gear_train(lumped::with_shaft_model(scene, lumped::ShaftModel::timoshenko))));
+  p.expected_rigid = lumped_modes.n_rigid;
+  if (lumped_modes.n_rigid < lumped_modes.n_modes())
+    p.frequency_estimate_hz = lumped_modes.frequencies_hz(lumped_modes.n_rigid);
+  p.mesh = std::move(mesh);
+  return p;
+}
+
+}  // namespace gearvib::fem

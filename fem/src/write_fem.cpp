@@ -1,0 +1,137 @@
+#include "gearvib/fem/write_fem.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <deal.II/numerics/data_out.h>
+#include <nlohmann/json.hpp>
+
+#include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/lumped/write_modes.hpp"
+#include "mode_fields.hpp"
+
+namespace gearvib::io {
+
+std::string fem_json(const FemReport& report) {
+  const fem::Solution& s = *report.solution;
+  nlohmann::ordered_json j;
+  j["title"] = report.title;
+  j["scene"] = report.scene;
+  j["mesh"] = report.mesh;
+  j["status"] = fem::to_string(s.status);
+  j["message"] = s.message;
+  j["element_order"] = s.order;
+  j["cells"] = s.n_cells;
+  j["nodes"] = s.n_nodes;
+  j["fe_dofs"] = s.n_fe_dofs;
+  j["constrained_dofs"] = s.n_constrained;
+  j["dofs"] = s.n_dofs;
+  j["solver"] = s.solver;
+  j["shift_rad2_per_s2"] = s.shift;
+  j["modes_requested"] = s.n_requested;
+  j["modes_converged"] = s.n_converged;
+  j["operator_applications"] = s.n_operator_applications;
+  j["rigid_body_modes"] = s.n_rigid;
+  j["expected_rigid_body_modes"] = s.expected_rigid;
+  j["max_residual"] = s.max_residual;
+  j["orthogonality_error"] = s.orthogonality;
+  j["frequencies_hz"] = std::vector<double>(s.frequencies_hz.data(), s.frequencies_hz.data() + s.frequencies_hz.size());
+  j["eigenvalues_rad2_per_s2"] = std::vector<double>(s.eigenvalues.data(), s.eigenvalues.data() + s.eigenvalues.size());
+  auto labels = nlohmann::ordered_json::array();
+  for (const auto& c : s.coordinates) labels.push_back(c.label);
+  j["coordinates"] = labels;
+  auto shapes = nlohmann::ordered_json::array();
+  for (int m = 0; m < s.fitted.cols(); ++m) {
+    std::vector<double> column(s.fitted.rows());
+    for (int r = 0; r < s.fitted.rows(); ++r) column[r] = s.fitted(r, m);
+    shapes.push_back(column);
+  }
+  j["fitted_shapes"] = shapes;
+  auto bodies = nlohmann::ordered_json::array();
+  for (std::size_t g = 0; g < s.group_names.size(); ++g)
+    bodies.push_back({{"name", s.group_names[g]}, {"mass_kg", s.body_mass[g]}});
+  j["bodies"] = bodies;
+  auto stages = nlohmann::ordered_json::array();
+  for (const auto& c : s.costs)
+    stages.push_back({{"stage", c.stage}, {"seconds", c.seconds}, {"peak_rss_mb", c.peak_rss_mb}});
+  j["stages"] = stages;
+  return j.dump(1) + "\n";
+}
+
+std::string fem_table(const FemReport& report, const std::vector<double>& body_radius,
+                      bool all_coordinates) {
+  const fem::Solution& s = *report.solution;
+  std::ostringstream out;
+  char line[256];
+  std::snprintf(line, sizeof line, "%s: FE model, P%d, %d cells, %d coordinates solved (%d FE, %d tied)\n",
+                report.scene.c_str(), s.order, s.n_cells, s.n_dofs, s.n_fe_dofs, s.n_constrained);
+  out << line;
+  std::snprintf(line, sizeof line, "rigid-body modes: %d   max residual: %.1e   orthogonality: %.1e   status: %s\n",
+                s.n_rigid, s.max_residual, s.orthogonality, fem::to_string(s.status));
+  out << line;
+  // Arc-length scale of each fitted row: r for rotations of body b, 1 otherwise.
+  std::vector<double> scale(s.coordinates.size(), 1.0);
+  for (std::size_t r = 0; r < s.coordinates.size(); ++r) {
+    const std::string& label = s.coordinates[r].label;
+    if (label.find(".theta_") == std::string::npos || label.rfind("engine", 0) == 0 || label.rfind("load", 0) == 0) continue;
+    // bodies are numbered pinion1, gear1, pinion2, …: body index from the label
+    const bool pinion = label.rfind("pinion", 0) == 0;
+    const int number = std::atoi(label.c_str() + (pinion ? 6 : 4));
+    const int b = 2 * (number - 1) + (pinion ? 0 : 1);
+    if (b >= 0 && b < static_cast<int>(body_radius.size())) scale[r] = body_radius[b];
+  }
+  const bool fitted = !s.coordinates.empty();
+  out << (fitted ? " mode  frequency (Hz)  largest fitted coordinates (rotations as r*theta)\n"
+                 : " mode  frequency (Hz)\n");
+  for (int m = 0; m < s.n_modes(); ++m) {
+    std::snprintf(line, sizeof line, "%5d  %14.6g ", m + 1, s.frequencies_hz(m));
+    out << line << (m < s.n_rigid ? " rigid" : "");
+    if (fitted) {
+      std::vector<std::pair<double, int>> size;
+      for (int r = 0; r < s.fitted.rows(); ++r) size.emplace_back(std::abs(s.fitted(r, m)) * scale[r], r);
+      std::sort(size.rbegin(), size.rend());
+      const double top = size.empty() ? 0.0 : size.front().first;
+      for (std::size_t k = 0; k < std::min<std::size_t>(all_coordinates ? size.size() : 3, size.size()); ++k) {
+        if (!all_coordinates && size[k].first < 0.1 * top) break;
+        const int r = size[k].second;
+        std::snprintf(line, sizeof line, "  %s %+.3f", s.coordinates[r].label.c_str(),
+                      top > 0 ? s.fitted(r, m) * scale[r] / top : 0.0);
+        out << line;
+      }
+    }
+    out << "\n";
+  }
+  if (!s.message.empty()) out << "note: " << s.message << "\n";
+  return out.str();
+}
+
+void write_vtu(const fem::Solution& solution, const std::string& path,
+               const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  if (!solution.fields) throw InputError(path + ": no mode shapes to write (the solve failed)");
+  const fem::ModeFields& f = *solution.fields;
+  dealii::DataOut<3> out;
+  out.attach_dof_handler(f.dof_handler);
+  const std::vector<dealii::DataComponentInterpretation::DataComponentInterpretation> vector_field(
+      3, dealii::DataComponentInterpretation::component_is_part_of_vector);
+  char name[32];
+  for (std::size_t m = 0; m < f.modes.size(); ++m) {
+    std::snprintf(name, sizeof name, "mode_%02zu", m + 1);
+    out.add_data_vector(f.modes[m], std::vector<std::string>(3, name),
+                        dealii::DataOut<3>::type_dof_data, vector_field);
+  }
+  dealii::Vector<float> body(f.triangulation.n_active_cells());
+  for (const auto& cell : f.triangulation.active_cell_iterators())
+    body[cell->active_cell_index()] = static_cast<float>(cell->material_id());
+  out.add_data_vector(body, "body");
+  out.build_patches(f.mapping);
+  std::ostringstream text;
+  out.write_vtu(text);
+  write_output(path, text.str(), inputs);
+}
+
+}  // namespace gearvib::io

@@ -1,0 +1,117 @@
+// The FE commands as a user runs them: gearvib mesh and gearvib fem, their outputs and exit
+// codes, and that the lumped program never links deal.II or Gmsh.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "../apps/run_command.hpp"
+#include "gearvib/fem/read_msh.hpp"
+
+namespace gearvib::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+class FemCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("gearvib_fem_cli_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(path(name)) << text;
+    return path(name);
+  }
+  static std::string read(const std::string& p) {
+    std::ifstream in(p);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  fs::path dir_;
+};
+
+const std::string kScenes = std::string(GEARVIB_SOURCE_DIR) + "/scenes/";
+
+TEST_F(FemCli, MeshWritesAnMshFileWithTheScenesPhysicalVolumes) {
+  const auto r = run_gearvib("mesh " + kScenes + "n2_dual_mesh.toml -o " + path("n2.msh") + " --element-size 0.02");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const fem::MeshData mesh = io::read_msh(path("n2.msh"));
+  for (const char* name : {"pinion_1", "gear_1", "pinion_2", "gear_2", "countershaft_1"})
+    EXPECT_GT(mesh.n_cells_in(mesh.group_index(name)), 0) << name;
+  EXPECT_EQ(mesh.groups.size(), 5u);
+  // The shaft is fused with its two discs (one piece), the outer discs are apart: 3 pieces.
+  EXPECT_EQ(fem::n_connected_pieces(mesh), 3);
+}
+
+TEST_F(FemCli, FemSolvesTheExampleAndWritesJsonAndVtu) {
+  const auto r = run_gearvib("fem " + kScenes + "n1_spur_pair.toml --order 1 --element-size 0.01 --modes 8 --json " +
+                             path("n1.json") + " --vtu " + path("n1.vtu"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("gearvib fem: factorization"), std::string::npos) << r.output;
+  const auto j = nlohmann::json::parse(read(path("n1.json")));
+  EXPECT_EQ(j["status"], "success");
+  EXPECT_EQ(j["rigid_body_modes"], j["expected_rigid_body_modes"]);
+  EXPECT_EQ(j["coordinates"].size(), 14u);
+  EXPECT_EQ(j["coordinates"][0], "engine.theta_x");
+  EXPECT_GE(j["frequencies_hz"].size(), j["rigid_body_modes"].get<std::size_t>() + 8);
+  EXPECT_EQ(j["fitted_shapes"].size(), j["frequencies_hz"].size());
+  EXPECT_LT(j["max_residual"].get<double>(), 1e-8);
+  const std::string vtu = read(path("n1.vtu"));
+  EXPECT_EQ(vtu.rfind("<?xml", 0), 0u);
+  EXPECT_NE(vtu.find("Name=\"mode_01\""), std::string::npos);
+  EXPECT_NE(vtu.find("Name=\"body\""), std::string::npos);
+}
+
+TEST_F(FemCli, AMaterialOnlySceneSolvesTheFreeBodiesOfAMeshFile) {
+  ASSERT_EQ(run_gearvib("mesh " + kScenes + "n1_spur_pair.toml -o " + path("pair.msh") + " --element-size 0.015").status, 0);
+  const std::string scene = write("steel.toml", "[material]\nyoungs_modulus = 2.06e11\npoisson_ratio = 0.3\ndensity = 7850.0\n");
+  const auto r = run_gearvib("fem " + scene + " --mesh " + path("pair.msh") + " --modes 6 --order 1 -q --json " + path("free.json"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = nlohmann::json::parse(read(path("free.json")));
+  EXPECT_EQ(j["rigid_body_modes"], 12);  // two free discs
+  EXPECT_EQ(j["coordinates"].size(), 0u);
+}
+
+TEST_F(FemCli, BadInputExitsWithStatus2AndOneLineNamingTheFile) {
+  std::string mesh = "$MeshFormat\n4.1 1 8\n$EndMeshFormat\n";
+  const std::string binary = write("binary.msh", mesh);
+  auto r = run_gearvib("fem " + kScenes + "n1_spur_pair.toml --mesh " + binary + " -q");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "gearvib: error: " + binary + ":2: binary MSH files are not read: write it as ASCII "
+                      "(Gmsh: Mesh.Binary = 0, or gmsh FILE -save -format msh41)\n");
+  r = run_gearvib("fem " + kScenes + "n1_spur_pair.toml --json " + kScenes + "n1_spur_pair.toml -q");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("refusing to overwrite an input file"), std::string::npos) << r.output;
+  const std::string scene = write("steel.toml", "[material]\nyoungs_modulus = 2.06e11\npoisson_ratio = 0.3\ndensity = 7850.0\n");
+  r = run_gearvib("fem " + scene + " -q");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "gearvib: error: " + scene + ": a scene of [material] only needs a mesh: give --mesh FILE.msh or [fem] mesh_file\n");
+  r = run_gearvib("mesh " + kScenes + "n1_spur_pair.toml -o " + path("out.stl"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "gearvib: error: " + path("out.stl") +
+                          ": the mesh file must end in .msh (Gmsh MSH 4.1) or .inp (Abaqus, for CalculiX)\n");
+  EXPECT_EQ(run_gearvib("fem --modes 0 " + kScenes + "n1_spur_pair.toml").status, 2);
+}
+
+TEST_F(FemCli, TheLumpedProgramDoesNotLinkDealIIOrGmsh) {
+  FILE* pipe = popen(("ldd " + std::string(GEARVIB_EXECUTABLE)).c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string libraries;
+  char buffer[4096];
+  std::size_t n;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) libraries.append(buffer, n);
+  pclose(pipe);
+  EXPECT_NE(libraries.find("libc.so"), std::string::npos) << libraries;
+  EXPECT_EQ(libraries.find("deal"), std::string::npos) << libraries;
+  EXPECT_EQ(libraries.find("gmsh"), std::string::npos) << libraries;
+  EXPECT_EQ(libraries.find("petsc"), std::string::npos) << libraries;
+}
+
+}  // namespace
+}  // namespace gearvib::test

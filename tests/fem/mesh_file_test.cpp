@@ -1,0 +1,152 @@
+// Mesh files: our reader's checks (header, groups, element types, orientation), a round trip
+// through Gmsh, and the groups a scene needs. Every message names the file.
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "gearvib/fem/generate_mesh.hpp"
+#include "gearvib/fem/layout.hpp"
+#include "gearvib/fem/model.hpp"
+#include "gearvib/fem/read_msh.hpp"
+#include "gearvib/lumped/read_scene.hpp"
+
+namespace gearvib::test {
+namespace {
+
+/// Two tetrahedra in MSH 2.2, one per body of a single spur pair.
+std::string two_tets(const std::string& names = "3 1 \"pinion_1\"\n3 2 \"gear_1\"\n",
+                     const std::string& elements = "1 4 2 1 1 1 2 3 4\n2 4 2 2 2 5 6 7 8\n") {
+  int n_names = 0, n_elements = 0;
+  for (char c : names) n_names += c == '\n';
+  for (char c : elements) n_elements += c == '\n';
+  return "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n" + std::to_string(n_names) + "\n" + names +
+         "$EndPhysicalNames\n$Nodes\n8\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n"
+         "5 0 0 2\n6 1 0 2\n7 0 1 2\n8 0 0 3\n$EndNodes\n$Elements\n" +
+         std::to_string(n_elements) + "\n" + elements + "$EndElements\n";
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    io::parse_msh(text, "bad.msh");
+  } catch (const io::InputError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+TEST(MeshFile, ReadsAValidMsh2File) {
+  const fem::MeshData mesh = io::parse_msh(two_tets(), "good.msh");
+  EXPECT_EQ(mesh.n_cells(), 2);
+  EXPECT_EQ(mesh.n_nodes(), 8);
+  ASSERT_EQ(mesh.groups.size(), 2u);
+  EXPECT_EQ(mesh.groups[mesh.cell_group[1]].name, "gear_1");
+  EXPECT_NEAR(fem::signed_volume(mesh, 0), 1.0 / 6.0, 1e-15);
+  EXPECT_EQ(fem::n_connected_pieces(mesh), 2);
+}
+
+TEST(MeshFile, RejectsBadFilesWithAMessageThatNamesTheFile) {
+  std::string binary = two_tets();
+  binary.replace(binary.find("2.2 0 8"), 7, "2.2 1 8");
+  EXPECT_EQ(error_of(binary), "bad.msh:2: binary MSH files are not read: write it as ASCII (Gmsh: "
+                              "Mesh.Binary = 0, or gmsh FILE -save -format msh41)");
+  std::string version = two_tets();
+  version.replace(version.find("2.2 0 8"), 7, "3.0 0 8");
+  EXPECT_EQ(error_of(version), "bad.msh:2: MSH version 3.0 is not read: write MSH 4.1 or 2.2 (ASCII)");
+  EXPECT_EQ(error_of("solid cube\nfacet normal 0 0 1\n"),
+            "bad.msh:1: not a Gmsh mesh file: it must begin with $MeshFormat (found 'solid')");
+  EXPECT_EQ(error_of(""), "bad.msh: the mesh file is empty");
+  const std::string full = two_tets();
+  EXPECT_EQ(error_of(full.substr(0, full.find("5 0 0 2"))),
+            "bad.msh:15: the file ends where a node tag should follow (truncated?)");
+  EXPECT_EQ(error_of(two_tets("3 1 \"pinion_1\"\n3 2 \"gear_1\"\n", "1 4 2 1 1 1 2 4 3\n2 4 2 2 2 5 6 7 8\n")),
+            "bad.msh: 1 inverted and 0 degenerate tetrahedra (negative or zero volume), the first "
+            "is cell 1 of physical volume 'pinion_1'");
+  EXPECT_EQ(error_of(two_tets("3 1 \"pinion_1\"\n3 2 \"gear_1\"\n", "1 4 2 1 1 1 2 3 3\n")),
+            "bad.msh: 0 inverted and 1 degenerate tetrahedra (negative or zero volume), the first "
+            "is cell 1 of physical volume 'pinion_1'");
+  EXPECT_EQ(error_of(two_tets("3 1 \"pinion_1\"\n", "1 5 2 1 1 1 2 3 4 5 6 7 8\n")),
+            "bad.msh:21: a volume element of type 5 (hexahedron): only tetrahedra (types 4 and 11) are supported");
+  EXPECT_EQ(error_of(two_tets("3 1 \"pinion_1\"\n", "1 4 2 0 1 1 2 3 4\n")),
+            "bad.msh:21: a volume element without a physical volume: put every volume in the "
+            "physical group of its body");
+  EXPECT_EQ(error_of(two_tets("3 1 \"pinion_1\"\n", "1 4 2 7 1 1 2 3 4\n")),
+            "bad.msh:21: physical volume 7 has no name in $PhysicalNames: name each body's volume "
+            "(pinion_1, gear_1, countershaft_1, …)");
+  EXPECT_EQ(error_of(two_tets("3 1 \"pinion_1\"\n", "1 4 2 1 1 1 2 3 9\n")),
+            "bad.msh:21: an element refers to node 9, which $Nodes does not define");
+  EXPECT_EQ(error_of(two_tets("3 1 \"body\"\n3 2 \"body\"\n")),
+            "bad.msh:7: physical volume name 'body' is given to tags 1 and 2");
+}
+
+const char* kPair =
+    "[material]\nyoungs_modulus = 2.06e11\npoisson_ratio = 0.3\ndensity = 7850.0\n"
+    "[engine]\ninertia = 0.05\ntorsional_stiffness = 2.0e3\n"
+    "[load]\ninertia = 0.2\ntorsional_stiffness = 2.0e3\n"
+    "[[mesh]]\nrotation = \"cw\"\npressure_angle = 20.0\nstiffness = 4.0e8\n"
+    "  [mesh.pinion]\n  teeth = 30\n  pitch_radius = 0.045\n  face_width = 0.02\n"
+    "  [mesh.gear]\n  teeth = 45\n  pitch_radius = 0.0675\n  face_width = 0.02\n";
+
+std::string problem_error(const std::string& mesh_text) {
+  const lumped::Scene scene = io::parse_scene(kPair, "pair.toml");
+  try {
+    fem::make_problem(scene, io::parse_msh(mesh_text, "bad.msh"), "pair.toml");
+  } catch (const io::InputError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+TEST(MeshFile, ASceneNeedsEveryBodyItsMeshAndNothingElse) {
+  EXPECT_EQ(problem_error(two_tets()), "(accepted)");
+  EXPECT_EQ(problem_error(two_tets("3 1 \"pinion_1\"\n", "1 4 2 1 1 1 2 3 4\n")),
+            "bad.msh: no physical volume 'gear_1': the scene pair.toml needs pinion_1, gear_1");
+  EXPECT_EQ(problem_error(two_tets("3 1 \"pinion_1\"\n3 2 \"gear_1\"\n", "1 4 2 1 1 1 2 3 4\n")),
+            "bad.msh: physical volume 'gear_1' has no elements");
+  EXPECT_EQ(problem_error(two_tets("3 1 \"pinion_1\"\n3 2 \"hub_7\"\n")),
+            "bad.msh: physical volume 'hub_7' is not a body of the scene pair.toml, which has: "
+            "pinion_1, gear_1");
+}
+
+TEST(MeshFile, AGeneratedMeshRoundTripsThroughMsh41WithItsPhysicalVolumes) {
+  const lumped::Scene scene = io::parse_scene(kPair, "pair.toml");
+  const fem::Layout layout = fem::make_layout(scene, "pair.toml");
+  fem::MeshOptions options;
+  options.element_size = 0.01;
+  options.curvature_elements = 12;
+  const auto path = (std::filesystem::temp_directory_path() / "gearvib_pair.msh").string();
+  fem::write_mesh(layout, options, path);
+  std::ifstream in(path);
+  std::string header;
+  std::getline(in, header);
+  std::getline(in, header);
+  EXPECT_EQ(header, "4.1 0 8");
+  const fem::MeshData read = io::read_msh(path);
+  const fem::MeshData generated = fem::generate_mesh(layout, options);
+  EXPECT_EQ(read.n_cells(), generated.n_cells());
+  ASSERT_GE(read.group_index("pinion_1"), 0);
+  ASSERT_GE(read.group_index("gear_1"), 0);
+  // The discs' volumes: π r² b less the faceting of straight-sided cells.
+  for (const auto& [name, r] : {std::pair{"pinion_1", 0.045}, std::pair{"gear_1", 0.0675}}) {
+    const fem::MassProperties p = fem::mass_properties(read, read.group_index(name), 1.0, Eigen::Vector3d::Zero());
+    const double exact = M_PI * r * r * 0.02;
+    EXPECT_LT(p.mass, exact);
+    EXPECT_GT(p.mass, 0.97 * exact) << name;
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(MeshFile, TheGeneratorRefusesScenesThatCannotBeSolids) {
+  const std::string with_mass = std::string(kPair) + "  mass = 2.0\n";
+  try {
+    fem::make_layout(io::parse_scene(with_mass, "pair.toml"), "pair.toml");
+    ADD_FAILURE() << "accepted";
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "pair.toml: mesh[1].gear.mass: the FE model takes a body's mass and inertia from its "
+              "solid; remove the key or give the body's shape (outer_radius, bore_radius, material.density)");
+  }
+}
+
+}  // namespace
+}  // namespace gearvib::test
