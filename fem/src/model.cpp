@@ -469,38 +469,68 @@ Solution solve(const Problem& problem, const SolveOptions& options) {
   fields->frequencies_hz = s.frequencies_hz;
   s.coordinates = problem.extra;
   s.fitted = extra_values;
-  if (!problem.references.empty()) {
+  {
+    // One pass over the cells: each group's kinetic energy ∫ρ|u|² per mode, and for the bodies
+    // with a reference node the mass-weighted least-squares rigid motion about their centre.
     const QGaussSimplex<3> quadrature(problem.order + 1);
     FEValues<3> values(mapping, fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
     const unsigned dofs = fe.n_dofs_per_cell();
-    for (const ReferenceNode& ref : problem.references) {
-      Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Zero();
-      Eigen::MatrixXd b = Eigen::MatrixXd::Zero(6, count);
-      Eigen::MatrixXd p_cell(6, dofs), u_cell(dofs, count);
-      const double rho = problem.materials[ref.group].density;
-      for (const auto& cell : dof_handler.active_cell_iterators()) {
-        if (static_cast<int>(cell->material_id()) != ref.group) continue;
-        values.reinit(cell);
-        cell->get_dof_indices(local);
-        p_cell.setZero();
-        for (unsigned q = 0; q < quadrature.size(); ++q) {
-          const Point<3>& x = values.quadrature_point(q);
-          const Eigen::Vector3d r(x[0] - ref.centre.x(), x[1] - ref.centre.y(), x[2] - ref.centre.z());
-          // Rigid motion u = a + θ × r = G(r) [a; θ] with G = [I, −[r]×].
-          Eigen::Matrix<double, 3, 6> g;
-          g << 1, 0, 0, 0, r.z(), -r.y(),
-               0, 1, 0, -r.z(), 0, r.x(),
-               0, 0, 1, r.y(), -r.x(), 0;
-          const double w = rho * values.JxW(q);
-          a.noalias() += w * g.transpose() * g;
-          for (unsigned i = 0; i < dofs; ++i)
-            p_cell.col(i) += w * values.shape_value(i, q) * g.row(static_cast<int>(fe.system_to_component_index(i).first)).transpose();
-        }
-        for (unsigned i = 0; i < dofs; ++i)
-          for (int j = 0; j < count; ++j) u_cell(i, j) = fields->modes[static_cast<std::size_t>(j)][local[i]];
-        b.noalias() += p_cell * u_cell;
+    const int n_groups = static_cast<int>(mesh.groups.size());
+    std::vector<int> reference_of_group(static_cast<std::size_t>(n_groups), -1);
+    for (std::size_t r = 0; r < problem.references.size(); ++r)
+      reference_of_group[static_cast<std::size_t>(problem.references[r].group)] = static_cast<int>(r);
+    const std::size_t n_ref = problem.references.size();
+    std::vector<Eigen::Matrix<double, 6, 6>> a(n_ref, Eigen::Matrix<double, 6, 6>::Zero());
+    std::vector<Eigen::MatrixXd> b(n_ref, Eigen::MatrixXd::Zero(6, count));
+    Eigen::MatrixXd energy = Eigen::MatrixXd::Zero(n_groups, count);
+    Eigen::MatrixXd p_cell(6, dofs), u_cell(dofs, count), shape(3, dofs);
+    std::vector<unsigned> comp(dofs);
+    for (unsigned i = 0; i < dofs; ++i) comp[i] = fe.system_to_component_index(i).first;
+    for (const auto& cell : dof_handler.active_cell_iterators()) {
+      const int group = static_cast<int>(cell->material_id());
+      const int r = reference_of_group[static_cast<std::size_t>(group)];
+      const double rho = problem.materials[static_cast<std::size_t>(group)].density;
+      values.reinit(cell);
+      cell->get_dof_indices(local);
+      for (unsigned i = 0; i < dofs; ++i)
+        for (int j = 0; j < count; ++j) u_cell(i, j) = fields->modes[static_cast<std::size_t>(j)][local[i]];
+      p_cell.setZero();
+      for (unsigned q = 0; q < quadrature.size(); ++q) {
+        const double w = rho * values.JxW(q);
+        shape.setZero();
+        for (unsigned i = 0; i < dofs; ++i) shape(comp[i], i) = values.shape_value(i, q);
+        energy.row(group) += w * (shape * u_cell).colwise().squaredNorm();
+        if (r < 0) continue;
+        const Point<3>& x = values.quadrature_point(q);
+        const ReferenceNode& ref = problem.references[static_cast<std::size_t>(r)];
+        const Eigen::Vector3d d(x[0] - ref.centre.x(), x[1] - ref.centre.y(), x[2] - ref.centre.z());
+        // Rigid motion u = a + θ × d = G(d) [a; θ] with G = [I, −[d]×].
+        Eigen::Matrix<double, 3, 6> g;
+        g << 1, 0, 0, 0, d.z(), -d.y(),
+             0, 1, 0, -d.z(), 0, d.x(),
+             0, 0, 1, d.y(), -d.x(), 0;
+        a[static_cast<std::size_t>(r)].noalias() += w * g.transpose() * g;
+        p_cell.noalias() += w * g.transpose() * shape;
       }
-      s.fitted.middleRows(ref.offset, 6) = a.ldlt().solve(b);
+      if (r >= 0) b[static_cast<std::size_t>(r)].noalias() += p_cell * u_cell;
+    }
+    s.group_energy = energy;
+    s.body_rigidity = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n_ref), count);
+    for (std::size_t r = 0; r < n_ref; ++r) {
+      const Eigen::MatrixXd x = a[r].ldlt().solve(b[r]);
+      s.fitted.middleRows(problem.references[r].offset, 6) = x;
+      // The share of the body's kinetic energy that its fitted rigid motion carries.
+      const int group = problem.references[r].group;
+      for (int j = 0; j < count; ++j) {
+        const double body = energy(group, j);
+        s.body_rigidity(static_cast<Eigen::Index>(r), j) = body > 0.0 ? (x.col(j).transpose() * a[r] * x.col(j))(0, 0) / body : 1.0;
+      }
+    }
+    // Shares of the total kinetic energy (φᵀMφ = 1 includes the engine and load inertias).
+    for (int j = 0; j < count; ++j) {
+      double total = energy.col(j).sum();
+      for (int e = 0; e < n_extra; ++e) total += problem.extra_mass(e) * extra_values(e, j) * extra_values(e, j);
+      if (total > 0.0) s.group_energy.col(j) /= total;
     }
   }
   stages.done("fit", "rigid-body motion of " + std::to_string(problem.references.size()) + " bodies fitted");

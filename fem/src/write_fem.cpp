@@ -55,6 +55,17 @@ std::string fem_json(const FemReport& report) {
   for (std::size_t g = 0; g < s.group_names.size(); ++g)
     bodies.push_back({{"name", s.group_names[g]}, {"mass_kg", s.body_mass[g]}});
   j["bodies"] = bodies;
+  const auto rows = [](const Eigen::MatrixXd& m) {
+    auto out = nlohmann::ordered_json::array();
+    for (int c = 0; c < m.cols(); ++c) {
+      std::vector<double> column(static_cast<std::size_t>(m.rows()));
+      for (int r = 0; r < m.rows(); ++r) column[static_cast<std::size_t>(r)] = m(r, c);
+      out.push_back(column);
+    }
+    return out;
+  };
+  j["energy_share"] = rows(s.group_energy);      // per mode, per body of `bodies`
+  j["body_rigidity"] = rows(s.body_rigidity);    // per mode, per gear body (order of coordinates)
   auto stages = nlohmann::ordered_json::array();
   for (const auto& c : s.costs)
     stages.push_back({{"stage", c.stage}, {"seconds", c.seconds}, {"peak_rss_mb", c.peak_rss_mb}});

@@ -96,6 +96,13 @@ struct Solution {
   /// as `coordinates` (the lumped model's full coordinates), columns the modes.
   std::vector<lumped::Coordinate> coordinates;
   Eigen::MatrixXd fitted;
+  /// Share of each mode's kinetic energy in each group's solid (groups × modes); the rest is
+  /// in the engine and load inertias.
+  Eigen::MatrixXd group_energy;
+  /// Per reference node (body) and mode, the share of the body's kinetic energy that its fitted
+  /// rigid motion carries: 1 for a body that moves rigidly, low where it deforms (a hub or
+  /// web mode the lumped model cannot have).
+  Eigen::MatrixXd body_rigidity;
   std::vector<double> body_mass;   ///< kg, of each group's solid
   std::vector<std::string> group_names;
   std::vector<StageCost> costs;

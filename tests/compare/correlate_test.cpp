@@ -1,0 +1,120 @@
+// The verdict of correlate(): a set against itself, scaled and flipped, a rotated repeated pair,
+// a shifted frequency, a missing mode and disagreeing rigid-body counts.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "gearvib/compare/correlate.hpp"
+
+namespace gearvib::compare {
+namespace {
+
+/// Modes of a diagonal system: frequencies given, shapes random M-orthonormal, one rigid mode.
+ModeSet random_set(const Eigen::VectorXd& hz, const Eigen::MatrixXd& w, unsigned seed) {
+  std::srand(seed);
+  const int n = static_cast<int>(w.rows());
+  Eigen::MatrixXd a = Eigen::MatrixXd::Random(n, hz.size() + 1);
+  // w-orthonormalise (Gram–Schmidt): distinct, independent shapes.
+  for (int j = 0; j < a.cols(); ++j) {
+    for (int k = 0; k < j; ++k) a.col(j) -= a.col(k).dot(w * a.col(j)) * a.col(k);
+    a.col(j) /= std::sqrt(a.col(j).dot(w * a.col(j)));
+  }
+  ModeSet s;
+  s.n_rigid = 1;
+  s.frequencies_hz.resize(hz.size() + 1);
+  s.frequencies_hz << 0.0, hz;
+  s.shapes = a;
+  return s;
+}
+
+Eigen::MatrixXd weight(int n) {
+  Eigen::VectorXd d(n);
+  for (int i = 0; i < n; ++i) d(i) = i % 6 < 3 ? 2.0 : 1e-3;  // masses and inertias
+  return d.asDiagonal();
+}
+
+TEST(Correlate, ASetAgainstItselfPassesWithUnitMacWhateverTheScaleAndSign) {
+  const Eigen::MatrixXd w = weight(14);
+  Eigen::VectorXd hz(6);
+  hz << 100, 250, 400, 800, 1200, 2000;
+  const ModeSet a = random_set(hz, w, 1);
+  ModeSet b = a;
+  b.shapes.col(2) *= -3.7;
+  b.shapes.col(5) *= 1e-4;
+  const Correlation c = correlate(a, b, w);
+  EXPECT_TRUE(c.pass) << c.summary;
+  EXPECT_TRUE(c.rigid_counts_agree);
+  // The band ends at the highest FE mode / 1.03, so the 2000 Hz mode is outside it.
+  EXPECT_NEAR(c.band_max_hz, 2000 / 1.03, 1e-9);
+  ASSERT_EQ(c.pairs.size(), 5u);
+  for (const PairResult& r : c.pairs) {
+    EXPECT_EQ(r.fe, r.lumped);
+    EXPECT_NEAR(r.weighted_mac, 1.0, 1e-12);
+    EXPECT_NEAR(r.mac, 1.0, 1e-12);
+    EXPECT_NEAR(std::abs(r.cross_orthogonality), 1.0, 1e-12);
+    EXPECT_EQ(r.delta, 0.0);
+  }
+  EXPECT_TRUE(c.unpaired_fe.empty());
+  EXPECT_NEAR((c.weighted_mac - Eigen::MatrixXd::Identity(6, 6)).cwiseAbs().maxCoeff(), 0.0, 1e-12);
+  CorrelationOptions all;
+  all.band_max_hz = 5000;
+  EXPECT_EQ(correlate(a, b, w, all).pairs.size(), 6u);
+  EXPECT_NEAR(c.comac.minCoeff(), 1.0, 1e-12);
+}
+
+TEST(Correlate, ARotatedRepeatedPairPassesAsASubspaceThoughEachMacIsLow) {
+  const Eigen::MatrixXd w = weight(12);
+  Eigen::VectorXd hz(4);
+  hz << 300, 900, 900.5, 1500;
+  const ModeSet a = random_set(hz, w, 2);
+  ModeSet b = a;
+  const double t = 40.0 * M_PI / 180.0;  // MAC of each vector with its partner: cos²40° = 0.59
+  b.shapes.col(2) = std::cos(t) * a.shapes.col(2) + std::sin(t) * a.shapes.col(3);
+  b.shapes.col(3) = -std::sin(t) * a.shapes.col(2) + std::cos(t) * a.shapes.col(3);
+  const Correlation c = correlate(a, b, w);
+  EXPECT_TRUE(c.pass) << c.summary;
+  ASSERT_EQ(c.clusters.size(), 1u);
+  EXPECT_NEAR(c.clusters[0].principal_cosines.minCoeff(), 1.0, 1e-10);
+  EXPECT_LT(c.pairs[1].weighted_mac, 0.9);
+  EXPECT_NEAR(c.pairs[1].subspace_mac, 1.0, 1e-10);
+}
+
+TEST(Correlate, AShiftedFrequencyOrAMissingModeFailsWithAReason) {
+  const Eigen::MatrixXd w = weight(14);
+  Eigen::VectorXd hz(5);
+  hz << 100, 250, 400, 800, 1200;
+  const ModeSet a = random_set(hz, w, 3);
+  ModeSet b = a;
+  b.frequencies_hz(3) = 400 / 1.05;  // the lumped mode is 5 % above the FE one
+  Correlation c = correlate(a, b, w);
+  EXPECT_FALSE(c.pass);
+  EXPECT_FALSE(c.pairs[2].pass);
+  EXPECT_EQ(c.pairs[2].reason, "frequency +5.00 % outside +/-3.0 %");
+  EXPECT_TRUE(c.pairs[1].pass);
+  // The FE set lacks the 250 Hz shape: that lumped mode finds no partner with a high MAC, and the
+  // FE mode standing in its place is listed as unpaired.
+  ModeSet d = a;
+  d.shapes.col(2) = random_set(hz, w, 99).shapes.col(4);
+  c = correlate(a, d, w);
+  EXPECT_FALSE(c.pass);
+  EXPECT_FALSE(c.pairs[1].pass);
+  EXPECT_EQ(c.pairs[1].reason.rfind("no FE mode with weighted MAC >= 0.90", 0), 0u) << c.pairs[1].reason;
+  ASSERT_EQ(c.unpaired_fe.size(), 1u);
+  EXPECT_EQ(c.unpaired_fe[0], 1);
+}
+
+TEST(Correlate, DisagreeingRigidBodyCountsFailTheVerdict) {
+  const Eigen::MatrixXd w = weight(8);
+  Eigen::VectorXd hz(3);
+  hz << 100, 200, 300;
+  const ModeSet a = random_set(hz, w, 4);
+  ModeSet b = a;
+  b.n_rigid = 2;
+  const Correlation c = correlate(a, b, w);
+  EXPECT_FALSE(c.rigid_counts_agree);
+  EXPECT_FALSE(c.pass);
+  EXPECT_NE(c.summary.find("rigid-body modes differ: lumped 1, FE 2"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace gearvib::compare
