@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "../gearvib/commands.hpp"
+#include "compare_command.hpp"
 #include "fem_commands.hpp"
 #include "gearvib/lumped/read_scene.hpp"
 
@@ -16,6 +17,8 @@ int main(int argc, char** argv) {
   gearvib::app::add_fem_command(app, fem_options);
   gearvib::app::MeshCommandOptions mesh_options;
   gearvib::app::add_mesh_command(app, mesh_options);
+  gearvib::app::CompareOptions compare_options;
+  gearvib::app::add_compare_command(app, compare_options);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -30,6 +33,7 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("fem")) return gearvib::app::run_fem(fem_options);
     if (app.got_subcommand("mesh")) return gearvib::app::run_mesh(mesh_options);
+    if (app.got_subcommand("compare")) return gearvib::app::run_compare(compare_options);
   } catch (const gearvib::io::InputError& e) {
     std::cerr << "gearvib: error: " << e.what() << "\n";
     return gearvib::app::kExitBadInput;

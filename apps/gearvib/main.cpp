@@ -57,7 +57,8 @@ int main(int argc, char** argv) {
   // The FE commands, run by gearvib-fem (their options and --help are its own).
   const std::vector<std::pair<const char*, const char*>> fe_commands = {
       {"fem", "natural frequencies and mode shapes of the 3-D FE model (deal.II); see 'gearvib fem --help'"},
-      {"mesh", "mesh a scene's bodies with Gmsh (.msh or .inp); see 'gearvib mesh --help'"}};
+      {"mesh", "mesh a scene's bodies with Gmsh (.msh or .inp); see 'gearvib mesh --help'"},
+      {"compare", "lumped against FE model, MAC pairing and +/-3 % verdict, report; see 'gearvib compare --help'"}};
   for (const auto& [name, description] : fe_commands) {
     auto* sub = app.add_subcommand(name, description);
     sub->prefix_command();

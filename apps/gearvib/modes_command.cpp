@@ -23,16 +23,6 @@ void add_modes_command(CLI::App& app, ModesOptions& o) {
   cmd->add_flag("-q,--quiet", o.quiet, "do not print the table");
 }
 
-bool report_modal_status(const lumped::ModalResult& modes, const std::string& where) {
-  if (modes.status == lumped::ModalStatus::failed) {
-    std::cerr << "gearvib: error: " << where << ": the modal solve failed: " << modes.message << "\n";
-    return false;
-  }
-  if (modes.status == lumped::ModalStatus::inaccurate)
-    std::cerr << "gearvib: warning: " << where << ": " << modes.message << "\n";
-  return true;
-}
-
 int run_modes(const ModesOptions& o) {
   lumped::Scene scene = io::read_scene(o.scene);
   if (o.shaft_model == "rigid") scene = lumped::with_shaft_model(scene, lumped::ShaftModel::rigid);

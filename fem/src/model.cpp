@@ -515,6 +515,7 @@ Solution solve(const Problem& problem, const SolveOptions& options) {
       if (r >= 0) b[static_cast<std::size_t>(r)].noalias() += p_cell * u_cell;
     }
     s.group_energy = energy;
+    for (const ReferenceNode& ref : problem.references) s.reference_group.push_back(ref.group);
     s.body_rigidity = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n_ref), count);
     for (std::size_t r = 0; r < n_ref; ++r) {
       const Eigen::MatrixXd x = a[r].ldlt().solve(b[r]);

@@ -54,22 +54,25 @@ void header(std::ostringstream& s, const std::string& title) {
     << escape(title) << "</text>\n";
 }
 
+/// Decade ticks of a log10 axis from e0 to e1.
+std::vector<double> decades(double e0, double e1) {
+  std::vector<double> t;
+  for (double e = std::ceil(e0); e <= e1 + 1e-9; e += std::max(1.0, std::floor((e1 - e0) / 8))) t.push_back(e);
+  return t;
+}
+
 void axes(std::ostringstream& s, const std::string& x_label, const std::string& y_label, double x0, double x1,
-          double y0, double y1, bool log_y) {
+          double y0, double y1, bool log_y, bool log_x = false) {
   const int w = kWidth - kLeft - kRight, h = kHeight - kTop - kBottom;
   s << "<rect x=\"" << kLeft << "\" y=\"" << kTop << "\" width=\"" << w << "\" height=\"" << h
     << "\" fill=\"none\" stroke=\"black\"/>\n";
-  for (double t : ticks(x0, x1, 8)) {
+  for (double t : log_x ? decades(x0, x1) : ticks(x0, x1, 8)) {
     const double px = kLeft + (t - x0) / (x1 - x0) * w;
     s << "<line x1=\"" << px << "\" y1=\"" << kTop << "\" x2=\"" << px << "\" y2=\"" << kTop + h
       << "\" stroke=\"#ddd\"/><text x=\"" << px << "\" y=\"" << kTop + h + 18 << "\" text-anchor=\"middle\">"
-      << number(t) << "</text>\n";
+      << (log_x ? "1e" + number(t) : number(t)) << "</text>\n";
   }
-  const std::vector<double> yt = log_y ? [&] {
-    std::vector<double> t;
-    for (double e = std::ceil(y0); e <= y1 + 1e-9; e += std::max(1.0, std::floor((y1 - y0) / 8))) t.push_back(e);
-    return t;
-  }() : ticks(y0, y1, 6);
+  const std::vector<double> yt = log_y ? decades(y0, y1) : ticks(y0, y1, 6);
   for (double t : yt) {
     const double py = kTop + h - (t - y0) / (y1 - y0) * h;
     s << "<line x1=\"" << kLeft << "\" y1=\"" << py << "\" x2=\"" << kLeft + w << "\" y2=\"" << py
@@ -98,36 +101,87 @@ std::string colour(double t) {
 
 std::string line_plot_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
                           const std::vector<Series>& series, bool log_y) {
+  PlotOptions options;
+  options.log_y = log_y;
+  return line_plot_svg(title, x_label, y_label, series, options);
+}
+
+std::string line_plot_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
+                          const std::vector<Series>& series, const PlotOptions& options) {
+  const bool log_x = options.log_x, log_y = options.log_y;
   double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
   auto yv = [log_y](double v) { return log_y ? (v > 0.0 ? std::log10(v) : NAN) : v; };
+  auto xv = [log_x](double v) { return log_x ? (v > 0.0 ? std::log10(v) : NAN) : v; };
   for (const auto& s : series)
     for (Eigen::Index i = 0; i < s.x.size(); ++i) {
-      const double y = yv(s.y(i));
-      if (!std::isfinite(y) || !std::isfinite(s.x(i))) continue;
-      x0 = std::min(x0, s.x(i)), x1 = std::max(x1, s.x(i)), y0 = std::min(y0, y), y1 = std::max(y1, y);
+      const double y = yv(s.y(i)), x = xv(s.x(i));
+      if (!std::isfinite(y) || !std::isfinite(x)) continue;
+      x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
     }
   if (!(x1 > x0)) x0 -= 0.5, x1 += 0.5;
   if (!(y1 > y0)) y0 -= 0.5, y1 += 0.5;
   if (log_y) y0 = std::floor(y0), y1 = std::ceil(y1);
   else { const double pad = 0.05 * (y1 - y0); y0 -= pad, y1 += pad; }
+  if (log_x) x0 = std::floor(x0), x1 = std::ceil(x1);
   std::ostringstream s;
   header(s, title);
-  axes(s, x_label, y_label, x0, x1, y0, y1, log_y);
+  axes(s, x_label, y_label, x0, x1, y0, y1, log_y, log_x);
   const int w = kWidth - kLeft - kRight, h = kHeight - kTop - kBottom;
   for (std::size_t k = 0; k < series.size(); ++k) {
     const auto& c = series[k];
-    s << "<polyline fill=\"none\" stroke-width=\"1.5\" stroke=\"" << kColours[k % 10] << "\" points=\"";
+    std::ostringstream points;
     for (Eigen::Index i = 0; i < c.x.size(); ++i) {
-      const double y = yv(c.y(i));
-      if (!std::isfinite(y)) continue;
-      s << number(kLeft + (c.x(i) - x0) / (x1 - x0) * w) << ',' << number(kTop + h - (y - y0) / (y1 - y0) * h) << ' ';
+      const double y = yv(c.y(i)), x = xv(c.x(i));
+      if (!std::isfinite(y) || !std::isfinite(x)) continue;
+      const std::string px = number(kLeft + (x - x0) / (x1 - x0) * w), py = number(kTop + h - (y - y0) / (y1 - y0) * h);
+      points << px << ',' << py << ' ';
+      if (options.markers)
+        s << "<circle cx=\"" << px << "\" cy=\"" << py << "\" r=\"4\" fill=\"" << kColours[k % 10] << "\"/>\n";
     }
+    s << "<polyline fill=\"none\" stroke-width=\"1.5\" stroke=\"" << kColours[k % 10] << "\" points=\"" << points.str();
     s << "\"/>\n<line x1=\"" << kWidth - kRight + 15 << "\" y1=\"" << kTop + 12 + 20 * k << "\" x2=\""
       << kWidth - kRight + 40 << "\" y2=\"" << kTop + 12 + 20 * k << "\" stroke-width=\"2\" stroke=\"" << kColours[k % 10]
       << "\"/><text x=\"" << kWidth - kRight + 46 << "\" y=\"" << kTop + 16 + 20 * k << "\">" << escape(c.label)
       << "</text>\n";
   }
   s << "</svg>\n";
+  return s.str();
+}
+
+std::string bar_chart_svg(const std::string& title, const std::string& y_label,
+                          const std::vector<std::string>& labels, const Eigen::VectorXd& values,
+                          const std::vector<double>& reference_lines, const std::vector<bool>& highlight) {
+  std::ostringstream s;
+  header(s, title);
+  double y0 = 0.0, y1 = 0.0;
+  for (Eigen::Index i = 0; i < values.size(); ++i)
+    if (std::isfinite(values(i))) y0 = std::min(y0, values(i)), y1 = std::max(y1, values(i));
+  for (double r : reference_lines) y0 = std::min(y0, r), y1 = std::max(y1, r);
+  if (!(y1 > y0)) y1 = y0 + 1.0;
+  const double pad = 0.08 * (y1 - y0);
+  y0 -= y0 < 0.0 ? pad : 0.0;
+  y1 += pad;
+  const int n = static_cast<int>(values.size());
+  axes(s, "", y_label, 0.0, std::max(n, 1), y0, y1, false);
+  const int w = kWidth - kLeft - kRight, h = kHeight - kTop - kBottom;
+  const auto py = [&](double v) { return kTop + h - (v - y0) / (y1 - y0) * h; };
+  const double slot = static_cast<double>(w) / std::max(n, 1);
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(values(i))) continue;
+    const double top = py(std::max(values(i), 0.0)), bottom = py(std::min(values(i), 0.0));
+    const bool hot = i < static_cast<int>(highlight.size()) && highlight[static_cast<std::size_t>(i)];
+    s << "<rect x=\"" << number(kLeft + slot * (i + 0.15)) << "\" y=\"" << number(top) << "\" width=\""
+      << number(slot * 0.7) << "\" height=\"" << number(std::max(bottom - top, 0.5)) << "\" fill=\""
+      << (hot ? "#d62728" : "#1f77b4") << "\"/>\n";
+    if (i < static_cast<int>(labels.size()))
+      s << "<text transform=\"translate(" << number(kLeft + slot * (i + 0.5) + 4) << "," << kTop + h + 8
+        << ") rotate(60)\" font-size=\"10\">" << escape(labels[static_cast<std::size_t>(i)]) << "</text>\n";
+  }
+  for (double r : reference_lines)
+    s << "<line x1=\"" << kLeft << "\" y1=\"" << number(py(r)) << "\" x2=\"" << kLeft + w << "\" y2=\""
+      << number(py(r)) << "\" stroke=\"#d62728\" stroke-dasharray=\"6,4\"/>\n";
+  s << "<line x1=\"" << kLeft << "\" y1=\"" << number(py(0.0)) << "\" x2=\"" << kLeft + w << "\" y2=\"" << number(py(0.0))
+    << "\" stroke=\"black\"/>\n</svg>\n";
   return s.str();
 }
 

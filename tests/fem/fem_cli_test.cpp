@@ -9,6 +9,7 @@
 
 #include "../apps/run_command.hpp"
 #include "gearvib/fem/read_msh.hpp"
+#include "gearvib/lumped/scene.hpp"
 
 namespace gearvib::test {
 namespace {
@@ -111,6 +112,50 @@ TEST_F(FemCli, TheLumpedProgramDoesNotLinkDealIIOrGmsh) {
   EXPECT_EQ(libraries.find("deal"), std::string::npos) << libraries;
   EXPECT_EQ(libraries.find("gmsh"), std::string::npos) << libraries;
   EXPECT_EQ(libraries.find("petsc"), std::string::npos) << libraries;
+}
+
+}  // namespace
+}  // namespace gearvib::test
+
+namespace gearvib::test {
+namespace {
+
+/// A very stiff helical pair: the FE model is the lumped one, so compare passes; a soft gear
+/// material changes only the FE side (the lumped gear is rigid), so compare fails.
+std::string pair_scene(double gear_modulus) {
+  return "[material]\nyoungs_modulus = 2.06e15\npoisson_ratio = 0.3\ndensity = 7850.0\n"
+         "[engine]\ninertia = 0.05\ntorsional_stiffness = 2.0e3\n[load]\ninertia = 0.2\ntorsional_stiffness = 2.0e3\n"
+         "[fem]\norder = 1\nelement_size = 0.012\ncurvature_elements = 24\nmodes = 14\n"
+         "[[mesh]]\nrotation = \"cw\"\npressure_angle = 20.0\nhelix_angle = 15.0\nstiffness = 4.0e8\n"
+         "  [mesh.pinion]\n  teeth = 30\n  pitch_radius = 0.045\n  face_width = 0.02\n"
+         "  bearing = { x = 1.0e8, y = 5.0e8, z = 3.0e8, tilt = [2.0e5, 3.0e5] }\n"
+         "  [mesh.gear]\n  teeth = 45\n  pitch_radius = 0.0675\n  face_width = 0.02\n  bore_radius = 0.015\n"
+         "  material = { youngs_modulus = " + lumped::format_number(gear_modulus) + ", poisson_ratio = 0.3, density = 7850.0 }\n"
+         "  bearing = { x = 2.0e8, y = 4.0e8, z = 6.0e8, tilt = [5.0e5, 1.0e5] }\n";
+}
+
+TEST_F(FemCli, CompareGatesACiJobWithItsExitStatusAndWritesTheReport) {
+  const std::string stiff = write("stiff.toml", pair_scene(2.06e15));
+  auto r = run_gearvib("compare " + stiff + " -q --report " + path("report"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.rfind("PASS: 13 of 13 lumped modes", 0), 0u) << r.output;
+  for (const char* name : {"report.html", "report.md", "correlation.json", "pairs.csv", "mac.svg", "delta_f.svg", "comac.svg"})
+    EXPECT_TRUE(fs::exists(path("report/") + name)) << name;
+  const auto j = nlohmann::json::parse(read(path("report/correlation.json")));
+  EXPECT_TRUE(j["pass"].get<bool>());
+  EXPECT_NE(read(path("report/report.html")).find("<svg"), std::string::npos);
+
+  // The FE gear made soft (E / 1e6, a rubber hub): only the FE side changes, and it fails.
+  const std::string soft = write("soft.toml", pair_scene(2.06e9));
+  r = run_gearvib("compare " + soft + " -q");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_EQ(r.output.rfind("FAIL: ", 0), 0u) << r.output;
+
+  r = run_gearvib("compare " + stiff + " --tolerance 2");
+  EXPECT_EQ(r.status, 2) << r.output;
+  r = run_gearvib("compare " + stiff + " --report " + stiff);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("the report folder is a file"), std::string::npos) << r.output;
 }
 
 }  // namespace

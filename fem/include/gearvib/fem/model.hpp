@@ -103,6 +103,7 @@ struct Solution {
   /// rigid motion carries: 1 for a body that moves rigidly, low where it deforms (a hub or
   /// web mode the lumped model cannot have).
   Eigen::MatrixXd body_rigidity;
+  std::vector<int> reference_group;  ///< the mesh group of each reference node (row of body_rigidity)
   std::vector<double> body_mass;   ///< kg, of each group's solid
   std::vector<std::string> group_names;
   std::vector<StageCost> costs;

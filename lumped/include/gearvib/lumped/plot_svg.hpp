@@ -19,6 +19,18 @@ struct Series {
 std::string line_plot_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
                           const std::vector<Series>& series, bool log_y);
 
+/// Axes and marks of a line plot.
+struct PlotOptions {
+  bool log_x = false, log_y = false;  ///< log10 axes (non-positive values dropped)
+  bool markers = false;               ///< a dot at every point
+};
+std::string line_plot_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
+                          const std::vector<Series>& series, const PlotOptions& options);
+/// A bar chart of `values` with a category label under each bar, dashed horizontal
+/// `reference_lines` (tolerances), and the bars flagged in `highlight` in red.
+std::string bar_chart_svg(const std::string& title, const std::string& y_label,
+                          const std::vector<std::string>& labels, const Eigen::VectorXd& values,
+                          const std::vector<double>& reference_lines, const std::vector<bool>& highlight = {});
 /// A heat map of `values` (rows along y, columns along x) over the grid `x` × `y`, with a
 /// colour bar labelled `value_label`.
 std::string heat_map_svg(const std::string& title, const std::string& x_label, const std::string& y_label,

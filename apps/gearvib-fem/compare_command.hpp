@@ -1,0 +1,21 @@
+#pragma once
+// gearvib compare: the lumped model against the FE model of the same scene, mode by mode, with
+// a verdict (exit 0 pass, 1 fail, 2 bad input) and an optional report folder.
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace gearvib::app {
+
+struct CompareOptions {
+  std::string scene, report, json;
+  double mac_floor = 0.9, tolerance = 0.03, band_max = 0.0;
+  int modes = 0, order = 0;
+  double element_size = 0.0;
+  std::string coupling, mesh;
+  bool quiet = false;
+};
+void add_compare_command(CLI::App& app, CompareOptions& options);
+int run_compare(const CompareOptions& options);
+
+}  // namespace gearvib::app
