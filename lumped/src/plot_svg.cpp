@@ -62,11 +62,11 @@ std::vector<double> decades(double e0, double e1) {
 }
 
 void axes(std::ostringstream& s, const std::string& x_label, const std::string& y_label, double x0, double x1,
-          double y0, double y1, bool log_y, bool log_x = false) {
+          double y0, double y1, bool log_y, bool log_x = false, bool x_ticks = true) {
   const int w = kWidth - kLeft - kRight, h = kHeight - kTop - kBottom;
   s << "<rect x=\"" << kLeft << "\" y=\"" << kTop << "\" width=\"" << w << "\" height=\"" << h
     << "\" fill=\"none\" stroke=\"black\"/>\n";
-  for (double t : log_x ? decades(x0, x1) : ticks(x0, x1, 8)) {
+  for (double t : !x_ticks ? std::vector<double>{} : log_x ? decades(x0, x1) : ticks(x0, x1, 8)) {
     const double px = kLeft + (t - x0) / (x1 - x0) * w;
     s << "<line x1=\"" << px << "\" y1=\"" << kTop << "\" x2=\"" << px << "\" y2=\"" << kTop + h
       << "\" stroke=\"#ddd\"/><text x=\"" << px << "\" y=\"" << kTop + h + 18 << "\" text-anchor=\"middle\">"
@@ -162,7 +162,7 @@ std::string bar_chart_svg(const std::string& title, const std::string& y_label,
   y0 -= y0 < 0.0 ? pad : 0.0;
   y1 += pad;
   const int n = static_cast<int>(values.size());
-  axes(s, "", y_label, 0.0, std::max(n, 1), y0, y1, false);
+  axes(s, "", y_label, 0.0, std::max(n, 1), y0, y1, false, false, /*x_ticks=*/false);
   const int w = kWidth - kLeft - kRight, h = kHeight - kTop - kBottom;
   const auto py = [&](double v) { return kTop + h - (v - y0) / (y1 - y0) * h; };
   const double slot = static_cast<double>(w) / std::max(n, 1);
