@@ -6,6 +6,7 @@
 
 #include "../gearvib/commands.hpp"
 #include "compare_command.hpp"
+#include "convergence_command.hpp"
 #include "fem_commands.hpp"
 #include "gearvib/lumped/read_scene.hpp"
 
@@ -19,6 +20,8 @@ int main(int argc, char** argv) {
   gearvib::app::add_mesh_command(app, mesh_options);
   gearvib::app::CompareOptions compare_options;
   gearvib::app::add_compare_command(app, compare_options);
+  gearvib::app::ConvergenceOptions convergence_options;
+  gearvib::app::add_convergence_command(app, convergence_options);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -34,6 +37,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("fem")) return gearvib::app::run_fem(fem_options);
     if (app.got_subcommand("mesh")) return gearvib::app::run_mesh(mesh_options);
     if (app.got_subcommand("compare")) return gearvib::app::run_compare(compare_options);
+    if (app.got_subcommand("convergence")) return gearvib::app::run_convergence(convergence_options);
   } catch (const gearvib::io::InputError& e) {
     std::cerr << "gearvib: error: " << e.what() << "\n";
     return gearvib::app::kExitBadInput;

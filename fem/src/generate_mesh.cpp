@@ -80,6 +80,9 @@ void build(const Layout& layout, const MeshOptions& options, std::vector<std::st
   gmsh::option::setNumber("Mesh.MeshSizeMin", 0.0);
   gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", options.curvature_elements);
   gmsh::option::setNumber("Mesh.ElementOrder", 1);
+  // 2-D Delaunay rather than the default frontal-Delaunay: Gmsh 4.8's frontal mesher frees
+  // memory it did not allocate on the n = 2 geometry (AddressSanitizer, intersectCurveSurface).
+  gmsh::option::setNumber("Mesh.Algorithm", 5);
   gmsh::model::mesh::generate(3);
   if (options.order == 2) {
     gmsh::option::setNumber("Mesh.SecondOrderLinear", 1);

@@ -29,6 +29,25 @@ double signed_volume(const MeshData& mesh, int c) {
   return a.dot(b.cross(d)) / 6.0;
 }
 
+std::vector<int> piece_of_cell(const MeshData& mesh) {
+  std::vector<int> parent(mesh.nodes.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const auto& cell : mesh.cells)
+    for (int k = 1; k < 4; ++k) parent[find(cell[k])] = find(cell[0]);
+  std::vector<int> label(mesh.nodes.size(), -1), piece(mesh.cells.size());
+  int n = 0;
+  for (std::size_t c = 0; c < mesh.cells.size(); ++c) {
+    int& l = label[find(mesh.cells[c][0])];
+    if (l < 0) l = n++;
+    piece[c] = l;
+  }
+  return piece;
+}
+
 int n_connected_pieces(const MeshData& mesh) {
   std::vector<int> parent(mesh.nodes.size());
   std::iota(parent.begin(), parent.end(), 0);

@@ -16,6 +16,7 @@
 #include <Spectra/SymGEigsShiftSolver.h>
 
 #include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/work_stream.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_simplex_p.h>
@@ -82,10 +83,13 @@ class CholmodShiftInvert {
   Eigen::Index rows() const { return n_; }
   Eigen::Index cols() const { return n_; }
   void set_shift(const Scalar&) {}
+  /// Deflates the M-orthonormal columns of `r` (with m_r = M r): y = (I − r m_rᵀ)(K − σM)⁻¹ x.
+  void deflate(const Eigen::MatrixXd* r, const Eigen::MatrixXd* m_r) { r_ = r, m_r_ = m_r; }
   void perform_op(const Scalar* x, Scalar* y) const {
     Eigen::Map<const Eigen::VectorXd> in(x, n_);
     Eigen::Map<Eigen::VectorXd> out(y, n_);
     out = factor_.solve(in);
+    if (r_) out.noalias() -= *r_ * (m_r_->transpose() * out);
     if (++count_ % 50 == 0) stages_.say("lanczos: " + std::to_string(count_) + " solves");
   }
   int count() const { return count_; }
@@ -94,6 +98,8 @@ class CholmodShiftInvert {
   const Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower>& factor_;
   Eigen::Index n_;
   const Stages& stages_;
+  const Eigen::MatrixXd* r_ = nullptr;
+  const Eigen::MatrixXd* m_r_ = nullptr;
   mutable int count_ = 0;
 };
 
@@ -286,20 +292,33 @@ Solution solve(const Problem& problem, const SolveOptions& options) {
     pattern.copy_from(dsp);
     SparseMatrix<double> k_global(pattern), m_global(pattern);
 
+    // Cell matrices on all threads (deal.II WorkStream), summed into K and M by one copier.
     const QGaussSimplex<3> quadrature(problem.order + 1);
-    FEValues<3> values(mapping, fe, quadrature, update_values | update_gradients | update_JxW_values);
     const unsigned dofs = fe.n_dofs_per_cell();
-    FullMatrix<double> k_cell(dofs, dofs), m_cell(dofs, dofs);
     std::vector<unsigned> comp(dofs);
     for (unsigned i = 0; i < dofs; ++i) comp[i] = fe.system_to_component_index(i).first;
-    for (const auto& cell : dof_handler.active_cell_iterators()) {
+    struct Scratch {
+      Scratch(const Mapping<3>& mapping, const FiniteElement<3>& fe, const Quadrature<3>& q)
+          : values(mapping, fe, q, update_values | update_gradients | update_JxW_values) {}
+      Scratch(const Scratch& other)
+          : values(other.values.get_mapping(), other.values.get_fe(), other.values.get_quadrature(),
+                   other.values.get_update_flags()) {}
+      FEValues<3> values;
+    };
+    struct Copy {
+      FullMatrix<double> k, m;
+      std::vector<global_dof_index> dofs;
+    };
+    const auto worker = [&](const DoFHandler<3>::active_cell_iterator& cell, Scratch& scratch, Copy& copy) {
       const lumped::Material& mat = problem.materials[cell->material_id()];
       const double mu = mat.youngs_modulus / (2.0 * (1.0 + mat.poisson_ratio));
       const double lambda = mat.youngs_modulus * mat.poisson_ratio /
                             ((1.0 + mat.poisson_ratio) * (1.0 - 2.0 * mat.poisson_ratio));
+      FEValues<3>& values = scratch.values;
       values.reinit(cell);
-      k_cell = 0.0;
-      m_cell = 0.0;
+      copy.k.reinit(dofs, dofs);
+      copy.m.reinit(dofs, dofs);
+      copy.dofs.resize(dofs);
       for (unsigned q = 0; q < quadrature.size(); ++q) {
         const double jxw = values.JxW(q);
         for (unsigned i = 0; i < dofs; ++i) {
@@ -310,18 +329,21 @@ Solution solve(const Problem& problem, const SolveOptions& options) {
             double k = gi[comp[i]] * gj[comp[j]] * lambda + gi[comp[j]] * gj[comp[i]] * mu;
             if (comp[i] == comp[j]) {
               k += (gi * gj) * mu;
-              m_cell(i, j) += mat.density * vi * values.shape_value(j, q) * jxw;
+              copy.m(i, j) += mat.density * vi * values.shape_value(j, q) * jxw;
             }
-            k_cell(i, j) += k * jxw;
+            copy.k(i, j) += k * jxw;
           }
         }
       }
       for (unsigned i = 0; i < dofs; ++i)
-        for (unsigned j = 0; j < i; ++j) k_cell(i, j) = k_cell(j, i), m_cell(i, j) = m_cell(j, i);
-      cell->get_dof_indices(local);
-      constraints.distribute_local_to_global(k_cell, local, k_global);
-      constraints.distribute_local_to_global(m_cell, local, m_global);
-    }
+        for (unsigned j = 0; j < i; ++j) copy.k(i, j) = copy.k(j, i), copy.m(i, j) = copy.m(j, i);
+      cell->get_dof_indices(copy.dofs);
+    };
+    const auto copier = [&](const Copy& copy) {
+      constraints.distribute_local_to_global(copy.k, copy.dofs, k_global);
+      constraints.distribute_local_to_global(copy.m, copy.dofs, m_global);
+    };
+    WorkStream::run(dof_handler.begin_active(), dof_handler.end(), worker, copier, Scratch(mapping, fe, quadrature), Copy());
     for (int a = 0; a < n_extra; ++a) {
       for (int b = 0; b < n_extra; ++b)
         if (problem.extra_stiffness(a, b) != 0.0) k_global.add(n_fe + a, n_fe + b, problem.extra_stiffness(a, b));
@@ -387,11 +409,53 @@ Solution solve(const Problem& problem, const SolveOptions& options) {
     }
     stages.done("factorization", "CHOLMOD supernodal LLT of K - sigma M, sigma = " + lumped::format_number(s.shift));
 
-    nev = std::min(expected_rigid + options.modes + margin, n - 2);
-    const int ncv = std::min(n - 1, std::max(2 * nev + 1, nev + 20));
+    // Free elastic bodies: their rigid-body modes are known; deflate them from the operator.
+    Eigen::MatrixXd rigid, m_rigid;
+    const bool deflate = options.deflate_rigid_bodies && problem.references.empty() && !problem.clamped &&
+                         n_extra == 0 && s.n_constrained == 0;
+    if (deflate) {
+      const std::vector<int> piece = piece_of_cell(mesh);
+      const int n_pieces = piece.empty() ? 0 : *std::max_element(piece.begin(), piece.end()) + 1;
+      std::vector<int> piece_of_dof(n_fe, 0);
+      std::vector<Eigen::Vector3d> centre(static_cast<std::size_t>(n_pieces), Eigen::Vector3d::Zero());
+      std::vector<int> count_of(static_cast<std::size_t>(n_pieces), 0);
+      int c = 0;
+      for (const auto& cell : dof_handler.active_cell_iterators()) {
+        cell->get_dof_indices(local);
+        for (const auto i : local) piece_of_dof[i] = piece[static_cast<std::size_t>(c)];
+        ++c;
+      }
+      for (global_dof_index i = 0; i < n_fe; ++i) {
+        const auto p = static_cast<std::size_t>(piece_of_dof[i]);
+        centre[p] += Eigen::Vector3d(support[i][0], support[i][1], support[i][2]);
+        ++count_of[p];
+      }
+      for (int p = 0; p < n_pieces; ++p) centre[static_cast<std::size_t>(p)] /= std::max(count_of[static_cast<std::size_t>(p)], 1);
+      rigid = Eigen::MatrixXd::Zero(n, 6 * n_pieces);
+      for (global_dof_index i = 0; i < n_fe; ++i) {
+        const int p = piece_of_dof[i];
+        const auto& g = centre[static_cast<std::size_t>(p)];
+        const double d[3] = {support[i][0] - g.x(), support[i][1] - g.y(), support[i][2] - g.z()};
+        const int k = static_cast<int>(component[i]), row = reduced[i];
+        rigid(row, 6 * p + k) = 1.0;
+        // θ_a × d: about X (0, −d_z, d_y), about Y (d_z, 0, −d_x), about Z (−d_y, d_x, 0)
+        const double rot[3][3] = {{0.0, -d[2], d[1]}, {d[2], 0.0, -d[0]}, {-d[1], d[0], 0.0}};
+        for (int a = 0; a < 3; ++a) rigid(row, 6 * p + 3 + a) = rot[a][k];
+      }
+      const Eigen::MatrixXd gram = rigid.transpose() * (M * rigid);
+      const Eigen::MatrixXd l = gram.llt().matrixL();
+      rigid = l.triangularView<Eigen::Lower>().solve(rigid.transpose()).transpose();  // R L⁻ᵀ
+      m_rigid = M * rigid;
+      s.rigid_deflated = true;
+      s.rigid_residual = (K * rigid).norm() / (one_norm(K) * rigid.norm());
+    }
+    const int n_deflated = static_cast<int>(rigid.cols());
+    nev = std::min((deflate ? 0 : expected_rigid) + options.modes + margin, n - 2 - n_deflated);
+    const int ncv = std::min(n - 1 - n_deflated, std::max(2 * nev + 1, nev + 20));
     nev = std::min(nev, ncv - 1);
     s.n_requested = nev;
     CholmodShiftInvert op(factor, n, stages);
+    if (deflate) op.deflate(&rigid, &m_rigid);
     Spectra::SparseSymMatProd<double> mass_op(M);
     Spectra::SymGEigsShiftSolver<CholmodShiftInvert, Spectra::SparseSymMatProd<double>, Spectra::GEigsMode::ShiftInvert>
         eigs(op, mass_op, nev, ncv, s.shift);
@@ -406,6 +470,15 @@ Solution solve(const Problem& problem, const SolveOptions& options) {
     }
     lambda = eigs.eigenvalues();
     phi = eigs.eigenvectors();
+    if (n_deflated > 0) {
+      Eigen::VectorXd all_lambda(n_deflated + lambda.size());
+      all_lambda << Eigen::VectorXd::Zero(n_deflated), lambda;
+      Eigen::MatrixXd all_phi(n, n_deflated + phi.cols());
+      all_phi << rigid, phi;
+      lambda = all_lambda;
+      phi = all_phi;
+      nev += n_deflated;
+    }
     stages.done("lanczos", std::to_string(nev) + " modes, " + std::to_string(op.count()) + " solves, " +
                                std::to_string(eigs.num_iterations()) + " restarts");
   }
@@ -442,6 +515,9 @@ Solution solve(const Problem& problem, const SolveOptions& options) {
     warnings.push_back("max relative residual " + lumped::format_number(s.max_residual) + " above 1e-8");
   if (s.orthogonality > 1e-8)
     warnings.push_back("M-orthogonality error " + lumped::format_number(s.orthogonality) + " above 1e-8");
+  if (s.rigid_deflated && s.rigid_residual > 1e-10)
+    warnings.push_back("the deflated rigid-body modes leave K R = " + lumped::format_number(s.rigid_residual) +
+                       " (relative): the mesh is not a set of free bodies");
 
   s.eigenvalues = lambda;
   s.frequencies_hz.resize(count);

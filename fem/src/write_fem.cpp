@@ -37,6 +37,8 @@ std::string fem_json(const FemReport& report) {
   j["operator_applications"] = s.n_operator_applications;
   j["rigid_body_modes"] = s.n_rigid;
   j["expected_rigid_body_modes"] = s.expected_rigid;
+  j["rigid_body_modes_deflated"] = s.rigid_deflated;
+  j["rigid_body_residual"] = s.rigid_residual;
   j["max_residual"] = s.max_residual;
   j["orthogonality_error"] = s.orthogonality;
   j["frequencies_hz"] = std::vector<double>(s.frequencies_hz.data(), s.frequencies_hz.data() + s.frequencies_hz.size());

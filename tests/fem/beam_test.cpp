@@ -73,14 +73,27 @@ TEST(FemBeam, CantileverBendingMatchesTimoshenkoAndTheErrorShrinksWithRefinement
   }
 }
 
-TEST(FemBeam, AFreeBodyHasSixRigidBodyModesAtZero) {
-  const fem::Solution s = solve_beam(2.0 * kRadius, 1, false, 4, 12);
-  ASSERT_EQ(s.status, fem::Status::success) << s.message;
-  EXPECT_EQ(s.n_rigid, 6);
-  for (int k = 0; k < 6; ++k) EXPECT_LT(std::abs(s.eigenvalues(k)), 1e-6 * s.eigenvalues(6)) << k;
-  EXPECT_GT(s.eigenvalues(6), 1e4);
-  EXPECT_LT(s.max_residual, 1e-10);
-  EXPECT_LT(s.orthogonality, 1e-10);
+TEST(FemBeam, AFreeBodyHasSixRigidBodyModesAtZeroFoundByLanczosOrDeflated) {
+  const fem::Problem p = free_problem(cylinder_mesh(kLength, kRadius, 2.0 * kRadius, 12), 2, 900.0);
+  fem::SolveOptions o;
+  o.modes = 6;
+  o.deflate_rigid_bodies = false;  // Lanczos must find the six rigid modes itself
+  const fem::Solution found = fem::solve(p, o);
+  ASSERT_EQ(found.status, fem::Status::success) << found.message;
+  EXPECT_FALSE(found.rigid_deflated);
+  EXPECT_EQ(found.n_rigid, 6);
+  for (int k = 0; k < 6; ++k) EXPECT_LT(std::abs(found.eigenvalues(k)), 1e-6 * found.eigenvalues(6)) << k;
+  EXPECT_GT(found.eigenvalues(6), 1e4);
+  EXPECT_LT(found.max_residual, 1e-10);
+  EXPECT_LT(found.orthogonality, 1e-10);
+  o.deflate_rigid_bodies = true;
+  const fem::Solution deflated = fem::solve(p, o);
+  ASSERT_EQ(deflated.status, fem::Status::success) << deflated.message;
+  EXPECT_TRUE(deflated.rigid_deflated);
+  EXPECT_LT(deflated.rigid_residual, 1e-12);
+  EXPECT_EQ(deflated.n_rigid, 6);
+  EXPECT_LT(deflated.orthogonality, 1e-10);
+  for (int k = 6; k < 12; ++k) EXPECT_NEAR(deflated.frequencies_hz(k), found.frequencies_hz(k), 1e-8 * found.frequencies_hz(k)) << k;
 }
 
 TEST(FemBeam, FrequenciesFallAsTheOrderRisesOnTheSameMeshAndAsTheMeshIsRefined) {

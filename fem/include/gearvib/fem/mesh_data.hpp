@@ -36,6 +36,9 @@ struct MeshData {
 /// Signed volume of cell c (positive when the cell is positively oriented), m³.
 double signed_volume(const MeshData& mesh, int c);
 
+/// The connected piece (0, 1, …) of every cell: cells that share a node are in one piece.
+std::vector<int> piece_of_cell(const MeshData& mesh);
+
 /// The number of connected pieces of the mesh (cells that share a node are connected).
 int n_connected_pieces(const MeshData& mesh);
 

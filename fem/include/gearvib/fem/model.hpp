@@ -62,6 +62,10 @@ const char* to_string(Status status);
 struct SolveOptions {
   int modes = 30;      ///< flexible modes wanted (more are returned when a cluster continues)
   double shift = 0.0;  ///< σ in rad²/s², < 0; 0 picks −(0.2 · 2π f_estimate)²
+  /// For free elastic bodies (no reference nodes, springs or clamps): take the rigid-body modes
+  /// of each connected piece out of the Lanczos operator and report them exactly (K R is checked
+  /// to vanish); false lets Lanczos find them like any other mode.
+  bool deflate_rigid_bodies = true;
   /// Receives one line per stage and Lanczos progress (nothing when empty).
   std::function<void(const std::string&)> progress;
 };
@@ -91,6 +95,8 @@ struct Solution {
   int expected_rigid = -1;
   double max_residual = 0.0;   ///< max ‖Kφ − λMφ‖ / ((‖K‖₁ + |λ|‖M‖₁)‖φ‖)
   double orthogonality = 0.0;  ///< max |ΦᵀMΦ − I|
+  bool rigid_deflated = false; ///< the rigid-body modes were deflated (SolveOptions)
+  double rigid_residual = 0.0; ///< ‖K R‖_F / (‖K‖₁ ‖R‖_F) of the deflated rigid modes R
   /// Per mode the rigid-body motion of each body fitted to its displacement field (mass-weighted
   /// least squares about the body centre), with the engine and load rotations: rows labelled
   /// as `coordinates` (the lumped model's full coordinates), columns the modes.

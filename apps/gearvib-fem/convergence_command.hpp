@@ -1,0 +1,31 @@
+#pragma once
+// gearvib convergence: the FE model on a ladder of mesh sizes and element orders, each with its
+// run time, memory and frequencies, their errors against the Richardson-extrapolated limit, and
+// the lumped model's error and run time on the same plot.
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace gearvib::app {
+
+struct ConvergenceOptions {
+  std::string scene, out = "convergence";
+  std::vector<double> sizes;        ///< m, empty: 2, 1.41 and 1 times the scene's element size
+  std::vector<int> orders{1, 2};
+  int modes = 6;                    ///< first flexible modes whose error is measured
+  bool quiet = false;
+};
+void add_convergence_command(CLI::App& app, ConvergenceOptions& options);
+int run_convergence(const ConvergenceOptions& options);
+
+/// The limit of f(h) from three sizes h1 > h2 > h3 by Richardson extrapolation with the observed
+/// order p (f = f∞ + C h^p); falls back to p = `assumed_order` on the two finest when the three
+/// values are not monotone or p leaves [0.5, 8]. Returns {f∞, p, observed}.
+struct Extrapolation {
+  double limit = 0.0, order = 0.0;
+  bool observed = false;
+};
+Extrapolation richardson(const double h[3], const double f[3], double assumed_order);
+
+}  // namespace gearvib::app
