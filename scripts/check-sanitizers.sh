@@ -9,5 +9,5 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DGEARVIB_BUILD_BENCHMARKS=OFF
   >build-asan-configure.log 2>&1 || { cat build-asan-configure.log; exit 1; }
 cmake --build build-asan -j"$(nproc)"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  LSAN_OPTIONS=suppressions="$PWD/scripts/lsan.supp" \
+  LSAN_OPTIONS=suppressions="$PWD/scripts/lsan.supp":print_suppressions=0 \
   ctest --test-dir build-asan --output-on-failure -j"$(nproc)"

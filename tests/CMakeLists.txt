@@ -19,7 +19,7 @@ else()
   message(WARNING "mpreal.h, libmpfr or libgmp not found: the stability suite is not built "
                   "(install libmpfrc++-dev)")
 endif()
-gearvib_add_test(compare_tests SOURCES compare/mac_test.cpp compare/assignment_test.cpp compare/subspace_test.cpp compare/correlate_test.cpp LIBS gearvib::compare)
+gearvib_add_test(compare_tests SOURCES compare/mac_test.cpp compare/assignment_test.cpp compare/subspace_test.cpp compare/correlate_test.cpp compare/richardson_test.cpp LIBS gearvib::compare)
 gearvib_add_test(cli_tests SOURCES apps/cli_test.cpp apps/hostile_input_test.cpp LIBS gearvib::lumped)
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/cli_timeouts.cmake")
 target_compile_definitions(cli_tests PRIVATE GEARVIB_EXECUTABLE="$<TARGET_FILE:gearvib>")

@@ -33,12 +33,7 @@ void add_compare_command(CLI::App& app, CompareOptions& o) {
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--band", o.band_max, "compare lumped modes up to this frequency, Hz (default: what the FE modes cover)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--modes", o.modes, "FE flexible modes ([fem] modes)")->check(CLI::Range(1, 2000));
-  cmd->add_option("--order", o.order, "FE element order ([fem] order)")->check(CLI::IsMember({1, 2}));
-  cmd->add_option("--element-size", o.element_size, "FE element size, m ([fem] element_size)")->check(CLI::PositiveNumber);
-  cmd->add_option("--coupling", o.coupling, "FE coupling surface ([fem] coupling_surface)")
-      ->check(CLI::IsMember({"rim", "bore", "body"}));
-  cmd->add_option("--mesh", o.mesh, "FE mesh file instead of the generated one");
+  add_fem_overrides(cmd, o.fe);
   cmd->add_flag("-q,--quiet", o.quiet, "no progress and no table, only the verdict line");
 }
 
@@ -83,13 +78,7 @@ int run_compare(const CompareOptions& o) {
     if (!o.quiet) std::cerr << "gearvib compare: " << line << std::endl;
   };
   lumped::Scene scene = io::read_scene(o.scene);
-  if (o.modes > 0) scene.fem.modes = o.modes;
-  if (o.order > 0) scene.fem.order = o.order;
-  if (o.element_size > 0.0) scene.fem.element_size = o.element_size;
-  if (!o.mesh.empty()) scene.fem.mesh_file = o.mesh;
-  if (o.coupling == "rim") scene.fem.coupling_surface = lumped::CouplingSurface::rim;
-  if (o.coupling == "bore") scene.fem.coupling_surface = lumped::CouplingSurface::bore;
-  if (o.coupling == "body") scene.fem.coupling_surface = lumped::CouplingSurface::body;
+  apply_fem_overrides(o.fe, scene);
   std::vector<std::string> inputs{o.scene};
   if (scene.fem.mesh_file) inputs.push_back(*scene.fem.mesh_file);
   if (!o.json.empty()) io::check_output_path(o.json, inputs);

@@ -5,14 +5,14 @@
 
 #include <CLI/CLI.hpp>
 
+#include "fem_commands.hpp"
+
 namespace gearvib::app {
 
 struct CompareOptions {
   std::string scene, report, json;
   double mac_floor = 0.9, tolerance = 0.03, band_max = 0.0;
-  int modes = 0, order = 0;
-  double element_size = 0.0;
-  std::string coupling, mesh;
+  FemOverrides fe;
   bool quiet = false;
 };
 void add_compare_command(CLI::App& app, CompareOptions& options);

@@ -101,7 +101,8 @@ Table settings_table(const CompareRun& run) {
       {"discretisation", "rigid gear bodies; counter-shafts: " + (shafts.empty() ? std::string("none") : shafts),
        "P" + std::to_string(fe.order) + " tetrahedra, " + std::to_string(fe.n_cells) + " cells, element size " +
            f("%.4g m", run.scene.fem.element_size.value_or(0.0)) + (run.scene.fem.element_size ? "" : " (default)") +
-           ", mesh " + run.mesh_name + ", coupling " + lumped::to_string(run.scene.fem.coupling_surface) + " (rigid)"},
+           ", mesh " + run.mesh_name + ", coupling " + lumped::to_string(run.scene.fem.coupling_surface) +
+           " (rigid), shaft ends " + lumped::to_string(run.scene.fem.shaft_ends)},
       {"solver", "dense symmetric (" + run.lumped.precision + ")", fe.solver + ", shift " + f("%.4g rad^2/s^2", fe.shift)},
       {"rigid-body modes", std::to_string(run.lumped.n_rigid), std::to_string(fe.n_rigid) + " (structure: " + std::to_string(fe.expected_rigid) + ")"},
       {"max relative residual", f("%.2e", run.lumped.max_residual), f("%.2e", fe.max_residual)},
@@ -222,6 +223,7 @@ std::string correlation_json(const CompareRun& run) {
   for (const auto& s : run.fe.costs) stages.push_back({{"stage", s.stage}, {"seconds", s.seconds}, {"peak_rss_mb", s.peak_rss_mb}});
   j["fe"] = {{"element_order", run.fe.order}, {"cells", run.fe.n_cells}, {"dofs", run.fe.n_dofs}, {"fe_dofs", run.fe.n_fe_dofs},
              {"mesh", run.mesh_name}, {"coupling_surface", lumped::to_string(run.scene.fem.coupling_surface)},
+             {"shaft_ends", lumped::to_string(run.scene.fem.shaft_ends)},
              {"solver", run.fe.solver}, {"shift_rad2_per_s2", run.fe.shift}, {"rigid_body_modes", run.fe.n_rigid},
              {"max_residual", run.fe.max_residual}, {"orthogonality_error", run.fe.orthogonality},
              {"status", fem::to_string(run.fe.status)}, {"seconds", run.fe_seconds}, {"stages", stages}};

@@ -15,6 +15,7 @@
 #include "gearvib/compare/assignment.hpp"
 #include "gearvib/compare/correlate.hpp"
 #include "gearvib/compare/mac.hpp"
+#include "gearvib/compare/richardson.hpp"
 #include "gearvib/fem/layout.hpp"
 #include "gearvib/fem/model.hpp"
 #include "gearvib/lumped/gear_train.hpp"
@@ -36,31 +37,6 @@ void add_convergence_command(CLI::App& app, ConvergenceOptions& o) {
   cmd->add_option("--modes", o.modes, "first flexible modes to measure (default 6)")->check(CLI::Range(1, 200));
   cmd->add_option("--out", o.out, "folder for convergence.csv, .json, .md and .svg (default convergence)");
   cmd->add_flag("-q,--quiet", o.quiet, "no progress");
-}
-
-Extrapolation richardson(const double h[3], const double f[3], double assumed_order) {
-  Extrapolation e;
-  const double d12 = f[0] - f[1], d23 = f[1] - f[2];
-  if (d12 != 0.0 && d23 != 0.0 && (d12 > 0) == (d23 > 0)) {
-    // Solve (h1^p − h2^p) / (h2^p − h3^p) = d12 / d23 for p by bisection (monotone in p).
-    const double target = d12 / d23;
-    const auto g = [&](double p) {
-      return (std::pow(h[0], p) - std::pow(h[1], p)) / (std::pow(h[1], p) - std::pow(h[2], p)) - target;
-    };
-    double lo = 0.5, hi = 8.0;
-    if (g(lo) * g(hi) < 0.0) {
-      for (int k = 0; k < 100; ++k) {
-        const double mid = 0.5 * (lo + hi);
-        (g(lo) * g(mid) <= 0.0 ? hi : lo) = mid;
-      }
-      e.order = 0.5 * (lo + hi);
-      e.observed = true;
-    }
-  }
-  if (!e.observed) e.order = assumed_order;
-  const double hp2 = std::pow(h[1], e.order), hp3 = std::pow(h[2], e.order);
-  e.limit = f[2] + (f[2] - f[1]) * hp3 / (hp2 - hp3);
-  return e;
 }
 
 namespace {
@@ -169,7 +145,7 @@ int run_convergence(const ConvergenceOptions& o) {
   std::vector<const Run*> ladder;
   for (const Run& r : runs)
     if (r.order == top) ladder.push_back(&r);
-  std::vector<Extrapolation> limit(static_cast<std::size_t>(k_modes));
+  std::vector<compare::Extrapolation> limit(static_cast<std::size_t>(k_modes));
   const bool can_extrapolate = ladder.size() >= 3;
   for (int i = 0; i < k_modes; ++i) {
     if (!can_extrapolate) {
@@ -181,7 +157,7 @@ int run_convergence(const ConvergenceOptions& o) {
     const Run* c = ladder[ladder.size() - 1];
     const double h[3] = {a->h, b->h, c->h};
     const double f[3] = {a->hz(a->match[static_cast<std::size_t>(i)]), b->hz(b->match[static_cast<std::size_t>(i)]), c->hz(i)};
-    limit[static_cast<std::size_t>(i)] = richardson(h, f, 2.0);
+    limit[static_cast<std::size_t>(i)] = compare::richardson(h, f, 2.0);
   }
 
   // ---- the lumped model against the same limit (its partner of each reference mode)

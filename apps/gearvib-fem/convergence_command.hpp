@@ -19,13 +19,4 @@ struct ConvergenceOptions {
 void add_convergence_command(CLI::App& app, ConvergenceOptions& options);
 int run_convergence(const ConvergenceOptions& options);
 
-/// The limit of f(h) from three sizes h1 > h2 > h3 by Richardson extrapolation with the observed
-/// order p (f = f∞ + C h^p); falls back to p = `assumed_order` on the two finest when the three
-/// values are not monotone or p leaves [0.5, 8]. Returns {f∞, p, observed}.
-struct Extrapolation {
-  double limit = 0.0, order = 0.0;
-  bool observed = false;
-};
-Extrapolation richardson(const double h[3], const double f[3], double assumed_order);
-
 }  // namespace gearvib::app

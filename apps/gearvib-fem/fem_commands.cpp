@@ -16,17 +16,42 @@
 
 namespace gearvib::app {
 
-void add_fem_command(CLI::App& app, FemOptions& o) {
-  auto* cmd = app.add_subcommand("fem", "natural frequencies and mode shapes of the 3-D FE model "
-                                        "(deal.II), with each gear body's fitted rigid-body motion");
-  cmd->add_option("scene", o.scene, "scene file (TOML); [material] alone with --mesh solves free bodies")->required();
+void add_fem_overrides(CLI::App* cmd, FemOverrides& o) {
   cmd->add_option("--mesh", o.mesh, "use this mesh (ASCII MSH 4.1 or 2.2) instead of [fem] mesh_file or Gmsh");
   cmd->add_option("--modes", o.modes, "flexible modes to compute ([fem] modes, default 30)")->check(CLI::Range(1, 2000));
   cmd->add_option("--order", o.order, "element order 1 or 2 ([fem] order, default 2)")->check(CLI::IsMember({1, 2}));
   cmd->add_option("--element-size", o.element_size, "largest element edge, m ([fem] element_size)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--shaft-ends", o.shaft_ends, "generated shafts end at the disc mid-planes or run through ([fem] shaft_ends)")
+      ->check(CLI::IsMember({"midplane", "through"}));
   cmd->add_option("--coupling", o.coupling, "surface tied to each reference node ([fem] coupling_surface)")
       ->check(CLI::IsMember({"rim", "bore", "body"}));
+}
+
+void apply_fem_overrides(const FemOverrides& o, lumped::Scene& scene) {
+  if (!o.mesh.empty()) scene.fem.mesh_file = o.mesh;
+  if (o.modes > 0) scene.fem.modes = o.modes;
+  if (o.order > 0) scene.fem.order = o.order;
+  if (o.element_size > 0.0) scene.fem.element_size = o.element_size;
+  if (o.shaft_ends == "through") scene.fem.shaft_ends = lumped::ShaftEnds::through;
+  if (o.shaft_ends == "midplane") scene.fem.shaft_ends = lumped::ShaftEnds::midplane;
+  if (o.coupling == "rim") scene.fem.coupling_surface = lumped::CouplingSurface::rim;
+  if (o.coupling == "bore") scene.fem.coupling_surface = lumped::CouplingSurface::bore;
+  if (o.coupling == "body") scene.fem.coupling_surface = lumped::CouplingSurface::body;
+}
+
+fem::MeshOptions scene_mesh_options(const lumped::Scene& scene, const fem::Layout& layout) {
+  fem::MeshOptions mo;
+  mo.element_size = scene.fem.element_size.value_or(layout.default_element_size());
+  mo.curvature_elements = scene.fem.curvature_elements;
+  return mo;
+}
+
+void add_fem_command(CLI::App& app, FemOptions& o) {
+  auto* cmd = app.add_subcommand("fem", "natural frequencies and mode shapes of the 3-D FE model "
+                                        "(deal.II), with each gear body's fitted rigid-body motion");
+  cmd->add_option("scene", o.scene, "scene file (TOML); [material] alone with --mesh solves free bodies")->required();
+  add_fem_overrides(cmd, o.fe);
   cmd->add_option("--shift", o.shift, "Lanczos shift sigma, rad^2/s^2, < 0 (default -(0.2*2*pi*f1)^2, f1 from the lumped model)")
       ->check(CLI::Range(-1e300, -1e-300));
   cmd->add_option("--json", o.json, "write frequencies, fitted shapes, health and cost as JSON");
@@ -41,13 +66,7 @@ int run_fem(const FemOptions& o) {
     if (!o.quiet) std::cerr << "gearvib fem: " << line << std::endl;
   };
   lumped::Scene scene = io::read_scene(o.scene, io::SceneContent::transmission_or_material);
-  if (!o.mesh.empty()) scene.fem.mesh_file = o.mesh;
-  if (o.modes > 0) scene.fem.modes = o.modes;
-  if (o.order > 0) scene.fem.order = o.order;
-  if (o.element_size > 0.0) scene.fem.element_size = o.element_size;
-  if (o.coupling == "rim") scene.fem.coupling_surface = lumped::CouplingSurface::rim;
-  if (o.coupling == "bore") scene.fem.coupling_surface = lumped::CouplingSurface::bore;
-  if (o.coupling == "body") scene.fem.coupling_surface = lumped::CouplingSurface::body;
+  apply_fem_overrides(o.fe, scene);
   std::vector<std::string> inputs{o.scene};
   if (scene.fem.mesh_file) inputs.push_back(*scene.fem.mesh_file);
   for (const auto* out : {&o.json, &o.vtu, &o.write_mesh})
@@ -70,11 +89,8 @@ int run_fem(const FemOptions& o) {
   if (!o.write_mesh.empty()) {
     if (scene.fem.mesh_file || scene.material_only)
       throw io::InputError("--write-mesh " + o.write_mesh + ": only a generated mesh can be written");
-    fem::MeshOptions mo;
     const fem::Layout layout = fem::make_layout(scene, o.scene);
-    mo.element_size = scene.fem.element_size.value_or(layout.default_element_size());
-    mo.curvature_elements = scene.fem.curvature_elements;
-    fem::write_mesh(layout, mo, o.write_mesh);
+    fem::write_mesh(layout, scene_mesh_options(scene, layout), o.write_mesh);
   }
   const double mesh_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string mesh_name = scene.fem.mesh_file.value_or("generated from " + o.scene);
@@ -124,9 +140,9 @@ int run_mesh(const MeshCommandOptions& o) {
   const lumped::Scene scene = io::read_scene(o.scene);
   io::check_output_path(o.output, {o.scene});
   const fem::Layout layout = fem::make_layout(scene, o.scene);
-  fem::MeshOptions mo;
-  mo.element_size = o.element_size > 0 ? o.element_size : scene.fem.element_size.value_or(layout.default_element_size());
-  mo.curvature_elements = o.curvature_elements > 0 ? o.curvature_elements : scene.fem.curvature_elements;
+  fem::MeshOptions mo = scene_mesh_options(scene, layout);
+  if (o.element_size > 0) mo.element_size = o.element_size;
+  if (o.curvature_elements > 0) mo.curvature_elements = o.curvature_elements;
   mo.order = o.order;
   mo.verbose = o.verbose;
   fem::write_mesh(layout, mo, o.output);

@@ -5,14 +5,33 @@
 
 #include <CLI/CLI.hpp>
 
+#include "gearvib/fem/generate_mesh.hpp"
+#include "gearvib/fem/layout.hpp"
+#include "gearvib/lumped/scene.hpp"
+
 namespace gearvib::app {
 
-/// Options of `gearvib fem`: each flag, when given, overrides the scene's [fem] key.
-struct FemOptions {
-  std::string scene, mesh;
+/// The FE flags that fem, compare and convergence share; each, when given, overrides the
+/// scene's [fem] key.
+struct FemOverrides {
+  std::string mesh;
   int modes = 0, order = 0;
-  double element_size = 0.0, shift = 0.0;
-  std::string coupling;
+  double element_size = 0.0;
+  std::string coupling, shaft_ends;
+};
+/// Registers --mesh, --modes, --order, --element-size, --shaft-ends, --coupling on `cmd`.
+void add_fem_overrides(CLI::App* cmd, FemOverrides& o);
+/// The scene with the given flags applied to its [fem] table.
+void apply_fem_overrides(const FemOverrides& o, lumped::Scene& scene);
+/// Gmsh options of a scene's generated mesh: [fem] element_size (or the layout's default) and
+/// curvature_elements.
+fem::MeshOptions scene_mesh_options(const lumped::Scene& scene, const fem::Layout& layout);
+
+/// Options of `gearvib fem`.
+struct FemOptions {
+  std::string scene;
+  FemOverrides fe;
+  double shift = 0.0;
   std::string json, vtu, write_mesh;
   bool shapes = false, quiet = false;
 };

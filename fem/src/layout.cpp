@@ -69,8 +69,13 @@ Layout make_layout(const lumped::Scene& scene, const std::string& source) {
            lumped::format_number(0.5 * (gear.face_width + pinion.face_width)) + " m)");
     Cylinder c;
     c.group = shaft_group_name(i);
-    c.start = gear.centre;
-    c.length = s.length;
+    if (scene.fem.shaft_ends == lumped::ShaftEnds::through) {
+      c.start = gear.centre - Eigen::Vector3d(0.5 * gear.face_width, 0.0, 0.0);
+      c.length = s.length + 0.5 * (gear.face_width + pinion.face_width);
+    } else {
+      c.start = gear.centre;
+      c.length = s.length;
+    }
     c.outer_radius = lumped::radius(s);
     c.inner_radius = 0.5 * s.bore_diameter;
     c.material = s.material.value_or(scene.material);

@@ -107,7 +107,7 @@ class SceneReader {
   /// `[fem]`; a relative mesh_file is resolved against the folder of the scene file.
   lumped::FemSettings fem(const toml::table& t) {
     allow(t, "fem", {"order", "element_size", "curvature_elements", "modes", "coupling_surface",
-                     "mesh_file"});
+                     "shaft_ends", "mesh_file"});
     lumped::FemSettings f;
     f.order = optional_integer(t, "order", "fem").value_or(f.order);
     f.element_size = optional_number(t, "element_size", "fem");
@@ -118,6 +118,10 @@ class SceneReader {
                                           {"bore", lumped::CouplingSurface::bore},
                                           {"body", lumped::CouplingSurface::body}})
                              .value_or(f.coupling_surface);
+    f.shaft_ends = optional_choice<lumped::ShaftEnds>(t, "shaft_ends", "fem",
+                                                      {{"midplane", lumped::ShaftEnds::midplane},
+                                                       {"through", lumped::ShaftEnds::through}})
+                       .value_or(f.shaft_ends);
     if (auto file = optional_string(t, "mesh_file", "fem")) {
       std::filesystem::path path(*file);
       if (!file->empty() && path.is_relative())

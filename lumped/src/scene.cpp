@@ -20,6 +20,8 @@ const char* to_string(ShaftModel model) {
   return model == ShaftModel::rigid ? "rigid" : "timoshenko";
 }
 
+const char* to_string(ShaftEnds ends) { return ends == ShaftEnds::through ? "through" : "midplane"; }
+
 const char* to_string(CouplingSurface surface) {
   switch (surface) {
     case CouplingSurface::rim: return "rim";

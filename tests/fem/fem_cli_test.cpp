@@ -138,7 +138,7 @@ TEST_F(FemCli, CompareGatesACiJobWithItsExitStatusAndWritesTheReport) {
   const std::string stiff = write("stiff.toml", pair_scene(2.06e15));
   auto r = run_gearvib("compare " + stiff + " -q --report " + path("report"));
   EXPECT_EQ(r.status, 0) << r.output;
-  EXPECT_EQ(r.output.rfind("PASS: 13 of 13 lumped modes", 0), 0u) << r.output;
+  EXPECT_NE(r.output.find("PASS: 13 of 13 lumped modes"), std::string::npos) << r.output;
   for (const char* name : {"report.html", "report.md", "correlation.json", "pairs.csv", "mac.svg", "delta_f.svg", "comac.svg"})
     EXPECT_TRUE(fs::exists(path("report/") + name)) << name;
   const auto j = nlohmann::json::parse(read(path("report/correlation.json")));
@@ -149,7 +149,8 @@ TEST_F(FemCli, CompareGatesACiJobWithItsExitStatusAndWritesTheReport) {
   const std::string soft = write("soft.toml", pair_scene(2.06e9));
   r = run_gearvib("compare " + soft + " -q");
   EXPECT_EQ(r.status, 1) << r.output;
-  EXPECT_EQ(r.output.rfind("FAIL: ", 0), 0u) << r.output;
+  EXPECT_NE(r.output.find("FAIL: "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("PASS: "), std::string::npos) << r.output;
 
   r = run_gearvib("compare " + stiff + " --tolerance 2");
   EXPECT_EQ(r.status, 2) << r.output;

@@ -39,7 +39,9 @@ std::string shaft_group_name(int i);
 /// `face_width` thick, from its bore (the lumped model's inner radius) to its outer radius;
 /// each counter-shaft runs from the mid-plane of gear i to the mid-plane of pinion i+1, so it
 /// fills the inner half of each bore and leaves the outer half open: the FE model then holds
-/// exactly the lumped model's disc and shaft masses. Throws io::InputError (naming `source`
+/// exactly the lumped model's disc and shaft masses. With `[fem] shaft_ends = "through"` each
+/// shaft runs through both discs' whole face width instead (a full-width joint; the shaft is
+/// (b_g + b_p)/2 longer and heavier than the lumped one). Throws io::InputError (naming `source`
 /// and the key) where the scene cannot be built as solids: a bore that does not fit its shaft,
 /// discs of one counter-shaft that overlap, or an explicit mass or inertia, which a solid
 /// cannot honour.

@@ -82,6 +82,11 @@ enum class CouplingSurface {
   bore,  ///< the inner cylindrical face, including the interface with the counter-shaft
   body   ///< every node of the body: the gear body is rigid, only the shafts deform
 };
+/// How far a generated counter-shaft reaches into its discs.
+enum class ShaftEnds {
+  midplane,  ///< to the discs' mid-planes (centre to centre, the lumped length): exact masses
+  through    ///< through the discs' whole face width: a full-width joint, extra shaft mass
+};
 /// The `[fem]` table: settings of the 3-D finite-element model (fem/), read and validated with
 /// the scene so that a misspelt key stops the run like any other.
 struct FemSettings {
@@ -90,6 +95,7 @@ struct FemSettings {
   int curvature_elements = 24;            ///< elements per full circle on curved faces, ≥ 6
   int modes = 30;                         ///< flexible modes to compute, ≥ 1
   CouplingSurface coupling_surface = CouplingSurface::rim;
+  ShaftEnds shaft_ends = ShaftEnds::midplane;
   std::optional<std::string> mesh_file;   ///< an existing mesh, resolved against the scene's folder
 };
 /// A whole transmission as read from a scene file.
@@ -134,6 +140,8 @@ inline double radius(const Countershaft& shaft) { return 0.5 * shaft.diameter; }
 const char* to_string(Rotation rotation);
 /// `"timoshenko"` or `"rigid"`.
 const char* to_string(ShaftModel model);
+/// `"midplane"` or `"through"`.
+const char* to_string(ShaftEnds ends);
 /// `"rim"`, `"bore"` or `"body"`.
 const char* to_string(CouplingSurface surface);
 

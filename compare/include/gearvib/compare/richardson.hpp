@@ -1,0 +1,16 @@
+#pragma once
+/// \file
+/// Richardson extrapolation of a discretised quantity to its limit h → 0.
+
+namespace gearvib::compare {
+
+/// The limit of f(h) = f∞ + C h^p from three sizes h[0] > h[1] > h[2], with the observed
+/// order p solved from the three values; when they are not monotone or p leaves [0.5, 8],
+/// p = `assumed_order` on the two finest (`observed` false).
+struct Extrapolation {
+  double limit = 0.0, order = 0.0;
+  bool observed = false;
+};
+Extrapolation richardson(const double h[3], const double f[3], double assumed_order);
+
+}  // namespace gearvib::compare
