@@ -73,6 +73,34 @@ std::string explain_fe_mode(const fem::Solution& fe, int mode) {
   return name + " holds " + percent(share) + " of the kinetic energy and moves nearly rigidly: the FE shaft, hub or bearing-seat stiffness differs from the lumped springs";
 }
 
+/// Where two shapes on the common coordinates differ most: the body (6 coordinates) or rotor
+/// holding the largest share of the w-weighted difference of the w-normalised, sign-aligned
+/// shapes, and whether its translations or rotations carry it.
+std::string where_shapes_differ(const Eigen::VectorXd& lumped, const Eigen::VectorXd& fe, const Eigen::MatrixXd& w,
+                                const std::vector<lumped::Coordinate>& labels) {
+  Eigen::VectorXd a = lumped / std::sqrt(lumped.dot(w * lumped));
+  Eigen::VectorXd b = fe / std::sqrt(std::max(fe.dot(w * fe), 1e-300));
+  if (a.dot(w * b) < 0.0) b = -b;
+  const Eigen::VectorXd d = a - b;
+  std::map<std::string, std::pair<double, double>> share;  // body → (translations, rotations)
+  double total = 0.0;
+  for (int r = 0; r < d.size(); ++r) {
+    const std::string& label = labels[static_cast<std::size_t>(r)].label;
+    const auto dot = label.find('.');
+    const double e = w(r, r) * d(r) * d(r);
+    total += e;
+    auto& s = share[label.substr(0, dot)];
+    (label.find(".theta_") != std::string::npos ? s.second : s.first) += e;
+  }
+  std::string best;
+  double best_share = -1.0;
+  bool rotations = false;
+  for (const auto& [body, e] : share)
+    if (e.first + e.second > best_share) best = body, best_share = e.first + e.second, rotations = e.second > e.first;
+  return "the shapes differ most at " + best + " (" + percent(total > 0 ? best_share / total : 0.0) + " of the difference, in its " +
+         (rotations ? "rotations" : "translations") + ")";
+}
+
 int run_compare(const CompareOptions& o) {
   const auto progress = [&](const std::string& line) {
     if (!o.quiet) std::cerr << "gearvib compare: " << line << std::endl;
@@ -139,7 +167,9 @@ int run_compare(const CompareOptions& o) {
     if (pair.pass) continue;
     int j = pair.fe;
     if (j < 0) run.correlation.weighted_mac.row(pair.lumped).maxCoeff(&j);
-    pair.reason += "; FE mode " + std::to_string(j + 1) + ": " + explain_fe_mode(run.fe, run.fe.n_rigid + j);
+    pair.reason += "; " + where_shapes_differ(lumped_set.shapes.col(lumped_set.n_rigid + pair.lumped),
+                                              fe_set.shapes.col(fe_set.n_rigid + j), run.weight, run.fe.coordinates) +
+                   "; FE mode " + std::to_string(j + 1 + run.fe.n_rigid) + ": " + explain_fe_mode(run.fe, run.fe.n_rigid + j);
   }
   for (int j : run.correlation.unpaired_fe) run.unpaired_why.push_back(explain_fe_mode(run.fe, run.fe.n_rigid + j));
 

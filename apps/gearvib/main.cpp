@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -33,6 +34,10 @@ int run_fe_program(const std::string& subcommand, const std::vector<std::string>
   std::vector<char*> argv;
   for (auto& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
+  // One BLAS thread unless the user says otherwise: CHOLMOD's many small supernodal kernels
+  // ran faster so on this 2-core machine (n = 2 scene, 158k coordinates: factorization 5.3 ->
+  // 4.6 s, Lanczos 10.2 -> 8.5 s; docs/benchmarks.md). OpenBLAS reads it when it loads.
+  setenv("OPENBLAS_NUM_THREADS", "1", /*overwrite=*/0);
   std::cout.flush();
   execv(program.c_str(), argv.data());
   std::cerr << "gearvib: error: cannot run " << program.string() << ": " << std::strerror(errno) << "\n";

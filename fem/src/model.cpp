@@ -105,6 +105,8 @@ class CholmodShiftInvert {
 
 /// Up to this many solved coordinates, a dense solve gives every mode.
 constexpr int kDenseLimit = 1200;
+/// Spectra's convergence test: residual of each Ritz pair below this times its Ritz value.
+constexpr double kLanczosTolerance = 1e-10;
 
 double one_norm(const SpMat& a) {
   double best = 0.0;
@@ -460,7 +462,7 @@ Solution solve(const Problem& problem, const SolveOptions& options) {
     Spectra::SymGEigsShiftSolver<CholmodShiftInvert, Spectra::SparseSymMatProd<double>, Spectra::GEigsMode::ShiftInvert>
         eigs(op, mass_op, nev, ncv, s.shift);
     eigs.init();
-    s.n_converged = static_cast<int>(eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-10, Spectra::SortRule::SmallestAlge));
+    s.n_converged = static_cast<int>(eigs.compute(Spectra::SortRule::LargestMagn, 1000, kLanczosTolerance, Spectra::SortRule::SmallestAlge));
     s.n_operator_applications = op.count();
     if (eigs.info() != Spectra::CompInfo::Successful || s.n_converged < nev) {
       s.message = "the Lanczos iteration converged " + std::to_string(s.n_converged) + " of " +
