@@ -22,16 +22,7 @@ std::string f(const char* format, double v) {
   return b;
 }
 
-std::string html_escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
-  }
-  return out;
-}
+std::string html_escape(const std::string& text) { return io::xml_escape(text); }
 
 /// One table as rows of cells: rendered as CSV, Markdown and HTML from the same cells.
 struct Table {

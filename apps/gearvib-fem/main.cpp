@@ -33,17 +33,11 @@ int main(int argc, char** argv) {
               << "Run 'gearvib SUBCOMMAND --help' for usage.\n";
     return gearvib::app::kExitBadInput;
   }
-  try {
+  return gearvib::app::run_reporting_errors([&] {
     if (app.got_subcommand("fem")) return gearvib::app::run_fem(fem_options);
     if (app.got_subcommand("mesh")) return gearvib::app::run_mesh(mesh_options);
     if (app.got_subcommand("compare")) return gearvib::app::run_compare(compare_options);
     if (app.got_subcommand("convergence")) return gearvib::app::run_convergence(convergence_options);
-  } catch (const gearvib::io::InputError& e) {
-    std::cerr << "gearvib: error: " << e.what() << "\n";
-    return gearvib::app::kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "gearvib: internal error: " << e.what() << "\n";
     return gearvib::app::kExitFailure;
-  }
-  return gearvib::app::kExitFailure;
+  });
 }

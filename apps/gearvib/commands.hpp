@@ -1,6 +1,7 @@
 #pragma once
 // The subcommands of the gearvib program: options, registration with CLI11, and the runner.
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,6 +19,11 @@ constexpr int kExitBadInput = 2;  ///< the user's input (scene, flags) is wrong
 /// Reports a failed (error) or inaccurate (warning) modal solve of `where` on stderr; false
 /// when the solve failed and the command must stop with kExitFailure.
 bool report_modal_status(const lumped::ModalResult& modes, const std::string& where);
+
+/// Runs `command` and maps its exceptions to the exit status: bad input (io::InputError) is
+/// one line `gearvib: error: …` and kExitBadInput, anything else an internal error and
+/// kExitFailure.
+int run_reporting_errors(const std::function<int()>& command);
 
 /// Options of `gearvib modes`.
 struct ModesOptions {

@@ -89,16 +89,10 @@ int main(int argc, char** argv) {
   for (const auto& [name, description] : fe_commands)
     if (app.got_subcommand(name)) return run_fe_program(name, app.get_subcommand(name)->remaining());
 
-  try {
+  return gearvib::app::run_reporting_errors([&] {
     if (app.got_subcommand("modes")) return gearvib::app::run_modes(modes_options);
     if (app.got_subcommand("response")) return gearvib::app::run_response(response_options);
     if (app.got_subcommand("sweep")) return gearvib::app::run_sweep(sweep_options);
-  } catch (const gearvib::io::InputError& e) {
-    std::cerr << "gearvib: error: " << e.what() << "\n";
-    return gearvib::app::kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "gearvib: internal error: " << e.what() << "\n";
     return gearvib::app::kExitFailure;
-  }
-  return gearvib::app::kExitFailure;
+  });
 }

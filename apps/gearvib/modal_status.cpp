@@ -1,5 +1,7 @@
-// report_modal_status(): shared by gearvib and gearvib-fem.
+// What gearvib and gearvib-fem share: the modal-status report and the error channel.
 #include <iostream>
+
+#include "gearvib/lumped/read_scene.hpp"
 
 #include "commands.hpp"
 
@@ -13,6 +15,18 @@ bool report_modal_status(const lumped::ModalResult& modes, const std::string& wh
   if (modes.status == lumped::ModalStatus::inaccurate)
     std::cerr << "gearvib: warning: " << where << ": " << modes.message << "\n";
   return true;
+}
+
+int run_reporting_errors(const std::function<int()>& command) {
+  try {
+    return command();
+  } catch (const io::InputError& e) {
+    std::cerr << "gearvib: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "gearvib: internal error: " << e.what() << "\n";
+    return kExitFailure;
+  }
 }
 
 }  // namespace gearvib::app

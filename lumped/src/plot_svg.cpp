@@ -7,14 +7,7 @@
 
 namespace gearvib::io {
 
-namespace {
-
-constexpr int kWidth = 1100, kHeight = 520;
-constexpr int kLeft = 90, kRight = 440, kTop = 50, kBottom = 70;
-const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
-                                "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
-
-std::string escape(const std::string& text) {
+std::string xml_escape(const std::string& text) {
   std::string out;
   for (char c : text) {
     if (c == '<') out += "&lt;";
@@ -24,6 +17,15 @@ std::string escape(const std::string& text) {
   }
   return out;
 }
+
+namespace {
+
+constexpr int kWidth = 1100, kHeight = 520;
+constexpr int kLeft = 90, kRight = 440, kTop = 50, kBottom = 70;
+const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
+                                "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+
+std::string escape(const std::string& text) { return xml_escape(text); }
 
 std::string number(double v) {
   char b[32];

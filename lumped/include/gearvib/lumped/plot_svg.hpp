@@ -9,6 +9,8 @@
 
 namespace gearvib::io {
 
+/// `text` with <, > and & escaped for XML, SVG and HTML.
+std::string xml_escape(const std::string& text);
 /// One curve of a line plot.
 struct Series {
   std::string label;
