@@ -79,8 +79,6 @@ struct Table {
 
 Table settings_table(const CompareRun& run) {
   const fem::Solution& fe = run.fe;
-  double fe_stage_seconds = 0.0;
-  for (const auto& c : fe.costs) fe_stage_seconds += c.seconds;
   std::string shafts;
   for (const auto& s : run.scene.countershafts)
     shafts += (shafts.empty() ? "" : ", ") + std::string(lumped::to_string(s.model)) +
@@ -104,7 +102,6 @@ Table settings_table(const CompareRun& run) {
   std::string stages;
   for (const auto& c : fe.costs) stages += (stages.empty() ? "" : ", ") + c.stage + " " + f("%.2f s", c.seconds);
   t.rows.push_back({"FE stages", "-", stages + f(" (peak %.0f MB)", fe.costs.empty() ? 0.0 : fe.costs.back().peak_rss_mb)});
-  (void)fe_stage_seconds;
   return t;
 }
 

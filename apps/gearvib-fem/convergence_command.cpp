@@ -180,7 +180,6 @@ int run_convergence(const ConvergenceOptions& o) {
   compare::CorrelationOptions co;
   co.band_max_hz = 1e300;
   co.tolerance = 1.0;  // pair by shape alone here; the error is what we measure
-  lumped_set.n_rigid = lumped_modes.n_rigid;
   const compare::Correlation corr = compare::correlate(lumped_set, fe_set, w, co);
   std::vector<double> lumped_hz(static_cast<std::size_t>(k_modes), NAN);
   for (const auto& p : corr.pairs)
