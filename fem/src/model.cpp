@@ -103,8 +103,9 @@ class CholmodShiftInvert {
   mutable int count_ = 0;
 };
 
-/// Up to this many solved coordinates, a dense solve gives every mode.
-constexpr int kDenseLimit = 1200;
+/// Up to this many solved coordinates, a dense solve gives every mode (its O(n³) cost: 0.61 s at
+/// 884 coordinates on the benchmark machine, where Lanczos took 0.05 s).
+constexpr int kDenseLimit = 300;
 /// Spectra's convergence test: residual of each Ritz pair below this times its Ritz value.
 constexpr double kLanczosTolerance = 1e-10;
 
