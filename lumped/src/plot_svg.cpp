@@ -129,22 +129,37 @@ std::string line_plot_svg(const std::string& title, const std::string& x_label, 
   header(s, title);
   axes(s, x_label, y_label, x0, x1, y0, y1, log_y, log_x);
   const int w = kWidth - kLeft - kRight, h = kHeight - kTop - kBottom;
+  int legend_row = 0;
   for (std::size_t k = 0; k < series.size(); ++k) {
     const auto& c = series[k];
+    const char* colour = kColours[(c.colour >= 0 ? static_cast<std::size_t>(c.colour) : k) % 10];
+    const bool markers = options.markers || !c.line;
     std::ostringstream points;
     for (Eigen::Index i = 0; i < c.x.size(); ++i) {
       const double y = yv(c.y(i)), x = xv(c.x(i));
       if (!std::isfinite(y) || !std::isfinite(x)) continue;
-      const std::string px = number(kLeft + (x - x0) / (x1 - x0) * w), py = number(kTop + h - (y - y0) / (y1 - y0) * h);
-      points << px << ',' << py << ' ';
-      if (options.markers)
-        s << "<circle cx=\"" << px << "\" cy=\"" << py << "\" r=\"4\" fill=\"" << kColours[k % 10] << "\"/>\n";
+      const double px = kLeft + (x - x0) / (x1 - x0) * w, py = kTop + h - (y - y0) / (y1 - y0) * h;
+      points << number(px) << ',' << number(py) << ' ';
+      if (markers && c.square)
+        s << "<rect x=\"" << number(px - 4.5) << "\" y=\"" << number(py - 4.5) << "\" width=\"9\" height=\"9\" fill=\"" << colour
+          << "\"/>\n";
+      else if (markers)
+        s << "<circle cx=\"" << number(px) << "\" cy=\"" << number(py) << "\" r=\"4\" fill=\"" << colour << "\"/>\n";
     }
-    s << "<polyline fill=\"none\" stroke-width=\"1.5\" stroke=\"" << kColours[k % 10] << "\" points=\"" << points.str();
-    s << "\"/>\n<line x1=\"" << kWidth - kRight + 15 << "\" y1=\"" << kTop + 12 + 20 * k << "\" x2=\""
-      << kWidth - kRight + 40 << "\" y2=\"" << kTop + 12 + 20 * k << "\" stroke-width=\"2\" stroke=\"" << kColours[k % 10]
-      << "\"/><text x=\"" << kWidth - kRight + 46 << "\" y=\"" << kTop + 16 + 20 * k << "\">" << escape(c.label)
-      << "</text>\n";
+    const char* dash = c.dashed ? "\" stroke-dasharray=\"6,4" : "";
+    if (c.line)
+      s << "<polyline fill=\"none\" stroke-width=\"1.5\" stroke=\"" << colour << dash << "\" points=\"" << points.str() << "\"/>\n";
+    if (c.label.empty()) continue;
+    const int y_legend = kTop + 12 + 20 * legend_row++;
+    if (c.line)
+      s << "<line x1=\"" << kWidth - kRight + 15 << "\" y1=\"" << y_legend << "\" x2=\"" << kWidth - kRight + 40 << "\" y2=\""
+        << y_legend << "\" stroke-width=\"2\" stroke=\"" << colour << dash << "\"/>";
+    else if (c.square)
+      s << "<rect x=\"" << kWidth - kRight + 23 << "\" y=\"" << y_legend - 4.5 << "\" width=\"9\" height=\"9\" fill=\"" << colour
+        << "\"/>";
+    else
+      s << "<circle cx=\"" << kWidth - kRight + 27 << "\" cy=\"" << y_legend << "\" r=\"4\" fill=\"" << colour << "\"/>";
+    s << "<text x=\"" << kWidth - kRight + 46 << "\" y=\"" << y_legend + 4 << "\">" << escape(c.label) << "</text>\n";
   }
   s << "</svg>\n";
   return s.str();

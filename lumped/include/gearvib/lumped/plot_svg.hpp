@@ -13,8 +13,12 @@ namespace gearvib::io {
 std::string xml_escape(const std::string& text);
 /// One curve of a line plot.
 struct Series {
-  std::string label;
+  std::string label;  ///< legend text; empty: no legend entry
   Eigen::VectorXd x, y;
+  int colour = -1;     ///< palette index (10 colours); −1: the series' position
+  bool dashed = false;
+  bool line = true;    ///< false: markers only
+  bool square = false; ///< square markers instead of dots
 };
 
 /// A line plot with labelled axes; `log_y` plots log10 of positive values (others dropped).
