@@ -130,7 +130,7 @@ int run_compare(const CompareOptions& o) {
   progress(scene.fem.mesh_file ? "reading " + *scene.fem.mesh_file : "meshing the scene with Gmsh");
   fem::MeshData mesh = fem::scene_mesh(scene, o.scene);
   const double mesh_seconds = seconds_since(t0);
-  run.mesh_name = scene.fem.mesh_file.value_or("generated from " + o.scene);
+  run.mesh_name = mesh_description(scene, o.scene);
   const fem::Problem problem = fem::make_problem(scene, std::move(mesh), o.scene);
   fem::SolveOptions so;
   so.modes = scene.fem.modes;

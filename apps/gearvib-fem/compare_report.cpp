@@ -88,9 +88,7 @@ Table settings_table(const CompareRun& run) {
   t.rows = {
       {"coordinates solved", std::to_string(run.system.n_dofs()), std::to_string(fe.n_dofs) + " (" + std::to_string(fe.n_fe_dofs) + " FE, " + std::to_string(fe.n_constrained) + " tied to reference nodes)"},
       {"discretisation", "rigid gear bodies; counter-shafts: " + (shafts.empty() ? std::string("none") : shafts),
-       "P" + std::to_string(fe.order) + " tetrahedra, " + std::to_string(fe.n_cells) + " cells, element size " +
-           f("%.4g m", run.scene.fem.element_size.value_or(0.0)) + (run.scene.fem.element_size ? "" : " (default)") +
-           ", mesh " + run.mesh_name + ", coupling " + lumped::to_string(run.scene.fem.coupling_surface) +
+       "P" + std::to_string(fe.order) + " tetrahedra, " + std::to_string(fe.n_cells) + " cells, mesh " + run.mesh_name + ", coupling " + lumped::to_string(run.scene.fem.coupling_surface) +
            " (rigid), shaft ends " + lumped::to_string(run.scene.fem.shaft_ends)},
       {"solver", "dense symmetric (" + run.lumped.precision + ")", fe.solver + ", shift " + f("%.4g rad^2/s^2", fe.shift)},
       {"rigid-body modes", std::to_string(run.lumped.n_rigid), std::to_string(fe.n_rigid) + " (structure: " + std::to_string(fe.expected_rigid) + ")"},

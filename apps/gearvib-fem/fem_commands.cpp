@@ -1,6 +1,7 @@
 #include "fem_commands.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <iostream>
 #include <sstream>
 
@@ -45,6 +46,14 @@ fem::MeshOptions scene_mesh_options(const lumped::Scene& scene, const fem::Layou
   mo.element_size = scene.fem.element_size.value_or(layout.default_element_size());
   mo.curvature_elements = scene.fem.curvature_elements;
   return mo;
+}
+
+std::string mesh_description(const lumped::Scene& scene, const std::string& scene_path) {
+  if (scene.fem.mesh_file) return *scene.fem.mesh_file;
+  const double h = scene_mesh_options(scene, fem::make_layout(scene, scene_path)).element_size;
+  char size[32];
+  std::snprintf(size, sizeof size, "%.4g", h);
+  return "generated from " + scene_path + ", element size " + size + " m" + (scene.fem.element_size ? "" : " (default)");
 }
 
 void add_fem_command(CLI::App& app, FemOptions& o) {
@@ -93,7 +102,7 @@ int run_fem(const FemOptions& o) {
     fem::write_mesh(layout, scene_mesh_options(scene, layout), o.write_mesh);
   }
   const double mesh_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const std::string mesh_name = scene.fem.mesh_file.value_or("generated from " + o.scene);
+  const std::string mesh_name = mesh_description(scene, o.scene);
   const fem::Problem problem = fem::make_problem(scene, std::move(mesh), o.scene);
 
   fem::SolveOptions so;
