@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -43,12 +44,22 @@ namespace {
 
 struct Run {
   int order = 2;
-  double h = 0.0, seconds = 0.0, peak_mb = 0.0;
-  int dofs = 0;
-  Eigen::VectorXd hz;      ///< flexible frequencies
-  Eigen::MatrixXd shapes;  ///< fitted, flexible
-  std::vector<int> match;  ///< per reference mode: index into hz, −1 none
+  double h = 0.0;      ///< the element size asked of Gmsh
+  double h_rep = 0.0;  ///< representative size (mesh volume / cells)^(1/3): what Richardson uses
+  double seconds = 0.0, peak_mb = 0.0;
+  int dofs = 0, cells = 0;
+  compare::ModeSet flexible;  ///< fitted shapes and frequencies of the flexible modes
+  std::vector<int> match;     ///< per reference mode: index into flexible, −1 none
+  std::vector<double> match_mac;  ///< its weighted MAC (or cluster subspace MAC)
 };
+
+/// The flexible modes as a ModeSet without rigid modes.
+compare::ModeSet flexible_set(const Eigen::VectorXd& hz, const Eigen::MatrixXd& shapes, int n_rigid) {
+  compare::ModeSet s;
+  s.frequencies_hz = hz.tail(hz.size() - n_rigid);
+  s.shapes = shapes.rightCols(shapes.cols() - n_rigid);
+  return s;
+}
 
 std::string g(double v) {
   char b[32];
@@ -70,7 +81,7 @@ int run_convergence(const ConvergenceOptions& o) {
   if (ec) throw io::InputError(o.out + ": cannot create the output folder: " + ec.message());
   const std::vector<std::string> inputs{o.scene};
   const auto out = [&](const char* name) { return (fs::path(o.out) / name).string(); };
-  for (const char* name : {"convergence.csv", "convergence.json", "convergence.md", "convergence.svg"})
+  for (const char* name : {"convergence.csv", "convergence.json", "convergence.md", "convergence.svg", "convergence_modes.svg"})
     io::check_output_path(out(name), inputs);
 
   const fem::Layout layout = fem::make_layout(scene, o.scene);
@@ -95,7 +106,17 @@ int run_convergence(const ConvergenceOptions& o) {
   }
   const Eigen::MatrixXd w = lumped::assemble_springs(train).mass.asDiagonal();
 
-  // ---- the FE ladder
+  // ---- the FE ladder, after one untimed solve of its cheapest run (the first solve of a process
+  //      pays for loading and initialising the libraries)
+  {
+    lumped::Scene s = scene;
+    s.fem.order = orders.front();
+    s.fem.element_size = sizes.front();
+    s.fem.modes = 1;
+    fem::SolveOptions so;
+    so.modes = 1;
+    fem::solve(fem::make_problem(s, fem::scene_mesh(s, o.scene), o.scene), so);
+  }
   std::vector<Run> runs;
   for (int order : orders)
     for (double h : sizes) {
@@ -105,12 +126,17 @@ int run_convergence(const ConvergenceOptions& o) {
       s.fem.modes = o.modes + 4;
       const auto t0 = std::chrono::steady_clock::now();
       fem::MeshData mesh = fem::scene_mesh(s, o.scene);
+      double volume = 0.0;
+      for (int c = 0; c < mesh.n_cells(); ++c) volume += std::abs(fem::signed_volume(mesh, c));
+      const int cells = mesh.n_cells();
       fem::SolveOptions so;
       so.modes = s.fem.modes;
       const fem::Solution sol = fem::solve(fem::make_problem(s, std::move(mesh), o.scene), so);
       Run r;
       r.order = order;
       r.h = h;
+      r.cells = cells;
+      r.h_rep = std::cbrt(volume / std::max(cells, 1));
       r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       for (const auto& c : sol.costs) r.peak_mb = std::max(r.peak_mb, c.peak_rss_mb);
       r.dofs = sol.n_dofs;
@@ -118,153 +144,245 @@ int run_convergence(const ConvergenceOptions& o) {
         std::cerr << "gearvib: error: " << o.scene << ": FE solve P" << order << " h = " << h << " failed: " << sol.message << "\n";
         return kExitFailure;
       }
-      r.hz = sol.frequencies_hz.tail(sol.n_modes() - sol.n_rigid);
-      r.shapes = sol.fitted.rightCols(sol.n_modes() - sol.n_rigid);
+      r.flexible = flexible_set(sol.frequencies_hz, sol.fitted, sol.n_rigid);
+      const auto& hz = r.flexible.frequencies_hz;
       progress("P" + std::to_string(order) + ", h = " + g(h) + " m: " + std::to_string(r.dofs) + " coordinates, " +
-               g(r.seconds) + " s, first flexible " + g(r.hz.size() ? r.hz(0) : 0.0) + " Hz");
+               g(r.seconds) + " s, first flexible " + g(hz.size() ? hz(0) : 0.0) + " Hz");
       runs.push_back(r);
     }
 
-  // ---- match every run's modes to the reference (highest order, finest size) by weighted MAC
+  // ---- match every run's modes to the reference (highest order, finest size) as compare pairs
+  //      them: optimal assignment on 1 − weighted MAC, clusters as subspaces, the MAC floor
+  compare::CorrelationOptions co;
+  co.band_max_hz = std::numeric_limits<double>::max();
+  co.tolerance = std::numeric_limits<double>::max();  // pair by shape alone: the error is what we measure
+  const auto partners = [&](const compare::ModeSet& a, const compare::ModeSet& b, std::vector<int>& match,
+                            std::vector<double>& match_mac) {
+    match.assign(static_cast<std::size_t>(a.shapes.cols()), -1);
+    match_mac.assign(match.size(), 0.0);
+    for (const auto& p : compare::correlate(a, b, w, co).pairs) {
+      match[static_cast<std::size_t>(p.lumped)] = p.fe;
+      match_mac[static_cast<std::size_t>(p.lumped)] = p.cluster >= 0 ? std::max(p.weighted_mac, p.subspace_mac) : p.weighted_mac;
+    }
+  };
   const Run& ref = runs.back();
-  const int k_modes = std::min<int>(o.modes, static_cast<int>(ref.hz.size()));
-  for (Run& r : runs) {
-    const Eigen::MatrixXd m = compare::mac(ref.shapes.leftCols(k_modes), r.shapes, w);
-    Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(k_modes, std::max<int>(static_cast<int>(r.hz.size()), k_modes), 2.0);
-    for (int i = 0; i < k_modes; ++i)
-      for (int j = 0; j < r.hz.size(); ++j)
-        cost(i, j) = 1.0 - m(i, j) + 1e-3 * std::min(1.0, std::abs(r.hz(j) - ref.hz(i)) / ref.hz(i));
-    const auto a = compare::min_cost_assignment(cost);
-    r.match.assign(static_cast<std::size_t>(k_modes), -1);
-    for (int i = 0; i < k_modes; ++i)
-      if (a[i] < r.hz.size()) r.match[static_cast<std::size_t>(i)] = a[i];
-  }
+  const int k_modes = std::min<int>(o.modes, static_cast<int>(ref.flexible.frequencies_hz.size()));
+  compare::ModeSet reference;
+  reference.frequencies_hz = ref.flexible.frequencies_hz.head(k_modes);
+  reference.shapes = ref.flexible.shapes.leftCols(k_modes);
+  for (Run& r : runs) partners(reference, r.flexible, r.match, r.match_mac);
+  const auto hz_of = [](const Run& r, int i) {
+    const int m = r.match[static_cast<std::size_t>(i)];
+    return m >= 0 ? r.flexible.frequencies_hz(m) : NAN;
+  };
 
-  // ---- the Richardson limit from the three finest sizes of the highest order
+  // ---- the Richardson limit from the three finest sizes of the highest order, on the
+  //      representative sizes (Gmsh's size field saturates on thin features: the asked h is not
+  //      the mesh's h); a mode without partner in one of them takes the finest run's value
   const int top = orders.back();
   std::vector<const Run*> ladder;
   for (const Run& r : runs)
     if (r.order == top) ladder.push_back(&r);
   std::vector<compare::Extrapolation> limit(static_cast<std::size_t>(k_modes));
-  const bool can_extrapolate = ladder.size() >= 3;
+  std::vector<std::string> limit_note(static_cast<std::size_t>(k_modes));
+  const int nl = static_cast<int>(ladder.size());
+  const bool can_extrapolate = nl >= 3 && ladder[nl - 3]->h_rep > ladder[nl - 2]->h_rep && ladder[nl - 2]->h_rep > ladder[nl - 1]->h_rep;
   for (int i = 0; i < k_modes; ++i) {
+    auto& l = limit[static_cast<std::size_t>(i)];
+    auto& note = limit_note[static_cast<std::size_t>(i)];
     if (!can_extrapolate) {
-      limit[static_cast<std::size_t>(i)] = {ref.hz(i), 0.0, false};
+      l = {ref.flexible.frequencies_hz(i), 0.0, false};
+      note = "finest run";
       continue;
     }
-    const Run* a = ladder[ladder.size() - 3];
-    const Run* b = ladder[ladder.size() - 2];
-    const Run* c = ladder[ladder.size() - 1];
-    const double h[3] = {a->h, b->h, c->h};
-    const double f[3] = {a->hz(a->match[static_cast<std::size_t>(i)]), b->hz(b->match[static_cast<std::size_t>(i)]), c->hz(i)};
-    limit[static_cast<std::size_t>(i)] = compare::richardson(h, f, 2.0);
+    const double h[3] = {ladder[nl - 3]->h_rep, ladder[nl - 2]->h_rep, ladder[nl - 1]->h_rep};
+    const double f[3] = {hz_of(*ladder[nl - 3], i), hz_of(*ladder[nl - 2], i), hz_of(*ladder[nl - 1], i)};
+    if (std::isnan(f[0]) || std::isnan(f[1])) {
+      l = {f[2], 0.0, false};
+      note = "finest run (no partner on a coarser size)";
+      continue;
+    }
+    l = compare::richardson(h, f, 2.0);
+    note = l.observed ? g(l.order) : g(l.order) + " (assumed)";
   }
 
   // ---- the lumped model against the same limit (its partner of each reference mode)
-  compare::ModeSet lumped_set, fe_set;
+  compare::ModeSet lumped_set;
   {
     const Eigen::MatrixXd full = lumped::expand(system, lumped_modes.shapes);
     std::map<std::string, int> row_of;
     for (int r = 0; r < system.n_full_dofs(); ++r) row_of[system.full_coordinates[static_cast<std::size_t>(r)].label] = r;
     const auto labels = lumped::assemble_springs(train).full_coordinates;
-    lumped_set.shapes.resize(static_cast<Eigen::Index>(labels.size()), full.cols());
-    for (std::size_t r = 0; r < labels.size(); ++r) lumped_set.shapes.row(static_cast<Eigen::Index>(r)) = full.row(row_of.at(labels[r].label));
-    lumped_set.frequencies_hz = lumped_modes.frequencies_hz;
-    lumped_set.n_rigid = lumped_modes.n_rigid;
-    fe_set.frequencies_hz.resize(k_modes + 1);
-    fe_set.frequencies_hz << 0.0, ref.hz.head(k_modes);
-    fe_set.shapes.resize(ref.shapes.rows(), k_modes + 1);
-    fe_set.shapes << Eigen::VectorXd::Zero(ref.shapes.rows()), ref.shapes.leftCols(k_modes);
-    fe_set.n_rigid = 1;
+    Eigen::MatrixXd shapes(static_cast<Eigen::Index>(labels.size()), full.cols());
+    for (std::size_t r = 0; r < labels.size(); ++r) shapes.row(static_cast<Eigen::Index>(r)) = full.row(row_of.at(labels[r].label));
+    lumped_set = flexible_set(lumped_modes.frequencies_hz, shapes, lumped_modes.n_rigid);
   }
-  compare::CorrelationOptions co;
-  co.band_max_hz = 1e300;
-  co.tolerance = 1.0;  // pair by shape alone here; the error is what we measure
-  const compare::Correlation corr = compare::correlate(lumped_set, fe_set, w, co);
-  std::vector<double> lumped_hz(static_cast<std::size_t>(k_modes), NAN);
-  for (const auto& p : corr.pairs)
-    if (p.fe >= 0 && p.weighted_mac >= co.mac_floor) lumped_hz[static_cast<std::size_t>(p.fe)] = p.lumped_hz;
+  std::vector<double> lumped_hz(static_cast<std::size_t>(k_modes), NAN), lumped_mac(lumped_hz.size(), NAN);
+  {
+    std::vector<int> match;
+    std::vector<double> match_mac;
+    partners(reference, lumped_set, match, match_mac);
+    for (int i = 0; i < k_modes; ++i)
+      if (match[static_cast<std::size_t>(i)] >= 0) {
+        lumped_hz[static_cast<std::size_t>(i)] = lumped_set.frequencies_hz(match[static_cast<std::size_t>(i)]);
+        lumped_mac[static_cast<std::size_t>(i)] = match_mac[static_cast<std::size_t>(i)];
+      }
+  }
 
   // ---- tables, plot
-  const auto error = [&](double hz, int i) { return std::abs(hz - limit[static_cast<std::size_t>(i)].limit) / limit[static_cast<std::size_t>(i)].limit; };
+  const auto error = [&](double hz, int i) {
+    return (hz - limit[static_cast<std::size_t>(i)].limit) / limit[static_cast<std::size_t>(i)].limit;
+  };
   std::ostringstream csv, md;
-  csv << "model,order,element_size_m,coordinates,seconds,peak_rss_mb,mode,frequency_hz,limit_hz,relative_error\n";
+  csv << "model,order,element_size_m,representative_size_m,cells,coordinates,seconds,peak_rss_mb,mode,frequency_hz,"
+         "weighted_mac,limit_hz,relative_error\n";
   md << "# gearvib convergence: " << (scene.title.empty() ? o.scene : scene.title) << "\n\n"
-     << "Limit: Richardson extrapolation of the P" << top << " frequencies on the three finest sizes"
-     << (can_extrapolate ? "" : " (fewer than three sizes: the finest run stands for the limit)") << ".\n\n"
-     << "| mode | limit (Hz) | order p | lumped (Hz) | lumped error |\n| --- | --- | --- | --- | --- |\n";
+     << "Scene `" << o.scene << "`. Limit of each of the first " << k_modes << " flexible modes: Richardson extrapolation "
+     << "of the P" << top << " frequencies on the three finest sizes (representative size (V / cells)^(1/3))"
+     << (can_extrapolate ? "" : "; fewer than three decreasing sizes, so the finest run stands for the limit")
+     << ". Modes are matched to the finest P" << top << " run by weighted MAC >= " << g(co.mac_floor)
+     << " (clusters closer than " << g(100.0 * co.cluster_gap) << " % as subspaces). Errors are (f - limit) / limit.\n\n"
+     << "| mode | limit (Hz) | order p | lumped (Hz) | weighted MAC | lumped error |\n| --- | --- | --- | --- | --- | --- |\n";
   for (int i = 0; i < k_modes; ++i) {
-    const auto& l = limit[static_cast<std::size_t>(i)];
     const double lh = lumped_hz[static_cast<std::size_t>(i)];
-    md << "| " << i + 1 << " | " << g(l.limit) << " | " << (l.observed ? g(l.order) : g(l.order) + " (assumed)") << " | "
-       << (std::isnan(lh) ? std::string("no partner") : g(lh)) << " | " << (std::isnan(lh) ? std::string("-") : g(error(lh, i))) << " |\n";
+    md << "| " << i + 1 << " | " << g(limit[static_cast<std::size_t>(i)].limit) << " | " << limit_note[static_cast<std::size_t>(i)]
+       << " | " << (std::isnan(lh) ? std::string("no partner") : g(lh)) << " | "
+       << (std::isnan(lh) ? std::string("-") : g(lumped_mac[static_cast<std::size_t>(i)])) << " | "
+       << (std::isnan(lh) ? std::string("-") : g(error(lh, i))) << " |\n";
   }
-  md << "\n| model | h (m) | coordinates | run time (s) | peak memory (MB) | max error, first " << k_modes << " modes |\n| --- | --- | --- | --- | --- | --- |\n";
+  md << "\n| model | h asked (m) | h representative (m) | cells | coordinates | run time (s) | peak memory (MB) | max |error|, first "
+     << k_modes << " modes | modes without partner |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   auto j = nlohmann::ordered_json::object();
   j["scene"] = o.scene;
   j["modes"] = k_modes;
+  j["mac_floor"] = co.mac_floor;
   auto limits = nlohmann::ordered_json::array();
   for (int i = 0; i < k_modes; ++i)
     limits.push_back({{"mode", i + 1}, {"limit_hz", limit[static_cast<std::size_t>(i)].limit},
-                      {"order", limit[static_cast<std::size_t>(i)].order}, {"observed", limit[static_cast<std::size_t>(i)].observed}});
+                      {"order", limit[static_cast<std::size_t>(i)].order}, {"observed", limit[static_cast<std::size_t>(i)].observed},
+                      {"note", limit_note[static_cast<std::size_t>(i)]}});
   j["limits"] = limits;
   auto jruns = nlohmann::ordered_json::array();
   std::map<int, io::Series> series;
   for (const Run& r : runs) {
     double worst = 0.0;
-    std::vector<double> hz;
+    int unmatched = 0;
+    std::vector<double> hz, err;
     for (int i = 0; i < k_modes; ++i) {
-      const int m = r.match[static_cast<std::size_t>(i)];
-      const double f = m >= 0 ? r.hz(m) : NAN;
+      const double f = hz_of(r, i);
       hz.push_back(f);
-      worst = std::max(worst, std::isnan(f) ? 1.0 : error(f, i));
-      csv << "fem,P" << r.order << "," << g(r.h) << "," << r.dofs << "," << g(r.seconds) << "," << g(r.peak_mb) << "," << i + 1
-          << "," << g(f) << "," << g(limit[static_cast<std::size_t>(i)].limit) << "," << g(error(f, i)) << "\n";
+      err.push_back(error(f, i));
+      if (std::isnan(f)) ++unmatched;
+      else worst = std::max(worst, std::abs(error(f, i)));
+      csv << "fem," << r.order << "," << g(r.h) << "," << g(r.h_rep) << "," << r.cells << "," << r.dofs << "," << g(r.seconds) << ","
+          << g(r.peak_mb) << "," << i + 1 << "," << g(f) << "," << g(r.match_mac[static_cast<std::size_t>(i)]) << ","
+          << g(limit[static_cast<std::size_t>(i)].limit) << "," << g(error(f, i)) << "\n";
     }
-    md << "| FE P" << r.order << " | " << g(r.h) << " | " << r.dofs << " | " << g(r.seconds) << " | " << g(r.peak_mb) << " | " << g(worst) << " |\n";
-    jruns.push_back({{"order", r.order}, {"element_size_m", r.h}, {"coordinates", r.dofs}, {"seconds", r.seconds},
-                     {"peak_rss_mb", r.peak_mb}, {"frequencies_hz", hz}, {"max_relative_error", worst}});
+    md << "| FE P" << r.order << " | " << g(r.h) << " | " << g(r.h_rep) << " | " << r.cells << " | " << r.dofs << " | " << g(r.seconds)
+       << " | " << g(r.peak_mb) << " | " << g(worst) << " | " << unmatched << " |\n";
+    jruns.push_back({{"order", r.order}, {"element_size_m", r.h}, {"representative_size_m", r.h_rep}, {"cells", r.cells},
+                     {"coordinates", r.dofs}, {"seconds", r.seconds}, {"peak_rss_mb", r.peak_mb}, {"frequencies_hz", hz},
+                     {"weighted_mac", r.match_mac}, {"relative_errors", err}, {"max_abs_relative_error", worst},
+                     {"modes_without_partner", unmatched}});
     auto& sr = series[r.order];
     sr.label = "FE P" + std::to_string(r.order) + " (h = " + g(sizes.front()) + " ... " + g(sizes.back()) + " m)";
+    if (unmatched == k_modes) continue;
     sr.x.conservativeResize(sr.x.size() + 1);
     sr.y.conservativeResize(sr.y.size() + 1);
     sr.x(sr.x.size() - 1) = r.seconds;
-    sr.y(sr.y.size() - 1) = worst;
+    sr.y(sr.y.size() - 1) = std::max(worst, 1e-12);
   }
   double lumped_worst = 0.0;
   int lumped_unpaired = 0;
+  std::vector<double> lumped_err;
   for (int i = 0; i < k_modes; ++i) {
     const double lh = lumped_hz[static_cast<std::size_t>(i)];
+    lumped_err.push_back(error(lh, i));
     if (std::isnan(lh)) {
       ++lumped_unpaired;
       continue;
     }
-    lumped_worst = std::max(lumped_worst, error(lh, i));
-    csv << "lumped,-,-," << system.n_dofs() << "," << g(lumped_seconds) << ",-," << i + 1 << "," << g(lh) << ","
-        << g(limit[static_cast<std::size_t>(i)].limit) << "," << g(error(lh, i)) << "\n";
+    lumped_worst = std::max(lumped_worst, std::abs(error(lh, i)));
+    csv << "lumped,,,,," << system.n_dofs() << "," << g(lumped_seconds) << ",," << i + 1 << "," << g(lh) << ","
+        << g(lumped_mac[static_cast<std::size_t>(i)]) << "," << g(limit[static_cast<std::size_t>(i)].limit) << "," << g(error(lh, i)) << "\n";
   }
-  md << "| lumped | - | " << system.n_dofs() << " | " << g(lumped_seconds) << " | - | " << g(lumped_worst)
-     << (lumped_unpaired ? " (" + std::to_string(lumped_unpaired) + " modes without a lumped partner)" : std::string()) << " |\n";
-  md << "\n![error against run time](convergence.svg)\n";
+  md << "| lumped | - | - | - | " << system.n_dofs() << " | " << g(lumped_seconds) << " | - | " << g(lumped_worst) << " | "
+     << lumped_unpaired << " |\n";
+  md << "\nThe maximum is over the modes with a partner; a mode without one (weighted MAC below the floor: "
+        "a mode the run does not resolve, or one the lumped model cannot represent) is counted in the last column.\n"
+     << "\n![error against run time](convergence.svg)\n";
   j["runs"] = jruns;
   j["lumped"] = {{"coordinates", system.n_dofs()}, {"seconds", lumped_seconds}, {"frequencies_hz", lumped_hz},
-                 {"max_relative_error", lumped_worst}, {"modes_without_partner", lumped_unpaired}};
+                 {"weighted_mac", lumped_mac}, {"relative_errors", lumped_err}, {"max_abs_relative_error", lumped_worst},
+                 {"modes_without_partner", lumped_unpaired}};
   std::vector<io::Series> plot;
-  for (auto& [order, sr] : series) plot.push_back(sr);
-  io::Series lp;
-  lp.label = "lumped (" + std::to_string(system.n_dofs()) + " coordinates)";
-  lp.x = Eigen::VectorXd::Constant(1, lumped_seconds);
-  lp.y = Eigen::VectorXd::Constant(1, std::max(lumped_worst, 1e-12));
-  plot.push_back(lp);
+  for (auto& [order, sr] : series)
+    if (sr.x.size()) plot.push_back(sr);
+  if (lumped_unpaired < k_modes) {
+    io::Series lp;
+    lp.label = "lumped (" + std::to_string(system.n_dofs()) + " coordinates)";
+    lp.x = Eigen::VectorXd::Constant(1, lumped_seconds);
+    lp.y = Eigen::VectorXd::Constant(1, std::max(lumped_worst, 1e-12));
+    plot.push_back(lp);
+  }
   io::PlotOptions po;
   po.log_x = po.log_y = po.markers = true;
   const std::string svg = io::line_plot_svg("Max relative frequency error of the first " + std::to_string(k_modes) +
                                                 " flexible modes against run time",
-                                            "run time (s)", "relative error", plot, po);
+                                            "run time (s)", "max |relative error|", plot, po);
+  // Per mode: the error of every order's runs (highest order solid, lower dashed) and the
+  // lumped model's (a square at its run time), one colour per mode.
+  std::vector<io::Series> per_mode;
+  const int shown = std::min(k_modes, 10);
+  for (int i = 0; i < shown; ++i) {
+    for (int order : orders) {
+      io::Series sr;
+      sr.colour = i;
+      sr.dashed = order != top;
+      if (order == top) sr.label = "mode " + std::to_string(i + 1) + " (" + g(limit[static_cast<std::size_t>(i)].limit) + " Hz)";
+      for (const Run& r : runs) {
+        const double f = hz_of(r, i);
+        if (r.order != order || std::isnan(f)) continue;
+        sr.x.conservativeResize(sr.x.size() + 1);
+        sr.y.conservativeResize(sr.y.size() + 1);
+        sr.x(sr.x.size() - 1) = r.seconds;
+        sr.y(sr.y.size() - 1) = std::max(std::abs(error(f, i)), 1e-12);
+      }
+      per_mode.push_back(sr);
+    }
+    const double lh = lumped_hz[static_cast<std::size_t>(i)];
+    if (std::isnan(lh)) continue;
+    io::Series lp;
+    lp.colour = i;
+    lp.line = false;
+    lp.square = true;
+    lp.x = Eigen::VectorXd::Constant(1, lumped_seconds);
+    lp.y = Eigen::VectorXd::Constant(1, std::max(std::abs(error(lh, i)), 1e-12));
+    per_mode.push_back(lp);
+  }
+  {  // legend entries for the line styles
+    io::Series key;
+    key.colour = 7;
+    key.label = "FE P" + std::to_string(top);
+    per_mode.push_back(key);
+    if (orders.size() > 1) {
+      key.dashed = true;
+      key.label = "FE P" + std::to_string(orders.front()) + (orders.size() > 2 ? " ... lower orders" : "");
+      per_mode.push_back(key);
+    }
+    key.line = false;
+    key.square = true;
+    key.label = "lumped";
+    per_mode.push_back(key);
+  }
+  const std::string svg_modes =
+      io::line_plot_svg("Relative frequency error of each mode against run time", "run time (s)", "|relative error|", per_mode, po);
+  md << "\n![error of each mode against run time](convergence_modes.svg)\n";
   io::write_output(out("convergence.csv"), csv.str(), inputs);
   io::write_output(out("convergence.json"), j.dump(1) + "\n", inputs);
   io::write_output(out("convergence.md"), md.str(), inputs);
   io::write_output(out("convergence.svg"), svg, inputs);
+  io::write_output(out("convergence_modes.svg"), svg_modes, inputs);
   std::cout << md.str();
   return kExitSuccess;
 }

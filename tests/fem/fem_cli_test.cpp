@@ -1,5 +1,7 @@
 // The FE commands as a user runs them: gearvib mesh and gearvib fem, their outputs and exit
 // codes, and that the lumped program never links deal.II or Gmsh.
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -157,6 +159,58 @@ TEST_F(FemCli, CompareGatesACiJobWithItsExitStatusAndWritesTheReport) {
   r = run_gearvib("compare " + stiff + " --report " + stiff);
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("the report folder is a file"), std::string::npos) << r.output;
+}
+
+
+TEST_F(FemCli, ConvergenceExtrapolatesTowardsAFinerMeshAndPlacesTheLumpedModel) {
+  const std::string scene = kScenes + "n1_spur_pair.toml";
+  auto r = run_gearvib("convergence " + scene + " --sizes 0.02,0.014,0.01 --modes 4 -q --out " + path("conv"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* name : {"convergence.csv", "convergence.json", "convergence.md", "convergence.svg", "convergence_modes.svg"})
+    EXPECT_TRUE(fs::exists(path("conv/") + name)) << name;
+  EXPECT_NE(r.output.find("| lumped |"), std::string::npos) << r.output;
+  const auto j = nlohmann::json::parse(read(path("conv/convergence.json")));
+  ASSERT_EQ(j["runs"].size(), 6u);  // P1 and P2 at three sizes
+  ASSERT_EQ(j["limits"].size(), 4u);
+  for (int k = 0; k < 6; ++k) {
+    const auto& run = j["runs"][k];
+    EXPECT_EQ(run["order"].get<int>(), k < 3 ? 1 : 2);
+    EXPECT_EQ(run["modes_without_partner"].get<int>(), 0);
+    if (k % 3) {
+      EXPECT_LT(run["representative_size_m"].get<double>(), j["runs"][k - 1]["representative_size_m"].get<double>());
+    }
+  }
+  // The CSV: one row per run and mode, and one per lumped mode.
+  const std::string csv = read(path("conv/convergence.csv"));
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 6 * 4 + 4);
+
+  // An independent finer P2 run (h = 7 mm, not in the ladder): the extrapolated limit of every
+  // mode is closer to it than the ladder's finest run is.
+  r = run_gearvib("fem " + scene + " --order 2 --element-size 0.007 -q --json " + path("fine.json"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto fine = nlohmann::json::parse(read(path("fine.json")));
+  const int rigid = fine["rigid_body_modes"].get<int>();
+  const auto& finest = j["runs"][5]["frequencies_hz"];
+  for (int i = 0; i < 4; ++i) {
+    const double f_fine = fine["frequencies_hz"][rigid + i].get<double>();
+    const double limit = j["limits"][i]["limit_hz"].get<double>();
+    EXPECT_LT(std::abs(limit - f_fine), std::abs(finest[i].get<double>() - f_fine)) << "mode " << i + 1;
+    // The lumped model of this stiff-bodied pair is within 1 % of the limit, paired at MAC > 0.99.
+    EXPECT_LT(std::abs(j["lumped"]["relative_errors"][i].get<double>()), 0.01) << "mode " << i + 1;
+    EXPECT_GT(j["lumped"]["weighted_mac"][i].get<double>(), 0.99) << "mode " << i + 1;
+  }
+
+  // Bad input: exit 2 with one line naming what is wrong.
+  r = run_gearvib("convergence " + scene + " --orders 3 -q --out " + path("conv"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  r = run_gearvib("convergence " + scene + " --sizes 0.02,-1 -q --out " + path("conv"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  r = run_gearvib("convergence " + scene + " -q --out " + path("fine.json"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("the output folder is a file"), std::string::npos) << r.output;
+  r = run_gearvib("convergence " + path("missing.toml") + " -q --out " + path("conv"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("missing.toml"), std::string::npos) << r.output;
 }
 
 }  // namespace
