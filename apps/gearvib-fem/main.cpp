@@ -1,4 +1,4 @@
-// gearvib-fem: the FE subcommands of gearvib (fem, mesh). `gearvib fem …` runs this program, so
+// gearvib-fem: the FE subcommands of gearvib (fem, mesh, compare, convergence). `gearvib fem …` runs this program, so
 // that the lumped commands never load deal.II or Gmsh.
 #include <iostream>
 
@@ -22,17 +22,8 @@ int main(int argc, char** argv) {
   gearvib::app::add_compare_command(app, compare_options);
   gearvib::app::ConvergenceOptions convergence_options;
   gearvib::app::add_convergence_command(app, convergence_options);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "gearvib: error: " << e.what() << "\n"
-              << "Run 'gearvib SUBCOMMAND --help' for usage.\n";
-    return gearvib::app::kExitBadInput;
-  }
+  if (const auto status = gearvib::app::parse_or_exit(app, argc, argv, "Run 'gearvib SUBCOMMAND --help' for usage."))
+    return *status;
   return gearvib::app::run_reporting_errors([&] {
     if (app.got_subcommand("fem")) return gearvib::app::run_fem(fem_options);
     if (app.got_subcommand("mesh")) return gearvib::app::run_mesh(mesh_options);

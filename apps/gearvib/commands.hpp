@@ -25,6 +25,10 @@ bool report_modal_status(const lumped::ModalResult& modes, const std::string& wh
 /// kExitFailure.
 int run_reporting_errors(const std::function<int()>& command);
 
+/// Parses the command line; when parsing ends the run (--help, --version, a parse error: one
+/// line and `usage_hint`, kExitBadInput) returns the exit status, else nothing.
+std::optional<int> parse_or_exit(CLI::App& app, int argc, char** argv, const std::string& usage_hint);
+
 /// Options of `gearvib modes`.
 struct ModesOptions {
   std::string scene;

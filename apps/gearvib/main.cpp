@@ -72,19 +72,9 @@ int main(int argc, char** argv) {
     sub->allow_extras();
   }
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "gearvib: error: " << e.what() << "\n"
-              << "Run 'gearvib --help' or 'gearvib SUBCOMMAND --help' for usage.\n";
-    return gearvib::app::kExitBadInput;
-  }
+  if (const auto status = gearvib::app::parse_or_exit(app, argc, argv,
+                                                     "Run 'gearvib --help' or 'gearvib SUBCOMMAND --help' for usage."))
+    return *status;
 
   for (const auto& [name, description] : fe_commands)
     if (app.got_subcommand(name)) return run_fe_program(name, app.get_subcommand(name)->remaining());

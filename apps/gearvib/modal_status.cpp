@@ -1,4 +1,5 @@
-// What gearvib and gearvib-fem share: the modal-status report and the error channel.
+// What gearvib and gearvib-fem share: the modal-status report, the command-line parse and the
+// error channel.
 #include <iostream>
 
 #include "gearvib/lumped/read_scene.hpp"
@@ -27,6 +28,18 @@ int run_reporting_errors(const std::function<int()>& command) {
     std::cerr << "gearvib: internal error: " << e.what() << "\n";
     return kExitFailure;
   }
+}
+
+std::optional<int> parse_or_exit(CLI::App& app, int argc, char** argv, const std::string& usage_hint) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {  // --help, --help-all, --version
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "gearvib: error: " << e.what() << "\n" << usage_hint << "\n";
+    return kExitBadInput;
+  }
+  return std::nullopt;
 }
 
 }  // namespace gearvib::app
