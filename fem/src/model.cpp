@@ -168,11 +168,14 @@ Solution solve(const Problem& problem, const SolveOptions& options) {
 
   std::vector<Point<3>> support(n_fe);
   DoFTools::map_dofs_to_support_points(mapping, dof_handler, support);
+  // The displacement component (x, y, z) of each local and each global coordinate.
+  std::vector<unsigned> local_component(fe.n_dofs_per_cell());
+  for (unsigned k = 0; k < local_component.size(); ++k) local_component[k] = fe.system_to_component_index(k).first;
   std::vector<unsigned> component(n_fe, 0);
   std::vector<global_dof_index> local(fe.n_dofs_per_cell());
   for (const auto& cell : dof_handler.active_cell_iterators()) {
     cell->get_dof_indices(local);
-    for (unsigned k = 0; k < local.size(); ++k) component[local[k]] = fe.system_to_component_index(k).first;
+    for (unsigned k = 0; k < local.size(); ++k) component[local[k]] = local_component[k];
   }
 
   // ---- reference nodes: RBE2 constraint lines u_i = u_R + θ_R × (x_i − c)
@@ -298,8 +301,7 @@ Solution solve(const Problem& problem, const SolveOptions& options) {
     // Cell matrices on all threads (deal.II WorkStream), summed into K and M by one copier.
     const QGaussSimplex<3> quadrature(problem.order + 1);
     const unsigned dofs = fe.n_dofs_per_cell();
-    std::vector<unsigned> comp(dofs);
-    for (unsigned i = 0; i < dofs; ++i) comp[i] = fe.system_to_component_index(i).first;
+    const std::vector<unsigned>& comp = local_component;
     struct Scratch {
       Scratch(const Mapping<3>& mapping, const FiniteElement<3>& fe, const Quadrature<3>& q)
           : values(mapping, fe, q, update_values | update_gradients | update_JxW_values) {}
@@ -563,8 +565,7 @@ Solution solve(const Problem& problem, const SolveOptions& options) {
     std::vector<Eigen::MatrixXd> b(n_ref, Eigen::MatrixXd::Zero(6, count));
     Eigen::MatrixXd energy = Eigen::MatrixXd::Zero(n_groups, count);
     Eigen::MatrixXd p_cell(6, dofs), u_cell(dofs, count), shape(3, dofs);
-    std::vector<unsigned> comp(dofs);
-    for (unsigned i = 0; i < dofs; ++i) comp[i] = fe.system_to_component_index(i).first;
+    const std::vector<unsigned>& comp = local_component;
     for (const auto& cell : dof_handler.active_cell_iterators()) {
       const int group = static_cast<int>(cell->material_id());
       const int r = reference_of_group[static_cast<std::size_t>(group)];
