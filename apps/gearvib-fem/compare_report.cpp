@@ -155,14 +155,27 @@ std::string matrix_csv(const Eigen::MatrixXd& m, int row_offset, int col_offset)
 
 }  // namespace
 
-std::vector<std::string> health_warnings(const CompareRun& run) {
+std::vector<std::string> lumped_health_warnings(const lumped::ModalResult& m) {
   std::vector<std::string> w;
-  if (run.lumped.max_residual > 1e-10) w.push_back("lumped residual " + f("%.1e", run.lumped.max_residual) + " above 1e-10");
-  if (run.lumped.orthogonality_error > 1e-10) w.push_back("lumped orthogonality " + f("%.1e", run.lumped.orthogonality_error) + " above 1e-10");
-  if (run.lumped.min_digits < 6.0) w.push_back("lumped frequencies keep only " + f("%.1f", run.lumped.min_digits) + " digits");
-  if (run.fe.max_residual > 1e-8) w.push_back("FE residual " + f("%.1e", run.fe.max_residual) + " above 1e-8");
-  if (run.fe.orthogonality > 1e-8) w.push_back("FE orthogonality " + f("%.1e", run.fe.orthogonality) + " above 1e-8");
-  if (run.fe.status != fem::Status::success) w.push_back("FE solve: " + run.fe.message);
+  if (m.max_residual > 1e-10) w.push_back("lumped residual " + f("%.1e", m.max_residual) + " above 1e-10");
+  if (m.orthogonality_error > 1e-10) w.push_back("lumped orthogonality " + f("%.1e", m.orthogonality_error) + " above 1e-10");
+  if (m.min_digits < 6.0) w.push_back("lumped frequencies keep only " + f("%.1f", m.min_digits) + " digits");
+  return w;
+}
+
+std::vector<std::string> fe_health_warnings(const fem::Solution& fe) {
+  std::vector<std::string> w;
+  if (fe.max_residual > 1e-8) w.push_back("FE residual " + f("%.1e", fe.max_residual) + " above 1e-8");
+  if (fe.orthogonality > 1e-8) w.push_back("FE orthogonality " + f("%.1e", fe.orthogonality) + " above 1e-8");
+  if (fe.status != fem::Status::success) w.push_back("FE solve: " + fe.message);
+  if (fe.expected_rigid >= 0 && fe.n_rigid != fe.expected_rigid)
+    w.push_back("FE rigid-body modes " + std::to_string(fe.n_rigid) + ", the structure has " + std::to_string(fe.expected_rigid));
+  return w;
+}
+
+std::vector<std::string> health_warnings(const CompareRun& run) {
+  std::vector<std::string> w = lumped_health_warnings(run.lumped);
+  for (auto& line : fe_health_warnings(run.fe)) w.push_back(std::move(line));
   if (!run.correlation.rigid_counts_agree)
     w.push_back("rigid-body modes: lumped " + std::to_string(run.lumped.n_rigid) + ", FE " + std::to_string(run.fe.n_rigid));
   return w;

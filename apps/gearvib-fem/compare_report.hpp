@@ -27,7 +27,11 @@ struct CompareRun {
   std::vector<std::string> unpaired_why;  ///< per unpaired FE mode
 };
 
-/// Numerical-health warnings of both models (residuals, orthogonality, rigid counts, digits).
+/// Numerical-health warnings of the lumped solve (residual, orthogonality above 1e-10, fewer
+/// than 6 digits), of an FE solve (residual, orthogonality above 1e-8, status, rigid-body count
+/// against the structure's), and of both models of a compare run (with their rigid counts).
+std::vector<std::string> lumped_health_warnings(const lumped::ModalResult& modes);
+std::vector<std::string> fe_health_warnings(const fem::Solution& fe);
 std::vector<std::string> health_warnings(const CompareRun& run);
 std::string correlation_table(const CompareRun& run);
 std::string correlation_json(const CompareRun& run);

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../gearvib/commands.hpp"
+#include "compare_report.hpp"
 #include "gearvib/compare/assignment.hpp"
 #include "gearvib/compare/correlate.hpp"
 #include "gearvib/compare/mac.hpp"
@@ -51,6 +52,9 @@ struct Run {
   compare::ModeSet flexible;  ///< fitted shapes and frequencies of the flexible modes
   std::vector<int> match;     ///< per reference mode: index into flexible, −1 none
   std::vector<double> match_mac;  ///< its weighted MAC (or cluster subspace MAC)
+  double max_residual = 0.0, orthogonality = 0.0;
+  int n_rigid = 0, expected_rigid = -1;
+  std::vector<std::string> warnings;  ///< numerical health outside its tolerance
 };
 
 /// The flexible modes as a ModeSet without rigid modes.
@@ -97,6 +101,7 @@ int run_convergence(const ConvergenceOptions& o) {
   const lumped::System system = lumped::assemble(train);
   const lumped::ModalResult lumped_modes = lumped::solve_modes(system);
   if (!report_modal_status(lumped_modes, o.scene)) return kExitFailure;
+  const std::vector<std::string> lumped_warnings = lumped_health_warnings(lumped_modes);
   double lumped_seconds = 0.0;
   {
     const int repeats = 20;
@@ -145,9 +150,15 @@ int run_convergence(const ConvergenceOptions& o) {
         return kExitFailure;
       }
       r.flexible = flexible_set(sol.frequencies_hz, sol.fitted, sol.n_rigid);
+      r.max_residual = sol.max_residual;
+      r.orthogonality = sol.orthogonality;
+      r.n_rigid = sol.n_rigid;
+      r.expected_rigid = sol.expected_rigid;
+      r.warnings = fe_health_warnings(sol);
       const auto& hz = r.flexible.frequencies_hz;
       progress("P" + std::to_string(order) + ", h = " + g(h) + " m: " + std::to_string(r.dofs) + " coordinates, " +
                g(r.seconds) + " s, first flexible " + g(hz.size() ? hz(0) : 0.0) + " Hz");
+      for (const auto& w : r.warnings) std::cerr << "gearvib convergence: warning: P" << order << ", h = " << g(h) << " m: " << w << "\n";
       runs.push_back(r);
     }
 
@@ -283,7 +294,9 @@ int run_convergence(const ConvergenceOptions& o) {
     jruns.push_back({{"order", r.order}, {"element_size_m", r.h}, {"representative_size_m", r.h_rep}, {"cells", r.cells},
                      {"coordinates", r.dofs}, {"seconds", r.seconds}, {"peak_rss_mb", r.peak_mb}, {"frequencies_hz", hz},
                      {"weighted_mac", r.match_mac}, {"relative_errors", err}, {"max_abs_relative_error", worst},
-                     {"modes_without_partner", unmatched}});
+                     {"modes_without_partner", unmatched}, {"max_residual", r.max_residual},
+                     {"orthogonality_error", r.orthogonality}, {"rigid_body_modes", r.n_rigid},
+                     {"expected_rigid_body_modes", r.expected_rigid}, {"warnings", r.warnings}});
     auto& sr = series[r.order];
     sr.label = "FE P" + std::to_string(r.order) + " (h = " + g(sizes.front()) + " ... " + g(sizes.back()) + " m)";
     if (unmatched == k_modes) continue;
@@ -310,11 +323,29 @@ int run_convergence(const ConvergenceOptions& o) {
      << lumped_unpaired << " |\n";
   md << "\nThe maximum is over the modes with a partner; a mode without one (weighted MAC below the floor: "
         "a mode the run does not resolve, or one the lumped model cannot represent) is counted in the last column.\n"
-     << "\n![error against run time](convergence.svg)\n";
+     << "\n![error against run time](convergence.svg)\n\n![error of each mode against run time](convergence_modes.svg)\n";
+  {
+    double worst_residual = lumped_modes.max_residual, worst_orthogonality = lumped_modes.orthogonality_error;
+    std::vector<std::string> warnings;
+    for (const auto& w : lumped_warnings) warnings.push_back(w);
+    for (const Run& r : runs) {
+      worst_residual = std::max(worst_residual, r.max_residual);
+      worst_orthogonality = std::max(worst_orthogonality, r.orthogonality);
+      for (const auto& w : r.warnings) warnings.push_back("P" + std::to_string(r.order) + ", h = " + g(r.h) + " m: " + w);
+    }
+    md << "\n## Numerical health\n\nLargest relative residual " << g(worst_residual) << ", largest |Phi^T M Phi - I| "
+       << g(worst_orthogonality) << " over all runs; rigid-body modes: lumped " << lumped_modes.n_rigid << ", FE "
+       << runs.front().n_rigid << " (structure " << runs.front().expected_rigid << ").\n";
+    if (warnings.empty()) md << "All within tolerance (lumped 1e-10, FE 1e-8, rigid counts as the structure's).\n";
+    for (const auto& w : warnings) md << "\n- warning: " << w;
+    if (!warnings.empty()) md << "\n";
+  }
   j["runs"] = jruns;
   j["lumped"] = {{"coordinates", system.n_dofs()}, {"seconds", lumped_seconds}, {"frequencies_hz", lumped_hz},
                  {"weighted_mac", lumped_mac}, {"relative_errors", lumped_err}, {"max_abs_relative_error", lumped_worst},
-                 {"modes_without_partner", lumped_unpaired}};
+                 {"modes_without_partner", lumped_unpaired}, {"max_residual", lumped_modes.max_residual},
+                 {"orthogonality_error", lumped_modes.orthogonality_error}, {"rigid_body_modes", lumped_modes.n_rigid},
+                 {"warnings", lumped_warnings}};
   std::vector<io::Series> plot;
   for (auto& [order, sr] : series)
     if (sr.x.size()) plot.push_back(sr);
@@ -377,7 +408,6 @@ int run_convergence(const ConvergenceOptions& o) {
   }
   const std::string svg_modes =
       io::line_plot_svg("Relative frequency error of each mode against run time", "run time (s)", "|relative error|", per_mode, po);
-  md << "\n![error of each mode against run time](convergence_modes.svg)\n";
   io::write_output(out("convergence.csv"), csv.str(), inputs);
   io::write_output(out("convergence.json"), j.dump(1) + "\n", inputs);
   io::write_output(out("convergence.md"), md.str(), inputs);

@@ -169,6 +169,7 @@ TEST_F(FemCli, ConvergenceExtrapolatesTowardsAFinerMeshAndPlacesTheLumpedModel) 
   for (const char* name : {"convergence.csv", "convergence.json", "convergence.md", "convergence.svg", "convergence_modes.svg"})
     EXPECT_TRUE(fs::exists(path("conv/") + name)) << name;
   EXPECT_NE(r.output.find("| lumped |"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("## Numerical health"), std::string::npos) << r.output;
   const auto j = nlohmann::json::parse(read(path("conv/convergence.json")));
   ASSERT_EQ(j["runs"].size(), 6u);  // P1 and P2 at three sizes
   ASSERT_EQ(j["limits"].size(), 4u);
@@ -176,6 +177,9 @@ TEST_F(FemCli, ConvergenceExtrapolatesTowardsAFinerMeshAndPlacesTheLumpedModel) 
     const auto& run = j["runs"][k];
     EXPECT_EQ(run["order"].get<int>(), k < 3 ? 1 : 2);
     EXPECT_EQ(run["modes_without_partner"].get<int>(), 0);
+    EXPECT_LT(run["max_residual"].get<double>(), 1e-8);
+    EXPECT_EQ(run["rigid_body_modes"].get<int>(), run["expected_rigid_body_modes"].get<int>());
+    EXPECT_TRUE(run["warnings"].empty());
     if (k % 3) {
       EXPECT_LT(run["representative_size_m"].get<double>(), j["runs"][k - 1]["representative_size_m"].get<double>());
     }
