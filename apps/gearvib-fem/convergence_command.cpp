@@ -78,6 +78,10 @@ int run_convergence(const ConvergenceOptions& o) {
     if (!o.quiet) std::cerr << "gearvib convergence: " << line << std::endl;
   };
   const lumped::Scene scene = io::read_scene(o.scene);
+  if (scene.fem.mesh_file)
+    throw io::InputError(o.scene + ": [fem] mesh_file = " + *scene.fem.mesh_file +
+                         ": convergence refines the mesh it generates from the scene; a mesh file is one fixed mesh "
+                         "(solve meshes of several sizes with 'gearvib fem --mesh' instead)");
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::exists(o.out, ec) && !fs::is_directory(o.out, ec)) throw io::InputError(o.out + ": the output folder is a file");

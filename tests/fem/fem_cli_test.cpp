@@ -212,6 +212,11 @@ TEST_F(FemCli, ConvergenceExtrapolatesTowardsAFinerMeshAndPlacesTheLumpedModel) 
   r = run_gearvib("convergence " + scene + " -q --out " + path("fine.json"));
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("the output folder is a file"), std::string::npos) << r.output;
+  const std::string fixed = write("fixed.toml", read(scene) + "\n[fem]\nmesh_file = \"" + std::string(GEARVIB_SOURCE_DIR) +
+                                                    "/meshes/n1_webbed_gear.msh\"\n");
+  r = run_gearvib("convergence " + fixed + " -q --out " + path("conv"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("mesh_file"), std::string::npos) << r.output;
   r = run_gearvib("convergence " + path("missing.toml") + " -q --out " + path("conv"));
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("missing.toml"), std::string::npos) << r.output;
