@@ -99,6 +99,8 @@ int run_convergence(const ConvergenceOptions& o) {
   std::vector<int> orders = o.orders;
   std::sort(orders.begin(), orders.end());
   orders.erase(std::unique(orders.begin(), orders.end()), orders.end());
+  for (int order : orders)  // a size that cannot fit stops the run before the ladder starts
+    for (double h : sizes) fem::check_mesh_fits(layout, h, order, o.scene);
 
   // ---- the lumped model, timed over repeated solves (one takes about a millisecond)
   const lumped::GearTrain train = lumped::make_gear_train(scene);

@@ -154,6 +154,7 @@ int run_mesh(const MeshCommandOptions& o) {
   if (o.curvature_elements > 0) mo.curvature_elements = o.curvature_elements;
   mo.order = o.order;
   mo.verbose = o.verbose;
+  fem::check_mesh_fits(layout, mo.element_size, /*order=*/0, o.scene);
   fem::write_mesh(layout, mo, o.output);
   std::cout << "gearvib mesh: wrote " << o.output << " (element size " << mo.element_size << " m, order "
             << mo.order << ")\n";

@@ -1,6 +1,7 @@
 #include "gearvib/fem/layout.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "gearvib/lumped/gear_train.hpp"
@@ -20,6 +21,16 @@ double Layout::default_element_size() const {
     thinnest = std::min({thinnest, c.length, c.outer_radius - c.inner_radius});
   for (const Cylinder& s : shafts) thinnest = std::min(thinnest, 2.0 * (s.outer_radius - s.inner_radius));
   return 0.5 * thinnest;
+}
+
+double Layout::volume() const {
+  const auto v = [](const Cylinder& c) {
+    return M_PI * (c.outer_radius * c.outer_radius - c.inner_radius * c.inner_radius) * c.length;
+  };
+  double total = 0.0;
+  for (const Cylinder& c : bodies) total += v(c);
+  for (const Cylinder& s : shafts) total += v(s);
+  return total;
 }
 
 Layout make_layout(const lumped::Scene& scene, const std::string& source) {

@@ -1,6 +1,9 @@
 // The FE problem of a scene: groups, materials, reference nodes and the lumped springs.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+
+#include <unistd.h>
 
 #include "gearvib/fem/generate_mesh.hpp"
 #include "gearvib/fem/layout.hpp"
@@ -55,7 +58,29 @@ MeshData scene_mesh(const lumped::Scene& scene, const std::string& scene_source)
   MeshOptions options;
   options.element_size = scene.fem.element_size.value_or(layout.default_element_size());
   options.curvature_elements = scene.fem.curvature_elements;
+  check_mesh_fits(layout, options.element_size, scene.fem.order, scene_source);
   return generate_mesh(layout, options);
+}
+
+MeshCost estimate_mesh_cost(const Layout& layout, double element_size, int order) {
+  MeshCost c;
+  c.cells = 4.0 * layout.volume() / (element_size * element_size * element_size);
+  c.peak_bytes = c.cells * (order >= 2 ? 40e3 : order == 1 ? 4e3 : 500.0);
+  return c;
+}
+
+void check_mesh_fits(const Layout& layout, double element_size, int order, const std::string& source) {
+  const double memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  const MeshCost c = estimate_mesh_cost(layout, element_size, order);
+  if (memory > 0.0 && c.peak_bytes > memory) {
+    const std::string what = order >= 1 ? "for a P" + std::to_string(order) + " solve" : "to mesh";
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  ": element size %.4g m ([fem] element_size or a command's size option): at least %.3g cells, "
+                  "%.3g GB %s, more than this machine's %.3g GB; choose a larger element size",
+                  element_size, c.cells, c.peak_bytes / 1e9, what.c_str(), memory / 1e9);
+    throw io::InputError(source + line);
+  }
 }
 
 namespace {

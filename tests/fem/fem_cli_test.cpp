@@ -100,6 +100,19 @@ TEST_F(FemCli, BadInputExitsWithStatus2AndOneLineNamingTheFile) {
   EXPECT_EQ(r.output, "gearvib: error: " + path("out.stl") +
                           ": the mesh file must end in .msh (Gmsh MSH 4.1) or .inp (Abaqus, for CalculiX)\n");
   EXPECT_EQ(run_gearvib("fem --modes 0 " + kScenes + "n1_spur_pair.toml").status, 2);
+  // An element size one digit too small stops at once with the estimate, not after the machine
+  // runs out of memory.
+  const std::string n2 = kScenes + "n2_dual_mesh.toml";
+  for (const std::string& command :
+       {"fem " + n2 + " -q --element-size 0.0005", "compare " + n2 + " -q --element-size 0.0005",
+        "mesh " + n2 + " --element-size 0.0005 -o " + path("x.msh"),
+        "convergence " + n2 + " -q --sizes 0.02,0.0005 --out " + path("conv")}) {
+    r = run_gearvib(command);
+    EXPECT_EQ(r.status, 2) << command << ": " << r.output;
+    EXPECT_NE(r.output.find("n2_dual_mesh.toml: element size 0.0005 m"), std::string::npos) << command << ": " << r.output;
+    EXPECT_NE(r.output.find("more than this machine's"), std::string::npos) << command << ": " << r.output;
+  }
+  EXPECT_FALSE(fs::exists(path("x.msh")));
 }
 
 TEST_F(FemCli, TheLumpedProgramDoesNotLinkDealIIOrGmsh) {

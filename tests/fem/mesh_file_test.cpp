@@ -136,6 +136,28 @@ TEST(MeshFile, AGeneratedMeshRoundTripsThroughMsh41WithItsPhysicalVolumes) {
   std::filesystem::remove(path);
 }
 
+TEST(MeshFile, TheCostEstimateIsALowerBoundOfTheGeneratedMesh) {
+  const lumped::Scene scene = io::parse_scene(kPair, "pair.toml");
+  const fem::Layout layout = fem::make_layout(scene, "pair.toml");
+  EXPECT_NEAR(layout.volume(), M_PI * (0.045 * 0.045 + 0.0675 * 0.0675) * 0.02, 1e-12);
+  for (double h : {0.01, 0.007, 0.005}) {
+    fem::MeshOptions options;
+    options.element_size = h;
+    const fem::MeshData mesh = fem::generate_mesh(layout, options);
+    const fem::MeshCost cost = fem::estimate_mesh_cost(layout, h, 2);
+    EXPECT_LE(cost.cells, mesh.n_cells()) << "h = " << h;
+    EXPECT_GT(cost.cells, 0.3 * mesh.n_cells()) << "h = " << h;  // and not uselessly low
+    EXPECT_NO_THROW(fem::check_mesh_fits(layout, h, 2, "pair.toml"));
+  }
+  EXPECT_LT(fem::estimate_mesh_cost(layout, 0.01, 1).peak_bytes, fem::estimate_mesh_cost(layout, 0.01, 2).peak_bytes);
+  try {
+    fem::check_mesh_fits(layout, 1e-5, 2, "pair.toml");
+    ADD_FAILURE() << "a 10 micrometre mesh was accepted";
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("pair.toml: element size 1e-05 m", 0), 0u) << e.what();
+  }
+}
+
 TEST(MeshFile, TheGeneratorRefusesScenesThatCannotBeSolids) {
   const std::string with_mass = std::string(kPair) + "  mass = 2.0\n";
   try {

@@ -50,7 +50,7 @@ Pair solve_pair(const char* surface) {
     EXPECT_LT((p.centroid - train.bodies[b].centre).norm(), 1e-3 * train.bodies[b].pitch_radius);
     lumped::GearBody& body = b == 0 ? lumped_scene.meshes[0].pinion : lumped_scene.meshes[0].gear;
     body.mass = p.mass;
-    body.inertia = {p.inertia(0, 0), p.inertia(1, 1), p.inertia(2, 2)};
+    body.inertia = std::array<double, 3>{{p.inertia(0, 0), p.inertia(1, 1), p.inertia(2, 2)}};
     EXPECT_NEAR(p.mass, train.bodies[b].mass, 0.02 * train.bodies[b].mass);  // faceting only
   }
   Pair r;

@@ -28,6 +28,8 @@ struct Layout {
   std::vector<Cylinder> shafts;   ///< counter-shafts 1..n−1, centre of gear i to centre of pinion i+1
   /// The default element size: half the thinnest of face widths, shaft diameters and disc walls.
   double default_element_size() const;
+  /// Total solid volume of the bodies and shafts (a shaft's part inside a bore counted once), m³.
+  double volume() const;
 };
 
 /// The physical-group name of body b (0-based, as lumped::GearTrain::bodies): `pinion_1`, `gear_1`, …
