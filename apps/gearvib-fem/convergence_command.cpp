@@ -14,9 +14,7 @@
 
 #include "../gearvib/commands.hpp"
 #include "compare_report.hpp"
-#include "gearvib/compare/assignment.hpp"
 #include "gearvib/compare/correlate.hpp"
-#include "gearvib/compare/mac.hpp"
 #include "gearvib/compare/richardson.hpp"
 #include "gearvib/fem/layout.hpp"
 #include "gearvib/fem/model.hpp"
@@ -142,6 +140,10 @@ int run_convergence(const ConvergenceOptions& o) {
       const int cells = mesh.n_cells();
       fem::SolveOptions so;
       so.modes = s.fem.modes;
+      const std::string run_name = "run " + std::to_string(runs.size() + 1) + " of " +
+                                   std::to_string(orders.size() * sizes.size()) + ", P" + std::to_string(order) +
+                                   ", h = " + g(h) + " m";
+      so.progress = [&](const std::string& line) { progress(run_name + ": " + line); };
       const fem::Solution sol = fem::solve(fem::make_problem(s, std::move(mesh), o.scene), so);
       Run r;
       r.order = order;
@@ -162,7 +164,7 @@ int run_convergence(const ConvergenceOptions& o) {
       r.expected_rigid = sol.expected_rigid;
       r.warnings = fe_health_warnings(sol);
       const auto& hz = r.flexible.frequencies_hz;
-      progress("P" + std::to_string(order) + ", h = " + g(h) + " m: " + std::to_string(r.dofs) + " coordinates, " +
+      progress(run_name + ": " + std::to_string(r.dofs) + " coordinates, " +
                g(r.seconds) + " s, first flexible " + g(hz.size() ? hz(0) : 0.0) + " Hz");
       for (const auto& w : r.warnings) std::cerr << "gearvib convergence: warning: P" << order << ", h = " << g(h) << " m: " << w << "\n";
       runs.push_back(r);
