@@ -101,6 +101,20 @@ std::string where_shapes_differ(const Eigen::VectorXd& lumped, const Eigen::Vect
          (rotations ? "rotations" : "translations") + ")";
 }
 
+compare::ModeSet lumped_mode_set(const lumped::System& system, const lumped::ModalResult& modes,
+                                 const std::vector<lumped::Coordinate>& coordinates) {
+  const Eigen::MatrixXd full = lumped::expand(system, modes.shapes);
+  std::map<std::string, int> row_of;
+  for (int r = 0; r < system.n_full_dofs(); ++r) row_of[system.full_coordinates[static_cast<std::size_t>(r)].label] = r;
+  compare::ModeSet set;
+  set.frequencies_hz = modes.frequencies_hz;
+  set.n_rigid = modes.n_rigid;
+  set.shapes.resize(static_cast<Eigen::Index>(coordinates.size()), full.cols());
+  for (std::size_t r = 0; r < coordinates.size(); ++r)
+    set.shapes.row(static_cast<Eigen::Index>(r)) = full.row(row_of.at(coordinates[r].label));
+  return set;
+}
+
 int run_compare(const CompareOptions& o) {
   const auto progress = [&](const std::string& line) {
     if (!o.quiet) std::cerr << "gearvib compare: " << line << std::endl;
@@ -144,15 +158,8 @@ int run_compare(const CompareOptions& o) {
   }
 
   // ---- common coordinates: the FE model's (the lumped full coordinates without inner shaft nodes)
-  const Eigen::MatrixXd full = lumped::expand(run.system, run.lumped.shapes);
-  std::map<std::string, int> row_of;
-  for (int r = 0; r < run.system.n_full_dofs(); ++r) row_of[run.system.full_coordinates[static_cast<std::size_t>(r)].label] = r;
-  const int n = static_cast<int>(run.fe.coordinates.size());
-  compare::ModeSet lumped_set, fe_set;
-  lumped_set.frequencies_hz = run.lumped.frequencies_hz;
-  lumped_set.n_rigid = run.lumped.n_rigid;
-  lumped_set.shapes.resize(n, full.cols());
-  for (int r = 0; r < n; ++r) lumped_set.shapes.row(r) = full.row(row_of.at(run.fe.coordinates[static_cast<std::size_t>(r)].label));
+  const compare::ModeSet lumped_set = lumped_mode_set(run.system, run.lumped, run.fe.coordinates);
+  compare::ModeSet fe_set;
   fe_set.frequencies_hz = run.fe.frequencies_hz;
   fe_set.shapes = run.fe.fitted;
   fe_set.n_rigid = run.fe.n_rigid;

@@ -27,6 +27,11 @@ struct CompareRun {
   std::vector<std::string> unpaired_why;  ///< per unpaired FE mode
 };
 
+/// The lumped modes (rigid-body modes included) on `coordinates`, a subset of the full
+/// coordinates named by label (the FE model's: no inner shaft nodes), expanded with T.
+compare::ModeSet lumped_mode_set(const lumped::System& system, const lumped::ModalResult& modes,
+                                 const std::vector<lumped::Coordinate>& coordinates);
+
 /// Numerical-health warnings of the lumped solve (residual, orthogonality above 1e-10, fewer
 /// than 6 digits), of an FE solve (residual, orthogonality above 1e-8, status, rigid-body count
 /// against the structure's), and of both models of a compare run (with their rigid counts).

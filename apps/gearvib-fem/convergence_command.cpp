@@ -52,6 +52,7 @@ struct Run {
   std::vector<double> match_mac;  ///< its weighted MAC (or cluster subspace MAC)
   double max_residual = 0.0, orthogonality = 0.0;
   int n_rigid = 0, expected_rigid = -1;
+  std::string name;                   ///< "P2, h = 0.01 m", for messages
   std::vector<std::string> warnings;  ///< numerical health outside its tolerance
 };
 
@@ -61,6 +62,14 @@ compare::ModeSet flexible_set(const Eigen::VectorXd& hz, const Eigen::MatrixXd& 
   s.frequencies_hz = hz.tail(hz.size() - n_rigid);
   s.shapes = shapes.rightCols(shapes.cols() - n_rigid);
   return s;
+}
+
+/// Appends (x, max(y, 1e-12)) to a log-log series (an exact zero would drop off the plot).
+void add_point(io::Series& s, double x, double y) {
+  s.x.conservativeResize(s.x.size() + 1);
+  s.y.conservativeResize(s.y.size() + 1);
+  s.x(s.x.size() - 1) = x;
+  s.y(s.y.size() - 1) = std::max(y, 1e-12);
 }
 
 std::string g(double v) {
@@ -140,14 +149,15 @@ int run_convergence(const ConvergenceOptions& o) {
       const int cells = mesh.n_cells();
       fem::SolveOptions so;
       so.modes = s.fem.modes;
-      const std::string run_name = "run " + std::to_string(runs.size() + 1) + " of " +
-                                   std::to_string(orders.size() * sizes.size()) + ", P" + std::to_string(order) +
-                                   ", h = " + g(h) + " m";
+      const std::string name = "P" + std::to_string(order) + ", h = " + g(h) + " m";
+      const std::string run_name =
+          "run " + std::to_string(runs.size() + 1) + " of " + std::to_string(orders.size() * sizes.size()) + ", " + name;
       so.progress = [&](const std::string& line) { progress(run_name + ": " + line); };
       const fem::Solution sol = fem::solve(fem::make_problem(s, std::move(mesh), o.scene), so);
       Run r;
       r.order = order;
       r.h = h;
+      r.name = name;
       r.cells = cells;
       r.h_rep = std::cbrt(volume / std::max(cells, 1));
       r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -166,7 +176,7 @@ int run_convergence(const ConvergenceOptions& o) {
       const auto& hz = r.flexible.frequencies_hz;
       progress(run_name + ": " + std::to_string(r.dofs) + " coordinates, " +
                g(r.seconds) + " s, first flexible " + g(hz.size() ? hz(0) : 0.0) + " Hz");
-      for (const auto& w : r.warnings) std::cerr << "gearvib convergence: warning: P" << order << ", h = " << g(h) << " m: " << w << "\n";
+      for (const auto& w : r.warnings) std::cerr << "gearvib convergence: warning: " << name << ": " << w << "\n";
       runs.push_back(r);
     }
 
@@ -226,16 +236,8 @@ int run_convergence(const ConvergenceOptions& o) {
   }
 
   // ---- the lumped model against the same limit (its partner of each reference mode)
-  compare::ModeSet lumped_set;
-  {
-    const Eigen::MatrixXd full = lumped::expand(system, lumped_modes.shapes);
-    std::map<std::string, int> row_of;
-    for (int r = 0; r < system.n_full_dofs(); ++r) row_of[system.full_coordinates[static_cast<std::size_t>(r)].label] = r;
-    const auto labels = lumped::assemble_springs(train).full_coordinates;
-    Eigen::MatrixXd shapes(static_cast<Eigen::Index>(labels.size()), full.cols());
-    for (std::size_t r = 0; r < labels.size(); ++r) shapes.row(static_cast<Eigen::Index>(r)) = full.row(row_of.at(labels[r].label));
-    lumped_set = flexible_set(lumped_modes.frequencies_hz, shapes, lumped_modes.n_rigid);
-  }
+  const compare::ModeSet all_lumped = lumped_mode_set(system, lumped_modes, lumped::assemble_springs(train).full_coordinates);
+  const compare::ModeSet lumped_set = flexible_set(all_lumped.frequencies_hz, all_lumped.shapes, all_lumped.n_rigid);
   std::vector<double> lumped_hz(static_cast<std::size_t>(k_modes), NAN), lumped_mac(lumped_hz.size(), NAN);
   {
     std::vector<int> match;
@@ -308,10 +310,7 @@ int run_convergence(const ConvergenceOptions& o) {
     auto& sr = series[r.order];
     sr.label = "FE P" + std::to_string(r.order) + " (h = " + g(sizes.front()) + " ... " + g(sizes.back()) + " m)";
     if (unmatched == k_modes) continue;
-    sr.x.conservativeResize(sr.x.size() + 1);
-    sr.y.conservativeResize(sr.y.size() + 1);
-    sr.x(sr.x.size() - 1) = r.seconds;
-    sr.y(sr.y.size() - 1) = std::max(worst, 1e-12);
+    add_point(sr, r.seconds, worst);
   }
   double lumped_worst = 0.0;
   int lumped_unpaired = 0;
@@ -339,7 +338,7 @@ int run_convergence(const ConvergenceOptions& o) {
     for (const Run& r : runs) {
       worst_residual = std::max(worst_residual, r.max_residual);
       worst_orthogonality = std::max(worst_orthogonality, r.orthogonality);
-      for (const auto& w : r.warnings) warnings.push_back("P" + std::to_string(r.order) + ", h = " + g(r.h) + " m: " + w);
+      for (const auto& w : r.warnings) warnings.push_back(r.name + ": " + w);
     }
     md << "\n## Numerical health\n\nLargest relative residual " << g(worst_residual) << ", largest |Phi^T M Phi - I| "
        << g(worst_orthogonality) << " over all runs; rigid-body modes: lumped " << lumped_modes.n_rigid << ", FE "
@@ -360,8 +359,7 @@ int run_convergence(const ConvergenceOptions& o) {
   if (lumped_unpaired < k_modes) {
     io::Series lp;
     lp.label = "lumped (" + std::to_string(system.n_dofs()) + " coordinates)";
-    lp.x = Eigen::VectorXd::Constant(1, lumped_seconds);
-    lp.y = Eigen::VectorXd::Constant(1, std::max(lumped_worst, 1e-12));
+    add_point(lp, lumped_seconds, lumped_worst);
     plot.push_back(lp);
   }
   io::PlotOptions po;
@@ -382,10 +380,7 @@ int run_convergence(const ConvergenceOptions& o) {
       for (const Run& r : runs) {
         const double f = hz_of(r, i);
         if (r.order != order || std::isnan(f)) continue;
-        sr.x.conservativeResize(sr.x.size() + 1);
-        sr.y.conservativeResize(sr.y.size() + 1);
-        sr.x(sr.x.size() - 1) = r.seconds;
-        sr.y(sr.y.size() - 1) = std::max(std::abs(error(f, i)), 1e-12);
+        add_point(sr, r.seconds, std::abs(error(f, i)));
       }
       per_mode.push_back(sr);
     }
@@ -395,8 +390,7 @@ int run_convergence(const ConvergenceOptions& o) {
     lp.colour = i;
     lp.line = false;
     lp.square = true;
-    lp.x = Eigen::VectorXd::Constant(1, lumped_seconds);
-    lp.y = Eigen::VectorXd::Constant(1, std::max(std::abs(error(lh, i)), 1e-12));
+    add_point(lp, lumped_seconds, std::abs(error(lh, i)));
     per_mode.push_back(lp);
   }
   {  // legend entries for the line styles
