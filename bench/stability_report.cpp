@@ -27,7 +27,7 @@ int main() {
       std::snprintf(buffer, sizeof buffer, "%.1f", worst > 0.0 ? std::min(-std::log10(worst), 16.0) : 16.0);
       kept = buffer;
     }
-    std::string status = lumped::to_string(r.status);
+    std::string status = gearvib::to_string(r.status);
     if (!r.message.empty()) status += ": " + r.message;
     std::printf("| %s | %d | %d | %.1e | %s | %.1f | %s | %s |\n", c.name.c_str(), r.n_modes(), r.n_rigid,
                 r.condition, r.precision.c_str(), r.min_digits, kept.c_str(), status.c_str());

@@ -16,5 +16,5 @@ add_library(gearvib::lumped ALIAS gearvib_lumped)
 target_include_directories(gearvib_lumped PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(gearvib_lumped
-  PUBLIC Eigen3::Eigen gearvib::compare Threads::Threads
+  PUBLIC Eigen3::Eigen gearvib::core gearvib::compare Threads::Threads
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

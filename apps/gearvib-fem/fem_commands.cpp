@@ -24,9 +24,9 @@ void add_fem_overrides(CLI::App* cmd, FemOverrides& o) {
   cmd->add_option("--element-size", o.element_size, "largest element edge, m ([fem] element_size)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--shaft-ends", o.shaft_ends, "generated shafts end at the disc mid-planes or run through ([fem] shaft_ends)")
-      ->check(CLI::IsMember({"midplane", "through"}));
+      ->check(CLI::IsMember(lumped::names<lumped::ShaftEnds>()));
   cmd->add_option("--coupling", o.coupling, "surface tied to each reference node ([fem] coupling_surface)")
-      ->check(CLI::IsMember({"rim", "bore", "body"}));
+      ->check(CLI::IsMember(lumped::names<lumped::CouplingSurface>()));
 }
 
 void apply_fem_overrides(const FemOverrides& o, lumped::Scene& scene) {
@@ -34,26 +34,8 @@ void apply_fem_overrides(const FemOverrides& o, lumped::Scene& scene) {
   if (o.modes > 0) scene.fem.modes = o.modes;
   if (o.order > 0) scene.fem.order = o.order;
   if (o.element_size > 0.0) scene.fem.element_size = o.element_size;
-  if (o.shaft_ends == "through") scene.fem.shaft_ends = lumped::ShaftEnds::through;
-  if (o.shaft_ends == "midplane") scene.fem.shaft_ends = lumped::ShaftEnds::midplane;
-  if (o.coupling == "rim") scene.fem.coupling_surface = lumped::CouplingSurface::rim;
-  if (o.coupling == "bore") scene.fem.coupling_surface = lumped::CouplingSurface::bore;
-  if (o.coupling == "body") scene.fem.coupling_surface = lumped::CouplingSurface::body;
-}
-
-fem::MeshOptions scene_mesh_options(const lumped::Scene& scene, const fem::Layout& layout) {
-  fem::MeshOptions mo;
-  mo.element_size = scene.fem.element_size.value_or(layout.default_element_size());
-  mo.curvature_elements = scene.fem.curvature_elements;
-  return mo;
-}
-
-std::string mesh_description(const lumped::Scene& scene, const std::string& scene_path) {
-  if (scene.fem.mesh_file) return *scene.fem.mesh_file;
-  const double h = scene_mesh_options(scene, fem::make_layout(scene, scene_path)).element_size;
-  char size[32];
-  std::snprintf(size, sizeof size, "%.4g", h);
-  return "generated from " + scene_path + ", element size " + size + " m" + (scene.fem.element_size ? "" : " (default)");
+  if (const auto ends = lumped::from_string<lumped::ShaftEnds>(o.shaft_ends)) scene.fem.shaft_ends = *ends;
+  if (const auto surface = lumped::from_string<lumped::CouplingSurface>(o.coupling)) scene.fem.coupling_surface = *surface;
 }
 
 void add_fem_command(CLI::App& app, FemOptions& o) {
@@ -99,10 +81,10 @@ int run_fem(const FemOptions& o) {
     if (scene.fem.mesh_file || scene.material_only)
       throw io::InputError("--write-mesh " + o.write_mesh + ": only a generated mesh can be written");
     const fem::Layout layout = fem::make_layout(scene, o.scene);
-    fem::write_mesh(layout, scene_mesh_options(scene, layout), o.write_mesh);
+    fem::write_mesh(layout, fem::scene_mesh_options(scene, layout), o.write_mesh);
   }
   const double mesh_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const std::string mesh_name = mesh_description(scene, o.scene);
+  const std::string mesh_name = fem::mesh_description(scene, o.scene);
   const fem::Problem problem = fem::make_problem(scene, std::move(mesh), o.scene);
 
   fem::SolveOptions so;
@@ -111,11 +93,11 @@ int run_fem(const FemOptions& o) {
   so.progress = progress;
   fem::Solution solution = fem::solve(problem, so);
   solution.costs.insert(solution.costs.begin(), fem::StageCost{"mesh", mesh_seconds, 0.0});
-  if (solution.status == fem::Status::failed) {
+  if (solution.status == gearvib::Status::failed) {
     std::cerr << "gearvib: error: " << o.scene << ": the FE modal solve failed: " << solution.message << "\n";
     return kExitFailure;
   }
-  if (solution.status == fem::Status::inaccurate)
+  if (solution.status == gearvib::Status::inaccurate)
     std::cerr << "gearvib: warning: " << o.scene << ": " << solution.message << "\n";
 
   io::FemReport report{scene.title, o.scene, mesh_name, &solution};
@@ -149,7 +131,7 @@ int run_mesh(const MeshCommandOptions& o) {
   const lumped::Scene scene = io::read_scene(o.scene);
   io::check_output_path(o.output, {o.scene});
   const fem::Layout layout = fem::make_layout(scene, o.scene);
-  fem::MeshOptions mo = scene_mesh_options(scene, layout);
+  fem::MeshOptions mo = fem::scene_mesh_options(scene, layout);
   if (o.element_size > 0) mo.element_size = o.element_size;
   if (o.curvature_elements > 0) mo.curvature_elements = o.curvature_elements;
   mo.order = o.order;

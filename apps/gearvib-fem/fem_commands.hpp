@@ -23,13 +23,6 @@ struct FemOverrides {
 void add_fem_overrides(CLI::App* cmd, FemOverrides& o);
 /// The scene with the given flags applied to its [fem] table.
 void apply_fem_overrides(const FemOverrides& o, lumped::Scene& scene);
-/// Gmsh options of a scene's generated mesh: [fem] element_size (or the layout's default) and
-/// curvature_elements.
-fem::MeshOptions scene_mesh_options(const lumped::Scene& scene, const fem::Layout& layout);
-/// Where the FE mesh comes from, for reports: the mesh file, or "generated from SCENE, element
-/// size H m" (with "(default)" when the scene leaves it to the layout).
-std::string mesh_description(const lumped::Scene& scene, const std::string& scene_path);
-
 /// Options of `gearvib fem`.
 struct FemOptions {
   std::string scene;

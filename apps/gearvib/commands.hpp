@@ -2,13 +2,16 @@
 // The subcommands of the gearvib program: options, registration with CLI11, and the runner.
 
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "gearvib/core/error.hpp"
 #include "gearvib/lumped/modes.hpp"
+#include "gearvib/lumped/scene_path.hpp"
 
 namespace gearvib::app {
 
@@ -24,6 +27,17 @@ bool report_modal_status(const lumped::ModalResult& modes, const std::string& wh
 /// one line `gearvib: error: …` and kExitBadInput, anything else an internal error and
 /// kExitFailure.
 int run_reporting_errors(const std::function<int()>& command);
+
+/// `PATH=TEXT` of the flag `option` split into the scene key at PATH (checked against `scene`)
+/// and TEXT; io::InputError naming the flag otherwise.
+std::pair<lumped::SceneKey, std::string> scene_key_and_value(const lumped::Scene& scene, const std::string& option,
+                                                             const std::string& text);
+/// `text` as a number (all of it); io::InputError naming `option` otherwise.
+double number_of(const std::string& option, const std::string& text);
+
+/// The message of `error` with its key path (an options field, `SweepOptions::damping`) replaced
+/// by the flag that sets it, from `flag_of` (key path → flag); the message as it is otherwise.
+std::string with_flag(const io::InputError& error, const std::map<std::string, std::string>& flag_of);
 
 /// Parses the command line; when parsing ends the run (--help, --version, a parse error: one
 /// line and `usage_hint`, kExitBadInput) returns the exit status, else nothing.

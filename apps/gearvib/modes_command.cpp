@@ -17,7 +17,7 @@ void add_modes_command(CLI::App& app, ModesOptions& o) {
   cmd->add_option("--json", o.json, "write frequencies, shapes and classification as JSON");
   cmd->add_option("--csv", o.csv, "write the frequency/classification table as CSV");
   cmd->add_option("--shaft-model", o.shaft_model, "model every counter-shaft as this")
-      ->check(CLI::IsMember({"timoshenko", "rigid"}));
+      ->check(CLI::IsMember(lumped::names<lumped::ShaftModel>()));
   cmd->add_flag("--raw-entries", o.raw_entries,
                 "classify on raw eigenvector entries (the paper's) instead of arc lengths r*theta");
   cmd->add_flag("-q,--quiet", o.quiet, "do not print the table");
@@ -25,9 +25,8 @@ void add_modes_command(CLI::App& app, ModesOptions& o) {
 
 int run_modes(const ModesOptions& o) {
   lumped::Scene scene = io::read_scene(o.scene);
-  if (o.shaft_model == "rigid") scene = lumped::with_shaft_model(scene, lumped::ShaftModel::rigid);
-  if (o.shaft_model == "timoshenko")
-    scene = lumped::with_shaft_model(scene, lumped::ShaftModel::timoshenko);
+  if (const auto model = lumped::from_string<lumped::ShaftModel>(o.shaft_model))
+    scene = lumped::with_shaft_model(scene, *model);
   const lumped::GearTrain train = lumped::make_gear_train(scene);
   const lumped::System system = lumped::assemble(train);
   const lumped::ModalResult modes = lumped::solve_modes(system);

@@ -3,9 +3,11 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include "commands.hpp"
+#include "gearvib/core/format.hpp"
 #include "gearvib/lumped/plot_svg.hpp"
 #include "gearvib/lumped/read_scene.hpp"
 #include "gearvib/lumped/sweep.hpp"
@@ -77,20 +79,18 @@ int run_sweep(const SweepCommandOptions& o) {
   lumped::SweepResult r;
   try {
     r = lumped::sweep(scene, s, progress);
+  } catch (const io::InputError& e) {
+    // The library names its options' fields; say which flag sets each.
+    static const std::map<std::string, std::string> flag_of{{"SweepOptions::parameters", "--set"},
+                                                            {"SweepOptions::measures", "--measure"},
+                                                            {"SweepOptions::damping", "--damping"},
+                                                            {"SweepOptions::unit_error", "--unit-error"}};
+    throw io::InputError(o.scene + ": " + with_flag(e, flag_of));
   } catch (const std::invalid_argument& e) {
     throw io::InputError(o.scene + ": " + e.what());
   }
 
-  if (!o.csv.empty()) {
-    std::ostringstream csv;
-    for (std::size_t c = 0; c < r.columns.size(); ++c) csv << (c ? "," : "") << r.columns[c];
-    csv << '\n';
-    for (Eigen::Index p = 0; p < r.table.rows(); ++p) {
-      for (Eigen::Index c = 0; c < r.table.cols(); ++c) csv << (c ? "," : "") << lumped::format_number(r.table(p, c));
-      csv << '\n';
-    }
-    io::write_output(o.csv, csv.str(), {o.scene});
-  }
+  if (!o.csv.empty()) io::write_output(o.csv, io::matrix_table(r.columns, r.table).csv(), {o.scene});
   const int n_par = static_cast<int>(s.parameters.size());
   if (!o.plot.empty()) {
     const std::string title = scene.title.empty() ? o.scene : scene.title;
@@ -130,7 +130,7 @@ int run_sweep(const SweepCommandOptions& o) {
                 r.n_failed, r.n_failed ? ", first: " : "", r.first_failure.c_str());
     auto where = [&](Eigen::Index p) {
       std::string at;
-      for (int k = 0; k < n_par; ++k) at += (k ? ", " : "") + r.columns[k] + " = " + lumped::format_number(r.table(p, k));
+      for (int k = 0; k < n_par; ++k) at += (k ? ", " : "") + r.columns[k] + " = " + io::format_number(r.table(p, k));
       return at;
     };
     for (std::size_t c = n_par; c < r.columns.size(); ++c) {

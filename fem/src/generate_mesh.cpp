@@ -7,7 +7,9 @@
 
 #include <gmsh.h>
 
-#include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/core/error.hpp"
+#include "gearvib/core/format.hpp"
+#include "gearvib/core/text.hpp"
 
 namespace gearvib::fem {
 
@@ -92,7 +94,7 @@ void build(const Layout& layout, const MeshOptions& options, std::vector<std::st
 
 void check_options(const MeshOptions& options) {
   if (!(options.element_size > 0.0) || !std::isfinite(options.element_size))
-    throw io::InputError("element size " + lumped::format_number(options.element_size) + ": must be greater than 0 m");
+    throw io::InputError("element size " + io::format_number(options.element_size) + ": must be greater than 0 m");
   if (options.order != 1 && options.order != 2)
     throw io::InputError("mesh order " + std::to_string(options.order) + ": must be 1 or 2");
 }

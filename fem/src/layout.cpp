@@ -5,7 +5,9 @@
 #include <limits>
 
 #include "gearvib/lumped/gear_train.hpp"
-#include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/core/error.hpp"
+#include "gearvib/core/format.hpp"
+#include "gearvib/core/text.hpp"
 
 namespace gearvib::fem {
 
@@ -41,7 +43,7 @@ Layout make_layout(const lumped::Scene& scene, const std::string& source) {
   Layout layout;
   const int n = scene.n_meshes();
   for (int b = 0; b < 2 * n; ++b) {
-    const lumped::Mesh& mesh = scene.meshes[b / 2];
+    const lumped::GearPair& mesh = scene.meshes[b / 2];
     const lumped::GearBody& g = b % 2 == 0 ? mesh.pinion : mesh.gear;
     const std::string key = "mesh[" + std::to_string(b / 2 + 1) + "]." + (b % 2 == 0 ? "pinion" : "gear");
     if (g.mass || g.inertia)
@@ -61,9 +63,9 @@ Layout make_layout(const lumped::Scene& scene, const std::string& source) {
     if (shaft >= 0 && shaft < n - 1) {
       const double r = lumped::radius(scene.countershafts[shaft]);
       if (std::abs(c.inner_radius - r) > 1e-12 * r)
-        fail(key + ".bore_radius = " + lumped::format_number(c.inner_radius) +
+        fail(key + ".bore_radius = " + io::format_number(c.inner_radius) +
              ": the generated FE geometry fuses this body to countershaft[" + std::to_string(shaft + 1) +
-             "], so its bore must equal the shaft radius " + lumped::format_number(r) +
+             "], so its bore must equal the shaft radius " + io::format_number(r) +
              " (or give [fem] mesh_file)");
     }
     layout.bodies.push_back(c);
@@ -74,10 +76,10 @@ Layout make_layout(const lumped::Scene& scene, const std::string& source) {
     const lumped::Body& gear = train.bodies[2 * i + 1];
     const lumped::Body& pinion = train.bodies[2 * i + 2];
     if (s.length < 0.5 * (gear.face_width + pinion.face_width))
-      fail("countershaft[" + std::to_string(i + 1) + "].length = " + lumped::format_number(s.length) +
+      fail("countershaft[" + std::to_string(i + 1) + "].length = " + io::format_number(s.length) +
            ": gear " + std::to_string(i + 1) + " and pinion " + std::to_string(i + 2) +
            " overlap in the FE geometry (their half face widths add up to " +
-           lumped::format_number(0.5 * (gear.face_width + pinion.face_width)) + " m)");
+           io::format_number(0.5 * (gear.face_width + pinion.face_width)) + " m)");
     Cylinder c;
     c.group = shaft_group_name(i);
     if (scene.fem.shaft_ends == lumped::ShaftEnds::through) {

@@ -6,7 +6,9 @@
 
 #include <Eigen/Geometry>
 
-#include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/core/error.hpp"
+#include "gearvib/core/format.hpp"
+#include "gearvib/core/text.hpp"
 #include "gearvib/lumped/scene.hpp"
 
 namespace gearvib::fem {

@@ -11,18 +11,10 @@
 #include "gearvib/fem/read_msh.hpp"
 #include "gearvib/lumped/gear_train.hpp"
 #include "gearvib/lumped/modes.hpp"
-#include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/core/error.hpp"
+#include "gearvib/core/format.hpp"
 
 namespace gearvib::fem {
-
-const char* to_string(Status status) {
-  switch (status) {
-    case Status::success: return "success";
-    case Status::inaccurate: return "inaccurate";
-    case Status::failed: return "failed";
-  }
-  return "";
-}
 
 MassProperties mass_properties(const MeshData& mesh, int group, double density,
                                const Eigen::Vector3d& about) {
@@ -55,11 +47,23 @@ MeshData scene_mesh(const lumped::Scene& scene, const std::string& scene_source)
     throw io::InputError(scene_source + ": a scene of [material] only needs a mesh: give --mesh "
                          "FILE.msh or [fem] mesh_file");
   const Layout layout = make_layout(scene, scene_source);
+  const MeshOptions options = scene_mesh_options(scene, layout);
+  check_mesh_fits(layout, options.element_size, scene.fem.order, scene_source);
+  return generate_mesh(layout, options);
+}
+
+MeshOptions scene_mesh_options(const lumped::Scene& scene, const Layout& layout) {
   MeshOptions options;
   options.element_size = scene.fem.element_size.value_or(layout.default_element_size());
   options.curvature_elements = scene.fem.curvature_elements;
-  check_mesh_fits(layout, options.element_size, scene.fem.order, scene_source);
-  return generate_mesh(layout, options);
+  return options;
+}
+
+std::string mesh_description(const lumped::Scene& scene, const std::string& scene_source) {
+  if (scene.fem.mesh_file) return *scene.fem.mesh_file;
+  const double h = scene_mesh_options(scene, make_layout(scene, scene_source)).element_size;
+  return "generated from " + scene_source + ", element size " + io::format("%.4g", h) + " m" +
+         (scene.fem.element_size ? "" : " (default)");
 }
 
 MeshCost estimate_mesh_cost(const Layout& layout, double element_size, int order) {

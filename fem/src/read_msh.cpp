@@ -9,7 +9,9 @@
 #include <sstream>
 #include <unordered_map>
 
-#include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/core/error.hpp"
+#include "gearvib/core/format.hpp"
+#include "gearvib/core/text.hpp"
 
 namespace gearvib::io {
 
@@ -96,12 +98,7 @@ class Tokens {
       if (t == end) return;
     }
   }
-  static std::string printable(std::string_view s) {
-    std::string out;
-    for (char c : s.substr(0, 40)) out += (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) ? '?' : c;
-    if (s.size() > 40) out += "...";
-    return out;
-  }
+  static std::string printable(std::string_view s) { return io::printable(s); }
   const std::string& source() const { return source_; }
   std::size_t size() const { return text_.size(); }
 

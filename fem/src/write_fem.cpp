@@ -10,8 +10,10 @@
 #include <deal.II/numerics/data_out.h>
 #include <nlohmann/json.hpp>
 
-#include "gearvib/lumped/read_scene.hpp"
-#include "gearvib/lumped/write_modes.hpp"
+#include "gearvib/core/error.hpp"
+#include "gearvib/core/format.hpp"
+#include "gearvib/core/text.hpp"
+#include "gearvib/core/output.hpp"
 #include "mode_fields.hpp"
 
 namespace gearvib::io {
@@ -22,7 +24,7 @@ std::string fem_json(const FemReport& report) {
   j["title"] = report.title;
   j["scene"] = report.scene;
   j["mesh"] = report.mesh;
-  j["status"] = fem::to_string(s.status);
+  j["status"] = gearvib::to_string(s.status);
   j["message"] = s.message;
   j["element_order"] = s.order;
   j["cells"] = s.n_cells;
@@ -84,7 +86,7 @@ std::string fem_table(const FemReport& report, const std::vector<double>& body_r
                 report.scene.c_str(), s.order, s.n_cells, s.n_dofs, s.n_fe_dofs, s.n_constrained);
   out << line;
   std::snprintf(line, sizeof line, "rigid-body modes: %d   max residual: %.1e   orthogonality: %.1e   status: %s\n",
-                s.n_rigid, s.max_residual, s.orthogonality, fem::to_string(s.status));
+                s.n_rigid, s.max_residual, s.orthogonality, gearvib::to_string(s.status));
   out << line;
   // Arc-length scale of each fitted row: r for rotations of body b, 1 otherwise.
   std::vector<double> scale(s.coordinates.size(), 1.0);

@@ -67,14 +67,12 @@ std::vector<ModeClass> classify_modes(const System& system, const ModalResult& m
     }
     if (modes.is_rigid(r)) {
       c.rigid = true;
-      c.dominant = "rigid";
       continue;
     }
     int best = 0;
     for (int f = 1; f < 4; ++f)
       if (c.energy_share[f] > c.energy_share[best]) best = f;
-    c.dominant = c.energy_share[best] >= options.dominant_share ? to_string(static_cast<Family>(best))
-                                                                : "coupled";
+    if (c.energy_share[best] >= options.dominant_share) c.dominant = static_cast<Family>(best);
 
     const Eigen::VectorXd u = full.col(r);
     auto radius = [&](int b) { return options.arc_length ? system.body_radius[b] : 1.0; };

@@ -67,7 +67,7 @@ GearTrain make_gear_train(const Scene& scene) {
   const int n = scene.n_meshes();
   Eigen::Vector3d pinion_centre = Eigen::Vector3d::Zero();
   for (int i = 0; i < n; ++i) {
-    const Mesh& m = scene.meshes[i];
+    const GearPair& m = scene.meshes[i];
     const double beta = m.position_angle * kDegree;
     const Eigen::Vector3d d(0.0, std::cos(beta), std::sin(beta));
     const Eigen::Vector3d gear_centre =

@@ -7,17 +7,11 @@
 #include <Eigen/QR>
 
 #include "gearvib/lumped/scene.hpp"
+#include "gearvib/core/format.hpp"
 
 namespace gearvib::lumped {
 
-const char* to_string(ModalStatus status) {
-  switch (status) {
-    case ModalStatus::success: return "success";
-    case ModalStatus::inaccurate: return "inaccurate";
-    case ModalStatus::failed: return "failed";
-  }
-  return "";
-}
+using io::format_number;
 
 int structural_rigid_modes(const System& system) {
   const int n = system.n_dofs();
@@ -93,7 +87,7 @@ ModalResult solve_modes(const System& system, const ModalOptions& options) {
   const Eigen::MatrixXd& K = system.stiffness;
   const Eigen::VectorXd& m = system.mass;
   if (n == 0 || !(m.array() > 0.0).all() || !K.allFinite() || !m.allFinite()) {
-    result.status = ModalStatus::failed;
+    result.status = Status::failed;
     result.message = "the model has no coordinates, a non-positive or non-finite mass, or a "
                      "non-finite stiffness";
     return result;
@@ -111,7 +105,7 @@ ModalResult solve_modes(const System& system, const ModalOptions& options) {
     }
   }
   if (!a.converged) {
-    result.status = ModalStatus::failed;
+    result.status = Status::failed;
     result.message = "the symmetric eigensolver did not converge";
     return result;
   }
@@ -142,14 +136,14 @@ ModalResult solve_modes(const System& system, const ModalOptions& options) {
   const double top = result.eigenvalues.cwiseAbs().maxCoeff();
   const double floor = -10.0 * n * std::numeric_limits<double>::epsilon() * top;
   if (result.eigenvalues(0) < floor) {
-    result.status = ModalStatus::failed;
+    result.status = Status::failed;
     result.message = "K is not positive semi-definite: omega^2 = " +
                      format_number(result.eigenvalues(0)) + " rad^2/s^2";
     return result;
   }
   auto inaccurate = [&](const std::string& why) {
-    if (result.status != ModalStatus::success) return;
-    result.status = ModalStatus::inaccurate;
+    if (result.status != Status::success) return;
+    result.status = Status::inaccurate;
     result.message = why;
   };
   if (a.unresolved >= 0)

@@ -4,19 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
+
+#include "gearvib/core/format.hpp"
+#include "gearvib/core/text.hpp"
 
 namespace gearvib::io {
-
-std::string xml_escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
-  }
-  return out;
-}
 
 namespace {
 
@@ -234,6 +227,32 @@ std::string heat_map_svg(const std::string& title, const std::string& x_label, c
   s << "<text transform=\"translate(" << kWidth - 18 << "," << kTop + h / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
     << escape(value_label) << "</text>\n</svg>\n";
   return s.str();
+}
+
+Table series_table(const std::string& x_column, const Eigen::VectorXd& x, const std::vector<Series>& series) {
+  Table t;
+  t.header.push_back(x_column);
+  for (const auto& s : series) {
+    if (s.y.size() != x.size()) throw std::invalid_argument("series_table: '" + s.label + "' has another length than x");
+    t.header.push_back(s.label);
+  }
+  for (Eigen::Index p = 0; p < x.size(); ++p) {
+    std::vector<std::string> row{format_number(x(p))};
+    for (const auto& s : series) row.push_back(format_number(s.y(p)));
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+Table matrix_table(const std::vector<std::string>& columns, const Eigen::MatrixXd& values) {
+  Table t;
+  t.header = columns;
+  for (Eigen::Index r = 0; r < values.rows(); ++r) {
+    std::vector<std::string> row;
+    for (Eigen::Index c = 0; c < values.cols(); ++c) row.push_back(format_number(values(r, c)));
+    t.rows.push_back(std::move(row));
+  }
+  return t;
 }
 
 }  // namespace gearvib::io

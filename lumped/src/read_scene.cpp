@@ -11,11 +11,14 @@
 
 #include <toml++/toml.h>
 
+#include "gearvib/core/format.hpp"
+#include "gearvib/core/text.hpp"
+
 namespace gearvib::io {
 
 namespace {
 
-using lumped::format_number;
+using io::format_number;
 
 constexpr std::uintmax_t kMaxSceneBytes = 4u << 20;  // a scene is a few kB; refuse the absurd
 
@@ -34,25 +37,6 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
   return row[b.size()];
 }
 
-/// User text made safe for a one-line message: control characters escaped, long text cut.
-std::string printable(std::string_view text) {
-  std::string out;
-  for (const char ch : text) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c == '\n') out += "\\n";
-    else if (c == '\r') out += "\\r";
-    else if (c == '\t') out += "\\t";
-    else if (c < 0x20 || c == 0x7f) {
-      char buffer[8];
-      std::snprintf(buffer, sizeof buffer, "\\x%02x", c);
-      out += buffer;
-    } else {
-      out += ch;
-    }
-    if (out.size() > 60) return out.substr(0, 57) + "...";
-  }
-  return out;
-}
 
 /// The TOML text of a value, shortened for a one-line message.
 std::string value_text(const toml::node& node) {
@@ -113,15 +97,8 @@ class SceneReader {
     f.element_size = optional_number(t, "element_size", "fem");
     f.curvature_elements = optional_integer(t, "curvature_elements", "fem").value_or(f.curvature_elements);
     f.modes = optional_integer(t, "modes", "fem").value_or(f.modes);
-    f.coupling_surface = optional_choice<lumped::CouplingSurface>(t, "coupling_surface", "fem",
-                                         {{"rim", lumped::CouplingSurface::rim},
-                                          {"bore", lumped::CouplingSurface::bore},
-                                          {"body", lumped::CouplingSurface::body}})
-                             .value_or(f.coupling_surface);
-    f.shaft_ends = optional_choice<lumped::ShaftEnds>(t, "shaft_ends", "fem",
-                                                      {{"midplane", lumped::ShaftEnds::midplane},
-                                                       {"through", lumped::ShaftEnds::through}})
-                       .value_or(f.shaft_ends);
+    f.coupling_surface = optional_choice<lumped::CouplingSurface>(t, "coupling_surface", "fem").value_or(f.coupling_surface);
+    f.shaft_ends = optional_choice<lumped::ShaftEnds>(t, "shaft_ends", "fem").value_or(f.shaft_ends);
     if (auto file = optional_string(t, "mesh_file", "fem")) {
       std::filesystem::path path(*file);
       if (!file->empty() && path.is_relative())
@@ -347,14 +324,13 @@ class SceneReader {
     return s->get();
   }
 
-  /// A string key that must be one of `choices` (name, value), as its value.
+  /// A string key that must name a value of `Enum` (lumped::EnumNames), as that value.
   template <typename Enum>
-  std::optional<Enum> optional_choice(const toml::table& t, std::string_view key, const std::string& path,
-                                      std::initializer_list<std::pair<const char*, Enum>> choices) {
+  std::optional<Enum> optional_choice(const toml::table& t, std::string_view key, const std::string& path) {
     const auto text = optional_string(t, key, path);
     if (!text) return std::nullopt;
     std::string names;
-    for (const auto& [name, value] : choices) {
+    for (const auto& [name, value] : lumped::EnumNames<Enum>::values) {
       if (*text == name) return value;
       names += names.empty() ? "" : " or ";
       names += "\"" + std::string(name) + "\"";
@@ -424,13 +400,12 @@ class SceneReader {
     return b;
   }
 
-  lumped::Mesh mesh(const toml::table& t, const std::string& path,
+  lumped::GearPair mesh(const toml::table& t, const std::string& path,
                     std::optional<lumped::Rotation> previous) {
     allow(t, path, {"rotation", "position_angle", "pressure_angle", "helix_angle", "stiffness",
                     "pinion", "gear", "transmission_error"});
-    lumped::Mesh m;
-    if (const auto rotation = optional_choice<lumped::Rotation>(
-            t, "rotation", path, {{"cw", lumped::Rotation::cw}, {"ccw", lumped::Rotation::ccw}})) {
+    lumped::GearPair m;
+    if (const auto rotation = optional_choice<lumped::Rotation>(t, "rotation", path)) {
       m.rotation = *rotation;
     } else if (previous) {
       // External gears: pinion i+1 turns with gear i, opposite to pinion i.
@@ -466,9 +441,7 @@ class SceneReader {
     s.length = required_number(t, "length", path, "gear-to-pinion centre distance along X, m");
     s.diameter = required_number(t, "diameter", path, "outer diameter, m");
     s.bore_diameter = optional_number(t, "bore_diameter", path).value_or(0.0);
-    const auto model = optional_choice<lumped::ShaftModel>(
-        t, "model", path,
-        {{"timoshenko", lumped::ShaftModel::timoshenko}, {"rigid", lumped::ShaftModel::rigid}});
+    const auto model = optional_choice<lumped::ShaftModel>(t, "model", path);
     if (!model) fail_missing(t, path, "model", "\"timoshenko\" or \"rigid\"");
     s.model = *model;
     if (const auto* m = optional_table(t, "material", path))

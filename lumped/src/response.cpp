@@ -7,6 +7,10 @@
 
 #include <Eigen/LU>
 
+#include "gearvib/core/error.hpp"
+#include "gearvib/core/format.hpp"
+#include "gearvib/lumped/gear_train.hpp"
+
 namespace gearvib::lumped {
 
 namespace {
@@ -69,7 +73,7 @@ std::complex<double> modal_receptance(const ModalResult& modes, int r, double om
 std::vector<double> mesh_frequency_ratios(const Scene& scene) {
   std::vector<double> ratios;
   double shaft = 1.0;  // shaft speed of pinion j relative to pinion 1
-  for (const Mesh& m : scene.meshes) {
+  for (const GearPair& m : scene.meshes) {
     ratios.push_back(shaft * m.pinion.teeth / scene.meshes.front().pinion.teeth);
     shaft *= static_cast<double>(m.pinion.teeth) / m.gear.teeth;
   }
@@ -332,6 +336,48 @@ double band_power(const Eigen::VectorXd& x, const Eigen::VectorXd& delta, double
   for (Eigen::Index p = 1; p < x.size(); ++p)
     sum += 0.5 * (x(p) - x(p - 1)) * (delta(p) * delta(p) + delta(p - 1) * delta(p - 1));
   return stiffness * sum;
+}
+
+ResponseCurves response_curves(const Scene& scene, const ResponseRequest& r) {
+  const double zeta = r.options.damping_ratio;
+  io::require(zeta >= 0.0 && zeta < 1.0, "ResponseOptions", "damping_ratio", io::format_number(zeta),
+              "a forced response needs a modal damping ratio in [0, 1) ([damping] modal_ratio)");
+  io::require(r.excite >= -1 && r.excite < scene.n_meshes(), "ResponseRequest", "excite", std::to_string(r.excite + 1),
+              "must be a mesh 1.." + std::to_string(scene.n_meshes()));
+  const Scene excited = r.unit_error ? with_unit_errors(scene) : scene;
+  const std::vector<ErrorComponent> components = error_components(excited, r.axis, r.excite, r.harmonics, r.unit_error);
+  if (components.empty())
+    throw io::InputError("ResponseRequest::unit_error: no transmission error to excite with: add "
+                         "[[mesh.transmission_error]] tables, or excite with unit errors (check the excited mesh and "
+                         "harmonics)",
+                         "ResponseRequest::unit_error");
+  ResponseCurves c;
+  c.n_components = static_cast<int>(components.size());
+  c.system = assemble(make_gear_train(excited));
+  c.modes = solve_modes(c.system);
+  if (c.modes.status == Status::failed) return c;
+  try {
+    for (const auto& spec : r.outputs) c.outputs.push_back(parse_output(c.system, spec));
+    if (c.outputs.empty())
+      for (int i = 1; i <= scene.n_meshes(); ++i) c.outputs.push_back(parse_output(c.system, "force:" + std::to_string(i)));
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError(std::string("ResponseRequest::outputs ") + e.what(), "ResponseRequest::outputs");
+  }
+  std::vector<Output> all = c.outputs;  // and δ of every mesh, for the mesh power
+  for (int i = 1; i <= scene.n_meshes(); ++i) all.push_back(parse_output(c.system, "delta:" + std::to_string(i)));
+  const Eigen::MatrixXd magnitude = response_magnitudes(c.system, c.modes, components, all, r.x_hz, r.options);
+  const auto n_out = static_cast<Eigen::Index>(c.outputs.size());
+  c.magnitude = magnitude.topRows(n_out);
+  for (Eigen::Index k = 0; k < n_out; ++k) {
+    Eigen::Index at = 0;
+    c.peak.push_back(c.magnitude.row(k).maxCoeff(&at));
+    c.peak_at.push_back(static_cast<int>(at));
+  }
+  for (int i = 0; i < scene.n_meshes(); ++i) {
+    c.mesh_power.push_back(band_power(r.x_hz, magnitude.row(n_out + i).transpose(), c.system.mesh_stiffness[i]));
+    c.total_power += c.mesh_power.back();
+  }
+  return c;
 }
 
 }  // namespace gearvib::lumped

@@ -1,35 +1,14 @@
 #include "gearvib/lumped/scene.hpp"
 
+#include "gearvib/core/format.hpp"
+
 #include <charconv>
 #include <cmath>
 #include <set>
 
 namespace gearvib::lumped {
 
-std::string format_number(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
-}
-
-const char* to_string(Rotation rotation) { return rotation == Rotation::cw ? "cw" : "ccw"; }
-
-const char* to_string(ShaftModel model) {
-  return model == ShaftModel::rigid ? "rigid" : "timoshenko";
-}
-
-const char* to_string(ShaftEnds ends) { return ends == ShaftEnds::through ? "through" : "midplane"; }
-
-const char* to_string(CouplingSurface surface) {
-  switch (surface) {
-    case CouplingSurface::rim: return "rim";
-    case CouplingSurface::bore: return "bore";
-    case CouplingSurface::body: return "body";
-  }
-  return "";
-}
+using io::format_number;
 
 namespace {
 
@@ -168,7 +147,7 @@ std::optional<ValidationIssue> first_validation_issue(const Scene& scene) {
   if (c.failed()) return c.issue();
 
   for (int i = 0; i < n; ++i) {
-    const Mesh& m = scene.meshes[i];
+    const GearPair& m = scene.meshes[i];
     const std::string p = "mesh[" + std::to_string(i + 1) + "]";
     c.finite(p + ".position_angle", m.position_angle);
     if (i == 0 && m.position_angle != 0.0)

@@ -4,7 +4,11 @@
 #include <stdexcept>
 #include <vector>
 
+#include "gearvib/core/format.hpp"
+
 namespace gearvib::lumped {
+
+using io::format_number;
 
 namespace {
 

@@ -9,6 +9,8 @@
 #include <thread>
 
 #include "gearvib/compare/assignment.hpp"
+#include "gearvib/core/error.hpp"
+#include "gearvib/core/format.hpp"
 #include "gearvib/compare/mac.hpp"
 #include "gearvib/lumped/gear_train.hpp"
 #include "gearvib/lumped/modes.hpp"
@@ -16,6 +18,8 @@
 #include "gearvib/lumped/system.hpp"
 
 namespace gearvib::lumped {
+
+using io::format_number;
 
 namespace {
 
@@ -73,8 +77,9 @@ std::vector<double> parse_range(const std::string& text) {
 SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<void(long, long)>& progress) {
   const auto start = Clock::now();
   if (o.parameters.empty() || o.parameters.size() > 2)
-    throw std::invalid_argument("a sweep takes one or two --set parameters");
-  if (o.measures.empty()) throw std::invalid_argument("a sweep needs at least one --measure");
+    throw io::InputError("SweepOptions::parameters: a sweep takes one or two parameters", "SweepOptions::parameters");
+  if (o.measures.empty())
+    throw io::InputError("SweepOptions::measures: a sweep needs at least one measure", "SweepOptions::measures");
   std::vector<SceneKey> keys;
   ChangeKind kind = ChangeKind::forcing;
   for (const auto& p : o.parameters) {
@@ -149,9 +154,11 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
     band = Eigen::VectorXd::LinSpaced(count, o.band_from, o.band_from + (count - 1) * o.band_step);
     zeta = o.damping.value_or(base.modal_ratio.value_or(-1.0));
     if (!(zeta >= 0.0 && zeta < 1.0))
-      throw std::invalid_argument("damping: response measures need [damping] modal_ratio in the scene or --damping");
+      throw io::InputError("SweepOptions::damping: response measures need [damping] modal_ratio in the scene or a damping ratio",
+                           "SweepOptions::damping");
     if (error_components(scene0, o.axis, o.excite, o.harmonics, o.unit_error).empty())
-      throw std::invalid_argument("no transmission error to excite with: add [[mesh.transmission_error]] or use --unit-error");
+      throw io::InputError("SweepOptions::unit_error: no transmission error to excite with: add [[mesh.transmission_error]] "
+                           "or excite with unit errors", "SweepOptions::unit_error");
   }
 
   const std::size_t n0 = o.parameters[0].values.size();
@@ -205,7 +212,7 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
         t = Clock::now();
         local = solve_modes(system, modal_options);
         timing.eigen += seconds_since(t);
-        if (local.status == ModalStatus::failed) {
+        if (local.status == Status::failed) {
           fail(local.message);
           ++done;
           continue;

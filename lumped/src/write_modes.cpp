@@ -1,13 +1,12 @@
 #include "gearvib/lumped/write_modes.hpp"
 
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
-#include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/core/format.hpp"
+#include "gearvib/core/text.hpp"
 
 namespace gearvib::io {
 
@@ -15,13 +14,6 @@ namespace {
 
 constexpr const char* kFamilyColumn[4] = {"u_x", "u_y,u_z", "theta_x", "theta_y,theta_z"};
 constexpr const char* kFamilyKey[4] = {"u_x", "u_y_u_z", "theta_x", "theta_y_theta_z"};
-
-std::string csv_quote(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return quoted + "\"";
-}
 
 std::string fixed(double value, int digits) {
   char buffer[64];
@@ -49,7 +41,7 @@ std::string modes_table(const ModesReport& r) {
   out << ", " << modes.n_rigid << " rigid-body modes, " << (modes.n_modes() - modes.n_rigid)
       << " flexible\n";
   out << "max relative residual " << scientific(modes.max_residual) << ", |Phi^T M Phi - I| "
-      << scientific(modes.orthogonality_error) << ", status " << lumped::to_string(modes.status)
+      << scientific(modes.orthogonality_error) << ", status " << gearvib::to_string(modes.status)
       << "\n";
   out << modes.precision << " precision, omega^2 range " << scientific(modes.condition)
       << ", frequencies keep >= " << fixed(modes.min_digits, 1) << " significant digits\n\n";
@@ -62,7 +54,7 @@ std::string modes_table(const ModesReport& r) {
     const auto& c = classes[m];
     const std::string f = c.rigid ? "0 (rigid)" : fixed(modes.frequencies_hz(m), 2);
     std::snprintf(line, sizeof line, "%5d %12s  %-10s  %-14s %-14s %-14s %-16s %s", m + 1, f.c_str(),
-                  c.dominant.c_str(), lumped::format_locations(c.locations[0]).c_str(),
+                  c.dominant_name(), lumped::format_locations(c.locations[0]).c_str(),
                   lumped::format_locations(c.locations[1]).c_str(),
                   lumped::format_locations(c.locations[2]).c_str(),
                   lumped::format_locations(c.locations[3]).c_str(),
@@ -100,7 +92,7 @@ std::string modes_json(const ModesReport& r) {
   j["digits"] = std::vector<double>(modes.digits.data(), modes.digits.data() + modes.n_modes());
   j["max_residual"] = modes.max_residual;
   j["orthogonality_error"] = modes.orthogonality_error;
-  j["status"] = lumped::to_string(modes.status);
+  j["status"] = gearvib::to_string(modes.status);
   j["message"] = modes.message;
   auto& shapes = j["shapes"] = nlohmann::json::array();
   for (int m = 0; m < modes.n_modes(); ++m) {
@@ -117,7 +109,7 @@ std::string modes_json(const ModesReport& r) {
     entry["mode"] = m + 1;
     entry["frequency_hz"] = modes.frequencies_hz(m);
     entry["rigid"] = c.rigid;
-    entry["dominant"] = c.dominant;
+    entry["dominant"] = c.dominant_name();
     for (int f = 0; f < 4; ++f)
       entry["energy_share"][lumped::to_string(static_cast<lumped::Family>(f))] = c.energy_share[f];
     entry["mesh_deflection"] = c.mesh_deflection;
@@ -140,50 +132,14 @@ std::string modes_csv(const ModesReport& r) {
          "share_tilt,u_x,u_y_u_z,theta_x,theta_y_theta_z,mesh_strain_energy\n";
   for (int m = 0; m < modes.n_modes(); ++m) {
     const auto& c = classes[m];
-    out << m + 1 << ',' << lumped::format_number(modes.frequencies_hz(m)) << ','
-        << fixed(modes.digits(m), 1) << ',' << (c.rigid ? "true" : "false") << ',' << c.dominant;
-    for (double s : c.energy_share) out << ',' << lumped::format_number(s);
+    out << m + 1 << ',' << format_number(modes.frequencies_hz(m)) << ','
+        << fixed(modes.digits(m), 1) << ',' << (c.rigid ? "true" : "false") << ',' << c.dominant_name();
+    for (double s : c.energy_share) out << ',' << format_number(s);
     for (const auto& l : c.locations) out << ',' << csv_quote(lumped::format_locations(l));
     out << ',' << csv_quote(lumped::format_mesh_energy(c));
     out << '\n';
   }
   return out.str();
-}
-
-void check_output_path(const std::string& path, const std::vector<std::string>& inputs) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  for (const auto& input : inputs)
-    if (fs::exists(path, ec) && fs::equivalent(path, input, ec))
-      throw InputError(path + ": refusing to overwrite an input file with output");
-  if (fs::is_directory(path, ec)) throw InputError(path + ": cannot write output: it is a directory");
-  const fs::path parent = fs::path(path).parent_path();
-  if (!parent.empty() && !fs::is_directory(parent, ec))
-    throw InputError(path + ": cannot write output: the folder does not exist");
-}
-
-void write_output(const std::string& path, const std::string& content,
-                  const std::vector<std::string>& inputs) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  check_output_path(path, inputs);
-  const fs::path target(path);
-  const fs::path temporary = target.string() + ".tmp-gearvib";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path + ": cannot write output: the folder does not exist or is not writable");
-    out << content;
-    out.flush();
-    if (!out) {
-      fs::remove(temporary, ec);
-      throw InputError(path + ": cannot write output: write failed (disk full?)");
-    }
-  }
-  fs::rename(temporary, target, ec);
-  if (ec) {
-    fs::remove(temporary, ec);
-    throw InputError(path + ": cannot write output: " + ec.message());
-  }
 }
 
 }  // namespace gearvib::io

@@ -41,7 +41,7 @@ TEST(FemBeam, FreeFreeBendingAndTorsionMatchTimoshenkoAndSaintVenantAsTheMeshIsR
   for (const auto& [h, curvature, tolerance] :
        {std::tuple{2.0 * kRadius, 12, 0.03}, std::tuple{kRadius, 18, 0.01}}) {
     const fem::Solution s = solve_beam(h, 2, false, 8, curvature);
-    ASSERT_EQ(s.status, fem::Status::success) << s.message;
+    ASSERT_EQ(s.status, gearvib::Status::success) << s.message;
     ASSERT_EQ(s.n_rigid, 6);
     const auto f = s.frequencies_hz.segment(6, s.n_modes() - 6);
     // First and second bending come in x-y / x-z pairs.
@@ -66,7 +66,7 @@ TEST(FemBeam, CantileverBendingMatchesTimoshenkoAndTheErrorShrinksWithRefinement
   for (const auto& [h, curvature, tolerance] :
        {std::tuple{2.0 * kRadius, 12, 0.03}, std::tuple{kRadius, 18, 0.01}}) {
     const fem::Solution s = solve_beam(h, 2, true, 4, curvature);
-    ASSERT_EQ(s.status, fem::Status::success) << s.message;
+    ASSERT_EQ(s.status, gearvib::Status::success) << s.message;
     EXPECT_EQ(s.n_rigid, 0);
     const double error = relative(0.5 * (s.frequencies_hz(0) + s.frequencies_hz(1)), beam(0));
     EXPECT_LT(error, tolerance) << "h = " << h << ": " << s.frequencies_hz(0) << " Hz against " << beam(0);
@@ -79,7 +79,7 @@ TEST(FemBeam, AFreeBodyHasSixRigidBodyModesAtZeroFoundByLanczosOrDeflated) {
   o.modes = 6;
   o.deflate_rigid_bodies = false;  // Lanczos must find the six rigid modes itself
   const fem::Solution found = fem::solve(p, o);
-  ASSERT_EQ(found.status, fem::Status::success) << found.message;
+  ASSERT_EQ(found.status, gearvib::Status::success) << found.message;
   EXPECT_FALSE(found.rigid_deflated);
   EXPECT_EQ(found.n_rigid, 6);
   for (int k = 0; k < 6; ++k) EXPECT_LT(std::abs(found.eigenvalues(k)), 1e-6 * found.eigenvalues(6)) << k;
@@ -88,7 +88,7 @@ TEST(FemBeam, AFreeBodyHasSixRigidBodyModesAtZeroFoundByLanczosOrDeflated) {
   EXPECT_LT(found.orthogonality, 1e-10);
   o.deflate_rigid_bodies = true;
   const fem::Solution deflated = fem::solve(p, o);
-  ASSERT_EQ(deflated.status, fem::Status::success) << deflated.message;
+  ASSERT_EQ(deflated.status, gearvib::Status::success) << deflated.message;
   EXPECT_TRUE(deflated.rigid_deflated);
   EXPECT_LT(deflated.rigid_residual, 1e-12);
   EXPECT_EQ(deflated.n_rigid, 6);
@@ -101,9 +101,9 @@ TEST(FemBeam, FrequenciesFallAsTheOrderRisesOnTheSameMeshAndAsTheMeshIsRefined) 
   const fem::Solution p1 = solve_beam(2.0 * kRadius, 1, false, 6, 12);
   const fem::Solution p2 = solve_beam(2.0 * kRadius, 2, false, 6, 12);
   const fem::Solution p1_fine = solve_beam(0.5 * kRadius, 1, false, 6, 24);
-  ASSERT_EQ(p1.status, fem::Status::success);
-  ASSERT_EQ(p2.status, fem::Status::success);
-  ASSERT_EQ(p1_fine.status, fem::Status::success);
+  ASSERT_EQ(p1.status, gearvib::Status::success);
+  ASSERT_EQ(p2.status, gearvib::Status::success);
+  ASSERT_EQ(p1_fine.status, gearvib::Status::success);
   const Eigen::VectorXd beam = timoshenko_bending_hz(kLength, kRadius, steel(), false);
   for (int k = 6; k < 10; ++k) EXPECT_LT(p2.frequencies_hz(k), p1.frequencies_hz(k)) << k;
   EXPECT_LT(p1_fine.frequencies_hz(6), p1.frequencies_hz(6));

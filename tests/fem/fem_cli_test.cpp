@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../apps/run_command.hpp"
+#include "gearvib/core/format.hpp"
 #include "gearvib/fem/read_msh.hpp"
 #include "gearvib/lumped/scene.hpp"
 
@@ -145,7 +146,7 @@ std::string pair_scene(double gear_modulus) {
          "  [mesh.pinion]\n  teeth = 30\n  pitch_radius = 0.045\n  face_width = 0.02\n"
          "  bearing = { x = 1.0e8, y = 5.0e8, z = 3.0e8, tilt = [2.0e5, 3.0e5] }\n"
          "  [mesh.gear]\n  teeth = 45\n  pitch_radius = 0.0675\n  face_width = 0.02\n  bore_radius = 0.015\n"
-         "  material = { youngs_modulus = " + lumped::format_number(gear_modulus) + ", poisson_ratio = 0.3, density = 7850.0 }\n"
+         "  material = { youngs_modulus = " + io::format_number(gear_modulus) + ", poisson_ratio = 0.3, density = 7850.0 }\n"
          "  bearing = { x = 2.0e8, y = 4.0e8, z = 6.0e8, tilt = [5.0e5, 1.0e5] }\n";
 }
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "gearvib/core/format.hpp"
 #include "gearvib/compare/mac.hpp"
 #include "gearvib/fem/generate_mesh.hpp"
 #include "gearvib/fem/layout.hpp"
@@ -18,7 +19,7 @@ namespace {
 
 /// A helical pair on bearings with tilt stiffness, so that only the rolling mode is rigid.
 std::string stiff_pair(double youngs_modulus, const char* surface) {
-  return "[material]\nyoungs_modulus = " + lumped::format_number(youngs_modulus) +
+  return "[material]\nyoungs_modulus = " + io::format_number(youngs_modulus) +
          "\npoisson_ratio = 0.3\ndensity = 7850.0\n"
          "[engine]\ninertia = 0.05\ntorsional_stiffness = 2.0e3\n"
          "[load]\ninertia = 0.2\ntorsional_stiffness = 2.0e3\n"
@@ -64,7 +65,7 @@ Pair solve_pair(const char* surface) {
 
 TEST(FemSprings, AVeryStiffPairOnTheLumpedSpringsHasTheLumpedFrequenciesAndShapes) {
   const Pair r = solve_pair("rim");
-  ASSERT_EQ(r.fe.status, fem::Status::success) << r.fe.message;
+  ASSERT_EQ(r.fe.status, gearvib::Status::success) << r.fe.message;
   ASSERT_EQ(r.lumped.n_rigid, 1);
   EXPECT_EQ(r.fe.n_rigid, 1);
   ASSERT_EQ(r.fe.coordinates.size(), r.system.full_coordinates.size());
@@ -95,7 +96,7 @@ TEST(FemSprings, EveryCouplingSurfaceCarriesTheSameRigidBodies) {
       continue;
     }
     const Pair r = solve_pair(surface);
-    ASSERT_EQ(r.fe.status, fem::Status::success) << r.fe.message;
+    ASSERT_EQ(r.fe.status, gearvib::Status::success) << r.fe.message;
     for (int m = r.lumped.n_rigid; m < r.lumped.n_modes(); ++m)
       EXPECT_NEAR(r.fe.frequencies_hz(m), r.lumped.frequencies_hz(m), 1e-3 * r.lumped.frequencies_hz(m)) << surface;
   }

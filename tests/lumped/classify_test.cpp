@@ -28,7 +28,8 @@ TEST(Classify, PureTorsionalMeshModeOfAStiffPair) {
     if (classes[r].mesh_energy_share[0] > classes[best].mesh_energy_share[0]) best = r;
   const ModeClass& c = classes[best];
   EXPECT_FALSE(c.rigid);
-  EXPECT_EQ(c.dominant, "torsional");
+  EXPECT_EQ(c.dominant, lumped::Family::torsional);
+  EXPECT_STREQ(c.dominant_name(), "torsional");
   EXPECT_GT(c.energy_share[static_cast<int>(Family::torsional)], 0.999);
   EXPECT_GT(c.mesh_energy_share[0], 0.99);
   ASSERT_EQ(c.locations[2].size(), 1u);

@@ -25,7 +25,7 @@ TEST(FuzzRegressions, EveryInputIsAcceptedOrRejectedInOneLine) {
     try {
       const lumped::Scene scene = io::parse_scene(text.str(), "fuzz.toml");
       const lumped::ModalResult r = lumped::solve_modes(lumped::assemble(lumped::make_gear_train(scene)));
-      EXPECT_NE(r.status, lumped::ModalStatus::failed) << entry.path() << ": " << r.message;
+      EXPECT_NE(r.status, gearvib::Status::failed) << entry.path() << ": " << r.message;
     } catch (const io::InputError& e) {
       const std::string message = e.what();
       EXPECT_EQ(message.find('\n'), std::string::npos) << entry.path() << ": " << message;

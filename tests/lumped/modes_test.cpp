@@ -24,7 +24,7 @@ constexpr double kInvariantTol = 1e-12;
 ModalResult solve(const Scene& scene, System* out = nullptr) {
   const System system = assemble(make_gear_train(scene));
   ModalResult r = solve_modes(system);
-  EXPECT_EQ(r.status, ModalStatus::success) << r.message;
+  EXPECT_EQ(r.status, Status::success) << r.message;
   EXPECT_LT(r.max_residual, kInvariantTol);
   EXPECT_LT(r.orthogonality_error, kInvariantTol);
   if (out) *out = system;
@@ -263,11 +263,11 @@ TEST(Modes, ShapesAreMassNormalisedAndReducedMassIsDiagonal) {
 TEST(Modes, ReportsFailureInsteadOfANumber) {
   System system = assemble(make_gear_train(generic_scene(2)));
   system.mass(3) = 0.0;
-  EXPECT_EQ(solve_modes(system).status, ModalStatus::failed);
+  EXPECT_EQ(solve_modes(system).status, Status::failed);
   system = assemble(make_gear_train(generic_scene(2)));
   system.stiffness(5, 5) = -1e12;  // not positive semi-definite
   const ModalResult r = solve_modes(system);
-  EXPECT_EQ(r.status, ModalStatus::failed);
+  EXPECT_EQ(r.status, Status::failed);
   EXPECT_NE(r.message.find("not positive semi-definite"), std::string::npos);
 }
 

@@ -4,6 +4,7 @@
 #include <unsupported/Eigen/MPRealSupport>
 #include <Eigen/Eigenvalues>
 
+#include "gearvib/core/format.hpp"
 #include "test_scenes.hpp"
 
 namespace gearvib::test {
@@ -20,13 +21,13 @@ std::vector<StabilityCase> stability_cases() {
   for (double k : {1e5, 1e7, 1e10, 1e13}) {
     Scene s = helical;
     for (auto& m : s.meshes) m.stiffness = k;
-    add("mesh stiffness " + lumped::format_number(k) + " N/m", s, 5);
+    add("mesh stiffness " + io::format_number(k) + " N/m", s, 5);
   }
   for (double kb : {0.0, 1e3, 1e13}) {
     Scene s = spur;
     for (auto& m : s.meshes)
       m.pinion.bearing = m.gear.bearing = {kb, kb, kb, {0.0, 0.0}};
-    add("bearings " + lumped::format_number(kb) + " N/m (spur)", s, kb == 0.0 ? -1 : 5);
+    add("bearings " + io::format_number(kb) + " N/m (spur)", s, kb == 0.0 ? -1 : 5);
   }
   {
     Scene s = helical;
@@ -37,19 +38,19 @@ std::vector<StabilityCase> stability_cases() {
   for (double inertia : {1e-6, 1e6}) {
     Scene s = helical;
     s.engine.inertia = s.load.inertia = inertia;
-    add("engine and load inertia " + lumped::format_number(inertia) + " kg m^2", s, 5);
+    add("engine and load inertia " + io::format_number(inertia) + " kg m^2", s, 5);
   }
   for (double helix : {0.0, 45.0})
     for (double pressure : {10.0, 35.0}) {
       Scene s = generic_scene(3, {lumped::ShaftModel::rigid, helix, 75.0});
       for (auto& m : s.meshes) m.pressure_angle = pressure;
-      add("helix " + lumped::format_number(helix) + " deg, pressure " + lumped::format_number(pressure) +
+      add("helix " + io::format_number(helix) + " deg, pressure " + io::format_number(pressure) +
               " deg, beta step 75 deg",
           s, 5);
     }
   for (double beta : {90.0, 180.0, 270.0, 359.0}) {
     Scene s = generic_scene(3, {lumped::ShaftModel::timoshenko, 20.0, beta});
-    add("beta step " + lumped::format_number(beta) + " deg", s, 5);
+    add("beta step " + io::format_number(beta) + " deg", s, 5);
   }
   {
     Scene s = helical;
@@ -83,7 +84,7 @@ std::vector<StabilityCase> stability_cases() {
     Scene s = helical;
     const double rb = 0.0675 * std::cos(20.0 * M_PI / 180.0);
     s.load.torsional_stiffness = ratio * 4e8 * rb * rb;
-    add("near-mechanism: load coupling " + lumped::format_number(ratio) + " of the mesh", s, 5);
+    add("near-mechanism: load coupling " + io::format_number(ratio) + " of the mesh", s, 5);
   }
   {
     Scene s = generic_scene(50, {lumped::ShaftModel::timoshenko, 20.0});

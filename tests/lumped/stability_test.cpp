@@ -18,11 +18,11 @@ TEST_P(Stability, ClaimsOnlyTheDigitsItKeeps) {
   const StabilityCase& c = GetParam();
   const lumped::System system = lumped::assemble(lumped::make_gear_train(c.scene));
   const lumped::ModalResult r = lumped::solve_modes(system);
-  ASSERT_NE(r.status, lumped::ModalStatus::failed) << r.message;
+  ASSERT_NE(r.status, gearvib::Status::failed) << r.message;
   EXPECT_LT(r.max_residual, 1e-12);
   EXPECT_LT(r.orthogonality_error, 1e-9);
   if (c.expected_rigid >= 0) EXPECT_EQ(r.n_rigid, c.expected_rigid);
-  if (r.status == lumped::ModalStatus::success) EXPECT_GE(r.min_digits, 6.0);
+  if (r.status == gearvib::Status::success) EXPECT_GE(r.min_digits, 6.0);
   else EXPECT_FALSE(r.message.empty());
   if (!c.reference) return;
   const Eigen::VectorXd ref = reference_eigenvalues(system);
@@ -33,7 +33,7 @@ TEST_P(Stability, ClaimsOnlyTheDigitsItKeeps) {
   const double rounding = 100.0 * r.n_modes() * 2.2e-16 * top;
   for (int k = 0; k < r.n_rigid; ++k)
     EXPECT_LE(std::abs(ref(k)), rounding) << "mode " << k + 1 << " is rigid for the solver only";
-  if (r.status == lumped::ModalStatus::success && r.n_rigid < r.n_modes())
+  if (r.status == gearvib::Status::success && r.n_rigid < r.n_modes())
     EXPECT_GT(ref(r.n_rigid), rounding) << "the first flexible mode is rigid for the reference";
   for (int k = r.n_rigid; k < r.n_modes(); ++k) {
     const double f_ref = std::sqrt(ref(k)) / (2.0 * M_PI);
@@ -59,7 +59,7 @@ TEST(StabilityNearMechanism, RefusesToClaimWhatItCannotResolve) {
     if (c.name.find("near-mechanism: load coupling 1e-12") == std::string::npos) continue;
     const lumped::ModalResult r = lumped::solve_modes(lumped::assemble(lumped::make_gear_train(c.scene)));
     EXPECT_EQ(r.precision, "long double");
-    EXPECT_EQ(r.status, lumped::ModalStatus::inaccurate);
+    EXPECT_EQ(r.status, gearvib::Status::inaccurate);
     EXPECT_NE(r.message.find("significant digits"), std::string::npos) << r.message;
     EXPECT_EQ(r.n_rigid, 5);  // the structure of K still counts the coupled load as flexible
     return;
@@ -76,9 +76,9 @@ TEST(StabilityNearMechanism, ExtendedPrecisionRescuesAMilderOne) {
     const lumped::ModalResult d = lumped::solve_modes(system, double_only);
     const lumped::ModalResult l = lumped::solve_modes(system);
     EXPECT_LT(d.min_digits, 6.0);
-    EXPECT_EQ(d.status, lumped::ModalStatus::inaccurate);
+    EXPECT_EQ(d.status, gearvib::Status::inaccurate);
     EXPECT_EQ(l.precision, "long double");
-    EXPECT_EQ(l.status, lumped::ModalStatus::success) << l.message;
+    EXPECT_EQ(l.status, gearvib::Status::success) << l.message;
     return;
   }
   FAIL() << "case missing";

@@ -9,7 +9,7 @@ lumped::Scene generic_scene(int n, const SceneOptions& o) {
   s.engine = {0.05, 2.0e3};
   s.load = {0.05, 2.0e3};
   for (int i = 0; i < n; ++i) {
-    lumped::Mesh m;
+    lumped::GearPair m;
     m.rotation = (i % 2 == 0) == o.first_cw ? lumped::Rotation::cw : lumped::Rotation::ccw;
     m.position_angle = i * o.position_step;
     m.pressure_angle = 20.0;

@@ -3,6 +3,7 @@
 /// Classification of flexible modes in the form of the paper's Table 1.
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,7 +42,11 @@ struct ModeClass {
   /// strain energy stored in that mesh (0 for rigid-body modes).
   std::vector<double> mesh_deflection;
   std::vector<double> mesh_energy_share;
-  std::string dominant;  ///< `torsional`, `transverse`, `axial`, `tilt`, `coupled` or `rigid`
+  /// The family holding at least ClassifyOptions::dominant_share of the kinetic energy; none
+  /// for a rigid-body mode and for a coupled one.
+  std::optional<Family> dominant;
+  /// `torsional`, `transverse`, `axial`, `tilt` (the dominant family), `coupled` or `rigid`.
+  const char* dominant_name() const { return rigid ? "rigid" : dominant ? to_string(*dominant) : "coupled"; }
 };
 
 /// Classifies every mode of `modes` (solved from `system`). A gear pair location i takes part

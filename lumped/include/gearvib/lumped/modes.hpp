@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "gearvib/core/status.hpp"
 #include "gearvib/lumped/system.hpp"
 
 namespace gearvib::lumped {
@@ -27,12 +28,6 @@ struct ModalOptions {
   bool diagnostics = true;
 };
 
-/// How a modal solve ended.
-enum class ModalStatus { success, inaccurate, failed };
-
-/// `"success"`, `"inaccurate"` or `"failed"`.
-const char* to_string(ModalStatus status);
-
 /// All modes of M Φ'' + K Φ = 0, ascending.
 struct ModalResult {
   Eigen::VectorXd eigenvalues;     ///< ω², rad²/s², as computed (rigid ones near 0), n_dofs
@@ -47,7 +42,7 @@ struct ModalResult {
   std::string precision = "double";  ///< arithmetic of the solve: "double" or "long double"
   double max_residual = 0.0;  ///< max_r ‖Kφ_r − ω_r²Mφ_r‖ / (‖K‖_F ‖φ_r‖)
   double orthogonality_error = 0.0;  ///< max |ΦᵀMΦ − I|
-  ModalStatus status = ModalStatus::success;
+  Status status = Status::success;
   std::string message;  ///< why the status is not success, else ""
 
   int n_modes() const { return static_cast<int>(frequencies_hz.size()); }

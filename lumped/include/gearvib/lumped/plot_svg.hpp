@@ -7,10 +7,11 @@
 
 #include <Eigen/Core>
 
+#include "gearvib/core/table.hpp"
+#include "gearvib/core/text.hpp"
+
 namespace gearvib::io {
 
-/// `text` with <, > and & escaped for XML, SVG and HTML.
-std::string xml_escape(const std::string& text);
 /// One curve of a line plot.
 struct Series {
   std::string label;  ///< legend text; empty: no legend entry
@@ -42,5 +43,12 @@ std::string bar_chart_svg(const std::string& title, const std::string& y_label,
 std::string heat_map_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
                          const std::string& value_label, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
                          const Eigen::MatrixXd& values);
+
+/// Curves on a common x as one table: the x column, then one column per series (its label),
+/// every value in shortest round-trip form. Throws std::invalid_argument when a series has
+/// another length than `x`.
+Table series_table(const std::string& x_column, const Eigen::VectorXd& x, const std::vector<Series>& series);
+/// A matrix as a table under `columns` (one per matrix column), shortest round-trip values.
+Table matrix_table(const std::vector<std::string>& columns, const Eigen::MatrixXd& values);
 
 }  // namespace gearvib::io

@@ -6,16 +6,10 @@
 #include <string>
 #include <string_view>
 
+#include "gearvib/core/error.hpp"
 #include "gearvib/lumped/scene.hpp"
 
 namespace gearvib::io {
-
-/// Bad user input (a scene, a flag, a mesh file). Its text is one line that names the file,
-/// the line where known, the key path, the value and the violated rule.
-class InputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// What a scene file must describe.
 enum class SceneContent {

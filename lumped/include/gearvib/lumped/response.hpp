@@ -101,4 +101,34 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
 /// in N·m·Hz = W, with |δ| the incoherent magnitude at each x.
 double band_power(const Eigen::VectorXd& x_hz, const Eigen::VectorXd& delta_magnitude, double stiffness);
 
+/// What one forced-response run of a scene asks for (`gearvib response`).
+struct ResponseRequest {
+  Axis axis = Axis::mesh_frequency;
+  Eigen::VectorXd x_hz;             ///< the x grid, Hz, ascending
+  int excite = -1;                  ///< mesh (0-based) excited alone; −1 all
+  std::vector<int> harmonics;       ///< only these harmonics; empty all
+  bool unit_error = false;          ///< 1 m errors (phases kept), harmonic 1 on meshes without tables
+  std::vector<std::string> outputs; ///< parse_output() specs; empty: force:I of every mesh
+  ResponseOptions options;          ///< method, modes kept, damping ratio
+};
+
+/// The response of a scene: every output's magnitude with its peak, and every mesh's power.
+struct ResponseCurves {
+  System system;
+  ModalResult modes;               ///< its status says whether the curves exist (not failed)
+  int n_components = 0;            ///< error components exciting the model
+  std::vector<Output> outputs;     ///< as requested
+  Eigen::MatrixXd magnitude;       ///< outputs × x, |Y|
+  std::vector<double> peak;        ///< per output: max |Y|
+  std::vector<int> peak_at;        ///< per output: its x index
+  std::vector<double> mesh_power;  ///< per mesh: band_power() of δ_i over the x range, W
+  double total_power = 0.0;        ///< W
+};
+
+/// Solves the modes of `scene` and its response to `request`. Throws io::InputError naming the
+/// request field (`ResponseRequest::excite`, `ResponseRequest::outputs`,
+/// `ResponseRequest::unit_error` when nothing excites the model, `ResponseOptions::damping_ratio`)
+/// for a request the scene cannot answer; a failed modal solve is the status of `modes`.
+ResponseCurves response_curves(const Scene& scene, const ResponseRequest& request);
+
 }  // namespace gearvib::lumped

@@ -5,6 +5,8 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 namespace gearvib::lumped {
@@ -45,8 +47,9 @@ struct TransmissionErrorHarmonic {
 /// Mean rotation of a mesh's pinion: cw means γ = +1, ccw means γ = −1.
 enum class Rotation { cw, ccw };
 
-/// One gear pair i = 1..n.
-struct Mesh {
+/// One gear pair i = 1..n and its mesh (the scene's `[[mesh]]` table): the pinion, the gear and
+/// the spring along their line of action.
+struct GearPair {
   Rotation rotation = Rotation::cw;
   double position_angle = 0.0;  ///< β_i, degrees; 0 on mesh 1
   double pressure_angle = 0.0;  ///< φ_i, normal pressure angle, degrees, in (0, 90)
@@ -103,7 +106,7 @@ struct Scene {
   std::string title;
   Material material;
   Rotor engine, load;
-  std::vector<Mesh> meshes;                ///< n ≥ 1 gear pairs in the order power flows
+  std::vector<GearPair> meshes;            ///< n ≥ 1 gear pairs (`[[mesh]]`) in the order power flows
   std::vector<Countershaft> countershafts; ///< exactly n − 1
   std::optional<double> modal_ratio;       ///< ζ of every flexible mode, in [0, 1)
   std::optional<double> input_speed_rpm;   ///< pinion-1 shaft speed, rpm, > 0
@@ -130,20 +133,62 @@ std::optional<ValidationIssue> first_validation_issue(const Scene& scene);
 /// The sentence of first_validation_issue(), or "" when the scene is valid.
 std::string validation_error(const Scene& scene);
 
-/// Shortest round-trip text of a number, as used in every message (`95`, `0.02`, `4e+08`).
-std::string format_number(double value);
-
 /// The radius of a counter-shaft, m.
 inline double radius(const Countershaft& shaft) { return 0.5 * shaft.diameter; }
 
+/// The name of every value of a scene enum, as the scene file and the command-line flags spell
+/// it: the one table that to_string(), the scene reader and the programs' flags share.
+template <typename Enum>
+struct EnumNames;
+template <>
+struct EnumNames<Rotation> {
+  static constexpr std::pair<const char*, Rotation> values[] = {{"cw", Rotation::cw}, {"ccw", Rotation::ccw}};
+};
+template <>
+struct EnumNames<ShaftModel> {
+  static constexpr std::pair<const char*, ShaftModel> values[] = {{"timoshenko", ShaftModel::timoshenko},
+                                                                  {"rigid", ShaftModel::rigid}};
+};
+template <>
+struct EnumNames<ShaftEnds> {
+  static constexpr std::pair<const char*, ShaftEnds> values[] = {{"midplane", ShaftEnds::midplane},
+                                                                 {"through", ShaftEnds::through}};
+};
+template <>
+struct EnumNames<CouplingSurface> {
+  static constexpr std::pair<const char*, CouplingSurface> values[] = {
+      {"rim", CouplingSurface::rim}, {"bore", CouplingSurface::bore}, {"body", CouplingSurface::body}};
+};
+
+/// The value of `Enum` named `name` (EnumNames), or nothing.
+template <typename Enum>
+std::optional<Enum> from_string(std::string_view name) {
+  for (const auto& [text, value] : EnumNames<Enum>::values)
+    if (name == text) return value;
+  return std::nullopt;
+}
+/// Every name of `Enum`, in declaration order.
+template <typename Enum>
+std::vector<std::string> names() {
+  std::vector<std::string> out;
+  for (const auto& entry : EnumNames<Enum>::values) out.emplace_back(entry.first);
+  return out;
+}
+/// The name of `value` (EnumNames).
+template <typename Enum>
+const char* name_of(Enum value) {
+  for (const auto& [text, v] : EnumNames<Enum>::values)
+    if (v == value) return text;
+  return "";
+}
 /// `"cw"` or `"ccw"`.
-const char* to_string(Rotation rotation);
+inline const char* to_string(Rotation rotation) { return name_of(rotation); }
 /// `"timoshenko"` or `"rigid"`.
-const char* to_string(ShaftModel model);
+inline const char* to_string(ShaftModel model) { return name_of(model); }
 /// `"midplane"` or `"through"`.
-const char* to_string(ShaftEnds ends);
+inline const char* to_string(ShaftEnds ends) { return name_of(ends); }
 /// `"rim"`, `"bore"` or `"body"`.
-const char* to_string(CouplingSurface surface);
+inline const char* to_string(CouplingSurface surface) { return name_of(surface); }
 
 }  // namespace gearvib::lumped
 

@@ -1,10 +1,11 @@
 #pragma once
 /// \file
-/// Text, JSON and CSV forms of a modal result, and safe writing of output files.
+/// Text, JSON and CSV forms of a modal result.
 
 #include <string>
 #include <vector>
 
+#include "gearvib/core/output.hpp"
 #include "gearvib/lumped/classify.hpp"
 #include "gearvib/lumped/modes.hpp"
 #include "gearvib/lumped/system.hpp"
@@ -33,14 +34,5 @@ std::string modes_json(const ModesReport& report);
 /// CSV, one row per mode: mode, frequency_hz, rigid, dominant, the four energy shares and the
 /// four Table 1 columns.
 std::string modes_csv(const ModesReport& report);
-
-/// Throws InputError when `path` cannot take output: one of `inputs`, a directory, or in a
-/// folder that does not exist. Long runs call it before they start.
-void check_output_path(const std::string& path, const std::vector<std::string>& inputs);
-/// Writes `content` to `path` through a temporary file and a rename, so that a failed write
-/// leaves no half file. Throws InputError when `path` is one of `inputs` (nothing a user wrote
-/// is overwritten), a directory, or cannot be written.
-void write_output(const std::string& path, const std::string& content,
-                  const std::vector<std::string>& inputs);
 
 }  // namespace gearvib::io

@@ -1,0 +1,6 @@
+# The plumbing every library shares (C++17 standard library only): the input-error type, the
+# status of a numerical outcome, number formatting, escaping, one table writer (CSV, Markdown,
+# HTML) and safe output files.
+add_library(gearvib_core src/error.cpp src/status.cpp src/format.cpp src/text.cpp src/table.cpp src/output.cpp)
+add_library(gearvib::core ALIAS gearvib_core)
+target_include_directories(gearvib_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

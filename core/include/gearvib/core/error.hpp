@@ -1,0 +1,28 @@
+#pragma once
+/// \file
+/// The one exception for bad user input (a scene, a mesh file, a flag, an options struct).
+
+#include <stdexcept>
+#include <string>
+
+namespace gearvib::io {
+
+/// Bad user input. Its text is one line that names the file, the line where known, the key
+/// path, the value and the violated rule; key_path() is the key alone (`mesh[2].pressure_angle`,
+/// `SolveOptions::modes`) where one is known, else "".
+class InputError : public std::runtime_error {
+ public:
+  explicit InputError(const std::string& message, std::string key_path = {})
+      : std::runtime_error(message), key_path_(std::move(key_path)) {}
+  const std::string& key_path() const noexcept { return key_path_; }
+
+ private:
+  std::string key_path_;
+};
+
+/// Throws InputError "`owner`::`field` = `value`: `rule`" (key path `owner`::`field`) unless
+/// `ok`: the check an options struct's validate() makes of each of its fields.
+void require(bool ok, const std::string& owner, const std::string& field, const std::string& value,
+             const std::string& rule);
+
+}  // namespace gearvib::io

@@ -1,0 +1,23 @@
+#pragma once
+/// \file
+/// Writing output files safely: nothing a user wrote is overwritten, no half file is left.
+
+#include <string>
+#include <vector>
+
+namespace gearvib::io {
+
+/// Throws InputError when `path` cannot take output: one of `inputs`, a directory, or in a
+/// folder that does not exist. Long runs call it before they start.
+void check_output_path(const std::string& path, const std::vector<std::string>& inputs);
+/// Writes `content` to `path` through a temporary file and a rename, so that a failed write
+/// leaves no half file. Throws InputError when `path` is one of `inputs` (nothing a user wrote
+/// is overwritten), a directory, or cannot be written.
+void write_output(const std::string& path, const std::string& content, const std::vector<std::string>& inputs);
+/// Creates the folder `dir` (and its parents) for the files `names`, after checking each
+/// (check_output_path). Throws InputError naming `what` ("report", "output") when `dir` is a
+/// file or cannot be created.
+void prepare_output_folder(const std::string& dir, const std::vector<std::string>& names,
+                           const std::vector<std::string>& inputs, const std::string& what = "output");
+
+}  // namespace gearvib::io

@@ -1,0 +1,18 @@
+#pragma once
+/// \file
+/// Escaping of text for the formats gearvib writes, and of user text for one-line messages.
+
+#include <string>
+#include <string_view>
+
+namespace gearvib::io {
+
+/// `<`, `>`, `&` and `"` as XML entities: for SVG, HTML and VTU text and attributes.
+std::string xml_escape(std::string_view text);
+/// A CSV field: quoted (with "" for ") when it holds a comma, a quote or a newline.
+std::string csv_quote(std::string_view text);
+/// User text made safe for a one-line message: control characters escaped (\n, \t, \x01),
+/// text longer than `limit` characters cut with "...".
+std::string printable(std::string_view text, std::size_t limit = 60);
+
+}  // namespace gearvib::io

@@ -1,0 +1,127 @@
+// The shared plumbing: number formatting, escaping, the table writer, safe output files and the
+// input-error type.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "gearvib/core/error.hpp"
+#include "gearvib/core/format.hpp"
+#include "gearvib/core/output.hpp"
+#include "gearvib/core/status.hpp"
+#include "gearvib/core/table.hpp"
+#include "gearvib/core/text.hpp"
+
+namespace gearvib::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path fresh_folder(const std::string& name) {
+  const fs::path dir = fs::path(GEARVIB_BINARY_DIR) / "test-output" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+TEST(Format, ShortestRoundTripAndPrintfForms) {
+  EXPECT_EQ(format_number(95.0), "95");
+  EXPECT_EQ(format_number(0.02), "0.02");
+  EXPECT_EQ(format_number(4e8), "4e+08");
+  EXPECT_EQ(std::stod(format_number(0.1 + 0.2)), 0.1 + 0.2);  // round trip, not 0.3
+  EXPECT_EQ(format_number(std::numeric_limits<double>::quiet_NaN()), "nan");
+  EXPECT_EQ(format_number(-std::numeric_limits<double>::infinity()), "-inf");
+  EXPECT_EQ(format("%.2f Hz", 1234.5678), "1234.57 Hz");
+  EXPECT_EQ(percent(0.1234, 1), "12.3 %");
+  EXPECT_EQ(percent(-0.5), "-50 %");
+  EXPECT_EQ(with_commas(172859), "172,859");
+  EXPECT_EQ(with_commas(999), "999");
+  EXPECT_EQ(with_commas(1000000), "1,000,000");
+  EXPECT_EQ(with_commas(-1234), "-1,234");
+  EXPECT_EQ(with_commas(-123), "-123");
+}
+
+TEST(Text, EscapesForXmlCsvAndMessages) {
+  EXPECT_EQ(xml_escape("a<b & \"c\">"), "a&lt;b &amp; &quot;c&quot;&gt;");
+  EXPECT_EQ(csv_quote("plain"), "plain");
+  EXPECT_EQ(csv_quote("1, (2)"), "\"1, (2)\"");
+  EXPECT_EQ(csv_quote("say \"x\""), "\"say \"\"x\"\"\"");
+  EXPECT_EQ(printable("a\tb\n\x01"), "a\\tb\\n\\x01");
+  EXPECT_EQ(printable(std::string(100, 'x'), 10), "xxxxxxx...");
+  EXPECT_EQ(printable("short", 10), "short");
+}
+
+TEST(Table, OneSetOfCellsAsCsvMarkdownAndHtml) {
+  Table t;
+  t.header = {"mode", "why"};
+  t.rows = {{"7", "a, b"}, {"8", "<ok>"}};
+  t.highlight = {true};
+  EXPECT_EQ(t.csv(), "mode,why\n7,\"a, b\"\n8,<ok>\n");
+  EXPECT_EQ(t.markdown(), "| mode | why |\n| --- | --- |\n| 7 | a, b |\n| 8 | <ok> |\n");
+  EXPECT_EQ(t.html(),
+            "<table><tr><th>mode</th><th>why</th></tr>\n<tr class=\"bad\"><td>7</td><td>a, b</td></tr>\n"
+            "<tr><td>8</td><td>&lt;ok&gt;</td></tr>\n</table>\n");
+}
+
+TEST(Output, WritesThroughATemporaryFileAndNeverOverAnInput) {
+  const fs::path dir = fresh_folder("core_output");
+  const fs::path input = dir / "scene.toml", out = dir / "out.csv";
+  std::ofstream(input) << "title = \"x\"\n";
+  write_output(out.string(), "a,b\n", {input.string()});
+  EXPECT_EQ(read(out), "a,b\n");
+  EXPECT_FALSE(fs::exists(out.string() + ".tmp-gearvib"));
+  try {
+    write_output(input.string(), "overwritten", {input.string()});
+    FAIL() << "an input was overwritten";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), input.string() + ": refusing to overwrite an input file with output");
+  }
+  EXPECT_EQ(read(input), "title = \"x\"\n");
+  EXPECT_THROW(check_output_path((dir / "missing" / "x.csv").string(), {}), InputError);
+  EXPECT_THROW(check_output_path(dir.string(), {}), InputError);
+}
+
+TEST(Output, PreparesAFolderAndRefusesAFileInItsPlace) {
+  const fs::path dir = fresh_folder("core_folder");
+  const fs::path report = dir / "a" / "b";
+  prepare_output_folder(report.string(), {"report.html"}, {}, "report");
+  EXPECT_TRUE(fs::is_directory(report));
+  std::ofstream(dir / "file") << "x";
+  try {
+    prepare_output_folder((dir / "file").string(), {"report.html"}, {}, "report");
+    FAIL() << "a file was taken as a folder";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir / "file").string() + ": the report folder is a file");
+  }
+}
+
+TEST(InputError, RequireNamesTheFieldAndCarriesItsKeyPath) {
+  EXPECT_NO_THROW(require(true, "SolveOptions", "modes", "0", "must be >= 1"));
+  try {
+    require(false, "SolveOptions", "modes", "0", "must be >= 1");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "SolveOptions::modes = 0: must be >= 1");
+    EXPECT_EQ(e.key_path(), "SolveOptions::modes");
+  }
+  EXPECT_EQ(InputError("plain").key_path(), "");
+}
+
+TEST(Status, NamesEveryOutcome) {
+  EXPECT_STREQ(to_string(Status::success), "success");
+  EXPECT_STREQ(to_string(Status::inaccurate), "inaccurate");
+  EXPECT_STREQ(to_string(Status::failed), "failed");
+}
+
+}  // namespace
+}  // namespace gearvib::io
