@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 
 #include "gearvib/compare/assignment.hpp"
 #include "gearvib/compare/mac.hpp"
 #include "gearvib/compare/subspace.hpp"
+#include "gearvib/core/format.hpp"
 
 namespace gearvib::compare {
 
@@ -23,63 +23,60 @@ Eigen::MatrixXd w_normalised(const Eigen::MatrixXd& a, const Eigen::MatrixXd& w)
   return out;
 }
 
-std::string percent(double x) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%+.2f %%", 100.0 * x);
-  return buffer;
-}
-std::string fixed(double x, int digits) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.*f", digits, x);
-  return buffer;
-}
-
-}  // namespace
-
-Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::MatrixXd& w,
-                      const CorrelationOptions& o) {
-  if (lumped.shapes.rows() != fe.shapes.rows() || w.rows() != lumped.shapes.rows() || w.cols() != w.rows())
+/// The flexible modes of both sets, w-normalised, and their frequencies.
+struct Flexible {
+  Eigen::MatrixXd l, f;
+  Eigen::VectorXd fl, ff;
+  int nl = 0, nf = 0;
+};
+Flexible flexible(const ModeSet& a, const ModeSet& b, const Eigen::MatrixXd& w) {
+  if (a.shapes.rows() != b.shapes.rows() || w.rows() != a.shapes.rows() || w.cols() != w.rows())
     throw std::invalid_argument("correlate: the mode sets and the weight need the same coordinates");
-  Correlation c;
-  c.lumped_rigid = lumped.n_rigid;
-  c.fe_rigid = fe.n_rigid;
-  c.rigid_counts_agree = lumped.n_rigid == fe.n_rigid;
-  const int nl = static_cast<int>(lumped.shapes.cols()) - lumped.n_rigid;
-  const int nf = static_cast<int>(fe.shapes.cols()) - fe.n_rigid;
-  const Eigen::MatrixXd l = w_normalised(lumped.shapes.rightCols(std::max(nl, 0)), w);
-  const Eigen::MatrixXd f = w_normalised(fe.shapes.rightCols(std::max(nf, 0)), w);
-  const Eigen::VectorXd fl = lumped.frequencies_hz.tail(std::max(nl, 0));
-  const Eigen::VectorXd ff = fe.frequencies_hz.tail(std::max(nf, 0));
-  c.mac = mac(l, f);
-  c.weighted_mac = mac(l, f, w);
-  c.cross_orthogonality = cross_orthogonality(l, f, w);
-  c.band_max_hz = o.band_max_hz > 0.0 ? o.band_max_hz : (nf > 0 ? ff.maxCoeff() / (1.0 + o.tolerance) : 0.0);
+  Flexible x;
+  x.nl = static_cast<int>(a.shapes.cols()) - a.n_rigid;
+  x.nf = static_cast<int>(b.shapes.cols()) - b.n_rigid;
+  x.l = w_normalised(a.shapes.rightCols(std::max(x.nl, 0)), w);
+  x.f = w_normalised(b.shapes.rightCols(std::max(x.nf, 0)), w);
+  x.fl = a.frequencies_hz.tail(std::max(x.nl, 0));
+  x.ff = b.frequencies_hz.tail(std::max(x.nf, 0));
+  return x;
+}
 
-  std::vector<int> band;
-  for (int i = 0; i < nl; ++i)
-    if (fl(i) <= c.band_max_hz) band.push_back(i);
+/// Partner of each mode `band[i]` of `a`: optimal assignment on 1 − weighted MAC, with a small
+/// frequency term that only breaks ties (degenerate pairs); −1 when none is left.
+std::vector<int> assign(const Flexible& x, const Eigen::MatrixXd& weighted_mac, const std::vector<int>& band) {
   const int p = static_cast<int>(band.size());
   std::vector<int> partner(static_cast<std::size_t>(p), -1);
-  if (p > 0 && nf > 0) {
-    // Rows: lumped modes in the band; columns: FE modes, padded with never-good dummies.
-    const int cols = std::max(nf, p);
-    Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(p, cols, 2.0);
-    for (int i = 0; i < p; ++i)
-      for (int j = 0; j < nf; ++j) {
-        // 1 − MAC, with a small frequency term that only breaks ties (degenerate pairs).
-        const double df = std::abs(fl(band[i]) - ff(j)) / std::max(ff(j), 1e-300);
-        cost(i, j) = 1.0 - c.weighted_mac(band[i], j) + 1e-3 * std::min(df, 1.0);
-      }
-    const std::vector<int> assignment = min_cost_assignment(cost);
-    for (int i = 0; i < p; ++i) partner[i] = assignment[i] < nf ? assignment[i] : -1;
-  }
+  if (p == 0 || x.nf == 0) return partner;
+  // Rows: modes of `a` in the band; columns: modes of `b`, padded with never-good dummies.
+  const int cols = std::max(x.nf, p);
+  Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(p, cols, 2.0);
+  for (int i = 0; i < p; ++i)
+    for (int j = 0; j < x.nf; ++j) {
+      const double df = std::abs(x.fl(band[i]) - x.ff(j)) / std::max(x.ff(j), 1e-300);
+      cost(i, j) = 1.0 - weighted_mac(band[i], j) + 1e-3 * std::min(df, 1.0);
+    }
+  const std::vector<int> assignment = min_cost_assignment(cost);
+  for (int i = 0; i < p; ++i) partner[i] = assignment[i] < x.nf ? assignment[i] : -1;
+  return partner;
+}
 
-  // Clusters of close lumped modes, compared with their partners as subspaces.
+/// Clusters of close modes of `a` in the band, compared with their partners as subspaces:
+/// per band index the cluster (−1 none) and its least squared principal cosine.
+struct Clustering {
+  std::vector<Cluster> clusters;
+  std::vector<int> cluster_of;
+  std::vector<double> subspace;
+};
+Clustering cluster(const Flexible& x, const Eigen::MatrixXd& w, const std::vector<int>& band,
+                   const std::vector<int>& partner, double gap) {
+  const int p = static_cast<int>(band.size());
+  Clustering c;
+  c.cluster_of.assign(static_cast<std::size_t>(p), -1);
+  c.subspace.assign(static_cast<std::size_t>(p), 0.0);
   Eigen::VectorXd band_hz(p);
-  for (int i = 0; i < p; ++i) band_hz(i) = fl(band[i]);
-  std::vector<int> cluster_of(static_cast<std::size_t>(p), -1);
-  std::vector<double> subspace(static_cast<std::size_t>(p), 0.0);
-  for (const auto& group : clusters(band_hz, o.cluster_gap)) {
+  for (int i = 0; i < p; ++i) band_hz(i) = x.fl(band[i]);
+  for (const auto& group : clusters(band_hz, gap)) {
     if (group.size() < 2) continue;
     Cluster cl;
     for (int k : group) {
@@ -87,9 +84,9 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
       if (partner[k] >= 0) cl.fe.push_back(partner[k]);
     }
     if (cl.fe.size() == cl.lumped.size()) {
-      Eigen::MatrixXd a(l.rows(), static_cast<Eigen::Index>(cl.lumped.size())), b(f.rows(), static_cast<Eigen::Index>(cl.fe.size()));
-      for (std::size_t k = 0; k < cl.lumped.size(); ++k) a.col(static_cast<Eigen::Index>(k)) = l.col(cl.lumped[k]);
-      for (std::size_t k = 0; k < cl.fe.size(); ++k) b.col(static_cast<Eigen::Index>(k)) = f.col(cl.fe[k]);
+      Eigen::MatrixXd a(x.l.rows(), static_cast<Eigen::Index>(cl.lumped.size())), b(x.f.rows(), static_cast<Eigen::Index>(cl.fe.size()));
+      for (std::size_t k = 0; k < cl.lumped.size(); ++k) a.col(static_cast<Eigen::Index>(k)) = x.l.col(cl.lumped[k]);
+      for (std::size_t k = 0; k < cl.fe.size(); ++k) b.col(static_cast<Eigen::Index>(k)) = x.f.col(cl.fe[k]);
       try {
         cl.principal_cosines = principal_cosines(a, b, w);
       } catch (const std::invalid_argument&) {
@@ -100,11 +97,61 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
     }
     const double least = cl.principal_cosines.size() ? cl.principal_cosines.minCoeff() : 0.0;
     for (int k : group) {
-      cluster_of[k] = static_cast<int>(c.clusters.size());
-      subspace[k] = least * least;
+      c.cluster_of[k] = static_cast<int>(c.clusters.size());
+      c.subspace[k] = least * least;
     }
     c.clusters.push_back(cl);
   }
+  return c;
+}
+
+}  // namespace
+
+ModePairing pair_modes(const ModeSet& a, const ModeSet& b, const Eigen::MatrixXd& w, const PairingOptions& o) {
+  const Flexible x = flexible(a, b, w);
+  const Eigen::MatrixXd weighted_mac = mac(x.l, x.f, w);
+  std::vector<int> band(static_cast<std::size_t>(std::max(x.nl, 0)));
+  for (int i = 0; i < x.nl; ++i) band[static_cast<std::size_t>(i)] = i;
+  const std::vector<int> partner = assign(x, weighted_mac, band);
+  const Clustering cl = cluster(x, w, band, partner, o.cluster_gap);
+  ModePairing m;
+  m.partner.assign(band.size(), -1);
+  m.mac.assign(band.size(), 0.0);
+  for (std::size_t i = 0; i < band.size(); ++i) {
+    const int j = partner[i];
+    if (j < 0) continue;
+    const double wmac = weighted_mac(static_cast<Eigen::Index>(i), j);
+    const bool in_cluster = cl.cluster_of[i] >= 0;
+    m.mac[i] = in_cluster ? std::max(wmac, cl.subspace[i]) : wmac;
+    if (wmac >= o.mac_floor || (in_cluster && cl.subspace[i] >= o.mac_floor)) m.partner[i] = j;
+  }
+  return m;
+}
+
+Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::MatrixXd& w,
+                      const CorrelationOptions& o) {
+  const Flexible x = flexible(lumped, fe, w);
+  const Eigen::MatrixXd &l = x.l, &f = x.f;
+  const Eigen::VectorXd &fl = x.fl, &ff = x.ff;
+  const int nl = x.nl, nf = x.nf;
+  Correlation c;
+  c.lumped_rigid = lumped.n_rigid;
+  c.fe_rigid = fe.n_rigid;
+  c.rigid_counts_agree = lumped.n_rigid == fe.n_rigid;
+  c.mac = mac(l, f);
+  c.weighted_mac = mac(l, f, w);
+  c.cross_orthogonality = cross_orthogonality(l, f, w);
+  c.band_max_hz = o.band_max_hz > 0.0 ? o.band_max_hz : (nf > 0 ? ff.maxCoeff() / (1.0 + o.tolerance) : 0.0);
+
+  std::vector<int> band;
+  for (int i = 0; i < nl; ++i)
+    if (fl(i) <= c.band_max_hz) band.push_back(i);
+  const int p = static_cast<int>(band.size());
+  const std::vector<int> partner = assign(x, c.weighted_mac, band);
+  Clustering grouped = cluster(x, w, band, partner, o.cluster_gap);
+  c.clusters = std::move(grouped.clusters);
+  const std::vector<int>& cluster_of = grouped.cluster_of;
+  const std::vector<double>& subspace = grouped.subspace;
 
   std::vector<char> paired_fe(static_cast<std::size_t>(std::max(nf, 0)), 0);
   std::vector<int> passing;
@@ -131,14 +178,14 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
       } else {
         int best = 0;
         c.weighted_mac.row(r.lumped).maxCoeff(&best);
-        r.reason = "no FE mode with weighted MAC >= " + fixed(o.mac_floor, 2) + " (best " +
-                   fixed(c.weighted_mac(r.lumped, best), 2) + ", FE mode at " + fixed(ff(best), 1) + " Hz)";
+        r.reason = "no FE mode with weighted MAC >= " + io::format("%.2f", o.mac_floor) + " (best " +
+                   io::format("%.2f", c.weighted_mac(r.lumped, best)) + ", FE mode at " + io::format("%.1f", ff(best)) + " Hz)";
         r.fe = -1;  // not a partner
         r.fe_hz = r.delta = 0.0;
       }
     } else {
       paired_fe[static_cast<std::size_t>(r.fe)] = 1;
-      if (!frequency_ok) r.reason = "frequency " + percent(r.delta) + " outside +/-" + fixed(100.0 * o.tolerance, 1) + " %";
+      if (!frequency_ok) r.reason = "frequency " + io::format("%+.2f %%", 100.0 * r.delta) + " outside +/-" + io::format("%.1f", 100.0 * o.tolerance) + " %";
     }
     r.pass = shape_ok && frequency_ok;
     if (r.pass) passing.push_back(k);
@@ -161,8 +208,8 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
   c.pass = c.rigid_counts_agree && all;
   const int n_pass = static_cast<int>(passing.size());
   c.summary = std::to_string(n_pass) + " of " + std::to_string(p) + " lumped modes up to " +
-              fixed(c.band_max_hz, 0) + " Hz paired (weighted MAC >= " + fixed(o.mac_floor, 2) +
-              ", frequency within +/-" + fixed(100.0 * o.tolerance, 1) + " %); " +
+              io::format("%.0f", c.band_max_hz) + " Hz paired (weighted MAC >= " + io::format("%.2f", o.mac_floor) +
+              ", frequency within +/-" + io::format("%.1f", 100.0 * o.tolerance) + " %); " +
               std::to_string(c.unpaired_fe.size()) + " FE modes without a lumped partner";
   if (!c.rigid_counts_agree)
     c.summary += "; rigid-body modes differ: lumped " + std::to_string(c.lumped_rigid) + ", FE " + std::to_string(c.fe_rigid);

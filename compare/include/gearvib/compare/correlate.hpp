@@ -58,6 +58,28 @@ struct Correlation {
   std::string summary;             ///< one sentence
 };
 
+/// What pair_modes() needs: the floor and the cluster gap of CorrelationOptions.
+struct PairingOptions {
+  double mac_floor = 0.9;     ///< weighted MAC (or subspace MAC, in a cluster) a partner needs
+  double cluster_gap = 0.02;  ///< relative gap below which neighbouring modes of `a` form a cluster
+};
+
+/// Each flexible mode of one set and its partner in another, by shape alone.
+struct ModePairing {
+  std::vector<int> partner;  ///< per flexible mode of `a`: flexible-mode index in `b`, −1 when none
+  /// per flexible mode of `a`: the weighted MAC of the mode of `b` assigned to it, or in a cluster
+  /// the larger of that and the cluster's subspace MAC; also when it fell below the floor (then
+  /// `partner` is −1); 0 when none was assigned
+  std::vector<double> mac;
+};
+
+/// Pairs every flexible mode of `a` with one of `b` as correlate() pairs them (optimal
+/// assignment on 1 − weighted MAC, clusters of close modes of `a` compared as subspaces), with no
+/// band and no frequency criterion: a partner needs only the MAC floor. For matching the runs of
+/// one model against each other (a convergence ladder). Throws std::invalid_argument when the
+/// coordinate counts differ.
+ModePairing pair_modes(const ModeSet& a, const ModeSet& b, const Eigen::MatrixXd& w, const PairingOptions& options = {});
+
 /// Correlates `lumped` with `fe` using the weight `w` (the lumped mass matrix on the common
 /// coordinates, n × n) for the weighted MAC and the cross-orthogonality (both sets are scaled
 /// to wᵀ-unit length for it). Throws std::invalid_argument when the coordinate counts differ.
