@@ -21,6 +21,8 @@ else()
   endif()
 endif()
 set(GEARVIB_HAVE_FEM ${GEARVIB_HAVE_FEM} PARENT_SCOPE)
+# For the FE tests' main() (deal_II_exceptions): deal.II's headers, kept out of our public ones.
+set(GEARVIB_DEAL_II_INCLUDE_DIRS ${DEAL_II_INCLUDE_DIRS} PARENT_SCOPE)
 add_feature_info(fem GEARVIB_HAVE_FEM "3-D FE model (deal.II, Gmsh, CHOLMOD, Spectra): gearvib fem, gearvib mesh")
 if(NOT GEARVIB_HAVE_FEM)
   return()
