@@ -1,8 +1,13 @@
-# gearvib_add_test(NAME SOURCES... LIBS...): one GoogleTest executable, discovered by ctest.
+# gearvib_add_test(NAME [OWN_MAIN] SOURCES... LIBS...): one GoogleTest executable, discovered by
+# ctest; with OWN_MAIN its sources bring main() (the FE tests: fem/fem_test_main.cpp).
 function(gearvib_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "OWN_MAIN" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
+  if(ARG_OWN_MAIN)
+    target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest)
+  else()
+    target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
+  endif()
   target_compile_definitions(${name} PRIVATE
     GEARVIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     GEARVIB_BINARY_DIR="${PROJECT_BINARY_DIR}")

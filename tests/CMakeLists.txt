@@ -9,6 +9,7 @@ gearvib_add_test(lumped_tests
     lumped/fuzz_regression_test.cpp
     lumped/response_test.cpp
     lumped/plot_svg_test.cpp
+    lumped/system_test.cpp
   LIBS gearvib::lumped)
 # The stability suite's reference solves in 256-bit arithmetic (MPFR, Debian libmpfrc++-dev).
 if(GEARVIB_HAVE_MPFR)
@@ -20,7 +21,8 @@ else()
   message(WARNING "mpreal.h, libmpfr or libgmp not found: the stability suite is not built "
                   "(install libmpfrc++-dev)")
 endif()
-gearvib_add_test(compare_tests SOURCES compare/mac_test.cpp compare/assignment_test.cpp compare/subspace_test.cpp compare/correlate_test.cpp compare/richardson_test.cpp LIBS gearvib::compare)
+gearvib_add_test(core_tests SOURCES core/core_test.cpp LIBS gearvib::core)
+gearvib_add_test(compare_tests SOURCES compare/mac_test.cpp compare/assignment_test.cpp compare/subspace_test.cpp compare/correlate_test.cpp compare/pair_modes_test.cpp compare/richardson_test.cpp LIBS gearvib::compare)
 gearvib_add_test(cli_tests SOURCES apps/cli_test.cpp apps/hostile_input_test.cpp LIBS gearvib::lumped)
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/cli_timeouts.cmake")
 target_compile_definitions(cli_tests PRIVATE GEARVIB_EXECUTABLE="$<TARGET_FILE:gearvib>")
@@ -39,10 +41,15 @@ endif()
 
 # The FE model (deal.II + Gmsh), built only with it.
 if(GEARVIB_HAVE_FEM)
-  gearvib_add_test(fem_tests
-    SOURCES fem/fem_test_support.cpp fem/beam_test.cpp fem/springs_test.cpp fem/mesh_file_test.cpp
+  gearvib_add_test(fem_tests OWN_MAIN
+    SOURCES fem/fem_test_main.cpp fem/fem_test_support.cpp fem/beam_test.cpp fem/springs_test.cpp fem/mesh_file_test.cpp
             fem/fem_cli_test.cpp
     LIBS gearvib::fem)
   target_compile_definitions(fem_tests PRIVATE GEARVIB_EXECUTABLE="$<TARGET_FILE:gearvib>")
   add_dependencies(fem_tests gearvib gearvib-fem)
+  gearvib_add_test(studies_tests OWN_MAIN
+    SOURCES fem/fem_test_main.cpp fem/fem_test_support.cpp studies/studies_test.cpp
+    LIBS gearvib::studies)
+  target_include_directories(fem_tests SYSTEM PRIVATE ${GEARVIB_DEAL_II_INCLUDE_DIRS})
+  target_include_directories(studies_tests SYSTEM PRIVATE ${GEARVIB_DEAL_II_INCLUDE_DIRS})
 endif()

@@ -1,0 +1,16 @@
+# The studies that combine the models: the lumped-vs-FE comparison with its reasons, the
+# convergence ladder with its Richardson limits, and their reports. Each is a function with an
+# options struct and a result struct; the programs only parse, call and write. Built with the
+# FE model only (it needs gearvib::fem).
+add_library(gearvib_studies
+  src/mode_sets.cpp
+  src/health.cpp
+  src/diagnosis.cpp
+  src/comparison.cpp
+  src/compare_report.cpp
+  src/convergence.cpp
+  src/convergence_report.cpp)
+add_library(gearvib::studies ALIAS gearvib_studies)
+target_include_directories(gearvib_studies PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(gearvib_studies PUBLIC gearvib::fem gearvib::lumped gearvib::compare gearvib::core
+                      PRIVATE nlohmann_json::nlohmann_json)

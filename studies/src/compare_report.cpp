@@ -1,0 +1,272 @@
+#include "gearvib/studies/compare_report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "gearvib/core/format.hpp"
+#include "gearvib/core/output.hpp"
+#include "gearvib/core/table.hpp"
+#include "gearvib/core/text.hpp"
+#include "gearvib/lumped/plot_svg.hpp"
+#include "gearvib/studies/health.hpp"
+
+namespace gearvib::studies {
+
+namespace {
+
+using io::Table;
+
+std::string f(const char* format, double v) { return io::format(format, v); }
+
+Table settings_table(const Comparison& run) {
+  const fem::Solution& fe = run.fe;
+  std::string shafts;
+  for (const auto& s : run.scene.countershafts)
+    shafts += (shafts.empty() ? "" : ", ") + std::string(lumped::to_string(s.model)) +
+              (s.model == lumped::ShaftModel::timoshenko ? " (" + std::to_string(s.elements) + " el.)" : "");
+  Table t;
+  t.header = {"", "lumped model", "FE model"};
+  t.rows = {
+      {"coordinates solved", std::to_string(run.system.n_dofs()), std::to_string(fe.n_dofs) + " (" + std::to_string(fe.n_fe_dofs) + " FE, " + std::to_string(fe.n_constrained) + " tied to reference nodes)"},
+      {"discretisation", "rigid gear bodies; counter-shafts: " + (shafts.empty() ? std::string("none") : shafts),
+       "P" + std::to_string(fe.order) + " tetrahedra, " + std::to_string(fe.n_cells) + " cells, mesh " + run.mesh_name + ", coupling " + lumped::to_string(run.scene.fem.coupling_surface) +
+           " (rigid), shaft ends " + lumped::to_string(run.scene.fem.shaft_ends)},
+      {"solver", "dense symmetric (" + run.lumped.precision + ")", fe.solver + ", shift " + f("%.4g rad^2/s^2", fe.shift)},
+      {"rigid-body modes", std::to_string(run.lumped.n_rigid), std::to_string(fe.n_rigid) + " (structure: " + std::to_string(fe.expected_rigid) + ")"},
+      {"max relative residual", f("%.2e", run.lumped.max_residual), f("%.2e", fe.max_residual)},
+      {"|Phi^T M Phi - I|", f("%.2e", run.lumped.orthogonality_error), f("%.2e", fe.orthogonality)},
+      {"conditioning", f("%.3g", run.lumped.condition) + " (>= " + f("%.1f", run.lumped.min_digits) + " digits)", "-"},
+      {"modes", std::to_string(run.lumped.n_modes()), std::to_string(fe.n_modes())},
+      {"run time", f("%.4f s", run.lumped_seconds), f("%.2f s", run.fe_seconds)}};
+  std::string stages;
+  for (const auto& c : fe.costs) stages += (stages.empty() ? "" : ", ") + c.stage + " " + f("%.2f s", c.seconds);
+  t.rows.push_back({"FE stages", "-", stages + f(" (peak %.0f MB)", fe.costs.empty() ? 0.0 : fe.costs.back().peak_rss_mb)});
+  return t;
+}
+
+Table pairs_table(const Comparison& run) {
+  Table t;
+  t.header = {"lumped mode", "f lumped (Hz)", "FE mode", "f FE (Hz)", "delta f", "MAC", "weighted MAC", "XOR",
+              "cluster", "subspace MAC", "verdict", "why"};
+  const auto& c = run.correlation;
+  for (const auto& p : c.pairs) {
+    const int lumped_mode = p.lumped + run.lumped.n_rigid + 1, fe_mode = p.fe >= 0 ? p.fe + run.fe.n_rigid + 1 : 0;
+    t.rows.push_back({std::to_string(lumped_mode), f("%.2f", p.lumped_hz), p.fe >= 0 ? std::to_string(fe_mode) : "-",
+                      p.fe >= 0 ? f("%.2f", p.fe_hz) : "-", p.fe >= 0 ? f("%+.2f %%", 100.0 * p.delta) : "-",
+                      p.fe >= 0 ? f("%.3f", p.mac) : "-", p.fe >= 0 ? f("%.3f", p.weighted_mac) : "-",
+                      p.fe >= 0 ? f("%+.3f", p.cross_orthogonality) : "-",
+                      p.cluster >= 0 ? std::to_string(p.cluster + 1) : "", p.cluster >= 0 ? f("%.3f", p.subspace_mac) : "",
+                      p.pass ? "pass" : "FAIL", p.reason});
+    t.highlight.push_back(!p.pass);
+  }
+  return t;
+}
+
+Table unpaired_table(const Comparison& run) {
+  Table t;
+  t.header = {"FE mode", "f FE (Hz)", "what it is"};
+  for (std::size_t k = 0; k < run.correlation.unpaired_fe.size(); ++k) {
+    const int j = run.correlation.unpaired_fe[k];
+    t.rows.push_back({std::to_string(j + run.fe.n_rigid + 1), f("%.2f", run.fe.frequencies_hz(run.fe.n_rigid + j)),
+                      run.unpaired_why[k]});
+  }
+  return t;
+}
+
+Table comac_table(const Comparison& run) {
+  Table t;
+  t.header = {"coordinate", "COMAC"};
+  for (std::size_t r = 0; r < run.fe.coordinates.size(); ++r)
+    t.rows.push_back({run.fe.coordinates[r].label, f("%.3f", run.correlation.comac(static_cast<Eigen::Index>(r)))});
+  return t;
+}
+
+std::string matrix_csv(const Eigen::MatrixXd& m, int row_offset, int col_offset) {
+  std::ostringstream s;
+  s << "lumped_mode\\fe_mode";
+  for (int j = 0; j < m.cols(); ++j) s << "," << j + col_offset;
+  s << "\n";
+  for (int i = 0; i < m.rows(); ++i) {
+    s << i + row_offset;
+    for (int j = 0; j < m.cols(); ++j) s << "," << f("%.6g", m(i, j));
+    s << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace
+
+std::vector<std::string> health_warnings(const Comparison& run) {
+  std::vector<std::string> w = lumped_health_warnings(run.lumped, run.lumped_options);
+  for (auto& line : fe_health_warnings(run.fe)) w.push_back(std::move(line));
+  if (!run.correlation.rigid_counts_agree)
+    w.push_back("rigid-body modes: lumped " + std::to_string(run.lumped.n_rigid) + ", FE " + std::to_string(run.fe.n_rigid));
+  return w;
+}
+
+std::string correlation_table(const Comparison& run) {
+  std::ostringstream s;
+  s << run.scene_path << ": lumped (" << run.system.n_dofs() << " coordinates, " << f("%.3f s", run.lumped_seconds)
+    << ") against FE (P" << run.fe.order << ", " << run.fe.n_dofs << " coordinates, " << f("%.1f s", run.fe_seconds) << ")\n";
+  s << " mode  lumped Hz      FE Hz  delta f     wMAC  verdict\n";
+  for (const auto& p : run.correlation.pairs) {
+    char line[256];
+    if (p.fe >= 0)
+      std::snprintf(line, sizeof line, "%5d %10.2f %10.2f %+7.2f %% %7.3f  %s", p.lumped + run.lumped.n_rigid + 1,
+                    p.lumped_hz, p.fe_hz, 100.0 * p.delta, p.weighted_mac, p.pass ? "pass" : "FAIL");
+    else
+      std::snprintf(line, sizeof line, "%5d %10.2f %10s %9s %7s  FAIL", p.lumped + run.lumped.n_rigid + 1, p.lumped_hz, "-", "-", "-");
+    s << line;
+    if (!p.pass) s << "  (" << p.reason << ")";
+    s << "\n";
+  }
+  for (std::size_t k = 0; k < run.correlation.unpaired_fe.size(); ++k) {
+    const int j = run.correlation.unpaired_fe[k];
+    s << "FE mode " << j + run.fe.n_rigid + 1 << " at " << f("%.2f Hz", run.fe.frequencies_hz(run.fe.n_rigid + j))
+      << " has no lumped partner: " << run.unpaired_why[k] << "\n";
+  }
+  for (const auto& w : health_warnings(run)) s << "warning: " << w << "\n";
+  return s.str();
+}
+
+std::string correlation_json(const Comparison& run) {
+  const auto& c = run.correlation;
+  nlohmann::ordered_json j;
+  j["scene"] = run.scene_path;
+  j["pass"] = c.pass;
+  j["summary"] = c.summary;
+  j["mac_floor"] = run.options.mac_floor;
+  j["tolerance"] = run.options.tolerance;
+  j["band_max_hz"] = c.band_max_hz;
+  j["lumped"] = {{"coordinates", run.system.n_dofs()}, {"rigid_body_modes", run.lumped.n_rigid},
+                 {"max_residual", run.lumped.max_residual}, {"orthogonality_error", run.lumped.orthogonality_error},
+                 {"min_digits", run.lumped.min_digits}, {"seconds", run.lumped_seconds}};
+  auto stages = nlohmann::ordered_json::array();
+  for (const auto& s : run.fe.costs) stages.push_back({{"stage", s.stage}, {"seconds", s.seconds}, {"peak_rss_mb", s.peak_rss_mb}});
+  j["fe"] = {{"element_order", run.fe.order}, {"cells", run.fe.n_cells}, {"dofs", run.fe.n_dofs}, {"fe_dofs", run.fe.n_fe_dofs},
+             {"mesh", run.mesh_name}, {"coupling_surface", lumped::to_string(run.scene.fem.coupling_surface)},
+             {"shaft_ends", lumped::to_string(run.scene.fem.shaft_ends)},
+             {"solver", run.fe.solver}, {"shift_rad2_per_s2", run.fe.shift}, {"rigid_body_modes", run.fe.n_rigid},
+             {"max_residual", run.fe.max_residual}, {"orthogonality_error", run.fe.orthogonality},
+             {"status", gearvib::to_string(run.fe.status)}, {"seconds", run.fe_seconds}, {"stages", stages}};
+  auto pairs = nlohmann::ordered_json::array();
+  for (const auto& p : c.pairs)
+    pairs.push_back({{"lumped_mode", p.lumped + run.lumped.n_rigid + 1}, {"lumped_hz", p.lumped_hz},
+                     {"fe_mode", p.fe >= 0 ? p.fe + run.fe.n_rigid + 1 : 0}, {"fe_hz", p.fe_hz}, {"delta", p.delta},
+                     {"mac", p.mac}, {"weighted_mac", p.weighted_mac}, {"cross_orthogonality", p.cross_orthogonality},
+                     {"cluster", p.cluster + 1}, {"subspace_mac", p.subspace_mac}, {"pass", p.pass}, {"reason", p.reason}});
+  j["pairs"] = pairs;
+  auto unpaired = nlohmann::ordered_json::array();
+  for (std::size_t k = 0; k < c.unpaired_fe.size(); ++k)
+    unpaired.push_back({{"fe_mode", c.unpaired_fe[k] + run.fe.n_rigid + 1},
+                        {"fe_hz", run.fe.frequencies_hz(run.fe.n_rigid + c.unpaired_fe[k])}, {"why", run.unpaired_why[k]}});
+  j["unpaired_fe"] = unpaired;
+  auto comac = nlohmann::ordered_json::object();
+  for (std::size_t r = 0; r < run.fe.coordinates.size(); ++r) comac[run.fe.coordinates[r].label] = c.comac(static_cast<Eigen::Index>(r));
+  j["comac"] = comac;
+  j["warnings"] = health_warnings(run);
+  return j.dump(1) + "\n";
+}
+
+std::vector<std::string> compare_report_files() {
+  return {"report.html", "report.md", "correlation.json", "pairs.csv", "unpaired.csv", "comac.csv",
+          "mac.csv", "weighted_mac.csv", "mac.svg", "delta_f.svg", "comac.svg"};
+}
+
+void write_compare_report(const Comparison& run, const std::string& dir) {
+  namespace fs = std::filesystem;
+  const auto& c = run.correlation;
+  const auto path = [&](const char* name) { return (fs::path(dir) / name).string(); };
+  const std::vector<std::string> inputs{run.scene_path};
+  const Table settings = settings_table(run), pairs = pairs_table(run), unpaired = unpaired_table(run), comac = comac_table(run);
+
+  // Plots: weighted MAC of lumped modes in the band against the FE flexible modes; Δf per pair; COMAC.
+  const int rows = std::min<int>(static_cast<int>(c.pairs.size()), 100);
+  const int cols = std::min<int>(static_cast<int>(c.weighted_mac.cols()), 100);
+  std::string mac_svg, delta_svg, comac_svg;
+  if (rows > 0 && cols > 0) {
+    Eigen::VectorXd x(cols), y(rows);
+    Eigen::MatrixXd values(rows, cols);
+    for (int j = 0; j < cols; ++j) x(j) = j + run.fe.n_rigid + 1;
+    for (int i = 0; i < rows; ++i) {
+      y(i) = c.pairs[static_cast<std::size_t>(i)].lumped + run.lumped.n_rigid + 1;
+      for (int j = 0; j < cols; ++j) values(i, j) = c.weighted_mac(c.pairs[static_cast<std::size_t>(i)].lumped, j);
+    }
+    mac_svg = io::heat_map_svg("Weighted MAC, lumped modes against FE modes", "FE mode", "lumped mode", "MAC", x, y, values);
+    std::vector<std::string> labels;
+    std::vector<bool> failed;
+    Eigen::VectorXd delta(static_cast<Eigen::Index>(c.pairs.size()));
+    for (std::size_t k = 0; k < c.pairs.size(); ++k) {
+      const auto& p = c.pairs[k];
+      labels.push_back(std::to_string(p.lumped + run.lumped.n_rigid + 1) + " (" + f("%.0f", p.lumped_hz) + " Hz)");
+      delta(static_cast<Eigen::Index>(k)) = p.fe >= 0 ? 100.0 * p.delta : NAN;
+      failed.push_back(!p.pass);
+    }
+    delta_svg = io::bar_chart_svg("Frequency difference (lumped - FE) / FE per lumped mode (red: fails)", "delta f (%)",
+                                  labels, delta, {100.0 * run.options.tolerance, -100.0 * run.options.tolerance}, failed);
+  }
+  {
+    std::vector<std::string> labels;
+    for (const auto& co : run.fe.coordinates) labels.push_back(co.label);
+    std::vector<bool> low;
+    for (Eigen::Index r = 0; r < c.comac.size(); ++r) low.push_back(c.comac(r) < 0.8);
+    comac_svg = io::bar_chart_svg("COMAC per lumped coordinate over the passing pairs (red: below 0.8)", "COMAC",
+                                  labels, c.comac, {0.8}, low);
+  }
+  io::write_output(path("mac.svg"), mac_svg, inputs);
+  io::write_output(path("delta_f.svg"), delta_svg, inputs);
+  io::write_output(path("comac.svg"), comac_svg, inputs);
+  io::write_output(path("pairs.csv"), pairs.csv(), inputs);
+  io::write_output(path("unpaired.csv"), unpaired.csv(), inputs);
+  io::write_output(path("comac.csv"), comac.csv(), inputs);
+  io::write_output(path("mac.csv"), matrix_csv(c.mac, run.lumped.n_rigid + 1, run.fe.n_rigid + 1), inputs);
+  io::write_output(path("weighted_mac.csv"), matrix_csv(c.weighted_mac, run.lumped.n_rigid + 1, run.fe.n_rigid + 1), inputs);
+  io::write_output(path("correlation.json"), correlation_json(run), inputs);
+
+  const std::string title = "gearvib compare: " + (run.scene.title.empty() ? run.scene_path : run.scene.title);
+  const std::string verdict = std::string(c.pass ? "PASS" : "FAIL") + ": " + c.summary;
+  const auto warnings = health_warnings(run);
+  std::ostringstream md;
+  md << "# " << title << "\n\n**" << verdict << "**\n\nScene: `" << run.scene_path << "`. Criteria: weighted MAC >= "
+     << run.options.mac_floor << " (mass-weighted with the lumped masses and inertias), |f_lumped - f_FE| / f_FE <= "
+     << 100.0 * run.options.tolerance << " %, for every lumped flexible mode up to " << f("%.0f Hz", c.band_max_hz)
+     << "; close modes (within " << f("%g", 100.0 * run.options.cluster_gap) << " %) are compared as subspaces (principal angles).\n\n";
+  md << "## Models\n\n" << settings.markdown() << "\n";
+  md << "## Numerical health\n\n";
+  if (warnings.empty()) md << "All residuals, orthogonality errors and rigid-body counts are within tolerance.\n\n";
+  for (const auto& w : warnings) md << "- warning: " << w << "\n";
+  md << "\n## Paired modes\n\n" << pairs.markdown() << "\n(`pairs.csv`)\n\n";
+  md << "## FE modes without a lumped partner\n\n" << (unpaired.rows.empty() ? "None in the band.\n" : unpaired.markdown()) << "\n";
+  md << "## Weighted MAC\n\n![MAC](mac.svg)\n\n(`weighted_mac.csv`, plain MAC in `mac.csv`)\n\n";
+  md << "## Frequency difference\n\n![delta f](delta_f.svg)\n\n";
+  md << "## COMAC\n\n![COMAC](comac.svg)\n\n" << comac.markdown() << "\n(`comac.csv`; everything in `correlation.json`)\n";
+  io::write_output(path("report.md"), md.str(), inputs);
+
+  std::ostringstream html;
+  html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << io::xml_escape(title) << "</title>\n<style>\n"
+       << "body{font-family:sans-serif;margin:2em auto;max-width:1200px;color:#222}table{border-collapse:collapse;margin:1em 0;font-size:13px}"
+       << "td,th{border:1px solid #ccc;padding:3px 7px;text-align:left;vertical-align:top}th{background:#eee}tr.bad td{background:#fde0e0}"
+       << ".verdict{font-size:20px;font-weight:bold;padding:.5em;border-radius:4px}.pass{background:#dff3df}.fail{background:#fde0e0}"
+       << "svg{max-width:100%;height:auto;border:1px solid #eee}\n</style></head><body>\n";
+  html << "<h1>" << io::xml_escape(title) << "</h1>\n<p class=\"verdict " << (c.pass ? "pass" : "fail") << "\">" << io::xml_escape(verdict) << "</p>\n";
+  html << "<p>Scene <code>" << io::xml_escape(run.scene_path) << "</code>. Criteria: weighted MAC &ge; " << run.options.mac_floor
+       << " (mass-weighted with the lumped masses and inertias), |f<sub>lumped</sub> &minus; f<sub>FE</sub>| / f<sub>FE</sub> &le; "
+       << 100.0 * run.options.tolerance << " %, every lumped flexible mode up to " << f("%.0f Hz", c.band_max_hz)
+       << "; close modes (within " << f("%g", 100.0 * run.options.cluster_gap) << " %) compared as subspaces.</p>\n";
+  html << "<h2>Models</h2>\n" << settings.html();
+  html << "<h2>Numerical health</h2>\n";
+  if (warnings.empty()) html << "<p>All residuals, orthogonality errors and rigid-body counts are within tolerance.</p>\n";
+  for (const auto& w : warnings) html << "<p class=\"verdict fail\">warning: " << io::xml_escape(w) << "</p>\n";
+  html << "<h2>Paired modes</h2>\n" << pairs.html() << "<p>Data: <a href=\"pairs.csv\">pairs.csv</a>, <a href=\"correlation.json\">correlation.json</a></p>\n";
+  html << "<h2>FE modes without a lumped partner</h2>\n" << (unpaired.rows.empty() ? "<p>None in the band.</p>\n" : unpaired.html());
+  html << "<h2>Weighted MAC</h2>\n" << mac_svg << "<p>Data: <a href=\"weighted_mac.csv\">weighted_mac.csv</a>, <a href=\"mac.csv\">mac.csv</a></p>\n";
+  html << "<h2>Frequency difference</h2>\n" << delta_svg;
+  html << "<h2>COMAC</h2>\n" << comac_svg << "<p>Data: <a href=\"comac.csv\">comac.csv</a></p>\n</body></html>\n";
+  io::write_output(path("report.html"), html.str(), inputs);
+}
+
+}  // namespace gearvib::studies

@@ -1,0 +1,70 @@
+#include "gearvib/studies/diagnosis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "gearvib/core/error.hpp"
+#include "gearvib/core/format.hpp"
+
+namespace gearvib::studies {
+
+void DiagnosisOptions::validate() const {
+  const auto share = [](double v, const char* field) {
+    io::require(v >= 0.0 && v <= 1.0, "DiagnosisOptions", field, io::format_number(v), "must lie in [0, 1]");
+  };
+  share(energy_share, "energy_share");
+  share(rigidity, "rigidity");
+  share(shaft_share, "shaft_share");
+}
+
+std::string explain_fe_mode(const fem::Solution& fe, int mode, const DiagnosisOptions& o) {
+  // The body holding most of the kinetic energy, and whether it moves rigidly.
+  int top = 0;
+  fe.group_energy.col(mode).maxCoeff(&top);
+  const std::string& name = fe.group_names[static_cast<std::size_t>(top)];
+  const double share = fe.group_energy(top, mode);
+  // The least rigid gear body among those that carry a fair share of the energy.
+  int soft = -1;
+  double rigidity = 1.0;
+  for (int r = 0; r < fe.body_rigidity.rows(); ++r) {
+    const int g = fe.reference_group[static_cast<std::size_t>(r)];
+    if (fe.group_energy(g, mode) < o.energy_share) continue;
+    if (fe.body_rigidity(r, mode) < rigidity) rigidity = fe.body_rigidity(r, mode), soft = g;
+  }
+  if (soft >= 0 && rigidity < o.rigidity)
+    return fe.group_names[static_cast<std::size_t>(soft)] + " deforms: only " + io::percent(rigidity) +
+           " of its kinetic energy is rigid-body motion (a hub, web or disc mode the rigid gear body cannot have)";
+  if (name.rfind("countershaft", 0) == 0 && share > o.shaft_share)
+    return name + " holds " + io::percent(share) +
+           " of the kinetic energy: shaft bending and inertia that the two-node lumping does not represent";
+  return name + " holds " + io::percent(share) +
+         " of the kinetic energy and moves nearly rigidly: the FE shaft, hub or bearing-seat stiffness differs from the lumped springs";
+}
+
+std::string where_shapes_differ(const Eigen::VectorXd& lumped, const Eigen::VectorXd& fe, const Eigen::MatrixXd& w,
+                                const std::vector<lumped::Coordinate>& labels) {
+  Eigen::VectorXd a = lumped / std::sqrt(lumped.dot(w * lumped));
+  Eigen::VectorXd b = fe / std::sqrt(std::max(fe.dot(w * fe), 1e-300));
+  if (a.dot(w * b) < 0.0) b = -b;
+  const Eigen::VectorXd d = a - b;
+  std::map<std::string, std::pair<double, double>> share;  // body → (translations, rotations)
+  double total = 0.0;
+  for (int r = 0; r < d.size(); ++r) {
+    const std::string& label = labels[static_cast<std::size_t>(r)].label;
+    const auto dot = label.find('.');
+    const double e = w(r, r) * d(r) * d(r);
+    total += e;
+    auto& s = share[label.substr(0, dot)];
+    (label.find(".theta_") != std::string::npos ? s.second : s.first) += e;
+  }
+  std::string best;
+  double best_share = -1.0;
+  bool rotations = false;
+  for (const auto& [body, e] : share)
+    if (e.first + e.second > best_share) best = body, best_share = e.first + e.second, rotations = e.second > e.first;
+  return "the shapes differ most at " + best + " (" + io::percent(total > 0 ? best_share / total : 0.0) +
+         " of the difference, in its " + (rotations ? "rotations" : "translations") + ")";
+}
+
+}  // namespace gearvib::studies

@@ -1,0 +1,159 @@
+// The studies as library functions on cheap inputs: a convergence ladder on a free beam, a
+// comparison whose failure has a known reason, the diagnosis helpers and the options' checks.
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "../fem/fem_test_support.hpp"
+#include "gearvib/core/error.hpp"
+#include "gearvib/core/format.hpp"
+#include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/studies/compare_report.hpp"
+#include "gearvib/studies/comparison.hpp"
+#include "gearvib/studies/convergence.hpp"
+#include "gearvib/studies/convergence_report.hpp"
+#include "gearvib/studies/diagnosis.hpp"
+
+namespace gearvib::test {
+namespace {
+
+constexpr double kLength = 0.5, kRadius = 0.025;  // L/d = 10
+
+studies::Ladder beam_ladder() {
+  studies::Ladder ladder;
+  ladder.source = "free beam";
+  // Facets per circle as the beam tests use them (coarser sizes would saturate on the curvature).
+  ladder.problem = [](int order, double h) {
+    return free_problem(cylinder_mesh(kLength, kRadius, h, h > 1.5 * kRadius ? 12 : 18), order, 900.0);
+  };
+  return ladder;  // no fitted coordinates: modes matched by order
+}
+
+TEST(ConvergenceStudy, TwoSizeLadderOnAFreeBeamApproachesTimoshenkoAndTakesTheFinestRunAsLimit) {
+  studies::ConvergenceOptions o;
+  o.sizes = {2.0 * kRadius, kRadius};
+  o.orders = {2};
+  o.modes = 2;
+  o.warm_up = false;
+  const studies::Convergence c = studies::converge(beam_ladder(), o);
+  ASSERT_EQ(c.status, Status::success) << c.message;
+  ASSERT_EQ(c.runs.size(), 2u);
+  EXPECT_FALSE(c.extrapolated);  // two sizes: no Richardson
+  EXPECT_FALSE(c.matched_by_shape);
+  EXPECT_FALSE(c.lumped.has_value());
+  EXPECT_EQ(c.modes, 2);
+  EXPECT_GT(c.runs[0].h_rep, c.runs[1].h_rep);
+  EXPECT_LT(c.runs[0].dofs, c.runs[1].dofs);
+  const double beam = timoshenko_bending_hz(kLength, kRadius, steel(), /*clamped=*/false)(0);
+  for (int i = 0; i < 2; ++i) {  // the first bending pair (x-y and x-z)
+    EXPECT_EQ(c.limits[static_cast<std::size_t>(i)].limit, c.runs[1].frequency_hz(i));
+    EXPECT_EQ(c.limit_notes[static_cast<std::size_t>(i)], "finest run");
+    EXPECT_LT(std::abs(c.limits[static_cast<std::size_t>(i)].limit - beam) / beam, 0.01);
+    // The coarse run is further from the beam, and its error is what the table reports.
+    const double coarse = c.runs[0].frequency_hz(i);
+    EXPECT_GT(std::abs(coarse - beam), std::abs(c.limits[static_cast<std::size_t>(i)].limit - beam));
+    EXPECT_NEAR(c.relative_error(coarse, i), (coarse - c.limits[static_cast<std::size_t>(i)].limit) / c.limits[static_cast<std::size_t>(i)].limit, 1e-15);
+  }
+  const std::string md = studies::convergence_markdown(c);
+  EXPECT_NE(md.find("matched by their order"), std::string::npos) << md;
+  EXPECT_NE(md.find("| FE P2 | 0.05 |"), std::string::npos) << md;
+  const std::string csv = studies::convergence_csv(c);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * 2) << csv;  // header + runs × modes
+}
+
+TEST(ConvergenceStudy, OptionsNameTheFieldTheyRefuse) {
+  studies::ConvergenceOptions o;
+  o.orders = {3};
+  try {
+    o.validate();
+    FAIL();
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(e.key_path(), "ConvergenceOptions::orders");
+    EXPECT_EQ(std::string(e.what()), "ConvergenceOptions::orders = 3: an element order is 1 or 2");
+  }
+  o = {};
+  o.sizes = {0.01, -1.0};
+  EXPECT_THROW(o.validate(), io::InputError);
+  o = {};
+  o.fe.residual_tolerance = 0.0;
+  try {
+    o.validate();
+    FAIL();
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(e.key_path(), "SolveOptions::residual_tolerance");
+  }
+}
+
+/// A very stiff helical pair (the FE model is the lumped one); `gear_modulus` changes only the
+/// FE gear (the lumped gear body is rigid whatever its material).
+lumped::Scene pair_scene(double gear_modulus) {
+  return io::parse_scene(
+      "[material]\nyoungs_modulus = 2.06e15\npoisson_ratio = 0.3\ndensity = 7850.0\n"
+      "[engine]\ninertia = 0.05\ntorsional_stiffness = 2.0e3\n[load]\ninertia = 0.2\ntorsional_stiffness = 2.0e3\n"
+      "[fem]\norder = 1\nelement_size = 0.012\ncurvature_elements = 24\nmodes = 14\n"
+      "[[mesh]]\nrotation = \"cw\"\npressure_angle = 20.0\nhelix_angle = 15.0\nstiffness = 4.0e8\n"
+      "  [mesh.pinion]\n  teeth = 30\n  pitch_radius = 0.045\n  face_width = 0.02\n"
+      "  bearing = { x = 1.0e8, y = 5.0e8, z = 3.0e8, tilt = [2.0e5, 3.0e5] }\n"
+      "  [mesh.gear]\n  teeth = 45\n  pitch_radius = 0.0675\n  face_width = 0.02\n  bore_radius = 0.015\n"
+      "  material = { youngs_modulus = " + io::format_number(gear_modulus) + ", poisson_ratio = 0.3, density = 7850.0 }\n"
+      "  bearing = { x = 2.0e8, y = 4.0e8, z = 6.0e8, tilt = [5.0e5, 1.0e5] }\n",
+      "pair.toml");
+}
+
+TEST(ComparisonStudy, ASoftFeGearFailsAndTheReasonNamesTheGearBody) {
+  studies::ComparisonOptions o;
+  const studies::Comparison stiff = studies::compare_models(pair_scene(2.06e15), "pair.toml", o);
+  ASSERT_TRUE(stiff.complete()) << stiff.fe.message;
+  EXPECT_TRUE(stiff.correlation.pass) << stiff.correlation.summary;
+  EXPECT_EQ(stiff.correlation.pairs.size(), 13u);
+
+  const studies::Comparison soft = studies::compare_models(pair_scene(2.06e9), "pair.toml", o);
+  ASSERT_TRUE(soft.complete()) << soft.fe.message;
+  EXPECT_FALSE(soft.correlation.pass);
+  // The lumped model is the same: the failure is all on the FE side, in the soft gear (gear1).
+  EXPECT_EQ(soft.lumped.frequencies_hz, stiff.lumped.frequencies_hz);
+  int failed = 0, gear_named = 0;
+  for (const auto& p : soft.correlation.pairs) {
+    if (p.pass) continue;
+    ++failed;
+    EXPECT_FALSE(p.reason.empty());
+    if (p.reason.find("gear_1") != std::string::npos || p.reason.find("gear1") != std::string::npos) ++gear_named;
+  }
+  EXPECT_GT(failed, 0);
+  EXPECT_GT(gear_named, 0) << studies::correlation_table(soft);
+  const std::string json = studies::correlation_json(soft);
+  EXPECT_NE(json.find("\"pass\": false"), std::string::npos);
+}
+
+TEST(ComparisonStudy, OptionsNameTheFieldTheyRefuse) {
+  studies::ComparisonOptions o;
+  o.correlation.mac_floor = 1.5;
+  try {
+    o.validate();
+    FAIL();
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "CorrelationOptions::mac_floor = 1.5: must lie in [0, 1]");
+  }
+  o = {};
+  o.diagnosis.rigidity = -0.1;
+  EXPECT_THROW(o.validate(), io::InputError);
+}
+
+TEST(Diagnosis, WhereShapesDifferNamesTheBodyAndWhetherRotationsCarryIt) {
+  const std::vector<lumped::Coordinate> labels{{"pinion1.u_y", lumped::Family::transverse},
+                                               {"pinion1.theta_y", lumped::Family::tilt},
+                                               {"gear1.u_y", lumped::Family::transverse},
+                                               {"gear1.theta_y", lumped::Family::tilt}};
+  const Eigen::MatrixXd w = Eigen::Vector4d(1.0, 0.01, 2.0, 0.02).asDiagonal();
+  Eigen::VectorXd lumped(4), fe(4);
+  lumped << 1.0, 0.0, 0.5, 1.0;
+  fe << 1.0, 0.0, 0.5, 3.0;  // only gear1's tilt differs before normalisation
+  // By hand: |l|²_w = 1.52, |f|²_w = 1.68; d = l/√1.52 − f/√1.68 holds w-weighted 0.00157 at
+  // pinion1.u_y, 0.00078 at gear1.u_y and 0.0452 at gear1.theta_y: gear1 has 96.7 %, in rotations.
+  const std::string s = studies::where_shapes_differ(lumped, -fe, w, labels);  // a sign flip does not matter
+  EXPECT_EQ(s, "the shapes differ most at gear1 (97 % of the difference, in its rotations)");
+}
+
+}  // namespace
+}  // namespace gearvib::test
