@@ -7,6 +7,7 @@
 #include <Eigen/QR>
 
 #include "gearvib/lumped/scene.hpp"
+#include "gearvib/core/error.hpp"
 #include "gearvib/core/format.hpp"
 
 namespace gearvib::lumped {
@@ -81,7 +82,17 @@ Attempt attempt(const Eigen::MatrixXd& K, const Eigen::VectorXd& m, int expected
 
 }  // namespace
 
+void ModalOptions::validate() const {
+  io::require(fallback_digits >= 0.0 && fallback_digits <= 20.0, "ModalOptions", "fallback_digits",
+              format_number(fallback_digits), "must lie in [0, 20]");
+  io::require(min_digits >= 0.0 && min_digits <= 20.0, "ModalOptions", "min_digits", format_number(min_digits),
+              "must lie in [0, 20]");
+  io::require(accuracy_tolerance > 0.0, "ModalOptions", "accuracy_tolerance", format_number(accuracy_tolerance),
+              "must be > 0");
+}
+
 ModalResult solve_modes(const System& system, const ModalOptions& options) {
+  options.validate();
   ModalResult result;
   const int n = system.n_dofs();
   const Eigen::MatrixXd& K = system.stiffness;

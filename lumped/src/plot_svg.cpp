@@ -20,11 +20,7 @@ const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#94
 
 std::string escape(const std::string& text) { return xml_escape(text); }
 
-std::string number(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
+std::string number(double v) { return format("%.4g", v); }
 
 /// About `count` round tick values spanning [lo, hi].
 std::vector<double> ticks(double lo, double hi, int count) {

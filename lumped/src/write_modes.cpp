@@ -15,18 +15,6 @@ namespace {
 constexpr const char* kFamilyColumn[4] = {"u_x", "u_y,u_z", "theta_x", "theta_y,theta_z"};
 constexpr const char* kFamilyKey[4] = {"u_x", "u_y_u_z", "theta_x", "theta_y_theta_z"};
 
-std::string fixed(double value, int digits) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", digits, value);
-  return buffer;
-}
-
-std::string scientific(double value) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.1e", value);
-  return buffer;
-}
-
 }  // namespace
 
 std::string modes_table(const ModesReport& r) {
@@ -40,11 +28,11 @@ std::string modes_table(const ModesReport& r) {
     out << " (" << r.n_rigid_shafts << " quasi-rigid counter-shaft" << (r.n_rigid_shafts > 1 ? "s" : "") << ")";
   out << ", " << modes.n_rigid << " rigid-body modes, " << (modes.n_modes() - modes.n_rigid)
       << " flexible\n";
-  out << "max relative residual " << scientific(modes.max_residual) << ", |Phi^T M Phi - I| "
-      << scientific(modes.orthogonality_error) << ", status " << gearvib::to_string(modes.status)
+  out << "max relative residual " << format("%.1e", modes.max_residual) << ", |Phi^T M Phi - I| "
+      << format("%.1e", modes.orthogonality_error) << ", status " << gearvib::to_string(modes.status)
       << "\n";
-  out << modes.precision << " precision, omega^2 range " << scientific(modes.condition)
-      << ", frequencies keep >= " << fixed(modes.min_digits, 1) << " significant digits\n\n";
+  out << modes.precision << " precision, omega^2 range " << format("%.1e", modes.condition)
+      << ", frequencies keep >= " << format("%.1f", modes.min_digits) << " significant digits\n\n";
   char line[512];
   std::snprintf(line, sizeof line, "%5s %12s  %-10s  %-14s %-14s %-14s %-16s %s\n", "mode", "f (Hz)",
                 "family", kFamilyColumn[0], kFamilyColumn[1], kFamilyColumn[2], kFamilyColumn[3],
@@ -52,7 +40,7 @@ std::string modes_table(const ModesReport& r) {
   out << line;
   for (int m = 0; m < modes.n_modes(); ++m) {
     const auto& c = classes[m];
-    const std::string f = c.rigid ? "0 (rigid)" : fixed(modes.frequencies_hz(m), 2);
+    const std::string f = c.rigid ? "0 (rigid)" : format("%.2f", modes.frequencies_hz(m));
     std::snprintf(line, sizeof line, "%5d %12s  %-10s  %-14s %-14s %-14s %-16s %s", m + 1, f.c_str(),
                   c.dominant_name(), lumped::format_locations(c.locations[0]).c_str(),
                   lumped::format_locations(c.locations[1]).c_str(),
@@ -133,7 +121,7 @@ std::string modes_csv(const ModesReport& r) {
   for (int m = 0; m < modes.n_modes(); ++m) {
     const auto& c = classes[m];
     out << m + 1 << ',' << format_number(modes.frequencies_hz(m)) << ','
-        << fixed(modes.digits(m), 1) << ',' << (c.rigid ? "true" : "false") << ',' << c.dominant_name();
+        << format("%.1f", modes.digits(m)) << ',' << (c.rigid ? "true" : "false") << ',' << c.dominant_name();
     for (double s : c.energy_share) out << ',' << format_number(s);
     for (const auto& l : c.locations) out << ',' << csv_quote(lumped::format_locations(l));
     out << ',' << csv_quote(lumped::format_mesh_energy(c));

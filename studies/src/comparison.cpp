@@ -26,6 +26,7 @@ void ComparisonOptions::validate() const {
               io::format_number(c.cluster_gap), "must lie in [0, 1)");
   io::require(c.band_max_hz >= 0.0, "CorrelationOptions", "band_max_hz", io::format_number(c.band_max_hz),
               "must be >= 0 Hz (0: what the FE modes cover)");
+  lumped.validate();
   fe.validate();
   diagnosis.validate();
 }

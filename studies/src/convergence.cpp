@@ -120,6 +120,7 @@ void ConvergenceOptions::validate() const {
   io::require(pairing.mac_floor >= 0.0 && pairing.mac_floor <= 1.0, "PairingOptions", "mac_floor",
               io::format_number(pairing.mac_floor), "must lie in [0, 1]");
   fe.validate();
+  lumped.validate();
 }
 
 double ConvergenceRun::frequency_hz(int i) const {

@@ -9,6 +9,7 @@
 
 #include "gearvib/core/format.hpp"
 #include "gearvib/core/output.hpp"
+#include "gearvib/core/table.hpp"
 #include "gearvib/lumped/plot_svg.hpp"
 
 namespace gearvib::studies {
@@ -51,25 +52,25 @@ io::PlotOptions log_log() {
 }  // namespace
 
 std::string convergence_csv(const Convergence& c) {
-  std::ostringstream csv;
-  csv << "model,order,element_size_m,representative_size_m,cells,coordinates,seconds,peak_rss_mb,mode,frequency_hz,"
-         "weighted_mac,limit_hz,relative_error\n";
+  io::Table t;
+  t.header = {"model", "order", "element_size_m", "representative_size_m", "cells", "coordinates", "seconds", "peak_rss_mb",
+              "mode", "frequency_hz", "weighted_mac", "limit_hz", "relative_error"};
   for (const ConvergenceRun& r : c.runs)
     for (int i = 0; i < c.modes; ++i) {
       const double f = r.frequency_hz(i);
-      csv << "fem," << r.order << "," << g(r.h) << "," << g(r.h_rep) << "," << r.cells << "," << r.dofs << "," << g(r.seconds)
-          << "," << g(r.peak_mb) << "," << i + 1 << "," << g(f) << "," << g(r.match_mac[static_cast<std::size_t>(i)]) << ","
-          << g(c.limits[static_cast<std::size_t>(i)].limit) << "," << g(c.relative_error(f, i)) << "\n";
+      t.rows.push_back({"fem", std::to_string(r.order), g(r.h), g(r.h_rep), std::to_string(r.cells), std::to_string(r.dofs),
+                        g(r.seconds), g(r.peak_mb), std::to_string(i + 1), g(f), g(r.match_mac[static_cast<std::size_t>(i)]),
+                        g(c.limits[static_cast<std::size_t>(i)].limit), g(c.relative_error(f, i))});
     }
   if (c.lumped)
     for (int i = 0; i < c.modes; ++i) {
       const double lh = c.lumped->hz[static_cast<std::size_t>(i)];
       if (std::isnan(lh)) continue;
-      csv << "lumped,,,,," << c.lumped->coordinates << "," << g(c.lumped->seconds) << ",," << i + 1 << "," << g(lh) << ","
-          << g(c.lumped->mac[static_cast<std::size_t>(i)]) << "," << g(c.limits[static_cast<std::size_t>(i)].limit) << ","
-          << g(c.relative_error(lh, i)) << "\n";
+      t.rows.push_back({"lumped", "", "", "", "", std::to_string(c.lumped->coordinates), g(c.lumped->seconds), "",
+                        std::to_string(i + 1), g(lh), g(c.lumped->mac[static_cast<std::size_t>(i)]),
+                        g(c.limits[static_cast<std::size_t>(i)].limit), g(c.relative_error(lh, i))});
     }
-  return csv.str();
+  return t.csv();
 }
 
 std::string convergence_json(const Convergence& c) {

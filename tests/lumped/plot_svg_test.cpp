@@ -34,8 +34,10 @@ TEST(PlotSvg, LabelledSeriesGetALegendEntryInTheirColourAndStyle) {
   io::PlotOptions o;
   o.log_x = o.log_y = true;
   const std::string svg = io::line_plot_svg("t", "x", "y", {solid, dashed, squares}, o);
-  EXPECT_EQ(count(svg, "<text x=\"706\""), 2);      // two legend texts: the unlabelled series has none
-  EXPECT_NE(svg.find("P2 &lt;fine&gt;"), std::string::npos);
+  // Two legend texts, each once, escaped; the unlabelled series has none (no empty text).
+  EXPECT_EQ(count(svg, ">P2 &lt;fine&gt;</text>"), 1);
+  EXPECT_EQ(count(svg, ">lumped</text>"), 1);
+  EXPECT_EQ(count(svg, "></text>"), 0);
   EXPECT_EQ(count(svg, "stroke=\"#ff7f0e\""), 3);   // palette 3: two polylines and one legend line
   EXPECT_EQ(count(svg, "stroke-dasharray"), 1);     // the dashed polyline (no legend entry)
   EXPECT_EQ(count(svg, "<polyline"), 2);           // the marker-only series draws no line

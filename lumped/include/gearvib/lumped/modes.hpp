@@ -26,6 +26,9 @@ struct ModalOptions {
   double accuracy_tolerance = 1e-9;
   /// Compute max_residual and orthogonality_error (two O(n³) products); sweeps may skip them.
   bool diagnostics = true;
+  /// Throws io::InputError naming the field (`ModalOptions::accuracy_tolerance`, …) when a
+  /// digit count lies outside [0, 20] or the tolerance is not > 0.
+  void validate() const;
 };
 
 /// All modes of M Φ'' + K Φ = 0, ascending.
@@ -61,7 +64,8 @@ int structural_rigid_modes(const System& system);
 /// φ = M^{-1/2} v: the symmetric scaling also equilibrates translations against rotations.
 /// The first structural_rigid_modes() modes are the rigid-body ones. When double precision
 /// cannot resolve a flexible mode (see ModalOptions) it solves again in long double.
-/// Never throws for numerical trouble: a failed or inaccurate solve says so in status/message.
+/// Never throws for numerical trouble: a failed or inaccurate solve says so in status/message;
+/// invalid options throw io::InputError (ModalOptions::validate()).
 ModalResult solve_modes(const System& system, const ModalOptions& options = {});
 
 }  // namespace gearvib::lumped
