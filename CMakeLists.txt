@@ -14,7 +14,7 @@ option(GEARVIB_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GEARVIB_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(GEARVIB_BUILD_FUZZERS "Build the libFuzzer targets (clang only)" OFF)
 add_feature_info(tests GEARVIB_BUILD_TESTS "GoogleTest suite (ctest)")
-add_feature_info(benchmarks GEARVIB_BUILD_BENCHMARKS "Google Benchmark programs in bench/")
+add_feature_info(benchmarks GEARVIB_BUILD_BENCHMARKS "benchmark programs in bench/ (Google Benchmark ones when found)")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
@@ -38,10 +38,12 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 flags Eigen's AVX-512 intrinsics as maybe-uninitialized (a known false positive).
   add_compile_options(-Wno-maybe-uninitialized)
 endif()
-# The programs are built on the machine that runs them (scripts/build.sh, CI): where its CPU
-# has AVX2 and FMA, use them (Eigen's dense kernels and the response kernel run about twice as
-# fast). AVX-512 is left out: GCC 12 miscompiles-or-warns on Eigen 3.4's AVX-512 paths.
-option(GEARVIB_VECTORIZE "Use AVX2 and FMA when this machine has them" ON)
+# AVX2 and FMA (Eigen's dense kernels and the response kernel; docs/benchmarks.md measures the
+# gain) only when asked: binaries built with them crash with an illegal instruction on a CPU
+# without them, so a default build runs on any x86-64. `-DGEARVIB_VECTORIZE=ON` adds them when
+# the building machine has them (for binaries that run where they are built). AVX-512 is left
+# out: GCC 12 miscompiles-or-warns on Eigen 3.4's AVX-512 paths.
+option(GEARVIB_VECTORIZE "Use AVX2 and FMA when this machine has them (the binaries then need such a CPU)" OFF)
 if(GEARVIB_VECTORIZE AND EXISTS /proc/cpuinfo)
   file(READ /proc/cpuinfo GEARVIB_CPUINFO)
   if(GEARVIB_CPUINFO MATCHES " avx2" AND GEARVIB_CPUINFO MATCHES " fma")
@@ -49,13 +51,15 @@ if(GEARVIB_VECTORIZE AND EXISTS /proc/cpuinfo)
     set(GEARVIB_AVX2 ON)
   endif()
 endif()
-add_feature_info(avx2 GEARVIB_AVX2 "AVX2 and FMA code paths")
+add_feature_info(avx2 GEARVIB_AVX2 "AVX2 and FMA code paths (-DGEARVIB_VECTORIZE=ON)")
 
+add_subdirectory(core)
 add_subdirectory(compare)
 add_subdirectory(lumped)
 add_subdirectory(fem)
 add_subdirectory(apps/gearvib)
 if(GEARVIB_HAVE_FEM)
+  add_subdirectory(studies)
   add_subdirectory(apps/gearvib-fem)
 endif()
 
@@ -67,8 +71,9 @@ if(GEARVIB_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+# Benchmarks are optional: without Google Benchmark (libbenchmark-dev) its programs are skipped
+# with a message, and everything else builds.
 if(GEARVIB_BUILD_BENCHMARKS)
-  find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
 

@@ -1,7 +1,12 @@
-add_executable(bench_modes bench_modes.cpp)
-target_link_libraries(bench_modes PRIVATE gearvib::lumped benchmark::benchmark)
-target_include_directories(bench_modes PRIVATE ${PROJECT_SOURCE_DIR}/tests/lumped)
-target_sources(bench_modes PRIVATE ${PROJECT_SOURCE_DIR}/tests/lumped/test_scenes.cpp)
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(bench_modes bench_modes.cpp)
+  target_link_libraries(bench_modes PRIVATE gearvib::lumped benchmark::benchmark)
+  target_include_directories(bench_modes PRIVATE ${PROJECT_SOURCE_DIR}/tests/lumped)
+  target_sources(bench_modes PRIVATE ${PROJECT_SOURCE_DIR}/tests/lumped/test_scenes.cpp)
+else()
+  message(STATUS "Google Benchmark not found (libbenchmark-dev): bench_modes is not built")
+endif()
 
 if(GEARVIB_HAVE_MPFR)
   add_executable(stability_report stability_report.cpp
