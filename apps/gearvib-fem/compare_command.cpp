@@ -19,7 +19,7 @@ void add_compare_command(CLI::App& app, CompareOptions& o) {
   cmd->add_option("--mac-floor", o.mac_floor, "weighted MAC a pair needs (default 0.9)")->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--tolerance", o.tolerance, "relative frequency tolerance (default 0.03, the paper's)")
       ->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--band", o.band_max, "compare lumped modes up to this frequency, Hz (default: what the FE modes cover)")
+  cmd->add_option("--band", o.band_max, "judge the lumped modes up to this frequency, Hz (default: every lumped flexible mode)")
       ->check(CLI::PositiveNumber);
   add_fem_overrides(cmd, o.fe);
   cmd->add_flag("-q,--quiet", o.quiet, "no progress and no table, only the verdict line");
@@ -37,6 +37,7 @@ int run_compare(const CompareOptions& o) {
   co.correlation.mac_floor = o.mac_floor;
   co.correlation.tolerance = o.tolerance;
   co.correlation.band_max_hz = o.band_max;
+  co.fe_modes = o.fe.modes;  // --modes: a cap; without it the FE request is sized to reach the band
   co.progress = [&](const std::string& line) {
     if (!o.quiet) std::cerr << "gearvib compare: " << line << std::endl;
   };

@@ -141,11 +141,15 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
   c.mac = mac(l, f);
   c.weighted_mac = mac(l, f, w);
   c.cross_orthogonality = cross_orthogonality(l, f, w);
-  c.band_max_hz = o.band_max_hz > 0.0 ? o.band_max_hz : (nf > 0 ? ff.maxCoeff() / (1.0 + o.tolerance) : 0.0);
+  c.band_max_hz = o.band_max_hz > 0.0 ? o.band_max_hz : (nl > 0 ? fl.maxCoeff() : 0.0);
+  c.reach_hz = nf > 0 ? ff.maxCoeff() / (1.0 + o.tolerance) : 0.0;
 
-  std::vector<int> band;
-  for (int i = 0; i < nl; ++i)
-    if (fl(i) <= c.band_max_hz) band.push_back(i);
+  std::vector<int> band;  // in the band and reached by the FE modes
+  for (int i = 0; i < nl; ++i) {
+    if (fl(i) > c.band_max_hz) c.outside_band.push_back(i);
+    else if (fl(i) > c.reach_hz) c.not_checked.push_back(i);
+    else band.push_back(i);
+  }
   const int p = static_cast<int>(band.size());
   const std::vector<int> partner = assign(x, c.weighted_mac, band);
   Clustering grouped = cluster(x, w, band, partner, o.cluster_gap);
@@ -205,12 +209,18 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
   } else {
     c.comac = Eigen::VectorXd::Zero(l.rows());
   }
-  c.pass = c.rigid_counts_agree && all;
+  c.pass = c.rigid_counts_agree && all && c.not_checked.empty();
   const int n_pass = static_cast<int>(passing.size());
-  c.summary = std::to_string(n_pass) + " of " + std::to_string(p) + " lumped modes up to " +
+  const int n_band = p + static_cast<int>(c.not_checked.size());
+  c.summary = std::to_string(n_pass) + " of " + std::to_string(n_band) + " lumped modes up to " +
               io::format("%.0f", c.band_max_hz) + " Hz paired (weighted MAC >= " + io::format("%.2f", o.mac_floor) +
-              ", frequency within +/-" + io::format("%.1f", 100.0 * o.tolerance) + " %); " +
-              std::to_string(c.unpaired_fe.size()) + " FE modes without a lumped partner";
+              ", frequency within +/-" + io::format("%.1f", 100.0 * o.tolerance) + " %)";
+  if (!c.not_checked.empty())
+    c.summary += "; " + std::to_string(c.not_checked.size()) + " not checked (the FE modes reach " +
+                 io::format("%.0f", c.reach_hz) + " Hz)";
+  c.summary += "; " + std::to_string(c.unpaired_fe.size()) + " FE modes without a lumped partner";
+  if (!c.outside_band.empty())
+    c.summary += "; " + std::to_string(c.outside_band.size()) + " lumped modes above the band";
   if (!c.rigid_counts_agree)
     c.summary += "; rigid-body modes differ: lumped " + std::to_string(c.lumped_rigid) + ", FE " + std::to_string(c.fe_rigid);
   return c;

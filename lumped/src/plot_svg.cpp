@@ -173,12 +173,16 @@ std::string bar_chart_svg(const std::string& title, const std::string& y_label,
   const auto py = [&](double v) { return kTop + h - (v - y0) / (y1 - y0) * h; };
   const double slot = static_cast<double>(w) / std::max(n, 1);
   for (int i = 0; i < n; ++i) {
-    if (!std::isfinite(values(i))) continue;
-    const double top = py(std::max(values(i), 0.0)), bottom = py(std::min(values(i), 0.0));
     const bool hot = i < static_cast<int>(highlight.size()) && highlight[static_cast<std::size_t>(i)];
-    s << "<rect x=\"" << number(kLeft + slot * (i + 0.15)) << "\" y=\"" << number(top) << "\" width=\""
-      << number(slot * 0.7) << "\" height=\"" << number(std::max(bottom - top, 0.5)) << "\" fill=\""
-      << (hot ? "#d62728" : "#1f77b4") << "\"/>\n";
+    if (std::isfinite(values(i))) {
+      const double top = py(std::max(values(i), 0.0)), bottom = py(std::min(values(i), 0.0));
+      s << "<rect x=\"" << number(kLeft + slot * (i + 0.15)) << "\" y=\"" << number(top) << "\" width=\""
+        << number(slot * 0.7) << "\" height=\"" << number(std::max(bottom - top, 0.5)) << "\" fill=\""
+        << (hot ? "#d62728" : "#1f77b4") << "\"/>\n";
+    } else {  // no value (no partner, not checked): a cross on the zero line, so it is not a gap
+      s << "<text class=\"novalue\" x=\"" << number(kLeft + slot * (i + 0.5)) << "\" y=\"" << number(py(0.0) + 5)
+        << "\" text-anchor=\"middle\" font-size=\"14\" fill=\"" << (hot ? "#d62728" : "#7f7f7f") << "\">&#215;</text>\n";
+    }
     if (i < static_cast<int>(labels.size()))
       s << "<text transform=\"translate(" << number(kLeft + slot * (i + 0.5) + 4) << "," << kTop + h + 8
         << ") rotate(60)\" font-size=\"10\">" << escape(labels[static_cast<std::size_t>(i)]) << "</text>\n";

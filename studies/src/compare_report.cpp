@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -21,6 +22,73 @@ namespace {
 using io::Table;
 
 std::string f(const char* format, double v) { return io::format(format, v); }
+
+/// Why the not-checked modes were not, and what would check them.
+std::string not_checked_reason(const Comparison& run) {
+  const auto& c = run.correlation;
+  std::string why = "the FE modes stop at " + f("%.0f Hz", c.reach_hz * (1.0 + run.options.tolerance)) +
+                    ", so no FE mode can pair with a lumped mode above " + f("%.0f Hz", c.reach_hz);
+  if (run.fe_modes_needed > 0)
+    why += "; about " + std::to_string(run.fe_modes_needed) + " flexible FE modes would reach the band (--modes " +
+           std::to_string(run.fe_modes_needed) + (run.fe_capped ? ", above the cap given" : ", above the automatic limit") + ")";
+  return why;
+}
+
+/// The lumped mode numbers (1-based, rigid modes counted) of flexible-mode indices.
+std::string mode_list(const Comparison& run, const std::vector<int>& modes) {
+  std::string s;
+  for (int i : modes)
+    s += (s.empty() ? "" : ", ") + std::to_string(i + run.lumped.n_rigid + 1) + " (" +
+         f("%.0f Hz", run.lumped.frequencies_hz(i + run.lumped.n_rigid)) + ")";
+  return s;
+}
+
+Table assumptions_table(const Comparison& run) {
+  Table t;
+  t.header = {"component", "lumped model", "FE model", "the models differ"};
+  for (const auto& a : run.assumptions) {
+    t.rows.push_back({a.component, a.lumped, a.fe, a.differs ? "yes" : "no"});
+    t.highlight.push_back(a.differs);
+  }
+  return t;
+}
+
+/// One paragraph: what failed, and the suspects ranked by how many modes each explains.
+std::string causes_summary(const Comparison& run) {
+  const auto& c = run.correlation;
+  int failed = 0;
+  for (const auto& p : c.pairs) failed += p.pass ? 0 : 1;
+  const int not_checked = static_cast<int>(c.not_checked.size());
+  if (failed == 0 && not_checked == 0) return "Every lumped mode in the band pairs with an FE mode within the criteria.";
+  const auto modes = [](int n) { return std::to_string(n) + " lumped mode" + (n == 1 ? "" : "s"); };
+  std::string s = failed && not_checked ? modes(failed) + " failed and " + std::to_string(not_checked) + " were not checked"
+                  : failed              ? modes(failed) + " failed"
+                                        : modes(not_checked) + (not_checked == 1 ? " was" : " were") + " not checked";
+  s += ". ";
+  // Failed modes whose strain energy sits only in components both models take alike.
+  std::map<std::string, int> alike;
+  int unexplained = 0;
+  for (std::size_t k = 0; k < c.pairs.size() && k < run.causes.size(); ++k) {
+    if (c.pairs[k].pass) continue;
+    bool suspect = false;
+    for (const auto& cause : run.causes[k]) suspect = suspect || !cause.suspect.empty();
+    if (suspect) continue;
+    ++unexplained;
+    for (const auto& cause : run.causes[k]) ++alike[cause.component + " " + cause.direction];
+  }
+  std::string alike_text;
+  for (const auto& [component, n] : alike) alike_text += (alike_text.empty() ? "" : ", ") + component;
+  const std::string rest = unexplained == 0 ? ""
+      : " " + modes(unexplained) + " load only components that both models take alike (" + alike_text +
+            "): there the models differ in stiffness, not in kind.";
+  if (run.cause_ranking.empty()) return s + "No differing assumption carries their strain energy." + rest;
+  s += "Where the models differ, ranked by how many of these modes each explains (the one loaded by the largest share "
+       "of each lumped mode's strain energy): ";
+  for (std::size_t k = 0; k < run.cause_ranking.size(); ++k)
+    s += (k ? "; " : "") + run.cause_ranking[k].first + " (" + std::to_string(run.cause_ranking[k].second) + " mode" +
+         (run.cause_ranking[k].second == 1 ? "" : "s") + ")";
+  return s + "." + rest;
+}
 
 Table settings_table(const Comparison& run) {
   const fem::Solution& fe = run.fe;
@@ -48,20 +116,33 @@ Table settings_table(const Comparison& run) {
   return t;
 }
 
-Table pairs_table(const Comparison& run) {
+/// Every lumped flexible mode in the band: the pairs, then the modes the FE did not reach. For
+/// reading (`numeric` false: units and signs) or for a spreadsheet (true: bare numbers, empty
+/// where there is none, Δf in percent).
+Table pairs_table(const Comparison& run, bool numeric) {
   Table t;
-  t.header = {"lumped mode", "f lumped (Hz)", "FE mode", "f FE (Hz)", "delta f", "MAC", "weighted MAC", "XOR",
-              "cluster", "subspace MAC", "verdict", "why"};
+  t.header = numeric ? std::vector<std::string>{"lumped_mode", "f_lumped_hz", "fe_mode", "f_fe_hz", "delta_f_percent", "mac",
+                                                "weighted_mac", "xor", "cluster", "subspace_mac", "verdict", "why"}
+                     : std::vector<std::string>{"lumped mode", "f lumped (Hz)", "FE mode", "f FE (Hz)", "delta f", "MAC",
+                                                "weighted MAC", "XOR", "cluster", "subspace MAC", "verdict", "why"};
+  const std::string none = numeric ? "" : "-";
   const auto& c = run.correlation;
   for (const auto& p : c.pairs) {
     const int lumped_mode = p.lumped + run.lumped.n_rigid + 1, fe_mode = p.fe >= 0 ? p.fe + run.fe.n_rigid + 1 : 0;
-    t.rows.push_back({std::to_string(lumped_mode), f("%.2f", p.lumped_hz), p.fe >= 0 ? std::to_string(fe_mode) : "-",
-                      p.fe >= 0 ? f("%.2f", p.fe_hz) : "-", p.fe >= 0 ? f("%+.2f %%", 100.0 * p.delta) : "-",
-                      p.fe >= 0 ? f("%.3f", p.mac) : "-", p.fe >= 0 ? f("%.3f", p.weighted_mac) : "-",
-                      p.fe >= 0 ? f("%+.3f", p.cross_orthogonality) : "-",
+    const bool has = p.fe >= 0;
+    t.rows.push_back({std::to_string(lumped_mode), f("%.2f", p.lumped_hz), has ? std::to_string(fe_mode) : none,
+                      has ? f("%.2f", p.fe_hz) : none,
+                      has ? (numeric ? f("%.4f", 100.0 * p.delta) : f("%+.2f %%", 100.0 * p.delta)) : none,
+                      has ? f("%.3f", p.mac) : none, has ? f("%.3f", p.weighted_mac) : none,
+                      has ? f("%+.3f", p.cross_orthogonality) : none,
                       p.cluster >= 0 ? std::to_string(p.cluster + 1) : "", p.cluster >= 0 ? f("%.3f", p.subspace_mac) : "",
                       p.pass ? "pass" : "FAIL", p.reason});
     t.highlight.push_back(!p.pass);
+  }
+  for (int i : c.not_checked) {
+    t.rows.push_back({std::to_string(i + run.lumped.n_rigid + 1), f("%.2f", run.lumped.frequencies_hz(i + run.lumped.n_rigid)),
+                      none, none, none, none, none, none, "", "", "not checked", not_checked_reason(run)});
+    t.highlight.push_back(true);
   }
   return t;
 }
@@ -124,11 +205,25 @@ std::string correlation_table(const Comparison& run) {
     if (!p.pass) s << "  (" << p.reason << ")";
     s << "\n";
   }
+  for (int i : run.correlation.not_checked) {
+    char line[128];
+    std::snprintf(line, sizeof line, "%5d %10.2f %10s %9s %7s  NOT CHECKED", i + run.lumped.n_rigid + 1,
+                  run.lumped.frequencies_hz(i + run.lumped.n_rigid), "-", "-", "-");
+    s << line << "\n";
+  }
+  if (!run.correlation.not_checked.empty())
+    s << "not checked: lumped modes " << mode_list(run, run.correlation.not_checked) << ": " << not_checked_reason(run) << "\n";
+  if (!run.correlation.outside_band.empty())
+    s << "outside the band (above " << f("%.0f Hz", run.correlation.band_max_hz)
+      << "), not judged: lumped modes " << mode_list(run, run.correlation.outside_band) << "\n";
   for (std::size_t k = 0; k < run.correlation.unpaired_fe.size(); ++k) {
     const int j = run.correlation.unpaired_fe[k];
     s << "FE mode " << j + run.fe.n_rigid + 1 << " at " << f("%.2f Hz", run.fe.frequencies_hz(run.fe.n_rigid + j))
       << " has no lumped partner: " << run.unpaired_why[k] << "\n";
   }
+  for (const auto& a : run.assumptions)
+    if (a.differs) s << "the models differ: " << a.component << ": lumped " << a.lumped << "; FE " << a.fe << "\n";
+  s << "causes: " << causes_summary(run) << "\n";
   for (const auto& w : health_warnings(run)) s << "warning: " << w << "\n";
   return s.str();
 }
@@ -142,6 +237,24 @@ std::string correlation_json(const Comparison& run) {
   j["mac_floor"] = run.options.mac_floor;
   j["tolerance"] = run.options.tolerance;
   j["band_max_hz"] = c.band_max_hz;
+  j["reach_hz"] = c.reach_hz;
+  auto assumptions = nlohmann::ordered_json::array();
+  for (const auto& a : run.assumptions)
+    assumptions.push_back({{"component", a.component}, {"lumped", a.lumped}, {"fe", a.fe}, {"differs", a.differs}});
+  j["assumptions"] = assumptions;
+  const auto numbers = [&](const std::vector<int>& modes) {
+    std::vector<int> out;
+    for (int i : modes) out.push_back(i + run.lumped.n_rigid + 1);
+    return out;
+  };
+  j["not_checked"] = numbers(c.not_checked);
+  j["outside_band"] = numbers(c.outside_band);
+  j["fe_requests"] = run.fe_requests;
+  j["fe_modes_capped"] = run.fe_capped;
+  j["fe_modes_needed"] = run.fe_modes_needed;
+  auto ranking = nlohmann::ordered_json::array();
+  for (const auto& [suspect, modes] : run.cause_ranking) ranking.push_back({{"suspect", suspect}, {"modes", modes}});
+  j["cause_ranking"] = ranking;
   j["lumped"] = {{"coordinates", run.system.n_dofs()}, {"rigid_body_modes", run.lumped.n_rigid},
                  {"max_residual", run.lumped.max_residual}, {"orthogonality_error", run.lumped.orthogonality_error},
                  {"min_digits", run.lumped.min_digits}, {"seconds", run.lumped_seconds}};
@@ -154,11 +267,19 @@ std::string correlation_json(const Comparison& run) {
              {"max_residual", run.fe.max_residual}, {"orthogonality_error", run.fe.orthogonality},
              {"status", gearvib::to_string(run.fe.status)}, {"seconds", run.fe_seconds}, {"stages", stages}};
   auto pairs = nlohmann::ordered_json::array();
-  for (const auto& p : c.pairs)
+  for (std::size_t k = 0; k < c.pairs.size(); ++k) {
+    const auto& p = c.pairs[k];
+    auto causes = nlohmann::ordered_json::array();
+    if (k < run.causes.size())
+      for (const auto& cause : run.causes[k])
+        causes.push_back({{"component", cause.component}, {"direction", cause.direction}, {"ratio", nullptr},
+                          {"strain_energy_share", cause.strain_energy_share}, {"suspect", cause.suspect}});
     pairs.push_back({{"lumped_mode", p.lumped + run.lumped.n_rigid + 1}, {"lumped_hz", p.lumped_hz},
                      {"fe_mode", p.fe >= 0 ? p.fe + run.fe.n_rigid + 1 : 0}, {"fe_hz", p.fe_hz}, {"delta", p.delta},
                      {"mac", p.mac}, {"weighted_mac", p.weighted_mac}, {"cross_orthogonality", p.cross_orthogonality},
-                     {"cluster", p.cluster + 1}, {"subspace_mac", p.subspace_mac}, {"pass", p.pass}, {"reason", p.reason}});
+                     {"cluster", p.cluster + 1}, {"subspace_mac", p.subspace_mac}, {"pass", p.pass}, {"reason", p.reason},
+                     {"causes", causes}});
+  }
   j["pairs"] = pairs;
   auto unpaired = nlohmann::ordered_json::array();
   for (std::size_t k = 0; k < c.unpaired_fe.size(); ++k)
@@ -182,7 +303,8 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   const auto& c = run.correlation;
   const auto path = [&](const char* name) { return (fs::path(dir) / name).string(); };
   const std::vector<std::string> inputs{run.scene_path};
-  const Table settings = settings_table(run), pairs = pairs_table(run), unpaired = unpaired_table(run), comac = comac_table(run);
+  const Table settings = settings_table(run), pairs = pairs_table(run, false), unpaired = unpaired_table(run),
+              comac = comac_table(run), assumed = assumptions_table(run);
 
   // Plots: weighted MAC of lumped modes in the band against the FE flexible modes; Δf per pair; COMAC.
   const int rows = std::min<int>(static_cast<int>(c.pairs.size()), 100);
@@ -197,17 +319,33 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
       for (int j = 0; j < cols; ++j) values(i, j) = c.weighted_mac(c.pairs[static_cast<std::size_t>(i)].lumped, j);
     }
     mac_svg = io::heat_map_svg("Weighted MAC, lumped modes against FE modes", "FE mode", "lumped mode", "MAC", x, y, values);
+  }
+  {  // every lumped mode of the band (failed red, no partner or not checked a cross), then the unpaired FE modes
     std::vector<std::string> labels;
     std::vector<bool> failed;
-    Eigen::VectorXd delta(static_cast<Eigen::Index>(c.pairs.size()));
-    for (std::size_t k = 0; k < c.pairs.size(); ++k) {
-      const auto& p = c.pairs[k];
-      labels.push_back(std::to_string(p.lumped + run.lumped.n_rigid + 1) + " (" + f("%.0f", p.lumped_hz) + " Hz)");
-      delta(static_cast<Eigen::Index>(k)) = p.fe >= 0 ? 100.0 * p.delta : NAN;
+    std::vector<double> delta;
+    for (const auto& p : c.pairs) {
+      labels.push_back(std::to_string(p.lumped + run.lumped.n_rigid + 1) + " (" + f("%.0f", p.lumped_hz) + " Hz)" +
+                       (p.fe >= 0 ? "" : " no partner"));
+      delta.push_back(p.fe >= 0 ? 100.0 * p.delta : NAN);
       failed.push_back(!p.pass);
     }
-    delta_svg = io::bar_chart_svg("Frequency difference (lumped - FE) / FE per lumped mode (red: fails)", "delta f (%)",
-                                  labels, delta, {100.0 * run.options.tolerance, -100.0 * run.options.tolerance}, failed);
+    for (int i : c.not_checked) {
+      labels.push_back(std::to_string(i + run.lumped.n_rigid + 1) + " (" +
+                       f("%.0f", run.lumped.frequencies_hz(i + run.lumped.n_rigid)) + " Hz) not checked");
+      delta.push_back(NAN);
+      failed.push_back(true);
+    }
+    for (int j : c.unpaired_fe) {
+      labels.push_back("FE " + std::to_string(j + run.fe.n_rigid + 1) + " (" + f("%.0f", run.fe.frequencies_hz(run.fe.n_rigid + j)) +
+                       " Hz) unpaired");
+      delta.push_back(NAN);
+      failed.push_back(false);
+    }
+    if (!delta.empty())
+      delta_svg = io::bar_chart_svg("(lumped - FE) / FE per lumped mode: red fails, a cross has no partner; grey crosses: FE modes unpaired",
+                                    "delta f (%)", labels, Eigen::Map<const Eigen::VectorXd>(delta.data(), static_cast<Eigen::Index>(delta.size())),
+                                    {100.0 * run.options.tolerance, -100.0 * run.options.tolerance}, failed);
   }
   {
     std::vector<std::string> labels;
@@ -220,7 +358,7 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   io::write_output(path("mac.svg"), mac_svg, inputs);
   io::write_output(path("delta_f.svg"), delta_svg, inputs);
   io::write_output(path("comac.svg"), comac_svg, inputs);
-  io::write_output(path("pairs.csv"), pairs.csv(), inputs);
+  io::write_output(path("pairs.csv"), pairs_table(run, true).csv(), inputs);
   io::write_output(path("unpaired.csv"), unpaired.csv(), inputs);
   io::write_output(path("comac.csv"), comac.csv(), inputs);
   io::write_output(path("mac.csv"), matrix_csv(c.mac, run.lumped.n_rigid + 1, run.fe.n_rigid + 1), inputs);
@@ -231,7 +369,13 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   const std::string verdict = std::string(c.pass ? "PASS" : "FAIL") + ": " + c.summary;
   const auto warnings = health_warnings(run);
   std::ostringstream md;
-  md << "# " << title << "\n\n**" << verdict << "**\n\nScene: `" << run.scene_path << "`. Criteria: weighted MAC >= "
+  const std::string causes = causes_summary(run);
+  md << "# " << title << "\n\n**" << verdict << "**\n\n" << causes << "\n\n";
+  if (!c.not_checked.empty()) md << "Not checked: lumped modes " << mode_list(run, c.not_checked) << ": " << not_checked_reason(run) << ".\n\n";
+  if (!c.outside_band.empty())
+    md << "Outside the band, not judged: lumped modes " << mode_list(run, c.outside_band) << ".\n\n";
+  md << "## What each model assumes\n\n" << assumed.markdown() << "\n";
+  md << "Scene: `" << run.scene_path << "`. Criteria: weighted MAC >= "
      << run.options.mac_floor << " (mass-weighted with the lumped masses and inertias), |f_lumped - f_FE| / f_FE <= "
      << 100.0 * run.options.tolerance << " %, for every lumped flexible mode up to " << f("%.0f Hz", c.band_max_hz)
      << "; close modes (within " << f("%g", 100.0 * run.options.cluster_gap) << " %) are compared as subspaces (principal angles).\n\n";
@@ -250,9 +394,16 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << io::xml_escape(title) << "</title>\n<style>\n"
        << "body{font-family:sans-serif;margin:2em auto;max-width:1200px;color:#222}table{border-collapse:collapse;margin:1em 0;font-size:13px}"
        << "td,th{border:1px solid #ccc;padding:3px 7px;text-align:left;vertical-align:top}th{background:#eee}tr.bad td{background:#fde0e0}"
-       << ".verdict{font-size:20px;font-weight:bold;padding:.5em;border-radius:4px}.pass{background:#dff3df}.fail{background:#fde0e0}"
+       << ".causes{font-size:15px}.verdict{font-size:20px;font-weight:bold;padding:.5em;border-radius:4px}.pass{background:#dff3df}.fail{background:#fde0e0}"
        << "svg{max-width:100%;height:auto;border:1px solid #eee}\n</style></head><body>\n";
   html << "<h1>" << io::xml_escape(title) << "</h1>\n<p class=\"verdict " << (c.pass ? "pass" : "fail") << "\">" << io::xml_escape(verdict) << "</p>\n";
+  html << "<p class=\"causes\">" << io::xml_escape(causes) << "</p>\n";
+  if (!c.not_checked.empty())
+    html << "<p class=\"verdict fail\">Not checked: lumped modes " << io::xml_escape(mode_list(run, c.not_checked)) << ": "
+         << io::xml_escape(not_checked_reason(run)) << ".</p>\n";
+  if (!c.outside_band.empty())
+    html << "<p>Outside the band, not judged: lumped modes " << io::xml_escape(mode_list(run, c.outside_band)) << ".</p>\n";
+  html << "<h2>What each model assumes</h2>\n" << assumed.html();
   html << "<p>Scene <code>" << io::xml_escape(run.scene_path) << "</code>. Criteria: weighted MAC &ge; " << run.options.mac_floor
        << " (mass-weighted with the lumped masses and inertias), |f<sub>lumped</sub> &minus; f<sub>FE</sub>| / f<sub>FE</sub> &le; "
        << 100.0 * run.options.tolerance << " %, every lumped flexible mode up to " << f("%.0f Hz", c.band_max_hz)

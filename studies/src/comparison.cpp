@@ -1,6 +1,9 @@
 #include "gearvib/studies/comparison.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <map>
 
 #include "gearvib/core/error.hpp"
 #include "gearvib/core/format.hpp"
@@ -13,6 +16,88 @@ namespace {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Flexible FE modes needed to reach `target_hz`, from the growth of the computed spectrum: the
+/// count N(f) ~ f^p fitted on its upper half (p kept in [1, 3]), with a 10 % margin.
+int modes_to_reach(const fem::Solution& fe, double target_hz) {
+  const Eigen::VectorXd f = fe.frequencies_hz.tail(fe.n_modes() - fe.n_rigid);
+  const int n = static_cast<int>(f.size());
+  if (n < 4 || f(n - 1) <= 0.0) return 2 * std::max(n, 10);
+  const int half = n / 2;
+  double p = std::log(double(n) / half) / std::log(f(n - 1) / std::max(f(half - 1), 1e-300));
+  if (!std::isfinite(p)) p = 3.0;
+  p = std::clamp(p, 1.0, 3.0);
+  return static_cast<int>(std::ceil(1.1 * n * std::pow(std::max(target_hz / f(n - 1), 1.0), p)));
+}
+
+/// `countershaftK` of a body on counter-shaft K − 1 … (bodies 2i+1 and 2i+2 sit on shaft i),
+/// "" for the input pinion and the output gear.
+std::string shaft_of_body(const lumped::GearTrain& train, const std::string& body) {
+  for (std::size_t b = 0; b < train.bodies.size(); ++b)
+    if (train.bodies[b].name == body && b >= 1 && b + 1 < train.bodies.size())
+      return "countershaft" + std::to_string((b - 1) / 2 + 1);
+  return "";
+}
+
+/// The components a failed lumped mode loads (strain-energy shares of 5 % and more, at most 4)
+/// and the differing assumption each points to: a bearing of a body on a quasi-rigid
+/// counter-shaft points to that shaft (the springs an elastic shaft would be in series with);
+/// a gear body that deforms in the FE points to its rigid-body assumption.
+std::vector<Cause> failed_mode_causes(const Comparison& run, const lumped::GearTrain& train, const compare::PairResult& pair,
+                                      int fe_mode, const DiagnosisOptions& diagnosis) {
+  std::vector<Cause> causes;
+  std::map<std::string, const Assumption*> assumption_of;
+  for (const auto& a : run.assumptions) assumption_of[a.component] = &a;
+  const auto suspect = [&](const std::string& component) -> std::string {
+    const auto it = assumption_of.find(component);
+    if (it == assumption_of.end() || !it->second->differs) return "";
+    return component + " (" + it->second->difference + ")";
+  };
+  for (const auto& e : strain_energy_shares(train, run.system, run.lumped, run.lumped.n_rigid + pair.lumped)) {
+    if (e.share < 0.05 || causes.size() == 4) break;
+    Cause c{e.component, e.direction, e.share, suspect(e.component)};
+    if (c.suspect.empty() && e.component.rfind("bearings of ", 0) == 0) {
+      const std::string shaft = shaft_of_body(train, e.component.substr(12));
+      if (!shaft.empty() && e.direction != "axial") c.suspect = suspect(shaft);
+      if (c.suspect.empty()) c.suspect = suspect("bearings");
+    }
+    causes.push_back(c);
+  }
+  // A gear body that deforms in the FE partner (or nearest) mode.
+  if (fe_mode >= 0)
+    for (int r = 0; r < run.fe.body_rigidity.rows(); ++r) {
+      const int g = run.fe.reference_group[static_cast<std::size_t>(r)];
+      const double rigidity = run.fe.body_rigidity(r, fe_mode);
+      if (run.fe.group_energy(g, fe_mode) < diagnosis.energy_share || rigidity >= diagnosis.rigidity) continue;
+      std::string body = run.fe.group_names[static_cast<std::size_t>(g)];  // gear_1 → gear1
+      body.erase(std::remove(body.begin(), body.end(), '_'), body.end());
+      causes.push_back({body, "deformation", 0.0,
+                        body + " (rigid in the lumped model; it deforms in the FE: " + io::percent(rigidity) +
+                            " of its kinetic energy is rigid-body motion)"});
+    }
+  return causes;
+}
+
+/// The suspect of each failed mode, counted: a gear body the FE shows deforming, else the
+/// differing assumption its causes' strain-energy shares load most.
+std::vector<std::pair<std::string, int>> rank_suspects(const Comparison& run) {
+  std::map<std::string, int> count;
+  for (const auto& causes : run.causes) {
+    std::map<std::string, double> weight;
+    for (const auto& c : causes)
+      if (!c.suspect.empty()) weight[c.suspect] += c.direction == "deformation" ? 1.0 : c.strain_energy_share;
+    if (weight.empty()) continue;
+    const auto best = std::max_element(weight.begin(), weight.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+    ++count[best->first];
+  }
+  if (!run.correlation.not_checked.empty())
+    count["the FE solve stops at " + io::format("%.0f", run.correlation.reach_hz * (1.0 + run.options.tolerance)) +
+          " Hz (the lumped modes above " + io::format("%.0f", run.correlation.reach_hz) + " Hz are not checked)"] =
+        static_cast<int>(run.correlation.not_checked.size());
+  std::vector<std::pair<std::string, int>> ranked(count.begin(), count.end());
+  std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  return ranked;
 }
 
 }  // namespace
@@ -29,6 +114,9 @@ void ComparisonOptions::validate() const {
   lumped.validate();
   fe.validate();
   diagnosis.validate();
+  io::require(fe_modes >= 0, "ComparisonOptions", "fe_modes", std::to_string(fe_modes), "must be >= 0 (0: sized to the band)");
+  io::require(max_auto_modes >= 1, "ComparisonOptions", "max_auto_modes", std::to_string(max_auto_modes), "must be >= 1");
+  io::require(max_solves >= 1, "ComparisonOptions", "max_solves", std::to_string(max_solves), "must be >= 1");
 }
 
 Comparison compare_models(const lumped::Scene& scene, const std::string& scene_path, const ComparisonOptions& o) {
@@ -58,12 +146,35 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
   const double mesh_seconds = seconds_since(t0);
   run.mesh_name = fem::mesh_description(scene, scene_path);
   const fem::Problem problem = fem::make_problem(scene, std::move(mesh), scene_path);
+  // The band and the FE modes it needs: every lumped flexible mode up to band_max_hz, reached
+  // when the highest FE mode is at band × (1 + tolerance).
+  const Eigen::VectorXd lumped_flexible = run.lumped.frequencies_hz.tail(run.lumped.n_modes() - run.lumped.n_rigid);
+  const double band = o.correlation.band_max_hz > 0.0 ? o.correlation.band_max_hz
+                                                      : (lumped_flexible.size() ? lumped_flexible.maxCoeff() : 0.0);
+  const double target = band * (1.0 + o.correlation.tolerance);
+  const int in_band = static_cast<int>((lumped_flexible.array() <= band).count());
+  run.fe_capped = o.fe_modes > 0;
+  int request = run.fe_capped ? o.fe_modes : std::min(std::max(scene.fem.modes, in_band + 5), o.max_auto_modes);
   fem::SolveOptions so = o.fe;
-  so.modes = scene.fem.modes;
   so.progress = [&](const std::string& line) { progress("fem: " + line); };
-  run.fe = fem::solve(problem, so);
+  for (int attempt = 1;; ++attempt) {
+    so.modes = request;
+    run.fe_requests.push_back(request);
+    run.fe = fem::solve(problem, so);
+    if (run.fe.status == Status::failed) break;
+    const double reach = run.fe.n_modes() > run.fe.n_rigid ? run.fe.frequencies_hz.maxCoeff() : 0.0;
+    if (reach >= target) break;
+    run.fe_modes_needed = modes_to_reach(run.fe, target);
+    const bool more = !run.fe_capped && attempt < o.max_solves && request < o.max_auto_modes &&
+                      run.fe.n_modes() - run.fe.n_rigid >= request;  // fewer converged: the mesh has no more
+    if (!more) break;
+    request = std::min({std::max(run.fe_modes_needed, request + 10), o.max_auto_modes, 4 * request});
+    progress("fem: the FE modes reach " + io::format("%.0f", reach) + " Hz, short of " + io::format("%.0f", target) +
+             " Hz (the band x (1 + tolerance)): solving again for " + std::to_string(request) + " modes");
+  }
   run.fe.costs.insert(run.fe.costs.begin(), fem::StageCost{"mesh", mesh_seconds, 0.0});
   run.fe_seconds = seconds_since(t0);
+  run.assumptions = model_assumptions(scene);
   if (run.fe.status == Status::failed) return run;
 
   // ---- common coordinates: the FE model's (the lumped full coordinates without inner shaft nodes)
@@ -72,16 +183,28 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
   run.weight = lumped::assemble_springs(train).mass.asDiagonal();
   run.correlation = compare::correlate(lumped_set, fe_set, run.weight, o.correlation);
   for (auto& pair : run.correlation.pairs) {
+    run.causes.emplace_back();
     if (pair.pass) continue;
     int j = pair.fe;
-    if (j < 0) run.correlation.weighted_mac.row(pair.lumped).maxCoeff(&j);
-    pair.reason += "; " + where_shapes_differ(lumped_set.shapes.col(lumped_set.n_rigid + pair.lumped),
+    if (j < 0 && run.correlation.weighted_mac.cols() > 0) run.correlation.weighted_mac.row(pair.lumped).maxCoeff(&j);
+    if (j < 0) continue;
+    run.causes.back() = failed_mode_causes(run, train, pair, run.fe.n_rigid + j, o.diagnosis);
+    std::string loads;
+    for (const auto& c : run.causes.back())
+      if (c.strain_energy_share > 0.0)
+        loads += (loads.empty() ? "" : ", ") + c.component + " " + c.direction + " " + io::percent(c.strain_energy_share);
+    std::string suspects;
+    for (const auto& c : run.causes.back())
+      if (!c.suspect.empty() && suspects.find(c.suspect) == std::string::npos) suspects += (suspects.empty() ? "" : "; ") + c.suspect;
+    pair.reason += "; lumped strain energy: " + loads + (suspects.empty() ? "" : "; the models differ there: " + suspects) +
+                   "; " + where_shapes_differ(lumped_set.shapes.col(lumped_set.n_rigid + pair.lumped),
                                               fe_set.shapes.col(fe_set.n_rigid + j), run.weight, run.fe.coordinates) +
                    "; FE mode " + std::to_string(j + 1 + run.fe.n_rigid) + ": " +
-                   explain_fe_mode(run.fe, run.fe.n_rigid + j, o.diagnosis);
+                   explain_fe_mode(run.fe, run.fe.n_rigid + j, o.diagnosis, &scene);
   }
+  run.cause_ranking = rank_suspects(run);
   for (int j : run.correlation.unpaired_fe)
-    run.unpaired_why.push_back(explain_fe_mode(run.fe, run.fe.n_rigid + j, o.diagnosis));
+    run.unpaired_why.push_back(explain_fe_mode(run.fe, run.fe.n_rigid + j, o.diagnosis, &scene));
   return run;
 }
 

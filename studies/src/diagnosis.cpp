@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 
 #include "gearvib/core/error.hpp"
@@ -18,7 +19,7 @@ void DiagnosisOptions::validate() const {
   share(shaft_share, "shaft_share");
 }
 
-std::string explain_fe_mode(const fem::Solution& fe, int mode, const DiagnosisOptions& o) {
+std::string explain_fe_mode(const fem::Solution& fe, int mode, const DiagnosisOptions& o, const lumped::Scene* scene) {
   // The body holding most of the kinetic energy, and whether it moves rigidly.
   int top = 0;
   fe.group_energy.col(mode).maxCoeff(&top);
@@ -35,11 +36,24 @@ std::string explain_fe_mode(const fem::Solution& fe, int mode, const DiagnosisOp
   if (soft >= 0 && rigidity < o.rigidity)
     return fe.group_names[static_cast<std::size_t>(soft)] + " deforms: only " + io::percent(rigidity) +
            " of its kinetic energy is rigid-body motion (a hub, web or disc mode the rigid gear body cannot have)";
-  if (name.rfind("countershaft", 0) == 0 && share > o.shaft_share)
-    return name + " holds " + io::percent(share) +
-           " of the kinetic energy: shaft bending and inertia that the two-node lumping does not represent";
-  return name + " holds " + io::percent(share) +
-         " of the kinetic energy and moves nearly rigidly: the FE shaft, hub or bearing-seat stiffness differs from the lumped springs";
+  if (name.rfind("countershaft_", 0) == 0 && share > o.shaft_share) {
+    std::string lumped_model;
+    const auto index = static_cast<std::size_t>(std::atoi(name.c_str() + 13));
+    if (scene && index >= 1 && index <= scene->countershafts.size()) {
+      const auto& s = scene->countershafts[index - 1];
+      lumped_model = s.model == lumped::ShaftModel::rigid
+                         ? " (the lumped model makes this shaft quasi-rigid: it cannot bend)"
+                         : " (the lumped model: a Timoshenko beam of " + std::to_string(s.elements) + " element" +
+                               (s.elements > 1 ? "s" : "") + ")";
+    }
+    return name + " holds " + io::percent(share) + " of the kinetic energy" + lumped_model;
+  }
+  // The rigidity of the body holding most energy, when it is a gear body.
+  for (int r = 0; r < fe.body_rigidity.rows(); ++r)
+    if (fe.reference_group[static_cast<std::size_t>(r)] == top)
+      return name + " holds " + io::percent(share) + " of the kinetic energy and moves rigidly (" +
+             io::percent(fe.body_rigidity(r, mode)) + " of it rigid-body motion)";
+  return name + " holds " + io::percent(share) + " of the kinetic energy";
 }
 
 std::string where_shapes_differ(const Eigen::VectorXd& lumped, const Eigen::VectorXd& fe, const Eigen::MatrixXd& w,

@@ -41,11 +41,23 @@ TEST(Correlate, ASetAgainstItselfPassesWithUnitMacWhateverTheScaleAndSign) {
   ModeSet b = a;
   b.shapes.col(2) *= -3.7;
   b.shapes.col(5) *= 1e-4;
-  const Correlation c = correlate(a, b, w);
+  // Every lumped mode is in the band, but the FE modes reach only 2000 / 1.03 Hz: the 2000 Hz
+  // mode is not checked, and that fails the verdict.
+  const Correlation unreached = correlate(a, b, w);
+  EXPECT_FALSE(unreached.pass);
+  EXPECT_NEAR(unreached.band_max_hz, 2000.0, 1e-9);
+  EXPECT_NEAR(unreached.reach_hz, 2000 / 1.03, 1e-9);
+  EXPECT_EQ(unreached.not_checked, std::vector<int>{5});
+  EXPECT_NE(unreached.summary.find("1 not checked (the FE modes reach 1942 Hz)"), std::string::npos) << unreached.summary;
+  // A band the FE modes reach: it passes, and the mode above it is listed as outside.
+  CorrelationOptions narrow;
+  narrow.band_max_hz = 1900;
+  const Correlation c = correlate(a, b, w, narrow);
   EXPECT_TRUE(c.pass) << c.summary;
   EXPECT_TRUE(c.rigid_counts_agree);
-  // The band ends at the highest FE mode / 1.03, so the 2000 Hz mode is outside it.
-  EXPECT_NEAR(c.band_max_hz, 2000 / 1.03, 1e-9);
+  EXPECT_TRUE(c.not_checked.empty());
+  EXPECT_EQ(c.outside_band, std::vector<int>{5});
+  EXPECT_NE(c.summary.find("1 lumped modes above the band"), std::string::npos) << c.summary;
   ASSERT_EQ(c.pairs.size(), 5u);
   for (const PairResult& r : c.pairs) {
     EXPECT_EQ(r.fe, r.lumped);
@@ -56,9 +68,12 @@ TEST(Correlate, ASetAgainstItselfPassesWithUnitMacWhateverTheScaleAndSign) {
   }
   EXPECT_TRUE(c.unpaired_fe.empty());
   EXPECT_NEAR((c.weighted_mac - Eigen::MatrixXd::Identity(6, 6)).cwiseAbs().maxCoeff(), 0.0, 1e-12);
-  CorrelationOptions all;
-  all.band_max_hz = 5000;
-  EXPECT_EQ(correlate(a, b, w, all).pairs.size(), 6u);
+  // An FE set that reaches past 2000 Hz checks every mode.
+  ModeSet longer = b;
+  longer.frequencies_hz(6) = 2100;
+  const Correlation all = correlate(a, longer, w);
+  EXPECT_EQ(all.pairs.size(), 6u);
+  EXPECT_TRUE(all.not_checked.empty());
   EXPECT_NEAR(c.comac.minCoeff(), 1.0, 1e-12);
 }
 
@@ -71,7 +86,9 @@ TEST(Correlate, ARotatedRepeatedPairPassesAsASubspaceThoughEachMacIsLow) {
   const double t = 40.0 * M_PI / 180.0;  // MAC of each vector with its partner: cos²40° = 0.59
   b.shapes.col(2) = std::cos(t) * a.shapes.col(2) + std::sin(t) * a.shapes.col(3);
   b.shapes.col(3) = -std::sin(t) * a.shapes.col(2) + std::cos(t) * a.shapes.col(3);
-  const Correlation c = correlate(a, b, w);
+  CorrelationOptions o;
+  o.band_max_hz = 1400;  // the FE modes reach 1500 / 1.03 Hz
+  const Correlation c = correlate(a, b, w, o);
   EXPECT_TRUE(c.pass) << c.summary;
   ASSERT_EQ(c.clusters.size(), 1u);
   EXPECT_NEAR(c.clusters[0].principal_cosines.minCoeff(), 1.0, 1e-10);
@@ -86,7 +103,9 @@ TEST(Correlate, AShiftedFrequencyOrAMissingModeFailsWithAReason) {
   const ModeSet a = random_set(hz, w, 3);
   ModeSet b = a;
   b.frequencies_hz(3) = 400 / 1.05;  // the lumped mode is 5 % above the FE one
-  Correlation c = correlate(a, b, w);
+  CorrelationOptions o;
+  o.band_max_hz = 1100;  // the FE modes reach 1200 / 1.03 Hz
+  Correlation c = correlate(a, b, w, o);
   EXPECT_FALSE(c.pass);
   EXPECT_FALSE(c.pairs[2].pass);
   EXPECT_EQ(c.pairs[2].reason, "frequency +5.00 % outside +/-3.0 %");
@@ -95,7 +114,7 @@ TEST(Correlate, AShiftedFrequencyOrAMissingModeFailsWithAReason) {
   // FE mode standing in its place is listed as unpaired.
   ModeSet d = a;
   d.shapes.col(2) = random_set(hz, w, 99).shapes.col(4);
-  c = correlate(a, d, w);
+  c = correlate(a, d, w, o);
   EXPECT_FALSE(c.pass);
   EXPECT_FALSE(c.pairs[1].pass);
   EXPECT_EQ(c.pairs[1].reason.rfind("no FE mode with weighted MAC >= 0.90", 0), 0u) << c.pairs[1].reason;

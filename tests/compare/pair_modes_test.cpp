@@ -43,13 +43,12 @@ TEST(PairModes, AgreesWithCorrelateWhereBothApply) {
   // A rotated repeated pair (a cluster) and a single mode, on 5 coordinates.
   const Eigen::MatrixXd w = Eigen::MatrixXd::Identity(5, 5);
   const ModeSet a = unit_modes(5, {0, 1, 2}, {100, 100.5, 300});
-  ModeSet b = a;
+  ModeSet b = unit_modes(5, {0, 1, 2, 3}, {100, 100.5, 300, 500});  // a fourth FE mode, so 300 Hz is reached
   const double c = std::cos(0.7), s = std::sin(0.7);
   b.shapes.col(0) << c, s, 0, 0, 0;
   b.shapes.col(1) << -s, c, 0, 0, 0;
-  CorrelationOptions co;
-  co.band_max_hz = 1e9;
-  const Correlation corr = correlate(a, b, w, co);
+  const Correlation corr = correlate(a, b, w);
+  ASSERT_TRUE(corr.not_checked.empty());
   const ModePairing p = pair_modes(a, b, w);
   ASSERT_EQ(corr.pairs.size(), p.partner.size());
   for (std::size_t i = 0; i < p.partner.size(); ++i) {

@@ -150,6 +150,29 @@ std::string pair_scene(double gear_modulus) {
          "  bearing = { x = 2.0e8, y = 4.0e8, z = 6.0e8, tilt = [5.0e5, 1.0e5] }\n";
 }
 
+TEST_F(FemCli, CompareFailsWhenTheFeModesStopBeforeTheBandAndNamesTheModesLeftOut) {
+  // n = 1: lumped mode 14 (6720 Hz) holds most of the mesh strain energy; nine FE modes stop
+  // below it. The verdict covers every lumped mode, so it fails and says which.
+  auto r = run_gearvib("compare " + kScenes + "n1_spur_pair.toml --modes 9 --json " + path("capped.json"));
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("not checked: lumped modes 14 (6720 Hz)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--modes "), std::string::npos) << r.output;
+  const auto j = nlohmann::json::parse(read(path("capped.json")));
+  EXPECT_FALSE(j["pass"].get<bool>());
+  EXPECT_EQ(j["not_checked"], nlohmann::json::array({14}));
+  EXPECT_GT(j["fe_modes_needed"].get<int>(), 9);
+  // Without the cap the FE request reaches the band, and every mode is checked.
+  r = run_gearvib("compare " + kScenes + "n1_spur_pair.toml -q --json " + path("auto.json"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  const auto a = nlohmann::json::parse(read(path("auto.json")));
+  EXPECT_TRUE(a["not_checked"].empty());
+  EXPECT_EQ(a["pairs"].size(), 9u);
+  // A band narrower than the lumped spectrum lists the modes above it instead of judging them.
+  r = run_gearvib("compare " + kScenes + "n1_spur_pair.toml --band 4000 -q --json " + path("band.json"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(read(path("band.json")))["outside_band"], nlohmann::json::array({14}));
+}
+
 TEST_F(FemCli, CompareGatesACiJobWithItsExitStatusAndWritesTheReport) {
   const std::string stiff = write("stiff.toml", pair_scene(2.06e15));
   auto r = run_gearvib("compare " + stiff + " -q --report " + path("report"));
@@ -159,6 +182,17 @@ TEST_F(FemCli, CompareGatesACiJobWithItsExitStatusAndWritesTheReport) {
     EXPECT_TRUE(fs::exists(path("report/") + name)) << name;
   const auto j = nlohmann::json::parse(read(path("report/correlation.json")));
   EXPECT_TRUE(j["pass"].get<bool>());
+  ASSERT_FALSE(j["assumptions"].empty());
+  EXPECT_EQ(j["assumptions"][0]["component"], "pinion1");
+  // pairs.csv holds numbers: the delta f column parses as one.
+  const std::string csv = read(path("report/pairs.csv"));
+  EXPECT_EQ(csv.rfind("lumped_mode,f_lumped_hz,fe_mode,f_fe_hz,delta_f_percent,", 0), 0u) << csv;
+  const std::string row = csv.substr(csv.find('\n') + 1);
+  std::vector<std::string> cells;
+  for (std::size_t at = 0, next; (next = row.find(',', at)) != std::string::npos && cells.size() < 5; at = next + 1)
+    cells.push_back(row.substr(at, next - at));
+  ASSERT_EQ(cells.size(), 5u);
+  EXPECT_LT(std::abs(std::stod(cells[4])), 3.0) << cells[4];
   EXPECT_NE(read(path("report/report.html")).find("<svg"), std::string::npos);
 
   // The FE gear made soft (E / 1e6, a rubber hub): only the FE side changes, and it fails.

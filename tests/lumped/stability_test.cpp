@@ -21,9 +21,14 @@ TEST_P(Stability, ClaimsOnlyTheDigitsItKeeps) {
   ASSERT_NE(r.status, gearvib::Status::failed) << r.message;
   EXPECT_LT(r.max_residual, 1e-12);
   EXPECT_LT(r.orthogonality_error, 1e-9);
-  if (c.expected_rigid >= 0) EXPECT_EQ(r.n_rigid, c.expected_rigid);
-  if (r.status == gearvib::Status::success) EXPECT_GE(r.min_digits, 6.0);
-  else EXPECT_FALSE(r.message.empty());
+  if (c.expected_rigid >= 0) {
+    EXPECT_EQ(r.n_rigid, c.expected_rigid);
+  }
+  if (r.status == gearvib::Status::success) {
+    EXPECT_GE(r.min_digits, 6.0);
+  } else {
+    EXPECT_FALSE(r.message.empty());
+  }
   if (!c.reference) return;
   const Eigen::VectorXd ref = reference_eigenvalues(system);
   const double top = ref.cwiseAbs().maxCoeff();
@@ -33,8 +38,9 @@ TEST_P(Stability, ClaimsOnlyTheDigitsItKeeps) {
   const double rounding = 100.0 * r.n_modes() * 2.2e-16 * top;
   for (int k = 0; k < r.n_rigid; ++k)
     EXPECT_LE(std::abs(ref(k)), rounding) << "mode " << k + 1 << " is rigid for the solver only";
-  if (r.status == gearvib::Status::success && r.n_rigid < r.n_modes())
+  if (r.status == gearvib::Status::success && r.n_rigid < r.n_modes()) {
     EXPECT_GT(ref(r.n_rigid), rounding) << "the first flexible mode is rigid for the reference";
+  }
   for (int k = r.n_rigid; k < r.n_modes(); ++k) {
     const double f_ref = std::sqrt(ref(k)) / (2.0 * M_PI);
     const double error = std::abs(r.frequencies_hz(k) - f_ref) / f_ref;

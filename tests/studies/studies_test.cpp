@@ -14,6 +14,9 @@
 #include "gearvib/studies/convergence.hpp"
 #include "gearvib/studies/convergence_report.hpp"
 #include "gearvib/studies/diagnosis.hpp"
+#include "gearvib/lumped/gear_train.hpp"
+#include "gearvib/lumped/system.hpp"
+#include "gearvib/studies/assumptions.hpp"
 
 namespace gearvib::test {
 namespace {
@@ -124,6 +127,66 @@ TEST(ComparisonStudy, ASoftFeGearFailsAndTheReasonNamesTheGearBody) {
   EXPECT_GT(gear_named, 0) << studies::correlation_table(soft);
   const std::string json = studies::correlation_json(soft);
   EXPECT_NE(json.find("\"pass\": false"), std::string::npos);
+}
+
+TEST(ComparisonStudy, ACapShortOfTheBandLeavesModesNotCheckedAndTheAutomaticRequestReachesIt) {
+  studies::ComparisonOptions capped;
+  capped.fe_modes = 4;
+  const studies::Comparison c = studies::compare_models(pair_scene(2.06e15), "pair.toml", capped);
+  ASSERT_TRUE(c.complete());
+  EXPECT_FALSE(c.correlation.pass);
+  EXPECT_FALSE(c.correlation.not_checked.empty());
+  EXPECT_TRUE(c.fe_capped);
+  EXPECT_EQ(c.fe_requests, std::vector<int>{4});
+  EXPECT_GT(c.fe_modes_needed, 4);
+  ASSERT_FALSE(c.cause_ranking.empty());
+  EXPECT_EQ(c.cause_ranking.front().second, static_cast<int>(c.correlation.not_checked.size()));
+
+  lumped::Scene few = pair_scene(2.06e15);
+  few.fem.modes = 2;  // the automatic request starts from the band, not from this
+  const studies::Comparison a = studies::compare_models(few, "pair.toml", studies::ComparisonOptions{});
+  ASSERT_TRUE(a.complete());
+  EXPECT_TRUE(a.correlation.not_checked.empty()) << a.correlation.summary;
+  EXPECT_TRUE(a.correlation.pass) << a.correlation.summary;
+  EXPECT_FALSE(a.fe_capped);
+}
+
+TEST(Assumptions, AQuasiRigidShaftDiffersFromTheFeSolidAndATimoshenkoOneDoesNot) {
+  const std::string dir = std::string(GEARVIB_SOURCE_DIR) + "/scenes/";
+  const lumped::Scene n3 = io::read_scene(dir + "n3_trihelical.toml");
+  const auto rigid = studies::model_assumptions(n3);
+  const auto timoshenko = studies::model_assumptions(lumped::with_shaft_model(n3, lumped::ShaftModel::timoshenko));
+  const auto find = [](const std::vector<studies::Assumption>& all, const std::string& component) {
+    for (const auto& a : all)
+      if (a.component == component) return a;
+    ADD_FAILURE() << component;
+    return studies::Assumption{};
+  };
+  EXPECT_TRUE(find(rigid, "countershaft1").differs);
+  EXPECT_EQ(find(rigid, "countershaft1").difference, "quasi-rigid in the lumped model, elastic in the FE");
+  EXPECT_FALSE(find(timoshenko, "countershaft2").differs);
+  EXPECT_TRUE(find(rigid, "gear2").differs);  // rim coupling: an elastic disc
+  lumped::Scene body = n3;
+  body.fem.coupling_surface = lumped::CouplingSurface::body;
+  EXPECT_FALSE(find(studies::model_assumptions(body), "gear2").differs);
+  EXPECT_FALSE(find(studies::model_assumptions(body), "bearings").differs);
+}
+
+TEST(StrainEnergy, TheSharesOfEveryComponentAddUpToTheModesStrainEnergy) {
+  // An independent check of the split: Σ over bearings, meshes, couplings and shaft elements of
+  // k·(deformation)² equals φᵀKφ = ω² for a mass-normalised mode, with both shaft models.
+  const std::string dir = std::string(GEARVIB_SOURCE_DIR) + "/scenes/";
+  for (const char* name : {"n2_dual_mesh.toml", "n3_trihelical.toml", "n3_mixed_shafts.toml"}) {
+    const lumped::Scene scene = io::read_scene(dir + name);
+    const lumped::GearTrain train = lumped::make_gear_train(scene);
+    const lumped::System system = lumped::assemble(train);
+    const lumped::ModalResult modes = lumped::solve_modes(system);
+    for (int m = modes.n_rigid; m < modes.n_modes(); ++m) {
+      double sum = 0.0;
+      for (const auto& e : studies::strain_energy_shares(train, system, modes, m)) sum += e.share;
+      EXPECT_NEAR(sum, 1.0, 1e-7) << name << " mode " << m + 1;
+    }
+  }
 }
 
 TEST(ComparisonStudy, OptionsNameTheFieldTheyRefuse) {

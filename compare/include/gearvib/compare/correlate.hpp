@@ -22,7 +22,7 @@ struct CorrelationOptions {
   double mac_floor = 0.9;          ///< weighted MAC a pair needs
   double tolerance = 0.03;         ///< |f_FE − f_lumped| / f_FE a pair may have (the paper's ±3 %)
   double cluster_gap = 0.02;       ///< relative gap below which neighbouring modes form a cluster
-  /// Lumped modes above this are outside the band (0: up to the highest FE mode / (1 + tolerance)).
+  /// Lumped modes above this are outside the band (0: every lumped flexible mode is in it).
   double band_max_hz = 0.0;
 };
 
@@ -49,12 +49,18 @@ struct Correlation {
   int lumped_rigid = 0, fe_rigid = 0;
   bool rigid_counts_agree = false;
   Eigen::MatrixXd mac, weighted_mac, cross_orthogonality;  ///< lumped flexible × FE flexible
-  std::vector<PairResult> pairs;   ///< one per lumped mode in the band
+  std::vector<PairResult> pairs;   ///< one per lumped mode in the band that the FE modes reach
   std::vector<int> unpaired_fe;    ///< FE flexible modes in the band with no lumped partner
+  /// Lumped flexible modes in the band above reach_hz: the FE modes stop before them, so they
+  /// are not checked, and the verdict fails.
+  std::vector<int> not_checked;
+  std::vector<int> outside_band;   ///< lumped flexible modes above band_max_hz (listed, not judged)
+  double reach_hz = 0.0;           ///< highest FE flexible mode / (1 + tolerance)
   std::vector<Cluster> clusters;
   Eigen::VectorXd comac;           ///< per coordinate over the passing pairs
   double band_max_hz = 0.0;
-  bool pass = false;               ///< rigid counts agree and every lumped mode in the band passes
+  /// Rigid counts agree and every lumped mode in the band was checked and passes.
+  bool pass = false;
   std::string summary;             ///< one sentence
 };
 

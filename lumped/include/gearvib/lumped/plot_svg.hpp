@@ -34,7 +34,8 @@ struct PlotOptions {
 std::string line_plot_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
                           const std::vector<Series>& series, const PlotOptions& options);
 /// A bar chart of `values` with a category label under each bar, dashed horizontal
-/// `reference_lines` (tolerances), and the bars flagged in `highlight` in red.
+/// `reference_lines` (tolerances), and the bars flagged in `highlight` in red. A value that is
+/// not finite (a mode without partner) is a cross on the zero line (red when flagged), not a gap.
 std::string bar_chart_svg(const std::string& title, const std::string& y_label,
                           const std::vector<std::string>& labels, const Eigen::VectorXd& values,
                           const std::vector<double>& reference_lines, const std::vector<bool>& highlight = {});

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "gearvib/fem/model.hpp"
+#include "gearvib/lumped/scene.hpp"
 
 namespace gearvib::studies {
 
@@ -26,8 +27,11 @@ struct DiagnosisOptions {
 };
 
 /// One sentence on FE mode `mode` (0-based, rigid modes included): the least rigid gear body
-/// taking part when it deforms, else the body holding most of the kinetic energy, with its share.
-std::string explain_fe_mode(const fem::Solution& fe, int mode, const DiagnosisOptions& options = {});
+/// taking part when it deforms, else the body holding most of the kinetic energy, with its share
+/// and how rigidly it moves. With `scene`, a counter-shaft holding the mode says how the lumped
+/// model takes that shaft (quasi-rigid, or Timoshenko with k elements).
+std::string explain_fe_mode(const fem::Solution& fe, int mode, const DiagnosisOptions& options = {},
+                            const lumped::Scene* scene = nullptr);
 
 /// Where two shapes on common coordinates differ most: the body (or rotor) holding the largest
 /// share of the w-weighted difference of the w-normalised, sign-aligned shapes, and whether its

@@ -1,0 +1,114 @@
+#include "gearvib/studies/assumptions.hpp"
+
+#include <cmath>
+#include <map>
+
+#include "gearvib/core/format.hpp"
+#include "gearvib/lumped/timoshenko.hpp"
+
+namespace gearvib::studies {
+
+std::vector<Assumption> model_assumptions(const lumped::Scene& scene) {
+  std::vector<Assumption> a;
+  const auto& fem = scene.fem;
+  const std::string fe_solid = fem.mesh_file ? "elastic solid of the mesh file (P" + std::to_string(fem.order) + " tetrahedra)"
+                                             : "elastic solid (P" + std::to_string(fem.order) + " tetrahedra)";
+  for (std::size_t i = 0; i < scene.countershafts.size(); ++i) {
+    const auto& s = scene.countershafts[i];
+    const bool rigid = s.model == lumped::ShaftModel::rigid;
+    a.push_back({"countershaft" + std::to_string(i + 1),
+                 rigid ? "quasi-rigid link: rigid in bending and tilt, axial EA/L and torsional GJ/L springs"
+                       : "Timoshenko beam, " + std::to_string(s.elements) + " element" + (s.elements > 1 ? "s" : ""),
+                 fe_solid + (fem.mesh_file ? "" : std::string(", shaft ends ") + lumped::to_string(fem.shaft_ends)), rigid,
+                 rigid ? "quasi-rigid in the lumped model, elastic in the FE" : ""});
+  }
+  const std::string tie = fem.coupling_surface == lumped::CouplingSurface::body
+                              ? "rigid: every node tied to its reference node"
+                              : std::string("elastic disc; its ") + lumped::to_string(fem.coupling_surface) +
+                                    " tied rigidly (RBE2) to its reference node";
+  for (std::size_t i = 0; i < scene.meshes.size(); ++i)
+    for (const char* body : {"pinion", "gear"})
+      a.push_back({body + std::to_string(i + 1), "rigid body (6 coordinates)", tie,
+                   fem.coupling_surface != lumped::CouplingSurface::body,
+                   std::string("rigid in the lumped model, an elastic disc tied at its ") +
+                       lumped::to_string(fem.coupling_surface) + " in the FE"});
+  const bool on_rim = fem.coupling_surface == lumped::CouplingSurface::rim;
+  a.push_back({"bearings", "springs on each body's own coordinates",
+               std::string("the same springs on each reference node, so every bearing load passes through the tied ") +
+                   lumped::to_string(fem.coupling_surface),
+               on_rim, "in the FE every bearing load passes through the rim tie and the disc"});
+  for (std::size_t i = 0; i < scene.meshes.size(); ++i)
+    a.push_back({"mesh " + std::to_string(i + 1), "spring k_m w w^T along the line of action, between rigid bodies",
+                 "the same spring between the two reference nodes", false, ""});
+  a.push_back({"engine and load", "inertias on torsional springs", "the same inertias and springs", false, ""});
+  return a;
+}
+
+namespace {
+
+const char* const kBearingDirection[6] = {"axial", "radial", "radial", "", "tilt", "tilt"};
+
+}  // namespace
+
+std::vector<EnergyShare> strain_energy_shares(const lumped::GearTrain& train, const lumped::System& system,
+                                              const lumped::ModalResult& modes, int mode) {
+  const Eigen::VectorXd u = lumped::expand(system, modes.shapes.col(mode));
+  std::map<std::pair<std::string, std::string>, double> energy;  // (component, direction) → energy
+  // Bearings.
+  for (std::size_t b = 0; b < train.bodies.size(); ++b) {
+    const auto& body = train.bodies[b];
+    const int o = system.body_offset[b];
+    const double k[6] = {body.bearing.x, body.bearing.y, body.bearing.z, 0.0, body.bearing.tilt[0], body.bearing.tilt[1]};
+    for (int c = 0; c < 6; ++c)
+      if (k[c] != 0.0) energy[{"bearings of " + body.name, kBearingDirection[c]}] += k[c] * u(o + c) * u(o + c);
+  }
+  // Meshes.
+  const Eigen::MatrixXd delta = lumped::mesh_deflections(system, u);
+  for (int i = 0; i < train.n_meshes(); ++i)
+    energy[{"mesh " + std::to_string(i + 1), "line of action"}] += system.mesh_stiffness[static_cast<std::size_t>(i)] * delta(i, 0) * delta(i, 0);
+  // Engine and load couplings.
+  const double de = u(system.engine_index) - u(system.body_offset.front() + 3);
+  const double dl = u(system.load_index) - u(system.body_offset.back() + 3);
+  energy[{"engine and load", "torsion"}] += train.engine.stiffness * de * de + train.load.stiffness * dl * dl;
+  // Counter-shafts, element by element on their nodes' full coordinates.
+  std::map<std::string, int> row_of;
+  for (int r = 0; r < system.n_full_dofs(); ++r) row_of[system.full_coordinates[static_cast<std::size_t>(r)].label] = r;
+  for (std::size_t i = 0; i < train.shafts.size(); ++i) {
+    const auto& s = train.shafts[i];
+    const std::string name = "countershaft" + std::to_string(i + 1);
+    std::vector<int> nodes{system.body_offset[2 * i + 1]};
+    for (int k = 1; s.model == lumped::ShaftModel::timoshenko && k < s.elements; ++k)
+      nodes.push_back(row_of.at(name + ".node" + std::to_string(k) + ".u_x"));
+    nodes.push_back(system.body_offset[2 * i + 2]);
+    if (s.model == lumped::ShaftModel::rigid) {
+      const double axial = s.section.youngs_modulus * s.section.area / s.length;
+      const double torsion = s.section.shear_modulus * s.section.polar_moment / s.length;
+      const double dx = u(nodes[1]) - u(nodes[0]), dt = u(nodes[1] + 3) - u(nodes[0] + 3);
+      energy[{name, "axial"}] += axial * dx * dx;
+      energy[{name, "torsion"}] += torsion * dt * dt;
+      continue;
+    }
+    const Eigen::Matrix<double, 12, 12> k = lumped::timoshenko_stiffness(s.section, s.length / s.elements);
+    for (std::size_t e = 0; e + 1 < nodes.size(); ++e) {
+      Eigen::Matrix<double, 12, 1> ue;
+      ue << u.segment<6>(nodes[e]), u.segment<6>(nodes[e + 1]);
+      // The straight element's stiffness does not couple axial, torsion and the two bending planes.
+      const auto part = [&](std::initializer_list<int> local) {
+        Eigen::Matrix<double, 12, 1> v = Eigen::Matrix<double, 12, 1>::Zero();
+        for (int c : local) v(c) = ue(c), v(c + 6) = ue(c + 6);
+        return v.dot(k * v);
+      };
+      energy[{name, "axial"}] += part({0});
+      energy[{name, "torsion"}] += part({3});
+      energy[{name, "bending"}] += part({1, 5}) + part({2, 4});
+    }
+  }
+  const double total = modes.eigenvalues(mode);
+  std::vector<EnergyShare> out;
+  for (const auto& [key, e] : energy)
+    if (e > 0.0) out.push_back({key.first, key.second, total > 0.0 ? e / total : 0.0});
+  std::sort(out.begin(), out.end(), [](const EnergyShare& a, const EnergyShare& b) { return a.share > b.share; });
+  return out;
+}
+
+}  // namespace gearvib::studies
