@@ -325,8 +325,7 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
     std::vector<bool> failed;
     std::vector<double> delta;
     for (const auto& p : c.pairs) {
-      labels.push_back(std::to_string(p.lumped + run.lumped.n_rigid + 1) + " (" + f("%.0f", p.lumped_hz) + " Hz)" +
-                       (p.fe >= 0 ? "" : " no partner"));
+      labels.push_back(std::to_string(p.lumped + run.lumped.n_rigid + 1) + " (" + f("%.0f", p.lumped_hz) + " Hz)");
       delta.push_back(p.fe >= 0 ? 100.0 * p.delta : NAN);
       failed.push_back(!p.pass);
     }

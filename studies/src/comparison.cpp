@@ -56,7 +56,11 @@ std::vector<Cause> failed_mode_causes(const Comparison& run, const lumped::GearT
   };
   for (const auto& e : strain_energy_shares(train, run.system, run.lumped, run.lumped.n_rigid + pair.lumped)) {
     if (e.share < 0.05 || causes.size() == 4) break;
-    Cause c{e.component, e.direction, e.share, suspect(e.component)};
+    // A counter-shaft's own axial and torsional energy is the same kind in both models (EA/L and
+    // GJ/L springs, or the solid's); a quasi-rigid shaft differs in bending and tilt only, which
+    // its bodies' radial and tilt bearings carry instead.
+    const bool shaft = e.component.rfind("countershaft", 0) == 0;
+    Cause c{e.component, e.direction, e.share, shaft && e.direction != "bending" ? "" : suspect(e.component)};
     if (c.suspect.empty() && e.component.rfind("bearings of ", 0) == 0) {
       const std::string shaft = shaft_of_body(train, e.component.substr(12));
       if (!shaft.empty() && e.direction != "axial") c.suspect = suspect(shaft);
@@ -80,13 +84,21 @@ std::vector<Cause> failed_mode_causes(const Comparison& run, const lumped::GearT
 }
 
 /// The suspect of each failed mode, counted: a gear body the FE shows deforming, else the
-/// differing assumption its causes' strain-energy shares load most.
+/// specific differing assumption its causes' strain-energy shares load most (the bearings' rim
+/// tie, present in every mode, only when no specific one carries 10 % of the energy).
 std::vector<std::pair<std::string, int>> rank_suspects(const Comparison& run) {
   std::map<std::string, int> count;
   for (const auto& causes : run.causes) {
-    std::map<std::string, double> weight;
+    // The rim tie of the bearings is there in every mode of a rim-coupled model: it is the suspect
+    // of a mode only when no specific one (a quasi-rigid shaft, a deforming body) carries 10 %.
+    std::map<std::string, double> weight, generic;
     for (const auto& c : causes)
-      if (!c.suspect.empty()) weight[c.suspect] += c.direction == "deformation" ? 1.0 : c.strain_energy_share;
+      if (!c.suspect.empty())
+        (c.component.rfind("bearings of ", 0) == 0 && c.suspect.rfind("bearings ", 0) == 0 ? generic : weight)[c.suspect] +=
+            c.direction == "deformation" ? 1.0 : c.strain_energy_share;
+    double specific = 0.0;
+    for (const auto& [suspect, w] : weight) specific = std::max(specific, w);
+    if (specific < 0.1) weight = generic.empty() ? weight : generic;
     if (weight.empty()) continue;
     const auto best = std::max_element(weight.begin(), weight.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
     ++count[best->first];
