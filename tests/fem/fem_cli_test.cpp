@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../apps/run_command.hpp"
+#include "fem_test_support.hpp"
 #include "gearvib/core/format.hpp"
 #include "gearvib/fem/read_msh.hpp"
 #include "gearvib/lumped/scene.hpp"
@@ -136,19 +137,7 @@ TEST_F(FemCli, TheLumpedProgramDoesNotLinkDealIIOrGmsh) {
 namespace gearvib::test {
 namespace {
 
-/// A very stiff helical pair: the FE model is the lumped one, so compare passes; a soft gear
-/// material changes only the FE side (the lumped gear is rigid), so compare fails.
-std::string pair_scene(double gear_modulus) {
-  return "[material]\nyoungs_modulus = 2.06e15\npoisson_ratio = 0.3\ndensity = 7850.0\n"
-         "[engine]\ninertia = 0.05\ntorsional_stiffness = 2.0e3\n[load]\ninertia = 0.2\ntorsional_stiffness = 2.0e3\n"
-         "[fem]\norder = 1\nelement_size = 0.012\ncurvature_elements = 24\nmodes = 14\n"
-         "[[mesh]]\nrotation = \"cw\"\npressure_angle = 20.0\nhelix_angle = 15.0\nstiffness = 4.0e8\n"
-         "  [mesh.pinion]\n  teeth = 30\n  pitch_radius = 0.045\n  face_width = 0.02\n"
-         "  bearing = { x = 1.0e8, y = 5.0e8, z = 3.0e8, tilt = [2.0e5, 3.0e5] }\n"
-         "  [mesh.gear]\n  teeth = 45\n  pitch_radius = 0.0675\n  face_width = 0.02\n  bore_radius = 0.015\n"
-         "  material = { youngs_modulus = " + io::format_number(gear_modulus) + ", poisson_ratio = 0.3, density = 7850.0 }\n"
-         "  bearing = { x = 2.0e8, y = 4.0e8, z = 6.0e8, tilt = [5.0e5, 1.0e5] }\n";
-}
+std::string pair_scene(double gear_modulus) { return stiff_pair_scene(gear_modulus); }
 
 TEST_F(FemCli, CompareFailsWhenTheFeModesStopBeforeTheBandAndNamesTheModesLeftOut) {
   // n = 1: lumped mode 14 (6720 Hz) holds most of the mesh strain energy; nine FE modes stop

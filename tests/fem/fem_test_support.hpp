@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 
+#include "gearvib/core/format.hpp"
 #include "gearvib/fem/generate_mesh.hpp"
 #include "gearvib/fem/layout.hpp"
 #include "gearvib/fem/model.hpp"
@@ -38,6 +39,21 @@ inline fem::Problem free_problem(fem::MeshData mesh, int order, double estimate_
   p.frequency_estimate_hz = estimate_hz;
   p.mesh = std::move(mesh);
   return p;
+}
+
+/// A very stiff helical pair (E = 2.06e15 Pa) as scene text: the FE model is then the lumped one,
+/// so compare passes; `gear_modulus` changes only the FE gear (the lumped gear body is rigid
+/// whatever its material), so a soft one makes compare fail.
+inline std::string stiff_pair_scene(double gear_modulus) {
+  return "[material]\nyoungs_modulus = 2.06e15\npoisson_ratio = 0.3\ndensity = 7850.0\n"
+         "[engine]\ninertia = 0.05\ntorsional_stiffness = 2.0e3\n[load]\ninertia = 0.2\ntorsional_stiffness = 2.0e3\n"
+         "[fem]\norder = 1\nelement_size = 0.012\ncurvature_elements = 24\nmodes = 14\n"
+         "[[mesh]]\nrotation = \"cw\"\npressure_angle = 20.0\nhelix_angle = 15.0\nstiffness = 4.0e8\n"
+         "  [mesh.pinion]\n  teeth = 30\n  pitch_radius = 0.045\n  face_width = 0.02\n"
+         "  bearing = { x = 1.0e8, y = 5.0e8, z = 3.0e8, tilt = [2.0e5, 3.0e5] }\n"
+         "  [mesh.gear]\n  teeth = 45\n  pitch_radius = 0.0675\n  face_width = 0.02\n  bore_radius = 0.015\n"
+         "  material = { youngs_modulus = " + io::format_number(gear_modulus) + ", poisson_ratio = 0.3, density = 7850.0 }\n"
+         "  bearing = { x = 2.0e8, y = 4.0e8, z = 6.0e8, tilt = [5.0e5, 1.0e5] }\n";
 }
 
 /// Bending frequencies (Hz) of a uniform Timoshenko beam of a solid circular section, by a chain
