@@ -165,6 +165,8 @@ class ModalSolver {
   void reduce(const dealii::SparseMatrix<double>& k_global, const dealii::SparseMatrix<double>& m_global, std::size_t nnz);
   void choose_shift();
   bool solve_dense();
+  template <typename Factor>
+  void condense(const Factor& factor);
   void make_rigid_deflation(Eigen::MatrixXd& rigid) const;
   bool solve_lanczos();
   void select_modes();
@@ -469,7 +471,58 @@ bool ModalSolver::solve_dense() {
   nev_ = n_;
   s_.n_requested = s_.n_converged = n_;
   stages_.done("dense eigen-solve", std::to_string(n_) + " modes");
+  if (options_.condense) condense(Eigen::LDLT<Eigen::MatrixXd>(k_dense - s_.shift * m_dense));
   return true;
+}
+
+/// Static condensation onto the extra coordinates, K_ee − K_ei K_ii⁻¹ K_ie, minus the springs,
+/// with the factor of A = K − σM that the modal solve has. With X = A⁻¹E (E: the unit columns of
+/// the extra coordinates) and F = X_ee, A_ii⁻¹b = z_i − X_i F⁻¹ z_e for z = A⁻¹[b; 0]; K_ii Y =
+/// K_ie is then solved by refinement on that (contraction |σ| / (λ_ii + |σ|) per round, λ_ii the
+/// interior's fixed-interface eigenvalues), so no mass is left in the result.
+template <typename Factor>
+void ModalSolver::condense(const Factor& factor) {
+  std::vector<int> row(static_cast<std::size_t>(n_extra_));
+  for (int a = 0; a < n_extra_; ++a) row[static_cast<std::size_t>(a)] = reduced_[n_fe_ + a];
+  for (int r : row)
+    if (r < 0) return;  // a constrained extra coordinate: nothing to condense onto
+  const auto zero_extra_rows = [&](Eigen::MatrixXd& v) {
+    for (int r : row) v.row(r).setZero();
+  };
+  Eigen::MatrixXd e = Eigen::MatrixXd::Zero(n_, n_extra_);
+  for (int a = 0; a < n_extra_; ++a) e(row[static_cast<std::size_t>(a)], a) = 1.0;
+  const Eigen::MatrixXd x = factor.solve(e);
+  Eigen::MatrixXd f(n_extra_, n_extra_), k_ee(n_extra_, n_extra_);
+  for (int a = 0; a < n_extra_; ++a)
+    for (int b = 0; b < n_extra_; ++b) {
+      f(a, b) = x(row[static_cast<std::size_t>(a)], b);
+      k_ee(a, b) = K_.coeff(row[static_cast<std::size_t>(a)], row[static_cast<std::size_t>(b)]);
+    }
+  const Eigen::LDLT<Eigen::MatrixXd> f_factor(f);
+  const auto solve_interior = [&](const Eigen::MatrixXd& b) {  // A_ii⁻¹ b, b with zero extra rows
+    const Eigen::MatrixXd z = factor.solve(b);
+    Eigen::MatrixXd z_e(n_extra_, b.cols());
+    for (int a = 0; a < n_extra_; ++a) z_e.row(a) = z.row(row[static_cast<std::size_t>(a)]);
+    Eigen::MatrixXd y = z - x * f_factor.solve(z_e);
+    zero_extra_rows(y);
+    return y;
+  };
+  Eigen::MatrixXd k_ie = K_ * e;  // the columns of K at the extra coordinates, interior rows
+  zero_extra_rows(k_ie);
+  Eigen::MatrixXd y = solve_interior(k_ie);
+  const double scale = std::max(k_ie.norm(), 1e-300);
+  int rounds = 0;
+  for (; rounds < 20; ++rounds) {
+    Eigen::MatrixXd residual = k_ie - K_ * y;
+    zero_extra_rows(residual);
+    if (residual.norm() <= 1e-12 * scale) break;
+    y += solve_interior(residual);
+  }
+  const Eigen::MatrixXd schur = k_ee - k_ie.transpose() * y;
+  const Eigen::MatrixXd k = schur - problem_.extra_stiffness;
+  s_.condensed_stiffness = 0.5 * (k + k.transpose());
+  stages_.done("condensation", std::to_string(n_extra_) + " extra coordinates, " + std::to_string(rounds) +
+                                   " refinement rounds of " + std::to_string(n_extra_) + " solves");
 }
 
 /// The rigid-body modes of each connected piece of free elastic bodies, M-orthonormal
@@ -525,6 +578,7 @@ bool ModalSolver::solve_lanczos() {
     return false;
   }
   stages_.done("factorization", "CHOLMOD supernodal LLT of K - sigma M, sigma = " + io::format_number(s_.shift));
+  if (options_.condense) condense(factor);
 
   Eigen::MatrixXd rigid, m_rigid;
   const bool deflate = options_.deflate_rigid_bodies && problem_.references.empty() && !problem_.clamped && n_extra_ == 0 &&

@@ -91,6 +91,8 @@ struct SolveOptions {
   double orthogonality_tolerance = 1e-8;
   /// Above this ‖K R‖_F / (‖K‖₁ ‖R‖_F) the deflated rigid-body modes R are not rigid: `inaccurate`.
   double rigid_residual_tolerance = 1e-10;
+  /// Also condense the structure's stiffness onto the extra coordinates (Solution::condensed_stiffness).
+  bool condense = false;
   /// Receives one line per stage and Lanczos progress (nothing when empty).
   std::function<void(const std::string&)> progress;
   /// Throws io::InputError naming the field (`SolveOptions::modes`, …) when one is out of range.
@@ -141,6 +143,11 @@ struct Solution {
   std::vector<int> reference_group;  ///< the mesh group of each reference node (row of body_rigidity)
   std::vector<double> body_mass;   ///< kg, of each group's solid
   std::vector<std::string> group_names;
+  /// With SolveOptions::condense: the stiffness of the elastic solids alone (the extra springs
+  /// taken out) condensed statically onto the extra coordinates, extra × extra, symmetric: for
+  /// two reference nodes on one shaft, the 12 × 12 stiffness between them: K_ee − K_ei K_ii⁻¹ K_ie
+  /// minus the springs, from the factor of K − σM with iterative refinement (no mass left in it).
+  Eigen::MatrixXd condensed_stiffness;
   std::vector<StageCost> costs;
   std::shared_ptr<const ModeFields> fields;
   int n_modes() const { return static_cast<int>(eigenvalues.size()); }
