@@ -1,7 +1,10 @@
 #include "gearvib/studies/assumptions.hpp"
 
+#include <array>
 #include <cmath>
 #include <map>
+
+#include <Eigen/Cholesky>
 
 #include "gearvib/core/format.hpp"
 #include "gearvib/lumped/timoshenko.hpp"
@@ -42,6 +45,77 @@ std::vector<Assumption> model_assumptions(const lumped::Scene& scene) {
                  "the same spring between the two reference nodes", false, ""});
   a.push_back({"engine and load", "inertias on torsional springs", "the same inertias and springs", false, ""});
   return a;
+}
+
+namespace {
+
+/// dᵀKd of the unit relative deformations of two nodes (12 coordinates, node A then B).
+std::array<double, 4> directional(const Eigen::MatrixXd& k) {
+  const auto energy = [&](int component) {
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(12);
+    d(component) = -0.5;
+    d(6 + component) = 0.5;
+    return d.dot(k * d);
+  };
+  return {energy(0), energy(3), 0.5 * (energy(1) + energy(2)), 0.5 * (energy(4) + energy(5))};
+}
+
+/// The lumped Timoshenko shaft's stiffness between its end nodes: its elements assembled and
+/// the inner nodes condensed out.
+Eigen::MatrixXd lumped_shaft_stiffness(const lumped::Shaft& s) {
+  const int n = 6 * (s.elements + 1);
+  Eigen::MatrixXd k = Eigen::MatrixXd::Zero(n, n);
+  const Eigen::Matrix<double, 12, 12> element = lumped::timoshenko_stiffness(s.section, s.length / s.elements);
+  for (int e = 0; e < s.elements; ++e) k.block<12, 12>(6 * e, 6 * e) += element;
+  if (s.elements == 1) return k;
+  std::vector<int> ends, inner;
+  for (int c = 0; c < n; ++c) (c < 6 || c >= n - 6 ? ends : inner).push_back(c);
+  Eigen::MatrixXd kee(12, 12), kei(12, n - 12), kii(n - 12, n - 12);
+  for (int a = 0; a < 12; ++a) {
+    for (int b = 0; b < 12; ++b) kee(a, b) = k(ends[a], ends[b]);
+    for (int b = 0; b < n - 12; ++b) kei(a, b) = k(ends[a], inner[b]);
+  }
+  for (int a = 0; a < n - 12; ++a)
+    for (int b = 0; b < n - 12; ++b) kii(a, b) = k(inner[a], inner[b]);
+  return kee - kei * kii.ldlt().solve(kei.transpose());
+}
+
+}  // namespace
+
+std::vector<StiffnessComparison> shaft_stiffness(const lumped::GearTrain& train, const Eigen::MatrixXd& condensed,
+                                                 const std::vector<lumped::Coordinate>& coordinates) {
+  std::vector<StiffnessComparison> out;
+  if (condensed.rows() != static_cast<Eigen::Index>(coordinates.size())) return out;
+  std::map<std::string, int> index;
+  for (std::size_t r = 0; r < coordinates.size(); ++r) index[coordinates[r].label] = static_cast<int>(r);
+  const char* const components[6] = {"u_x", "u_y", "u_z", "theta_x", "theta_y", "theta_z"};
+  const char* const directions[4] = {"axial", "torsion", "bending", "tilt"};
+  for (std::size_t i = 0; i < train.shafts.size(); ++i) {
+    const auto& s = train.shafts[i];
+    std::vector<int> rows;
+    for (const auto* body : {&train.bodies[2 * i + 1], &train.bodies[2 * i + 2]})
+      for (const char* c : components) {
+        const auto it = index.find(body->name + "." + c);
+        if (it != index.end()) rows.push_back(it->second);
+      }
+    if (rows.size() != 12) continue;
+    Eigen::MatrixXd fe(12, 12);
+    for (int a = 0; a < 12; ++a)
+      for (int b = 0; b < 12; ++b) fe(a, b) = condensed(rows[static_cast<std::size_t>(a)], rows[static_cast<std::size_t>(b)]);
+    const auto fe_k = directional(fe);
+    std::array<std::optional<double>, 4> lumped_k;
+    if (s.model == lumped::ShaftModel::rigid) {
+      lumped_k = {s.section.youngs_modulus * s.section.area / s.length,
+                  s.section.shear_modulus * s.section.polar_moment / s.length, std::nullopt, std::nullopt};
+    } else {
+      const auto k = directional(lumped_shaft_stiffness(s));
+      lumped_k = {k[0], k[1], k[2], k[3]};
+    }
+    for (int d = 0; d < 4; ++d)
+      out.push_back({"countershaft" + std::to_string(i + 1), directions[d], lumped_k[d], fe_k[d],
+                     lumped_k[d] ? fe_k[d] / *lumped_k[d] : 0.0});
+  }
+  return out;
 }
 
 namespace {

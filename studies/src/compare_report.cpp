@@ -43,6 +43,18 @@ std::string mode_list(const Comparison& run, const std::vector<int>& modes) {
   return s;
 }
 
+Table stiffness_table(const Comparison& run) {
+  Table t;
+  t.header = {"component", "direction", "lumped", "FE (condensed)", "FE / lumped"};
+  for (const auto& k : run.stiffness) {
+    const std::string unit = k.direction == "axial" || k.direction == "bending" ? " N/m" : " N m/rad";
+    t.rows.push_back({k.component, k.direction, k.lumped ? f("%.4g", *k.lumped) + unit : "rigid", f("%.4g", k.fe) + unit,
+                      k.lumped ? f("%.3f", k.ratio) : "0 (finite against rigid)"});
+    t.highlight.push_back(!k.lumped || std::abs(k.ratio - 1.0) > run.options.tolerance);
+  }
+  return t;
+}
+
 Table assumptions_table(const Comparison& run) {
   Table t;
   t.header = {"component", "lumped model", "FE model", "the models differ"};
@@ -74,13 +86,15 @@ std::string causes_summary(const Comparison& run) {
     for (const auto& cause : run.causes[k]) suspect = suspect || !cause.suspect.empty();
     if (suspect) continue;
     ++unexplained;
-    for (const auto& cause : run.causes[k]) ++alike[cause.component + " " + cause.direction];
+    for (const auto& cause : run.causes[k])
+      ++alike[cause.component + " " + cause.direction +
+              (cause.ratio ? " (FE/lumped stiffness " + f("%.2g", *cause.ratio) + ")" : "")];
   }
   std::string alike_text;
   for (const auto& [component, n] : alike) alike_text += (alike_text.empty() ? "" : ", ") + component;
   const std::string rest = unexplained == 0 ? ""
       : " " + modes(unexplained) + " load only components that both models take alike (" + alike_text +
-            "): there the models differ in stiffness, not in kind.";
+            "): there the models differ in stiffness, not in kind (the ratios measure it).";
   if (run.cause_ranking.empty()) return s + "No differing assumption carries their strain energy." + rest;
   s += "Where the models differ, ranked by how many of these modes each explains (the one loaded by the largest share "
        "of each lumped mode's strain energy): ";
@@ -255,6 +269,12 @@ std::string correlation_json(const Comparison& run) {
   auto ranking = nlohmann::ordered_json::array();
   for (const auto& [suspect, modes] : run.cause_ranking) ranking.push_back({{"suspect", suspect}, {"modes", modes}});
   j["cause_ranking"] = ranking;
+  auto stiffness = nlohmann::ordered_json::array();
+  for (const auto& k : run.stiffness)
+    stiffness.push_back({{"component", k.component}, {"direction", k.direction},
+                         {"lumped", k.lumped ? nlohmann::ordered_json(*k.lumped) : nlohmann::ordered_json(nullptr)},
+                         {"fe", k.fe}, {"ratio", k.ratio}});
+  j["stiffness"] = stiffness;
   j["lumped"] = {{"coordinates", run.system.n_dofs()}, {"rigid_body_modes", run.lumped.n_rigid},
                  {"max_residual", run.lumped.max_residual}, {"orthogonality_error", run.lumped.orthogonality_error},
                  {"min_digits", run.lumped.min_digits}, {"seconds", run.lumped_seconds}};
@@ -272,8 +292,10 @@ std::string correlation_json(const Comparison& run) {
     auto causes = nlohmann::ordered_json::array();
     if (k < run.causes.size())
       for (const auto& cause : run.causes[k])
-        causes.push_back({{"component", cause.component}, {"direction", cause.direction}, {"ratio", nullptr},
-                          {"strain_energy_share", cause.strain_energy_share}, {"suspect", cause.suspect}});
+        causes.push_back({{"component", cause.component}, {"direction", cause.direction},
+                          {"ratio", cause.ratio ? nlohmann::ordered_json(*cause.ratio) : nlohmann::ordered_json(nullptr)},
+                          {"strain_energy_share", cause.strain_energy_share}, {"suspect", cause.suspect},
+                          {"detail", cause.detail}});
     pairs.push_back({{"lumped_mode", p.lumped + run.lumped.n_rigid + 1}, {"lumped_hz", p.lumped_hz},
                      {"fe_mode", p.fe >= 0 ? p.fe + run.fe.n_rigid + 1 : 0}, {"fe_hz", p.fe_hz}, {"delta", p.delta},
                      {"mac", p.mac}, {"weighted_mac", p.weighted_mac}, {"cross_orthogonality", p.cross_orthogonality},
@@ -295,7 +317,7 @@ std::string correlation_json(const Comparison& run) {
 
 std::vector<std::string> compare_report_files() {
   return {"report.html", "report.md", "correlation.json", "pairs.csv", "unpaired.csv", "comac.csv",
-          "mac.csv", "weighted_mac.csv", "mac.svg", "delta_f.svg", "comac.svg"};
+          "mac.csv", "weighted_mac.csv", "mac.svg", "delta_f.svg", "comac.svg", "stiffness.svg"};
 }
 
 void write_compare_report(const Comparison& run, const std::string& dir) {
@@ -304,7 +326,7 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   const auto path = [&](const char* name) { return (fs::path(dir) / name).string(); };
   const std::vector<std::string> inputs{run.scene_path};
   const Table settings = settings_table(run), pairs = pairs_table(run, false), unpaired = unpaired_table(run),
-              comac = comac_table(run), assumed = assumptions_table(run);
+              comac = comac_table(run), assumed = assumptions_table(run), stiff = stiffness_table(run);
 
   // Plots: weighted MAC of lumped modes in the band against the FE flexible modes; Δf per pair; COMAC.
   const int rows = std::min<int>(static_cast<int>(c.pairs.size()), 100);
@@ -354,6 +376,23 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
     comac_svg = io::bar_chart_svg("COMAC per lumped coordinate over the passing pairs (red: below 0.8)", "COMAC",
                                   labels, c.comac, {0.8}, low);
   }
+  std::string stiffness_svg;
+  {  // FE / lumped per counter-shaft direction (a rigid lumped direction: a cross, its ratio is 0)
+    std::vector<std::string> labels;
+    std::vector<double> ratio;
+    std::vector<bool> off;
+    for (const auto& k : run.stiffness) {
+      labels.push_back(k.component + " " + k.direction);
+      ratio.push_back(k.lumped ? k.ratio : NAN);
+      off.push_back(!k.lumped || std::abs(k.ratio - 1.0) > run.options.tolerance);
+    }
+    stiffness_svg = io::bar_chart_svg("Counter-shaft stiffness, FE condensed / lumped (red: off by more than the tolerance; "
+                                      "a cross: rigid in the lumped model)",
+                                      "FE / lumped", labels,
+                                      Eigen::Map<const Eigen::VectorXd>(ratio.data(), static_cast<Eigen::Index>(ratio.size())),
+                                      {1.0}, off);
+  }
+  io::write_output(path("stiffness.svg"), stiffness_svg, inputs);
   io::write_output(path("mac.svg"), mac_svg, inputs);
   io::write_output(path("delta_f.svg"), delta_svg, inputs);
   io::write_output(path("comac.svg"), comac_svg, inputs);
@@ -374,6 +413,9 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   if (!c.outside_band.empty())
     md << "Outside the band, not judged: lumped modes " << mode_list(run, c.outside_band) << ".\n\n";
   md << "## What each model assumes\n\n" << assumed.markdown() << "\n";
+  if (!stiff.rows.empty())
+    md << "## Counter-shaft stiffness, FE condensed onto the two bodies against the lumped shaft\n\n" << stiff.markdown()
+       << "\n![stiffness](stiffness.svg)\n\n";
   md << "Scene: `" << run.scene_path << "`. Criteria: weighted MAC >= "
      << run.options.mac_floor << " (mass-weighted with the lumped masses and inertias), |f_lumped - f_FE| / f_FE <= "
      << 100.0 * run.options.tolerance << " %, for every lumped flexible mode up to " << f("%.0f Hz", c.band_max_hz)
@@ -403,6 +445,9 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   if (!c.outside_band.empty())
     html << "<p>Outside the band, not judged: lumped modes " << io::xml_escape(mode_list(run, c.outside_band)) << ".</p>\n";
   html << "<h2>What each model assumes</h2>\n" << assumed.html();
+  if (!stiff.rows.empty())
+    html << "<h2>Counter-shaft stiffness, FE condensed onto the two bodies against the lumped shaft</h2>\n" << stiff.html()
+         << stiffness_svg;
   html << "<p>Scene <code>" << io::xml_escape(run.scene_path) << "</code>. Criteria: weighted MAC &ge; " << run.options.mac_floor
        << " (mass-weighted with the lumped masses and inertias), |f<sub>lumped</sub> &minus; f<sub>FE</sub>| / f<sub>FE</sub> &le; "
        << 100.0 * run.options.tolerance << " %, every lumped flexible mode up to " << f("%.0f Hz", c.band_max_hz)

@@ -60,10 +60,30 @@ std::vector<Cause> failed_mode_causes(const Comparison& run, const lumped::GearT
     // GJ/L springs, or the solid's); a quasi-rigid shaft differs in bending and tilt only, which
     // its bodies' radial and tilt bearings carry instead.
     const bool shaft = e.component.rfind("countershaft", 0) == 0;
-    Cause c{e.component, e.direction, e.share, shaft && e.direction != "bending" ? "" : suspect(e.component)};
+    Cause c{e.component, e.direction, e.share, shaft && e.direction != "bending" ? "" : suspect(e.component), std::nullopt, ""};
+    if (shaft)
+      for (const auto& k : run.stiffness)
+        if (k.component == e.component && k.direction == e.direction) c.ratio = k.ratio;
     if (c.suspect.empty() && e.component.rfind("bearings of ", 0) == 0) {
-      const std::string shaft = shaft_of_body(train, e.component.substr(12));
-      if (!shaft.empty() && e.direction != "axial") c.suspect = suspect(shaft);
+      const std::string body = e.component.substr(12), on = shaft_of_body(train, body);
+      if (!on.empty() && e.direction != "axial") {
+        c.suspect = suspect(on);
+        // The FE shaft's stiffness in the direction this bearing carries, over the bearing's.
+        const std::string direction = e.direction == "radial" ? "bending" : "tilt";
+        for (const auto& b : train.bodies)
+          if (b.name == body)
+            for (const auto& k : run.stiffness)
+              if (k.component == on && k.direction == direction && !c.suspect.empty()) {
+                const double bearing = e.direction == "radial" ? 0.5 * (b.bearing.y + b.bearing.z)
+                                                               : 0.5 * (b.bearing.tilt[0] + b.bearing.tilt[1]);
+                if (bearing > 0.0) {
+                  c.ratio = k.fe / bearing;
+                  c.detail = on + "'s FE " + direction + " stiffness " + io::format("%.3g", k.fe) +
+                               (direction == "bending" ? " N/m" : " N m/rad") + " is " + io::format("%.2g", *c.ratio) + "x the " +
+                               io::format("%.3g", bearing) + " of these bearings, in series";
+                }
+              }
+      }
       if (c.suspect.empty()) c.suspect = suspect("bearings");
     }
     causes.push_back(c);
@@ -168,6 +188,7 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
   run.fe_capped = o.fe_modes > 0;
   int request = run.fe_capped ? o.fe_modes : std::min(std::max(scene.fem.modes, in_band + 5), o.max_auto_modes);
   fem::SolveOptions so = o.fe;
+  so.condense = true;
   so.progress = [&](const std::string& line) { progress("fem: " + line); };
   for (int attempt = 1;; ++attempt) {
     so.modes = request;
@@ -193,6 +214,7 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
   const compare::ModeSet lumped_set = lumped_mode_set(run.system, run.lumped, run.fe.coordinates);
   const compare::ModeSet fe_set = fe_mode_set(run.fe);
   run.weight = lumped::assemble_springs(train).mass.asDiagonal();
+  run.stiffness = shaft_stiffness(train, run.fe.condensed_stiffness, run.fe.coordinates);
   run.correlation = compare::correlate(lumped_set, fe_set, run.weight, o.correlation);
   for (auto& pair : run.correlation.pairs) {
     run.causes.emplace_back();
@@ -201,13 +223,15 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
     if (j < 0 && run.correlation.weighted_mac.cols() > 0) run.correlation.weighted_mac.row(pair.lumped).maxCoeff(&j);
     if (j < 0) continue;
     run.causes.back() = failed_mode_causes(run, train, pair, run.fe.n_rigid + j, o.diagnosis);
-    std::string loads;
-    for (const auto& c : run.causes.back())
+    std::string loads, suspects;
+    for (const auto& c : run.causes.back()) {
       if (c.strain_energy_share > 0.0)
-        loads += (loads.empty() ? "" : ", ") + c.component + " " + c.direction + " " + io::percent(c.strain_energy_share);
-    std::string suspects;
-    for (const auto& c : run.causes.back())
-      if (!c.suspect.empty() && suspects.find(c.suspect) == std::string::npos) suspects += (suspects.empty() ? "" : "; ") + c.suspect;
+        loads += (loads.empty() ? "" : ", ") + c.component + " " + c.direction + " " + io::percent(c.strain_energy_share) +
+                 (c.ratio && c.component.rfind("countershaft", 0) == 0 ? " (FE/lumped stiffness " + io::format("%.3g", *c.ratio) + ")"
+                                                                        : "");
+      const std::string text = c.suspect + (c.detail.empty() ? "" : "; " + c.detail);
+      if (!c.suspect.empty() && suspects.find(text) == std::string::npos) suspects += (suspects.empty() ? "" : "; ") + text;
+    }
     pair.reason += "; lumped strain energy: " + loads + (suspects.empty() ? "" : "; the models differ there: " + suspects) +
                    "; " + where_shapes_differ(lumped_set.shapes.col(lumped_set.n_rigid + pair.lumped),
                                               fe_set.shapes.col(fe_set.n_rigid + j), run.weight, run.fe.coordinates) +

@@ -1,8 +1,11 @@
 // The studies as library functions on cheap inputs: a convergence ladder on a free beam, a
 // comparison whose failure has a known reason, the diagnosis helpers and the options' checks.
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <string>
 
+#include <Eigen/Cholesky>
 #include <gtest/gtest.h>
 
 #include "../fem/fem_test_support.hpp"
@@ -173,6 +176,49 @@ TEST(StrainEnergy, TheSharesOfEveryComponentAddUpToTheModesStrainEnergy) {
       EXPECT_NEAR(sum, 1.0, 1e-7) << name << " mode " << m + 1;
     }
   }
+}
+
+TEST(ShaftStiffness, TheLumpedShaftAgainstItselfHasRatioOneAndAQuasiRigidOneIsInfinite) {
+  // The lumped model's own shaft stiffness, condensed onto the body coordinates, given as the
+  // "FE" matrix: every ratio is 1. An independent route to the same numbers: K of the whole
+  // model minus its springs, with the inner nodes condensed out by a dense Schur complement.
+  const std::string dir = std::string(GEARVIB_SOURCE_DIR) + "/scenes/";
+  const lumped::Scene scene = io::read_scene(dir + "n2_dual_mesh.toml");  // one 6-element Timoshenko shaft
+  const lumped::GearTrain train = lumped::make_gear_train(scene);
+  const lumped::System system = lumped::assemble(train), springs = lumped::assemble_springs(train);
+  std::map<std::string, int> full_row;
+  for (int r = 0; r < system.n_full_dofs(); ++r) full_row[system.full_coordinates[static_cast<std::size_t>(r)].label] = r;
+  // Timoshenko shafts: T = I, so the solved coordinates are the full ones.
+  ASSERT_EQ(system.n_dofs(), system.n_full_dofs());
+  Eigen::MatrixXd k_shafts = system.stiffness;
+  std::vector<int> outer, inner;  // rows on springs.full_coordinates, and the inner nodes
+  for (const auto& c : springs.full_coordinates) outer.push_back(full_row.at(c.label));
+  for (int r = 0; r < system.n_full_dofs(); ++r)
+    if (std::find(outer.begin(), outer.end(), r) == outer.end()) inner.push_back(r);
+  for (std::size_t a = 0; a < outer.size(); ++a)
+    for (std::size_t b = 0; b < outer.size(); ++b) k_shafts(outer[a], outer[b]) -= springs.stiffness(a, b);
+  const auto block = [&](const std::vector<int>& rows, const std::vector<int>& cols) {
+    Eigen::MatrixXd m(rows.size(), cols.size());
+    for (std::size_t a = 0; a < rows.size(); ++a)
+      for (std::size_t b = 0; b < cols.size(); ++b) m(a, b) = k_shafts(rows[a], cols[b]);
+    return m;
+  };
+  const Eigen::MatrixXd kio = block(inner, outer);
+  const Eigen::MatrixXd condensed = block(outer, outer) - kio.transpose() * block(inner, inner).ldlt().solve(kio);
+  const auto table = studies::shaft_stiffness(train, condensed, springs.full_coordinates);
+  ASSERT_EQ(table.size(), 4u);  // axial, torsion, bending, tilt of countershaft1
+  for (const auto& k : table) {
+    ASSERT_TRUE(k.lumped.has_value()) << k.direction;
+    EXPECT_NEAR(k.ratio, 1.0, 1e-8) << k.direction;
+    EXPECT_GT(k.fe, 0.0);
+  }
+  // The same shaft made quasi-rigid: bending and tilt are rigid in the lumped model (ratio 0).
+  const lumped::GearTrain rigid = lumped::make_gear_train(lumped::with_shaft_model(scene, lumped::ShaftModel::rigid));
+  const auto rigid_table = studies::shaft_stiffness(rigid, condensed, springs.full_coordinates);
+  ASSERT_EQ(rigid_table.size(), 4u);
+  EXPECT_TRUE(rigid_table[0].lumped.has_value());  // axial EA/L
+  EXPECT_FALSE(rigid_table[2].lumped.has_value());  // bending
+  EXPECT_EQ(rigid_table[2].ratio, 0.0);
 }
 
 TEST(ComparisonStudy, OptionsNameTheFieldTheyRefuse) {

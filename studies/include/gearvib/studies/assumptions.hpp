@@ -2,8 +2,11 @@
 /// \file
 /// What each model assumes for every component of the scene, side by side, and where the
 /// lumped mode's strain energy sits: the two facts a verdict needs before it can say why.
+#include <optional>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "gearvib/lumped/gear_train.hpp"
 #include "gearvib/lumped/modes.hpp"
@@ -24,6 +27,24 @@ struct Assumption {
 /// [fem] coupling_surface and shaft_ends): counter-shafts, gear bodies, bearings, meshes,
 /// engine and load.
 std::vector<Assumption> model_assumptions(const lumped::Scene& scene);
+
+/// One component's stiffness in one direction in both models.
+struct StiffnessComparison {
+  std::string component, direction;  ///< `countershaft1`; `axial`, `torsion`, `bending`, `tilt`
+  std::optional<double> lumped;      ///< N/m or N m/rad; none where the lumped model is rigid
+  double fe = 0.0;                   ///< the FE solid's, statically condensed onto its two bodies
+  /// fe / lumped (0 where the lumped model is rigid: a finite FE stiffness against an infinite one)
+  double ratio = 0.0;
+};
+
+/// Each counter-shaft's stiffness between its two bodies, from the FE model condensed onto the
+/// reference nodes (`condensed`, on `coordinates`, fem::Solution::condensed_stiffness) and from
+/// the lumped model (its Timoshenko elements with the inner nodes condensed out, or the
+/// quasi-rigid link): dᵀKd of unit relative deformations of the two body centres: axial
+/// stretch, twist, clamped-guided bending (relative translation, no end rotation; the mean of
+/// the two planes) and tilt (relative rotation, no end translation; the mean of the two).
+std::vector<StiffnessComparison> shaft_stiffness(const lumped::GearTrain& train, const Eigen::MatrixXd& condensed,
+                                                 const std::vector<lumped::Coordinate>& coordinates);
 
 /// A share of one lumped mode's strain energy.
 struct EnergyShare {

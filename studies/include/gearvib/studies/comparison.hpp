@@ -44,6 +44,11 @@ struct Cause {
   std::string component, direction;
   double strain_energy_share = 0.0;
   std::string suspect;  ///< the differing assumption it points to ("" none)
+  /// For a counter-shaft direction: its FE / lumped stiffness (Comparison::stiffness; 0 where the
+  /// lumped shaft is rigid). For a bearing of a body on a quasi-rigid shaft: the FE shaft's
+  /// bending (radial) or tilt stiffness over this bearing's, the springs in series.
+  std::optional<double> ratio;
+  std::string detail;  ///< the numbers behind `ratio`, as a phrase ("" none)
 };
 
 /// What compare_models() found.
@@ -61,6 +66,7 @@ struct Comparison {
   compare::Correlation correlation;       ///< empty unless complete()
   std::vector<std::string> unpaired_why;  ///< per unpaired FE mode (Correlation::unpaired_fe)
   std::vector<Assumption> assumptions;    ///< both models, component by component
+  std::vector<StiffnessComparison> stiffness;  ///< each counter-shaft in both models (FE condensed)
   std::vector<std::vector<Cause>> causes; ///< per pair (Correlation::pairs): empty when it passed
   /// The suspects of the failed and not-checked modes, each with how many modes it explains
   /// (its modes' largest strain-energy share), most first.
