@@ -183,7 +183,8 @@ TEST(ShaftStiffness, TheLumpedShaftAgainstItselfHasRatioOneAndAQuasiRigidOneIsIn
   // "FE" matrix: every ratio is 1. An independent route to the same numbers: K of the whole
   // model minus its springs, with the inner nodes condensed out by a dense Schur complement.
   const std::string dir = std::string(GEARVIB_SOURCE_DIR) + "/scenes/";
-  const lumped::Scene scene = io::read_scene(dir + "n2_dual_mesh.toml");  // one 6-element Timoshenko shaft
+  lumped::Scene scene = io::read_scene(dir + "n2_dual_mesh.toml");
+  scene.countershafts[0].elements = 4;  // a Timoshenko shaft with 3 inner nodes to condense out
   const lumped::GearTrain train = lumped::make_gear_train(scene);
   const lumped::System system = lumped::assemble(train), springs = lumped::assemble_springs(train);
   std::map<std::string, int> full_row;
