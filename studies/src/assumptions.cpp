@@ -57,7 +57,7 @@ std::array<double, 4> directional(const Eigen::MatrixXd& k) {
     d(6 + component) = 0.5;
     return d.dot(k * d);
   };
-  return {energy(0), energy(3), 0.5 * (energy(1) + energy(2)), 0.5 * (energy(4) + energy(5))};
+  return {{energy(0), energy(3), 0.5 * (energy(1) + energy(2)), 0.5 * (energy(4) + energy(5))}};
 }
 
 /// The lumped Timoshenko shaft's stiffness between its end nodes: its elements assembled and
@@ -105,11 +105,11 @@ std::vector<StiffnessComparison> shaft_stiffness(const lumped::GearTrain& train,
     const auto fe_k = directional(fe);
     std::array<std::optional<double>, 4> lumped_k;
     if (s.model == lumped::ShaftModel::rigid) {
-      lumped_k = {s.section.youngs_modulus * s.section.area / s.length,
-                  s.section.shear_modulus * s.section.polar_moment / s.length, std::nullopt, std::nullopt};
+      lumped_k = {{s.section.youngs_modulus * s.section.area / s.length,
+                   s.section.shear_modulus * s.section.polar_moment / s.length, std::nullopt, std::nullopt}};
     } else {
       const auto k = directional(lumped_shaft_stiffness(s));
-      lumped_k = {k[0], k[1], k[2], k[3]};
+      lumped_k = {{k[0], k[1], k[2], k[3]}};
     }
     for (int d = 0; d < 4; ++d)
       out.push_back({"countershaft" + std::to_string(i + 1), directions[d], lumped_k[d], fe_k[d],

@@ -98,7 +98,8 @@ std::vector<Cause> failed_mode_causes(const Comparison& run, const lumped::GearT
       body.erase(std::remove(body.begin(), body.end(), '_'), body.end());
       causes.push_back({body, "deformation", 0.0,
                         body + " (rigid in the lumped model; it deforms in the FE: " + io::percent(rigidity) +
-                            " of its kinetic energy is rigid-body motion)"});
+                            " of its kinetic energy is rigid-body motion)",
+                        std::nullopt, ""});
     }
   return causes;
 }

@@ -35,8 +35,11 @@ TEST(System, DimensionsSymmetryAndTheMeshSpringsAreWhatTheModelSays) {
       const Eigen::VectorXd w = full_mesh_vector(s, i);
       const Eigen::MatrixXd delta = mesh_deflections(s, w / w.squaredNorm());
       EXPECT_NEAR(delta(i, 0), 1.0, 1e-12);
-      for (int j = 0; j < n; ++j)
-        if (j != i) EXPECT_NEAR(delta(j, 0), 0.0, 1e-12);
+      for (int j = 0; j < n; ++j) {
+        if (j != i) {
+          EXPECT_NEAR(delta(j, 0), 0.0, 1e-12);
+        }
+      }
       EXPECT_EQ(s.mesh_stiffness[static_cast<std::size_t>(i)], 4e8);
     }
     // Without meshes, then with them again: K is rebuilt exactly.
