@@ -30,7 +30,9 @@ std::string not_checked_reason(const Comparison& run) {
                     ", so no FE mode can pair with a lumped mode above " + f("%.0f Hz", c.reach_hz);
   if (run.fe_modes_needed > 0)
     why += "; about " + std::to_string(run.fe_modes_needed) + " flexible FE modes would reach the band (--modes " +
-           std::to_string(run.fe_modes_needed) + (run.fe_capped ? ", above the cap given" : ", above the automatic limit") + ")";
+           std::to_string(run.fe_modes_needed) + "; " +
+           (run.fe_capped ? std::string("the cap given was ") : std::string("the automatic request stopped at ")) +
+           std::to_string(run.fe_requests.empty() ? 0 : run.fe_requests.back()) + ")";
   return why;
 }
 

@@ -31,13 +31,20 @@ int modes_to_reach(const fem::Solution& fe, double target_hz) {
   return static_cast<int>(std::ceil(1.1 * n * std::pow(std::max(target_hz / f(n - 1), 1.0), p)));
 }
 
-/// `countershaftK` of a body on counter-shaft K − 1 … (bodies 2i+1 and 2i+2 sit on shaft i),
-/// "" for the input pinion and the output gear.
-std::string shaft_of_body(const lumped::GearTrain& train, const std::string& body) {
+/// The body named `name` and the counter-shaft it sits on (`countershaftK`; bodies 2i+1 and 2i+2
+/// sit on shaft i), "" for the input pinion and the output gear; nullptr when there is none.
+std::pair<const lumped::Body*, std::string> body_and_shaft(const lumped::GearTrain& train, const std::string& name) {
   for (std::size_t b = 0; b < train.bodies.size(); ++b)
-    if (train.bodies[b].name == body && b >= 1 && b + 1 < train.bodies.size())
-      return "countershaft" + std::to_string((b - 1) / 2 + 1);
-  return "";
+    if (train.bodies[b].name == name)
+      return {&train.bodies[b], b >= 1 && b + 1 < train.bodies.size() ? "countershaft" + std::to_string((b - 1) / 2 + 1) : ""};
+  return {nullptr, ""};
+}
+
+/// The stiffness comparison of `component` in `direction`, nullptr when there is none.
+const StiffnessComparison* stiffness_of(const Comparison& run, const std::string& component, const std::string& direction) {
+  for (const auto& k : run.stiffness)
+    if (k.component == component && k.direction == direction) return &k;
+  return nullptr;
 }
 
 /// The components a failed lumped mode loads (strain-energy shares of 5 % and more, at most 4)
@@ -62,27 +69,21 @@ std::vector<Cause> failed_mode_causes(const Comparison& run, const lumped::GearT
     const bool shaft = e.component.rfind("countershaft", 0) == 0;
     Cause c{e.component, e.direction, e.share, shaft && e.direction != "bending" ? "" : suspect(e.component), std::nullopt, ""};
     if (shaft)
-      for (const auto& k : run.stiffness)
-        if (k.component == e.component && k.direction == e.direction) c.ratio = k.ratio;
+      if (const auto* k = stiffness_of(run, e.component, e.direction)) c.ratio = k->ratio;
     if (c.suspect.empty() && e.component.rfind("bearings of ", 0) == 0) {
-      const std::string body = e.component.substr(12), on = shaft_of_body(train, body);
-      if (!on.empty() && e.direction != "axial") {
-        c.suspect = suspect(on);
-        // The FE shaft's stiffness in the direction this bearing carries, over the bearing's.
-        const std::string direction = e.direction == "radial" ? "bending" : "tilt";
-        for (const auto& b : train.bodies)
-          if (b.name == body)
-            for (const auto& k : run.stiffness)
-              if (k.component == on && k.direction == direction && !c.suspect.empty()) {
-                const double bearing = e.direction == "radial" ? 0.5 * (b.bearing.y + b.bearing.z)
-                                                               : 0.5 * (b.bearing.tilt[0] + b.bearing.tilt[1]);
-                if (bearing > 0.0) {
-                  c.ratio = k.fe / bearing;
-                  c.detail = on + "'s FE " + direction + " stiffness " + io::format("%.3g", k.fe) +
-                               (direction == "bending" ? " N/m" : " N m/rad") + " is " + io::format("%.2g", *c.ratio) + "x the " +
-                               io::format("%.3g", bearing) + " of these bearings, in series";
-                }
-              }
+      const auto [body, on] = body_and_shaft(train, e.component.substr(12));
+      if (body && !on.empty() && e.direction != "axial") c.suspect = suspect(on);
+      // The FE shaft's stiffness in the direction this bearing carries, over the bearing's.
+      const std::string direction = e.direction == "radial" ? "bending" : "tilt";
+      const StiffnessComparison* k = c.suspect.empty() ? nullptr : stiffness_of(run, on, direction);
+      const double bearing = !k                         ? 0.0
+                             : e.direction == "radial" ? 0.5 * (body->bearing.y + body->bearing.z)
+                                                       : 0.5 * (body->bearing.tilt[0] + body->bearing.tilt[1]);
+      if (bearing > 0.0) {
+        c.ratio = k->fe / bearing;
+        c.detail = on + "'s FE " + direction + " stiffness " + io::format("%.3g", k->fe) +
+                   (direction == "bending" ? " N/m" : " N m/rad") + " is " + io::format("%.2g", *c.ratio) + "x the " +
+                   io::format("%.3g", bearing) + " of these bearings, in series";
       }
       if (c.suspect.empty()) c.suspect = suspect("bearings");
     }
