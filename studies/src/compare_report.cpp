@@ -366,7 +366,7 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
       failed.push_back(false);
     }
     if (!delta.empty())
-      delta_svg = io::bar_chart_svg("(lumped - FE) / FE per lumped mode: red fails, a cross has no partner; grey crosses: FE modes unpaired",
+      delta_svg = io::bar_chart_svg("(lumped - FE) / FE: red fails, x no partner, grey x an unpaired FE mode",
                                     "delta f (%)", labels, Eigen::Map<const Eigen::VectorXd>(delta.data(), static_cast<Eigen::Index>(delta.size())),
                                     {100.0 * run.options.tolerance, -100.0 * run.options.tolerance}, failed);
   }
@@ -384,12 +384,13 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
     std::vector<double> ratio;
     std::vector<bool> off;
     for (const auto& k : run.stiffness) {
-      labels.push_back(k.component + " " + k.direction);
+      // "shaft1 bending": the bar chart's rotated labels show about 15 characters
+      labels.push_back(k.component.substr(k.component.rfind("shaft")) + " " + k.direction);
       ratio.push_back(k.lumped ? k.ratio : NAN);
       off.push_back(!k.lumped || std::abs(k.ratio - 1.0) > run.options.tolerance);
     }
-    stiffness_svg = io::bar_chart_svg("Counter-shaft stiffness, FE condensed / lumped (red: off by more than the tolerance; "
-                                      "a cross: rigid in the lumped model)",
+    // Titles are centred on the plot area: about 70 characters fit.
+    stiffness_svg = io::bar_chart_svg("Shaft stiffness, FE condensed / lumped (x: rigid in the lumped model)",
                                       "FE / lumped", labels,
                                       Eigen::Map<const Eigen::VectorXd>(ratio.data(), static_cast<Eigen::Index>(ratio.size())),
                                       {1.0}, off);
