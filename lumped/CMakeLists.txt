@@ -11,7 +11,8 @@ add_library(gearvib_lumped
   src/response.cpp
   src/plot_svg.cpp
   src/scene_path.cpp
-  src/sweep.cpp)
+  src/sweep.cpp
+  src/calibration.cpp)
 add_library(gearvib::lumped ALIAS gearvib_lumped)
 target_include_directories(gearvib_lumped PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

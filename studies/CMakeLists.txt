@@ -6,6 +6,7 @@ add_library(gearvib_studies
   src/mode_sets.cpp
   src/health.cpp
   src/assumptions.cpp
+  src/calibration.cpp
   src/diagnosis.cpp
   src/comparison.cpp
   src/compare_report.cpp

@@ -29,10 +29,38 @@ class GmshSession {
   GmshSession& operator=(const GmshSession&) = delete;
 };
 
-/// A solid or hollow cylinder as an OpenCASCADE volume; returns its tag.
-int add_cylinder(const Cylinder& c) {
+/// The sides of a hub zone's prism: flat faces, so that Gmsh's curvature sizing leaves the small
+/// core alone (a cylinder there multiplies the cells of a coarse mesh).
+constexpr int kHubSides = 8;
+
+/// A solid or hollow cylinder as an OpenCASCADE volume; returns its tag. A solid one with a hub
+/// zone is two volumes, a regular prism inscribed in the hub radius and the rest around it, fused
+/// conformally (`core` receives the prism's tag), so that the zone has nodes on its edge.
+int add_cylinder(const Cylinder& c, int* core = nullptr) {
   namespace occ = gmsh::model::occ;
   const int outer = occ::addCylinder(c.start.x(), c.start.y(), c.start.z(), c.length, 0, 0, c.outer_radius);
+  if (c.inner_radius <= 0.0 && c.hub_radius > 0.0 && core) {
+    std::vector<int> points, lines;
+    for (int k = 0; k < kHubSides; ++k) {
+      const double a = 2.0 * M_PI * k / kHubSides;
+      points.push_back(occ::addPoint(c.start.x(), c.start.y() + c.hub_radius * std::cos(a), c.start.z() + c.hub_radius * std::sin(a)));
+    }
+    for (int k = 0; k < kHubSides; ++k) lines.push_back(occ::addLine(points[k], points[(k + 1) % kHubSides]));
+    const int face = occ::addPlaneSurface({occ::addCurveLoop(lines)});
+    gmsh::vectorpair extruded;
+    occ::extrude({{2, face}}, c.length, 0, 0, extruded);
+    int prism = -1;
+    for (const auto& [dim, tag] : extruded)
+      if (dim == 3) prism = tag;
+    gmsh::vectorpair out;
+    std::vector<gmsh::vectorpair> map;
+    occ::fragment({{3, outer}}, {{3, prism}}, out, map);
+    if (prism < 0 || map.size() != 2 || map[1].size() != 1 || map[0].size() != 2)
+      throw std::runtime_error("Gmsh: cutting the hub zone of " + c.group + " failed");
+    *core = map[1].front().second;
+    for (const auto& [dim, tag] : map[0])
+      if (tag != *core) return tag;
+  }
   if (c.inner_radius <= 0.0) return outer;
   const int inner = occ::addCylinder(c.start.x(), c.start.y(), c.start.z(), c.length, 0, 0, c.inner_radius);
   gmsh::vectorpair out;
@@ -50,8 +78,10 @@ void build(const Layout& layout, const MeshOptions& options, std::vector<std::st
   std::vector<int> body_volume;
   for (const Cylinder& c : layout.bodies) {
     names.push_back(c.group);
-    body_volume.push_back(add_cylinder(c));
+    int core = -1;
+    body_volume.push_back(add_cylinder(c, &core));
     volumes.push_back({body_volume.back()});
+    if (core >= 0) volumes.back().push_back(core);
   }
   for (std::size_t i = 0; i < layout.shafts.size(); ++i) {
     const Cylinder& s = layout.shafts[i];

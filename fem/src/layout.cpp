@@ -68,6 +68,13 @@ Layout make_layout(const lumped::Scene& scene, const std::string& source) {
              "], so its bore must equal the shaft radius " + io::format_number(r) +
              " (or give [fem] mesh_file)");
     }
+    if (scene.fem.coupling_surface == lumped::CouplingSurface::split && !(c.inner_radius > 0.0)) {
+      c.hub_radius = scene.fem.hub_radius.value_or(0.25 * c.outer_radius);
+      if (!(c.hub_radius < c.outer_radius))
+        throw io::InputError(source + ": fem.hub_radius = " + io::format_number(c.hub_radius) + " m: the hub zone of " + key +
+                                 " must be smaller than its disc (outer radius " + io::format_number(c.outer_radius) + " m)",
+                             "fem.hub_radius");
+    }
     layout.bodies.push_back(c);
     layout.centres.push_back(body.centre);
   }

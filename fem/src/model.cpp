@@ -167,6 +167,9 @@ class ModalSolver {
   bool solve_dense();
   template <typename Factor>
   void condense(const Factor& factor);
+  void fit_operator(Eigen::SparseMatrix<double, Eigen::RowMajor>& g, std::vector<Eigen::Matrix<double, 6, 6>>& gram) const;
+  template <typename Factor>
+  void calibrate(const Factor& factor);
   void make_rigid_deflation(Eigen::MatrixXd& rigid) const;
   bool solve_lanczos();
   void select_modes();
@@ -204,6 +207,7 @@ void ModalSolver::describe_problem() {
   s_.expected_rigid = problem_.expected_rigid;
   s_.residual_tolerance = options_.residual_tolerance;
   s_.orthogonality_tolerance = options_.orthogonality_tolerance;
+  for (const ReferenceNode& r : problem_.mesh_nodes) s_.mesh_node_offset.push_back(r.offset);
   for (const Group& g : mesh_.groups) s_.group_names.push_back(g.name);
   for (std::size_t g = 0; g < mesh_.groups.size(); ++g)
     s_.body_mass.push_back(mass_properties(mesh_, static_cast<int>(g), problem_.materials[g].density, Eigen::Vector3d::Zero()).mass);
@@ -242,27 +246,31 @@ void ModalSolver::make_grid() {
   }
 }
 
-/// The FE coordinates tied to `ref`: every coordinate of its body, or those on the faces of its
-/// rim or bore (faces on the body's boundary or its interface with another body whose normal
-/// is radial about the body's axis, a line along X through its centre). Throws io::InputError
-/// for a bore on a solid disc and for a body without the surface.
+/// The FE coordinates tied to `ref`: every coordinate of its body, those within its hub radius,
+/// or those on the faces of its rim, a patch of its rim or its bore (faces on the body's boundary
+/// or its interface with another body whose normal is radial about the body's axis, a line along
+/// X through its centre). Throws io::InputError for a bore on a solid disc, for a body without
+/// the surface, and for a tie whose points lie on one line (it cannot hold the rotation about it).
 std::vector<global_dof_index> ModalSolver::coupled_dofs(const ReferenceNode& ref) const {
   using namespace dealii;
   const auto& dof_handler = fields_->dof_handler;
   const auto& fe = fields_->fe;
+  const std::string body = "body '" + mesh_.groups[ref.group].name + "'";
+  const std::string set_by = ref.key.empty() ? "" : " (" + ref.key + ")";
+  const auto radius = [&](const Point<3>& p) { return std::hypot(p[1] - ref.centre.y(), p[2] - ref.centre.z()); };
   std::vector<global_dof_index> coupled, local(fe.n_dofs_per_cell());
-  if (ref.surface == lumped::CouplingSurface::body) {
+  if (ref.tie == Tie::body || ref.tie == Tie::hub_zone) {
     for (const auto& cell : dof_handler.active_cell_iterators())
       if (static_cast<int>(cell->material_id()) == ref.group) {
         cell->get_dof_indices(local);
-        coupled.insert(coupled.end(), local.begin(), local.end());
+        for (const auto i : local)
+          if (ref.tie == Tie::body || radius(support_[i]) <= ref.hub_radius * (1.0 + 1e-3)) coupled.push_back(i);
       }
   } else {
-    const auto radius = [&](const Point<3>& p) { return std::hypot(p[1] - ref.centre.y(), p[2] - ref.centre.z()); };
     struct Face {
       DoFHandler<3>::active_cell_iterator cell;
       unsigned face;
-      double r_min, r_max;
+      double r_min, r_max, angle;
     };
     std::vector<Face> faces;
     for (const auto& cell : dof_handler.active_cell_iterators()) {
@@ -282,20 +290,22 @@ std::vector<global_dof_index> ModalSolver::coupled_dofs(const ReferenceNode& ref
           r_min = std::min(r_min, radius(face->vertex(v)));
           r_max = std::max(r_max, radius(face->vertex(v)));
         }
-        faces.push_back({cell, f, r_min, r_max});
+        faces.push_back({cell, f, r_min, r_max, std::atan2(radial[2], radial[1])});
       }
     }
     double outer = 0.0, inner = 1e300;
     for (const Face& f : faces) outer = std::max(outer, f.r_max), inner = std::min(inner, f.r_min);
     constexpr double kTolerance = 1e-3;  // relative; the nodes of a cylinder lie on it
-    if (ref.surface == lumped::CouplingSurface::bore && !(inner < outer * (1.0 - kTolerance)))
-      throw io::InputError(mesh_.source + ": body '" + mesh_.groups[ref.group].name +
-                           "' has no bore (its only cylindrical face is its rim): use "
-                           "coupling_surface = \"rim\" or \"body\"");
+    if (ref.tie == Tie::bore && !(inner < outer * (1.0 - kTolerance)))
+      throw io::InputError(mesh_.source + ": " + body + " has no bore (its only cylindrical face is its rim): use "
+                           "coupling_surface = \"split\", \"rim\" or \"body\"", "fem.coupling_surface");
+    const double patch_angle = std::atan2(ref.patch_point.z() - ref.centre.z(), ref.patch_point.y() - ref.centre.y());
     std::vector<global_dof_index> face_dofs;
     for (const Face& f : faces) {
-      const bool take = ref.surface == lumped::CouplingSurface::rim ? f.r_min >= outer * (1.0 - kTolerance)
-                                                                    : f.r_max <= inner * (1.0 + kTolerance);
+      const bool on_rim = f.r_min >= outer * (1.0 - kTolerance);
+      bool take = ref.tie == Tie::bore ? f.r_max <= inner * (1.0 + kTolerance) : on_rim;
+      if (take && ref.tie == Tie::rim_patch)
+        take = std::abs(std::remainder(f.angle - patch_angle, 2.0 * M_PI)) <= ref.patch_half_angle;
       if (!take) continue;
       face_dofs.resize(fe.n_dofs_per_face(f.face));
       f.cell->face(f.face)->get_dof_indices(face_dofs);
@@ -304,9 +314,27 @@ std::vector<global_dof_index> ModalSolver::coupled_dofs(const ReferenceNode& ref
   }
   std::sort(coupled.begin(), coupled.end());
   coupled.erase(std::unique(coupled.begin(), coupled.end()), coupled.end());
+  const std::string refine = ref.tie == Tie::rim_patch ? "raise fem.patch_pitches or fem.curvature_elements, or choose a smaller element size"
+                             : ref.tie == Tie::hub_zone ? "raise fem.hub_radius or choose a smaller element size"
+                                                        : "check the mesh";
   if (coupled.empty())
-    throw io::InputError(mesh_.source + ": body '" + mesh_.groups[ref.group].name + "' has no " +
-                         lumped::to_string(ref.surface) + " face to tie its reference node to");
+    throw io::InputError(mesh_.source + ": " + body + ": its " + to_string(ref.tie) + set_by + " holds no FE node to tie '" +
+                             ref.name + "' to: " + refine,
+                         ref.key);
+  // The tied points must span a plane, or the node's rotation about their line is free.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto i : coupled) mean += Eigen::Vector3d(support_[i][0], support_[i][1], support_[i][2]);
+  mean /= static_cast<double>(coupled.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const auto i : coupled) {
+    const Eigen::Vector3d d = Eigen::Vector3d(support_[i][0], support_[i][1], support_[i][2]) - mean;
+    scatter += d * d.transpose();
+  }
+  const Eigen::Vector3d spread = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvalues();
+  if (!(spread(1) > 1e-8 * spread(2)))
+    throw io::InputError(mesh_.source + ": " + body + ": the FE nodes of its " + to_string(ref.tie) + set_by +
+                             " lie on one line, so the tie of '" + ref.name + "' cannot hold the rotation about it: " + refine,
+                         ref.key);
   return coupled;
 }
 
@@ -314,13 +342,23 @@ std::vector<global_dof_index> ModalSolver::coupled_dofs(const ReferenceNode& ref
 /// input checks of the coupling geometry happen here, before any assembly.
 void ModalSolver::tie_reference_nodes() {
   std::vector<int> owner(n_fe_, -1);
-  for (std::size_t r = 0; r < problem_.references.size(); ++r) {
-    const ReferenceNode& ref = problem_.references[r];
+  std::vector<const ReferenceNode*> nodes;
+  for (const auto& r : problem_.references) nodes.push_back(&r);
+  for (const auto& r : problem_.mesh_nodes) nodes.push_back(&r);
+  for (std::size_t r = 0; r < nodes.size(); ++r) {
+    const ReferenceNode& ref = *nodes[r];
     const global_dof_index base = n_fe_ + static_cast<global_dof_index>(ref.offset);
     for (const global_dof_index i : coupled_dofs(ref)) {
-      if (owner[i] >= 0)
-        throw io::InputError(mesh_.source + ": bodies '" + mesh_.groups[problem_.references[owner[i]].group].name + "' and '" +
+      if (owner[i] >= 0) {
+        const ReferenceNode& other = *nodes[static_cast<std::size_t>(owner[i])];
+        if (other.group == ref.group)
+          throw io::InputError(mesh_.source + ": body '" + mesh_.groups[ref.group].name + "': its " + to_string(other.tie) +
+                                   " and its " + to_string(ref.tie) + " share FE nodes" +
+                                   (other.tie == Tie::hub_zone ? ": fem.hub_radius reaches the teeth; choose a smaller one" : ""),
+                               other.tie == Tie::hub_zone ? "fem.hub_radius" : "");
+        throw io::InputError(mesh_.source + ": bodies '" + mesh_.groups[other.group].name + "' and '" +
                              mesh_.groups[ref.group].name + "' share nodes on their coupling surfaces");
+      }
       owner[i] = static_cast<int>(r);
       const double rx = support_[i][0] - ref.centre.x(), ry = support_[i][1] - ref.centre.y(), rz = support_[i][2] - ref.centre.z();
       constraints_.add_line(i);
@@ -471,7 +509,11 @@ bool ModalSolver::solve_dense() {
   nev_ = n_;
   s_.n_requested = s_.n_converged = n_;
   stages_.done("dense eigen-solve", std::to_string(n_) + " modes");
-  if (options_.condense) condense(Eigen::LDLT<Eigen::MatrixXd>(k_dense - s_.shift * m_dense));
+  if (options_.condense) {
+    const Eigen::LDLT<Eigen::MatrixXd> factor(k_dense - s_.shift * m_dense);
+    condense(factor);
+    calibrate(factor);
+  }
   return true;
 }
 
@@ -523,6 +565,236 @@ void ModalSolver::condense(const Factor& factor) {
   s_.condensed_stiffness = 0.5 * (k + k.transpose());
   stages_.done("condensation", std::to_string(n_extra_) + " extra coordinates, " + std::to_string(rounds) +
                                    " refinement rounds of " + std::to_string(n_extra_) + " solves");
+}
+
+/// Per reference node r the rows 6r … 6r+5 of the fit operator F = A_r⁻¹ ∫ρ Gᵀ N dV (the
+/// mass-weighted least-squares rigid motion of its body, as fit_rigid_motions() computes it), on
+/// the solved coordinates (tied coordinates through their constraint lines), and A_r.
+void ModalSolver::fit_operator(Eigen::SparseMatrix<double, Eigen::RowMajor>& g, std::vector<Eigen::Matrix<double, 6, 6>>& gram) const {
+  using namespace dealii;
+  const auto& fe = fields_->fe;
+  const QGaussSimplex<3> quadrature(problem_.order + 1);
+  FEValues<3> values(fields_->mapping, fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+  const unsigned dofs = fe.n_dofs_per_cell();
+  std::vector<int> reference_of_group(mesh_.groups.size(), -1);
+  for (std::size_t r = 0; r < problem_.references.size(); ++r)
+    reference_of_group[static_cast<std::size_t>(problem_.references[r].group)] = static_cast<int>(r);
+  const std::size_t n_ref = problem_.references.size();
+  gram.assign(n_ref, Eigen::Matrix<double, 6, 6>::Zero());
+  std::vector<Eigen::Matrix<double, 6, 1>> b(n_fe_, Eigen::Matrix<double, 6, 1>::Zero());
+  std::vector<int> owner(n_fe_, -1);
+  std::vector<global_dof_index> local(dofs);
+  for (const auto& cell : fields_->dof_handler.active_cell_iterators()) {
+    const int r = reference_of_group[cell->material_id()];
+    if (r < 0) continue;
+    const ReferenceNode& ref = problem_.references[static_cast<std::size_t>(r)];
+    const double rho = problem_.materials[cell->material_id()].density;
+    values.reinit(cell);
+    cell->get_dof_indices(local);
+    for (unsigned q = 0; q < quadrature.size(); ++q) {
+      const double w = rho * values.JxW(q);
+      const Point<3>& x = values.quadrature_point(q);
+      const Eigen::Vector3d d(x[0] - ref.centre.x(), x[1] - ref.centre.y(), x[2] - ref.centre.z());
+      Eigen::Matrix<double, 3, 6> gq;
+      gq << 1, 0, 0, 0, d.z(), -d.y(),
+            0, 1, 0, -d.z(), 0, d.x(),
+            0, 0, 1, d.y(), -d.x(), 0;
+      gram[static_cast<std::size_t>(r)].noalias() += w * gq.transpose() * gq;
+      for (unsigned i = 0; i < dofs; ++i) {
+        b[local[i]].noalias() += w * values.shape_value(i, q) * gq.row(local_component_[i]).transpose();
+        owner[local[i]] = r;
+      }
+    }
+  }
+  std::vector<Eigen::Triplet<double>> triplets;
+  for (global_dof_index i = 0; i < n_fe_; ++i) {
+    if (owner[i] < 0) continue;
+    const Eigen::Matrix<double, 6, 1> f = gram[static_cast<std::size_t>(owner[i])].ldlt().solve(b[i]);
+    const int row = 6 * owner[i];
+    if (reduced_[i] >= 0) {
+      for (int a = 0; a < 6; ++a) triplets.emplace_back(row + a, reduced_[i], f(a));
+    } else if (const auto* entries = constraints_.get_constraint_entries(i)) {
+      for (const auto& [j, c] : *entries)
+        if (reduced_[j] >= 0)
+          for (int a = 0; a < 6; ++a) triplets.emplace_back(row + a, reduced_[j], c * f(a));
+    }
+  }
+  g.resize(6 * static_cast<Eigen::Index>(n_ref), n_);
+  g.setFromTriplets(triplets.begin(), triplets.end());
+}
+
+/// The FE stiffness on the lumped coordinates q (each body's fitted rigid motion, q = G z, which
+/// adds no stiffness) and the engine and load coordinates r, without the mesh springs: minimise
+/// ½zᵀKz over the solved coordinates z with Gz = q and z_r = r. The interior (everything but r)
+/// alone is singular (a counter-shaft turns freely without its meshes), so it is regularised by
+/// GᵀWG, which costs the constant ½qᵀWq on the constraint set and is taken off at the end:
+/// K_reg = K_uu + GᵀWG, Y = K_reg⁻¹[K_ur, Gᵀ, B, E_m] (by refinement on the factor of K − σM, the
+/// regularisation by Woodbury), H = G Y_G, D = G Y_r and
+///   K(r, q) = [[S_r + DᵀH⁻¹D, DᵀH⁻¹], [H⁻¹D, H⁻¹ − W]],  S_r = K_rr − K_ruY_r.
+/// Each mesh b_i then acts in series: internal compliance P = K_reg⁻¹ − Y_G H⁻¹ Y_Gᵀ, transfer
+/// X = [−Y_r + Y_G H⁻¹D, Y_G H⁻¹] from (r, q) to the interior.
+template <typename Factor>
+void ModalSolver::calibrate(const Factor& factor) {
+  const int n_ref = static_cast<int>(problem_.references.size());
+  const int n_mesh = static_cast<int>(problem_.mesh_vectors.size());
+  if (n_ref == 0 || n_mesh == 0) return;
+  for (int a = 0; a < n_extra_; ++a)
+    if (reduced_[n_fe_ + a] < 0) return;  // a constrained extra coordinate: no calibration
+  // Retained r: the extra coordinates of no node (engine, load).
+  std::vector<bool> on_node(static_cast<std::size_t>(n_extra_), false);
+  for (const auto* nodes : {&problem_.references, &problem_.mesh_nodes})
+    for (const ReferenceNode& node : *nodes)
+      for (int c = 0; c < 6; ++c) on_node[static_cast<std::size_t>(node.offset + c)] = true;
+  std::vector<int> r_extra, r_row;
+  for (int a = 0; a < n_extra_; ++a)
+    if (!on_node[static_cast<std::size_t>(a)]) r_extra.push_back(a), r_row.push_back(reduced_[n_fe_ + a]);
+  const int n_r = static_cast<int>(r_row.size());
+  const auto zero_r = [&](Eigen::MatrixXd& v) {
+    for (int row : r_row) v.row(row).setZero();
+  };
+  // Interior solves with A = K − σM bordered on r: A_uu⁻¹b = z − X_r F⁻¹ z_r, z = A⁻¹b.
+  Eigen::MatrixXd e_r = Eigen::MatrixXd::Zero(n_, n_r);
+  for (int k = 0; k < n_r; ++k) e_r(r_row[static_cast<std::size_t>(k)], k) = 1.0;
+  const Eigen::MatrixXd x_r = factor.solve(e_r);
+  Eigen::MatrixXd f_rr(n_r, n_r);
+  for (int a = 0; a < n_r; ++a) f_rr.row(a) = x_r.row(r_row[static_cast<std::size_t>(a)]);
+  const Eigen::LDLT<Eigen::MatrixXd> f_factor(f_rr);
+  const auto solve_a = [&](const Eigen::MatrixXd& rhs) {
+    const Eigen::MatrixXd z = factor.solve(rhs);
+    Eigen::MatrixXd z_r(n_r, rhs.cols());
+    for (int a = 0; a < n_r; ++a) z_r.row(a) = z.row(r_row[static_cast<std::size_t>(a)]);
+    Eigen::MatrixXd y = n_r ? Eigen::MatrixXd(z - x_r * f_factor.solve(z_r)) : z;
+    zero_r(y);
+    return y;
+  };
+  // The fit operator, the regularisation W = ω² A_b per body and its Woodbury pieces.
+  Eigen::SparseMatrix<double, Eigen::RowMajor> g;
+  std::vector<Eigen::Matrix<double, 6, 6>> gram;
+  fit_operator(g, gram);
+  const double omega2 = 25.0 * std::abs(s_.shift);
+  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(6 * n_ref, 6 * n_ref);
+  for (int b = 0; b < n_ref; ++b) w.block<6, 6>(6 * b, 6 * b) = omega2 * gram[static_cast<std::size_t>(b)];
+  const Eigen::MatrixXd gt = Eigen::MatrixXd(g.transpose());
+  // K without the meshes, applied: K y − Σ k b (bᵀy).
+  std::vector<Eigen::VectorXd> b_solved;
+  for (int i = 0; i < n_mesh; ++i) {
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(n_);
+    for (int a = 0; a < n_extra_; ++a) b(reduced_[n_fe_ + a]) = problem_.mesh_vectors[static_cast<std::size_t>(i)](a);
+    b_solved.push_back(b);
+  }
+  const auto k_nm = [&](const Eigen::MatrixXd& y) {
+    Eigen::MatrixXd out = K_ * y;
+    for (int i = 0; i < n_mesh; ++i) out -= problem_.mesh_stiffness[static_cast<std::size_t>(i)] * b_solved[static_cast<std::size_t>(i)] * (b_solved[static_cast<std::size_t>(i)].transpose() * y);
+    return out;
+  };
+  // (A_uu − Σ k b bᵀ + GᵀWG)⁻¹ by Woodbury with U = [B, Gᵀ], C = diag(−k, W): the preconditioner
+  // of the refinement differs from K_reg by −σM only.
+  Eigen::MatrixXd u(n_, n_mesh + 6 * n_ref);
+  for (int i = 0; i < n_mesh; ++i) u.col(i) = b_solved[static_cast<std::size_t>(i)];
+  u.rightCols(6 * n_ref) = gt;
+  zero_r(u);
+  const Eigen::MatrixXd z_u = solve_a(u);
+  Eigen::MatrixXd c_inv = Eigen::MatrixXd::Zero(n_mesh + 6 * n_ref, n_mesh + 6 * n_ref);
+  for (int i = 0; i < n_mesh; ++i) c_inv(i, i) = -1.0 / problem_.mesh_stiffness[static_cast<std::size_t>(i)];
+  c_inv.bottomRightCorner(6 * n_ref, 6 * n_ref) = w.inverse();
+  const Eigen::PartialPivLU<Eigen::MatrixXd> s_u(Eigen::MatrixXd(c_inv + u.transpose() * z_u));
+  const auto solve_reg_a = [&](const Eigen::MatrixXd& rhs) {
+    const Eigen::MatrixXd y = solve_a(rhs);
+    return Eigen::MatrixXd(y - z_u * s_u.solve(u.transpose() * y));
+  };
+  const auto k_reg = [&](const Eigen::MatrixXd& y) {
+    Eigen::MatrixXd out = k_nm(y);
+    zero_r(out);
+    out += gt * (w * (g * y));
+    return out;
+  };
+  // The node each mesh side acts on: its mesh node, or its only node.
+  std::vector<int> mesh_node(static_cast<std::size_t>(n_ref));
+  for (int b = 0; b < n_ref; ++b)
+    mesh_node[static_cast<std::size_t>(b)] = problem_.mesh_nodes.empty() ? problem_.references[static_cast<std::size_t>(b)].offset
+                                                                          : problem_.mesh_nodes[static_cast<std::size_t>(b)].offset;
+  // Right-hand sides [K_ur, Gᵀ, B, E_m].
+  const int n_rhs = n_r + 6 * n_ref + n_mesh + 6 * n_ref;
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n_, n_rhs);
+  {
+    Eigen::MatrixXd k_ur = k_nm(e_r);
+    zero_r(k_ur);
+    rhs.leftCols(n_r) = k_ur;
+    rhs.middleCols(n_r, 6 * n_ref) = gt;
+    for (int i = 0; i < n_mesh; ++i) rhs.col(n_r + 6 * n_ref + i) = b_solved[static_cast<std::size_t>(i)];
+    for (int b = 0; b < n_ref; ++b)
+      for (int c = 0; c < 6; ++c) rhs(reduced_[n_fe_ + mesh_node[static_cast<std::size_t>(b)] + c], n_r + 6 * n_ref + n_mesh + 6 * b + c) = 1.0;
+    zero_r(rhs);
+  }
+  // Refinement until the largest column residual (relative to its column) stops falling below
+  // 1e-12 or falls no more (the round-off floor of the regularised operator, ~1e-9 here).
+  Eigen::MatrixXd y = solve_reg_a(rhs);
+  const Eigen::VectorXd scale = rhs.colwise().norm().transpose().cwiseMax(1e-300);
+  int rounds = 0;
+  double last = 1e300;
+  for (; rounds < 30; ++rounds) {
+    const Eigen::MatrixXd residual = rhs - k_reg(y);
+    const double worst = (residual.colwise().norm().transpose().array() / scale.array()).maxCoeff();
+    if (worst <= 1e-12 || worst > 0.5 * last) break;
+    last = worst;
+    y += solve_reg_a(residual);
+  }
+  s_.calibration_residual = last;
+  const auto y_r = y.leftCols(n_r), y_g = y.middleCols(n_r, 6 * n_ref), y_b = y.middleCols(n_r + 6 * n_ref, n_mesh),
+             y_e = y.rightCols(6 * n_ref);
+  const Eigen::MatrixXd h = g * y_g;
+  const Eigen::LDLT<Eigen::MatrixXd> h_factor(0.5 * (h + h.transpose()));
+  const Eigen::MatrixXd h_inv = h_factor.solve(Eigen::MatrixXd::Identity(6 * n_ref, 6 * n_ref));
+  const Eigen::MatrixXd d = g * y_r;
+  Eigen::MatrixXd k_rr(n_r, n_r);
+  {
+    const Eigen::MatrixXd k_col = k_nm(e_r);
+    for (int a = 0; a < n_r; ++a) k_rr.row(a) = k_col.row(r_row[static_cast<std::size_t>(a)]);
+  }
+  const Eigen::MatrixXd s_r = k_rr - rhs.leftCols(n_r).transpose() * y_r;
+  // The blocks on (r, q), placed on the fitted coordinates (q_b at body b's offset).
+  std::vector<int> place;
+  for (int a : r_extra) place.push_back(a);
+  for (int b = 0; b < n_ref; ++b)
+    for (int c = 0; c < 6; ++c) place.push_back(problem_.references[static_cast<std::size_t>(b)].offset + c);
+  const int n_p = static_cast<int>(place.size());
+  Eigen::MatrixXd k(n_p, n_p);
+  k.topLeftCorner(n_r, n_r) = s_r + d.transpose() * h_inv * d;
+  k.topRightCorner(n_r, 6 * n_ref) = d.transpose() * h_inv;
+  k.bottomLeftCorner(6 * n_ref, n_r) = h_inv * d;
+  k.bottomRightCorner(6 * n_ref, 6 * n_ref) = h_inv - w;
+  const int n_fit = n_extra_ - 6 * static_cast<int>(problem_.mesh_nodes.size());
+  s_.calibrated_structure = Eigen::MatrixXd::Zero(n_fit, n_fit);
+  for (int a = 0; a < n_p; ++a)
+    for (int c = 0; c < n_p; ++c) s_.calibrated_structure(place[static_cast<std::size_t>(a)], place[static_cast<std::size_t>(c)]) = 0.5 * (k(a, c) + k(c, a));
+  // Per body: transfer and compliance at the node its mesh acts on.
+  const Eigen::MatrixXd y_g_h = y_g * h_inv;  // X's q columns
+  const Eigen::MatrixXd p_e = y_e - y_g_h * (g * y_e);
+  s_.mesh_transfer.assign(static_cast<std::size_t>(n_ref), Eigen::Matrix<double, 6, 6>::Zero());
+  s_.mesh_compliance.assign(static_cast<std::size_t>(n_ref), Eigen::Matrix<double, 6, 6>::Zero());
+  for (int b = 0; b < n_ref; ++b)
+    for (int c = 0; c < 6; ++c) {
+      const int row = reduced_[n_fe_ + mesh_node[static_cast<std::size_t>(b)] + c];
+      s_.mesh_transfer[static_cast<std::size_t>(b)].row(c) = y_g_h.block(row, 6 * b, 1, 6);
+      s_.mesh_compliance[static_cast<std::size_t>(b)].row(c) = p_e.block(row, 6 * b, 1, 6);
+    }
+  for (auto& c : s_.mesh_compliance) c = (0.5 * (c + c.transpose())).eval();
+  // How far the per-mesh form is from exact: cross compliance between meshes, leaking vectors.
+  const Eigen::MatrixXd p_b = y_b - y_g_h * (g * y_b);
+  Eigen::MatrixXd b_all(n_, n_mesh);
+  for (int i = 0; i < n_mesh; ++i) b_all.col(i) = b_solved[static_cast<std::size_t>(i)];
+  const Eigen::MatrixXd cc = b_all.transpose() * p_b;
+  const Eigen::MatrixXd v_q = h_inv * (y_g.transpose() * b_all);  // the q part of Xᵀb
+  s_.mesh_cross_compliance = s_.mesh_vector_leak = 0.0;
+  for (int i = 0; i < n_mesh; ++i) {
+    for (int j = 0; j < n_mesh; ++j)
+      if (i != j) s_.mesh_cross_compliance = std::max(s_.mesh_cross_compliance, std::abs(cc(i, j)) / std::sqrt(std::abs(cc(i, i) * cc(j, j))));
+    double own = 0.0, all = v_q.col(i).squaredNorm();
+    for (const int b : problem_.mesh_bodies[static_cast<std::size_t>(i)]) own += v_q.col(i).segment<6>(6 * b).squaredNorm();
+    if (all > 0.0) s_.mesh_vector_leak = std::max(s_.mesh_vector_leak, std::sqrt(std::max(all - own, 0.0) / all));
+  }
+  stages_.done("calibration", std::to_string(n_rhs) + " right-hand sides, " + std::to_string(rounds) +
+                                  " refinement rounds: the FE stiffness on the bodies' fitted motions");
 }
 
 /// The rigid-body modes of each connected piece of free elastic bodies, M-orthonormal
@@ -578,7 +850,10 @@ bool ModalSolver::solve_lanczos() {
     return false;
   }
   stages_.done("factorization", "CHOLMOD supernodal LLT of K - sigma M, sigma = " + io::format_number(s_.shift));
-  if (options_.condense) condense(factor);
+  if (options_.condense) {
+    condense(factor);
+    calibrate(factor);
+  }
 
   Eigen::MatrixXd rigid, m_rigid;
   const bool deflate = options_.deflate_rigid_bodies && problem_.references.empty() && !problem_.clamped && n_extra_ == 0 &&
@@ -692,8 +967,9 @@ void ModalSolver::reconstruct_fields() {
     for (int a = 0; a < n_extra_; ++a) extra_values_(a, j) = full[n_fe_ + a];
   }
   fields_->frequencies_hz = s_.frequencies_hz;
-  s_.coordinates = problem_.extra;
-  s_.fitted = extra_values_;
+  const auto fitted = problem_.extra.size() - 6 * problem_.mesh_nodes.size();
+  s_.coordinates.assign(problem_.extra.begin(), problem_.extra.begin() + static_cast<std::ptrdiff_t>(fitted));
+  s_.fitted = extra_values_.topRows(static_cast<Eigen::Index>(fitted));
 }
 
 /// One pass over the cells: each group's kinetic energy ∫ρ|u|² per mode, and for the bodies
@@ -799,7 +1075,15 @@ void check_problem(const Problem& p) {
     throw io::InputError(where + ": the extra stiffness and mass must be " + std::to_string(n_extra) + " x " +
                              std::to_string(n_extra) + " and " + std::to_string(n_extra),
                          "Problem::extra_stiffness");
-  for (const ReferenceNode& r : p.references) {
+  const auto first_mesh_node = n_extra - 6 * static_cast<Eigen::Index>(p.mesh_nodes.size());
+  for (const ReferenceNode& r : p.mesh_nodes)
+    if (r.offset < first_mesh_node)
+      throw io::InputError(where + ": mesh node '" + r.name + "' must have its 6 coordinates among the last " +
+                               std::to_string(6 * p.mesh_nodes.size()) + " extra coordinates",
+                           "Problem::mesh_nodes");
+  std::vector<ReferenceNode> all = p.references;
+  all.insert(all.end(), p.mesh_nodes.begin(), p.mesh_nodes.end());
+  for (const ReferenceNode& r : all) {
     if (r.group < 0 || r.group >= static_cast<int>(p.mesh.groups.size()))
       throw io::InputError(where + ": reference node '" + r.name + "' names no mesh group", "Problem::references");
     if (r.offset < 0 || r.offset + 6 > n_extra)
@@ -807,6 +1091,17 @@ void check_problem(const Problem& p) {
                                std::to_string(r.offset),
                            "Problem::references");
   }
+}
+
+const char* to_string(Tie tie) {
+  switch (tie) {
+    case Tie::rim: return "rim";
+    case Tie::bore: return "bore";
+    case Tie::body: return "body";
+    case Tie::hub_zone: return "hub zone";
+    case Tie::rim_patch: return "rim patch";
+  }
+  return "";
 }
 
 Solution solve(const Problem& problem, const SolveOptions& options) {

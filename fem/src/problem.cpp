@@ -10,6 +10,7 @@
 #include "gearvib/fem/model.hpp"
 #include "gearvib/fem/read_msh.hpp"
 #include "gearvib/lumped/gear_train.hpp"
+#include "gearvib/lumped/mesh_spring.hpp"
 #include "gearvib/lumped/modes.hpp"
 #include "gearvib/core/error.hpp"
 #include "gearvib/core/format.hpp"
@@ -104,7 +105,10 @@ double free_body_estimate_hz(const MeshData& mesh, const lumped::Material& m) {
 
 }  // namespace
 
-Problem make_problem(const lumped::Scene& scene, MeshData mesh, const std::string& scene_source) {
+Problem make_problem(const lumped::Scene& calibrated, MeshData mesh, const std::string& scene_source) {
+  // The FE model has its own solids: a scene's calibrated stiffness is for the lumped model only.
+  lumped::Scene scene = calibrated;
+  scene.calibration.reset();
   Problem p;
   p.order = scene.fem.order;
   p.source = scene_source;
@@ -144,17 +148,85 @@ Problem make_problem(const lumped::Scene& scene, MeshData mesh, const std::strin
   const lumped::GearTrain train = lumped::make_gear_train(scene);
   const lumped::System springs = lumped::assemble_springs(train);
   p.extra = springs.full_coordinates;
-  p.extra_stiffness = springs.stiffness;
   p.extra_mass = springs.mass;
-  for (std::size_t b = 0; b < train.bodies.size(); ++b) {
+  const bool split = scene.fem.coupling_surface == lumped::CouplingSurface::split;
+  const int n_lumped = static_cast<int>(springs.full_coordinates.size());
+  const int n_bodies = static_cast<int>(train.bodies.size());
+  if (split) {
+    // The mesh springs act on mesh nodes (6 coordinates per body after the lumped ones), the
+    // rest on the bodies' hub nodes (the lumped coordinates).
+    static constexpr const char* kComponent[] = {"u_x", "u_y", "u_z", "theta_x", "theta_y", "theta_z"};
+    for (int b = 0; b < n_bodies; ++b)
+      for (int c = 0; c < 6; ++c)
+        p.extra.push_back({train.bodies[b].name + ".mesh_node." + kComponent[c], springs.full_coordinates[springs.body_offset[b] + c].family});
+    p.extra_mass.conservativeResize(static_cast<Eigen::Index>(p.extra.size()));
+    p.extra_mass.tail(6 * n_bodies).setZero();
+    p.extra_stiffness = Eigen::MatrixXd::Zero(p.extra_mass.size(), p.extra_mass.size());
+    p.extra_stiffness.topLeftCorner(n_lumped, n_lumped) = lumped::assemble_springs(train, /*with_meshes=*/false).stiffness;
+  } else {
+    p.extra_stiffness = lumped::assemble_springs(train, /*with_meshes=*/false).stiffness;
+  }
+  for (int i = 0; i < train.n_meshes(); ++i) {
+    // On the mesh nodes with split coupling, else on the bodies' only nodes.
+    Eigen::VectorXd w = Eigen::VectorXd::Zero(p.extra_mass.size());
+    w.segment<6>(split ? n_lumped + 6 * (2 * i) : springs.body_offset[2 * i]) = train.meshes[i].coupling.head<6>();
+    w.segment<6>(split ? n_lumped + 6 * (2 * i + 1) : springs.body_offset[2 * i + 1]) = train.meshes[i].coupling.tail<6>();
+    p.extra_stiffness.noalias() += train.meshes[i].stiffness * w * w.transpose();
+    p.mesh_vectors.push_back(w);
+    p.mesh_stiffness.push_back(train.meshes[i].stiffness);
+    p.mesh_bodies.push_back({2 * i, 2 * i + 1});
+  }
+  for (int b = 0; b < n_bodies; ++b) {
+    const Cylinder& disc = layout.bodies[b];
     ReferenceNode r;
     r.name = train.bodies[b].name;
-    r.group = mesh.group_index(layout.bodies[b].group);
+    r.group = mesh.group_index(disc.group);
     r.centre = layout.centres[b];
-    r.surface = scene.fem.coupling_surface;
     r.offset = springs.body_offset[b];
+    r.key = "fem.coupling_surface";
+    const bool solid = !(disc.inner_radius > 0.0);
+    switch (scene.fem.coupling_surface) {
+      case lumped::CouplingSurface::split: r.tie = solid ? Tie::hub_zone : Tie::bore; break;
+      case lumped::CouplingSurface::rim: r.tie = Tie::rim; break;
+      case lumped::CouplingSurface::bore: r.tie = Tie::bore; break;
+      case lumped::CouplingSurface::body: r.tie = Tie::body; break;
+    }
+    if (r.tie == Tie::bore && solid && !scene.fem.mesh_file)
+      throw io::InputError(scene_source + ": fem.coupling_surface = \"" + lumped::to_string(scene.fem.coupling_surface) +
+                               "\": body '" + disc.group + "' is a solid disc, it has no bore: use \"split\" (a hub zone), "
+                               "\"rim\" or \"body\"",
+                           "fem.coupling_surface");
+    if (r.tie == Tie::hub_zone) {
+      r.key = "fem.hub_radius";
+      r.hub_radius = disc.hub_radius;
+    }
     p.extra_mass.segment<6>(r.offset).setZero();  // the body's mass is in its solid
     p.references.push_back(r);
+    if (!split) continue;
+    ReferenceNode m = r;
+    m.name = r.name + ".mesh_node";
+    m.offset = n_lumped + 6 * b;
+    m.key = "fem.mesh_tie";
+    m.tie = scene.fem.mesh_tie == lumped::MeshTie::rim ? Tie::rim : Tie::rim_patch;
+    if (m.tie == Tie::rim_patch) {
+      const lumped::GearPair& pair = scene.meshes[static_cast<std::size_t>(b / 2)];
+      const lumped::Body& body = train.bodies[b];
+      const double gamma = pair.rotation == lumped::Rotation::cw ? 1.0 : -1.0;
+      const double transverse = lumped::mesh_angles(pair.pressure_angle * M_PI / 180.0, pair.helix_angle * M_PI / 180.0,
+                                                    pair.position_angle * M_PI / 180.0, static_cast<int>(gamma))
+                                    .transverse_pressure;
+      const double base_pitch = 2.0 * M_PI * body.pitch_radius * std::cos(transverse) / body.teeth;
+      m.key = "fem.patch_pitches";
+      m.patch_point = train.meshes[static_cast<std::size_t>(b / 2)].pitch_point;
+      m.patch_half_angle = scene.fem.patch_pitches * base_pitch / disc.outer_radius;
+      if (!(m.patch_half_angle < M_PI))
+        throw io::InputError(scene_source + ": fem.patch_pitches = " + io::format_number(scene.fem.patch_pitches) +
+                                 ": the mesh patch of '" + disc.group + "' (" + io::format("%.4g", 2.0 * scene.fem.patch_pitches * base_pitch) +
+                                 " m of arc, 2 x patch_pitches base pitches of " + io::format("%.4g", base_pitch) +
+                                 " m) is wider than its rim (" + io::format("%.4g", 2.0 * M_PI * disc.outer_radius) + " m)",
+                             "fem.patch_pitches");
+    }
+    p.mesh_nodes.push_back(m);
   }
   // The lumped model of the same scene (Timoshenko shafts) gives the rigid-body count of the
   // structure and the first flexible frequency for the shift.

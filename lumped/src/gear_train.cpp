@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 
 #include "gearvib/lumped/mesh_spring.hpp"
 
@@ -48,13 +49,15 @@ GearTrain make_gear_train(const Scene& scene) {
   if (const std::string error = validation_error(scene); !error.empty())
     throw std::invalid_argument(error);
   GearTrain train;
+  train.calibration = scene.calibration;
   train.engine = {scene.engine.inertia, scene.engine.torsional_stiffness};
   train.load = {scene.load.inertia, scene.load.torsional_stiffness};
 
   for (const Countershaft& c : scene.countershafts) {
     Shaft s;
-    s.model = c.model;
-    s.elements = c.model == ShaftModel::rigid ? 1 : c.elements;
+    // A calibrated shaft is one two-node element whose stiffness the calibration replaces.
+    s.model = scene.calibration ? ShaftModel::timoshenko : c.model;
+    s.elements = c.model == ShaftModel::rigid || scene.calibration ? 1 : c.elements;
     s.length = c.length;
     s.outer_radius = 0.5 * c.diameter;
     s.inner_radius = 0.5 * c.bore_diameter;
@@ -87,6 +90,9 @@ GearTrain make_gear_train(const Scene& scene) {
     pair.normal = line_of_action(angles, pair.gamma);
     pair.pitch_point = pinion_centre + m.pinion.pitch_radius * d;
     pair.coupling = mesh_coupling_vector(pair.normal, pair.pitch_point, pinion_centre, gear_centre);
+    if (scene.calibration)  // the FE's path from the bodies' coordinates to the teeth, in series
+      std::tie(pair.coupling, pair.stiffness) =
+          calibrated_mesh(*scene.calibration, i, pair.coupling, pair.pitch_point, pinion_centre, gear_centre, m.stiffness);
     train.meshes.push_back(pair);
 
     if (i < n - 1) pinion_centre = gear_centre + Eigen::Vector3d(train.shafts[i].length, 0.0, 0.0);

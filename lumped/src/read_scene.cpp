@@ -12,6 +12,9 @@
 #include <toml++/toml.h>
 
 #include "gearvib/core/format.hpp"
+#include "gearvib/lumped/calibration.hpp"
+#include "gearvib/lumped/gear_train.hpp"
+#include "gearvib/lumped/system.hpp"
 #include "gearvib/core/text.hpp"
 
 namespace gearvib::io {
@@ -90,14 +93,17 @@ class SceneReader {
 
   /// `[fem]`; a relative mesh_file is resolved against the folder of the scene file.
   lumped::FemSettings fem(const toml::table& t) {
-    allow(t, "fem", {"order", "element_size", "curvature_elements", "modes", "coupling_surface",
-                     "shaft_ends", "mesh_file"});
+    allow(t, "fem", {"order", "element_size", "curvature_elements", "modes", "coupling_surface", "mesh_tie",
+                     "patch_pitches", "hub_radius", "shaft_ends", "mesh_file"});
     lumped::FemSettings f;
     f.order = optional_integer(t, "order", "fem").value_or(f.order);
     f.element_size = optional_number(t, "element_size", "fem");
     f.curvature_elements = optional_integer(t, "curvature_elements", "fem").value_or(f.curvature_elements);
     f.modes = optional_integer(t, "modes", "fem").value_or(f.modes);
     f.coupling_surface = optional_choice<lumped::CouplingSurface>(t, "coupling_surface", "fem").value_or(f.coupling_surface);
+    f.mesh_tie = optional_choice<lumped::MeshTie>(t, "mesh_tie", "fem").value_or(f.mesh_tie);
+    f.patch_pitches = optional_number(t, "patch_pitches", "fem").value_or(f.patch_pitches);
+    f.hub_radius = optional_number(t, "hub_radius", "fem");
     f.shaft_ends = optional_choice<lumped::ShaftEnds>(t, "shaft_ends", "fem").value_or(f.shaft_ends);
     if (auto file = optional_string(t, "mesh_file", "fem")) {
       std::filesystem::path path(*file);
@@ -106,6 +112,42 @@ class SceneReader {
       f.mesh_file = file->empty() ? *file : path.lexically_normal().string();
     }
     return f;
+  }
+
+  /// `[calibration] stiffness_file`, resolved against the scene's folder, read and checked
+  /// against the scene's coordinates and meshes.
+  void calibration(const toml::table& t, lumped::Scene& scene) {
+    allow(t, "calibration", {"stiffness_file"});
+    std::string key;
+    const auto* node = find(t, "stiffness_file", "calibration", key);
+    const auto file = optional_string(t, "stiffness_file", "calibration");
+    if (!file) fail_missing(t, "calibration", "stiffness_file", "an FE-calibrated stiffness file that compare wrote");
+    std::filesystem::path path(*file);
+    if (path.is_relative()) path = std::filesystem::path(source_).parent_path() / path;
+    const std::string where = key + " = \"" + printable(*file) + "\"";
+    lumped::Calibration c;
+    try {
+      c = lumped::read_calibration(path.lexically_normal().string());
+    } catch (const InputError& e) {
+      fail(line(*node), where + ": " + e.what());
+    }
+    const lumped::System springs = lumped::assemble_springs(lumped::make_gear_train(scene));
+    if (c.coordinates.size() != springs.full_coordinates.size())
+      fail(line(*node), where + ": it has " + std::to_string(c.coordinates.size()) + " coordinates, the scene " +
+                            std::to_string(springs.full_coordinates.size()) + " (12n + 2): it was written for another scene");
+    for (std::size_t k = 0; k < c.coordinates.size(); ++k)
+      if (c.coordinates[k] != springs.full_coordinates[k].label)
+        fail(line(*node), where + ": coordinate " + std::to_string(k + 1) + " is '" + printable(c.coordinates[k]) +
+                              "', the scene's is '" + springs.full_coordinates[k].label + "'");
+    const auto train = lumped::make_gear_train(scene);
+    if (c.bodies.size() != train.bodies.size())
+      fail(line(*node), where + ": " + std::to_string(c.bodies.size()) + " [[body]] tables for the scene's " +
+                            std::to_string(train.bodies.size()) + " gear bodies");
+    for (std::size_t b = 0; b < c.bodies.size(); ++b)
+      if (c.bodies[b].name != train.bodies[b].name)
+        fail(line(*node), where + ": body " + std::to_string(b + 1) + " is '" + printable(c.bodies[b].name) + "', the scene's is '" +
+                              train.bodies[b].name + "'");
+    scene.calibration = std::make_shared<const lumped::Calibration>(std::move(c));
   }
 
   lumped::Scene read(const toml::table& root, SceneContent content) {
@@ -118,7 +160,7 @@ class SceneReader {
       scene.material_only = true;
     } else {
       allow(root, "", {"title", "material", "engine", "load", "mesh", "countershaft", "damping",
-                       "operating", "fem"});
+                       "operating", "fem", "calibration"});
     }
     if (const auto* title = root.get("title")) {
       const auto* s = title->as_string();
@@ -155,6 +197,7 @@ class SceneReader {
     }
 
     if (const auto issue = lumped::first_validation_issue(scene)) fail(line_of(issue->key_path), issue->sentence);
+    if (const auto* t = optional_table(root, "calibration", "")) calibration(*t, scene);
     return scene;
   }
 

@@ -121,6 +121,8 @@ static void check_fem(Checker& c, const FemSettings& f) {
     c.fail("fem.modes", "fem.modes = " + std::to_string(f.modes) + ": must lie in 1..." +
                             std::to_string(kMaxModes));
   if (f.mesh_file && f.mesh_file->empty()) c.fail("fem.mesh_file", "fem.mesh_file = \"\": must name a file");
+  c.positive("fem.patch_pitches", f.patch_pitches, " base pitches");
+  if (f.hub_radius) c.positive("fem.hub_radius", *f.hub_radius, " m");
 }
 
 std::optional<ValidationIssue> first_validation_issue(const Scene& scene) {

@@ -55,6 +55,9 @@ class Assembler {
     system_.expansion.setFromTriplets(triplets.begin(), triplets.end());
     system_.constraint_rows.resize(n_rows_, n_solved);
     system_.constraint_rows.setFromTriplets(rows_.begin(), rows_.end());
+    // A calibrated structure is one matrix, not spring elements: solve_modes() counts the rigid
+    // modes by eigenvalue (an empty matrix, as after set_meshes()).
+    if (calibrated()) system_.constraint_rows = Eigen::SparseMatrix<double>();
     return std::move(system_);
   }
 
@@ -68,6 +71,10 @@ class Assembler {
   Eigen::VectorXd mass_full_;  // the diagonal of M on the full coordinates
   std::vector<Eigen::Triplet<double>> rows_;  // System::constraint_rows
   int n_rows_ = 0;
+
+  /// The calibration's structure replaces the shafts, bearings and engine and load springs (not
+  /// in assemble_springs(), which the FE model uses).
+  bool calibrated() const { return train_.calibration && with_shafts_; }
 
   /// Records the deformation rows of a spring element with local stiffness k on the full
   /// coordinates `dofs`: the eigenvectors of k with non-zero eigenvalues, mapped through T.
@@ -237,7 +244,7 @@ class Assembler {
       k << body.bearing.x, body.bearing.y, body.bearing.z, 0.0, body.bearing.tilt[0],
           body.bearing.tilt[1];
       add_mass(dofs, m);
-      add_diagonal_stiffness(dofs, k);
+      if (!calibrated()) add_diagonal_stiffness(dofs, k);  // a calibration's structure holds the bearings
     }
   }
 
@@ -257,7 +264,7 @@ class Assembler {
   void add_rotor(int rotor_index, int body_theta_x, const Inertia& rotor) {
     Eigen::Matrix2d k;
     k << 1.0, -1.0, -1.0, 1.0;
-    add_element({rotor_index, body_theta_x}, Eigen::Matrix2d(rotor.stiffness * k));
+    if (!calibrated()) add_element({rotor_index, body_theta_x}, Eigen::Matrix2d(rotor.stiffness * k));
     add_mass({rotor_index}, Eigen::VectorXd::Constant(1, rotor.inertia));
   }
 
@@ -284,7 +291,9 @@ class Assembler {
         dofs.insert(dofs.end(), second.begin(), second.end());
         add_mass(range(nodes[e], 6), m);
         add_mass(range(nodes[e + 1], 6), m);
-        if (s.model == ShaftModel::timoshenko) {
+        if (calibrated()) {
+          continue;  // the calibration's structure below
+        } else if (s.model == ShaftModel::timoshenko) {
           add_element(dofs, timoshenko_stiffness(s.section, le));
         } else {
           // The paper's K_C: elastic in u_x and θ_x only; bending is taken away by T.
@@ -297,6 +306,7 @@ class Assembler {
         }
       }
     }
+    if (calibrated()) add(system_.stiffness, range(0, static_cast<int>(map_.size())), train_.calibration->structure);
   }
 };
 
@@ -308,13 +318,13 @@ Eigen::MatrixXd stiffness_without_meshes(const GearTrain& train) {
   return Assembler(train, /*with_meshes=*/false).build().stiffness;
 }
 
-System assemble_springs(const GearTrain& train) {
+System assemble_springs(const GearTrain& train, bool with_meshes) {
   GearTrain bodies_only = train;
   for (Shaft& shaft : bodies_only.shafts) {
     shaft.model = ShaftModel::timoshenko;  // 6 coordinates per body, T = I
     shaft.elements = 1;
   }
-  return Assembler(bodies_only, /*with_meshes=*/true, /*with_shafts=*/false).build();
+  return Assembler(bodies_only, with_meshes, /*with_shafts=*/false).build();
 }
 
 Eigen::VectorXd full_mesh_vector(const System& system, int mesh) {

@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 
 #include "gearvib/core/format.hpp"
+#include "gearvib/lumped/calibration.hpp"
 #include "gearvib/lumped/timoshenko.hpp"
 
 namespace gearvib::studies {
@@ -24,25 +25,43 @@ std::vector<Assumption> model_assumptions(const lumped::Scene& scene) {
                        : "Timoshenko beam, " + std::to_string(s.elements) + " element" + (s.elements > 1 ? "s" : ""),
                  fe_solid + (fem.mesh_file ? "" : std::string(", shaft ends ") + lumped::to_string(fem.shaft_ends)), rigid,
                  rigid ? "quasi-rigid in the lumped model, elastic in the FE" : ""});
+    if (scene.calibration) a.back().lumped = "calibrated: the FE solids' condensed stiffness (" + scene.calibration->source + ")";
   }
-  const std::string tie = fem.coupling_surface == lumped::CouplingSurface::body
-                              ? "rigid: every node tied to its reference node"
-                              : std::string("elastic disc; its ") + lumped::to_string(fem.coupling_surface) +
-                                    " tied rigidly (RBE2) to its reference node";
+  const bool split = fem.coupling_surface == lumped::CouplingSurface::split;
+  const std::string teeth = fem.mesh_tie == lumped::MeshTie::rim
+                                ? "the whole rim"
+                                : "a rim patch of +/-" + io::format("%g", fem.patch_pitches) + " base pitch over the face width at the pitch point";
   for (std::size_t i = 0; i < scene.meshes.size(); ++i)
-    for (const char* body : {"pinion", "gear"})
-      a.push_back({body + std::to_string(i + 1), "rigid body (6 coordinates)", tie,
-                   fem.coupling_surface != lumped::CouplingSurface::body,
-                   std::string("rigid in the lumped model, an elastic disc tied at its ") +
-                       lumped::to_string(fem.coupling_surface) + " in the FE"});
-  const bool on_rim = fem.coupling_surface == lumped::CouplingSurface::rim;
+    for (const char* body : {"pinion", "gear"}) {
+      const std::string name = body + std::to_string(i + 1);
+      const bool on_shaft = (std::string(body) == "gear" && i + 1 < scene.meshes.size()) || (std::string(body) == "pinion" && i > 0);
+      const auto& g = std::string(body) == "pinion" ? scene.meshes[i].pinion : scene.meshes[i].gear;
+      const bool solid = !on_shaft && !(g.bore_radius.value_or(0.0) > 0.0);
+      const std::string hub = solid ? "a hub zone r <= " + (fem.hub_radius ? io::format("%g", *fem.hub_radius) + " m" : std::string("r_o/4"))
+                                    : std::string("its bore");
+      std::string fe;
+      if (fem.coupling_surface == lumped::CouplingSurface::body)
+        fe = "rigid: every node tied to its reference node";
+      else if (split)
+        fe = "elastic disc: bearings on a hub node tied to " + hub + ", the mesh spring on a mesh node tied to " + teeth + " (RBE2)";
+      else
+        fe = std::string("elastic disc; its ") + lumped::to_string(fem.coupling_surface) + " tied rigidly (RBE2) to its reference node";
+      a.push_back({name, scene.calibration ? "calibrated: rigid body (6 coordinates), the FE discs' compliance in series with each mesh"
+                                           : "rigid body (6 coordinates)",
+                   fe, fem.coupling_surface != lumped::CouplingSurface::body,
+                   split ? "rigid in the lumped model, an elastic disc between hub and teeth in the FE"
+                         : std::string("rigid in the lumped model, an elastic disc tied at its ") + lumped::to_string(fem.coupling_surface) + " in the FE"});
+    }
+  const bool through_disc = fem.coupling_surface == lumped::CouplingSurface::rim;
   a.push_back({"bearings", "springs on each body's own coordinates",
-               std::string("the same springs on each reference node, so every bearing load passes through the tied ") +
-                   lumped::to_string(fem.coupling_surface),
-               on_rim, "in the FE every bearing load passes through the rim tie and the disc"});
+               split ? std::string("the same springs on each body's hub node (its bore or hub zone)")
+                     : std::string("the same springs on each reference node, so every bearing load passes through the tied ") +
+                           lumped::to_string(fem.coupling_surface),
+               through_disc, "in the FE every bearing load passes through the rim tie and the disc"});
   for (std::size_t i = 0; i < scene.meshes.size(); ++i)
     a.push_back({"mesh " + std::to_string(i + 1), "spring k_m w w^T along the line of action, between rigid bodies",
-                 "the same spring between the two reference nodes", false, ""});
+                 split ? "the same spring between the two bodies' mesh nodes (at the teeth)" : "the same spring between the two reference nodes",
+                 false, ""});
   a.push_back({"engine and load", "inertias on torsional springs", "the same inertias and springs", false, ""});
   return a;
 }

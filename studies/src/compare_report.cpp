@@ -12,6 +12,7 @@
 #include "gearvib/core/output.hpp"
 #include "gearvib/core/table.hpp"
 #include "gearvib/core/text.hpp"
+#include "gearvib/lumped/calibration.hpp"
 #include "gearvib/lumped/plot_svg.hpp"
 #include "gearvib/studies/health.hpp"
 
@@ -49,7 +50,8 @@ Table stiffness_table(const Comparison& run) {
   Table t;
   t.header = {"component", "direction", "lumped", "FE (condensed)", "FE / lumped"};
   for (const auto& k : run.stiffness) {
-    const std::string unit = k.direction == "axial" || k.direction == "bending" ? " N/m" : " N m/rad";
+    const bool force = k.direction == "axial" || k.direction == "bending" || k.direction == "line of action" || k.direction == "hub to teeth";
+    const std::string unit = force ? " N/m" : " N m/rad";
     t.rows.push_back({k.component, k.direction, k.lumped ? f("%.4g", *k.lumped) + unit : "rigid", f("%.4g", k.fe) + unit,
                       k.lumped ? f("%.3f", k.ratio) : "0 (finite against rigid)"});
     t.highlight.push_back(!k.lumped || std::abs(k.ratio - 1.0) > run.options.tolerance);
@@ -137,18 +139,23 @@ Table settings_table(const Comparison& run) {
 /// where there is none, Δf in percent).
 Table pairs_table(const Comparison& run, bool numeric) {
   Table t;
-  t.header = numeric ? std::vector<std::string>{"lumped_mode", "f_lumped_hz", "fe_mode", "f_fe_hz", "delta_f_percent", "mac",
+  t.header = numeric ? std::vector<std::string>{"lumped_mode", "f_lumped_hz", "fe_mode", "f_fe_hz", "delta_f_percent",
+                                                "delta_f_stiffness_percent", "delta_f_remainder_percent", "mac",
                                                 "weighted_mac", "xor", "cluster", "subspace_mac", "verdict", "why"}
-                     : std::vector<std::string>{"lumped mode", "f lumped (Hz)", "FE mode", "f FE (Hz)", "delta f", "MAC",
+                     : std::vector<std::string>{"lumped mode", "f lumped (Hz)", "FE mode", "f FE (Hz)", "delta f",
+                                                "of it: stiffness", "of it: remainder", "MAC",
                                                 "weighted MAC", "XOR", "cluster", "subspace MAC", "verdict", "why"};
   const std::string none = numeric ? "" : "-";
   const auto& c = run.correlation;
-  for (const auto& p : c.pairs) {
+  const auto percent = [&](double v) { return v != v ? none : numeric ? f("%.4f", 100.0 * v) : f("%+.2f %%", 100.0 * v); };
+  for (std::size_t k = 0; k < c.pairs.size(); ++k) {
+    const auto& p = c.pairs[k];
     const int lumped_mode = p.lumped + run.lumped.n_rigid + 1, fe_mode = p.fe >= 0 ? p.fe + run.fe.n_rigid + 1 : 0;
     const bool has = p.fe >= 0;
+    const DeltaSplit split = k < run.split.size() ? run.split[k] : DeltaSplit{};
     t.rows.push_back({std::to_string(lumped_mode), f("%.2f", p.lumped_hz), has ? std::to_string(fe_mode) : none,
-                      has ? f("%.2f", p.fe_hz) : none,
-                      has ? (numeric ? f("%.4f", 100.0 * p.delta) : f("%+.2f %%", 100.0 * p.delta)) : none,
+                      has ? f("%.2f", p.fe_hz) : none, has ? percent(p.delta) : none, percent(split.stiffness),
+                      percent(split.remainder),
                       has ? f("%.3f", p.mac) : none, has ? f("%.3f", p.weighted_mac) : none,
                       has ? f("%+.3f", p.cross_orthogonality) : none,
                       p.cluster >= 0 ? std::to_string(p.cluster + 1) : "", p.cluster >= 0 ? f("%.3f", p.subspace_mac) : "",
@@ -157,7 +164,7 @@ Table pairs_table(const Comparison& run, bool numeric) {
   }
   for (int i : c.not_checked) {
     t.rows.push_back({std::to_string(i + run.lumped.n_rigid + 1), f("%.2f", run.lumped.frequencies_hz(i + run.lumped.n_rigid)),
-                      none, none, none, none, none, none, "", "", "not checked", not_checked_reason(run)});
+                      none, none, none, none, none, none, none, none, "", "", "not checked", not_checked_reason(run)});
     t.highlight.push_back(true);
   }
   return t;
@@ -193,6 +200,60 @@ std::string matrix_csv(const Eigen::MatrixXd& m, int row_offset, int col_offset)
     s << "\n";
   }
   return s.str();
+}
+
+/// The calibrated model's pairs: its mode against the FE partner, the Δf split, whether judged.
+Table calibrated_table(const Comparison& run, bool numeric) {
+  const CalibratedModel& cal = run.calibrated;
+  Table t;
+  t.header = numeric ? std::vector<std::string>{"calibrated_mode", "f_calibrated_hz", "paper_mode", "fe_mode", "f_fe_hz",
+                                                "delta_f_percent", "paper_delta_f_percent", "paper_delta_f_stiffness_percent", "weighted_mac",
+                                                "fe_least_body_rigidity", "judged", "verdict"}
+                     : std::vector<std::string>{"calibrated mode", "f calibrated (Hz)", "paper mode", "FE mode", "f FE (Hz)",
+                                                "delta f", "paper's delta f", "of it: stiffness", "weighted MAC", "FE discs rigid",
+                                                "judged", "verdict"};
+  const std::string none = numeric ? "" : "-";
+  const auto percent = [&](double v) { return v != v ? none : numeric ? f("%.4f", 100.0 * v) : f("%+.2f %%", 100.0 * v); };
+  for (std::size_t k = 0; k < cal.correlation.pairs.size(); ++k) {
+    const auto& p = cal.correlation.pairs[k];
+    const DeltaSplit& d = cal.split[k];
+    const bool has = p.fe >= 0;
+    const bool judged = cal.judged[k];
+    t.rows.push_back({std::to_string(p.lumped + cal.modes.n_rigid + 1), f("%.2f", p.lumped_hz),
+                      d.paper_mode >= 0 ? std::to_string(d.paper_mode + run.lumped.n_rigid + 1) : none,
+                      has ? std::to_string(p.fe + run.fe.n_rigid + 1) : none, has ? f("%.2f", p.fe_hz) : none,
+                      has ? percent(p.delta) : none, percent(d.stiffness + d.remainder), percent(d.stiffness),
+                      has ? f("%.3f", p.weighted_mac) : none,
+                      cal.partner_rigidity[k] == cal.partner_rigidity[k] ? (numeric ? f("%.4f", cal.partner_rigidity[k]) : io::percent(cal.partner_rigidity[k])) : none,
+                      judged ? "yes" : "no (its discs deform)", !judged ? "-" : p.pass ? "pass" : "FAIL"});
+    t.highlight.push_back(judged && !p.pass);
+  }
+  return t;
+}
+
+/// What the calibrated model is, in one paragraph.
+std::string calibration_note(const Comparison& run) {
+  return "The paper's lumped model with the FE solids' stiffness statically condensed onto the lumped coordinates in place of "
+         "its counter-shafts and rigid discs (each mesh k_m in series with its discs' compliance between hub and teeth), and the "
+         "lumped model's own masses (each counter-shaft's mass half at each end): at lumped cost, it differs from the FE only in "
+         "what static condensation cannot hold, the discs' inertia and modes and the shafts' distributed mass. Its verdict covers "
+         "the modes whose FE partner keeps every gear body at least " + io::percent(run.calibrated.rigidity_floor) + " rigid. Use its stiffness in any "
+         "scene with [calibration] stiffness_file = \"calibrated_stiffness.toml\". Condensed stiffness off exact rigid-body "
+         "invariance by " + f("%.1e", run.calibrated.solids.rigid_residual) + " (relative) before projection.";
+}
+
+/// One sentence per failed paper mode with a known split.
+std::vector<std::string> split_lines(const Comparison& run) {
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < run.correlation.pairs.size() && k < run.split.size(); ++k) {
+    const auto& p = run.correlation.pairs[k];
+    const DeltaSplit& d = run.split[k];
+    if (p.pass || !d.known()) continue;
+    out.push_back("mode " + std::to_string(p.lumped + run.lumped.n_rigid + 1) + ": delta f " + f("%+.2f %%", 100.0 * p.delta) +
+                  " = stiffness " + f("%+.2f %%", 100.0 * d.stiffness) + " (paper model to calibrated) + remainder " +
+                  f("%+.2f %%", 100.0 * d.remainder) + " (calibrated to FE: disc inertia and disc modes)");
+  }
+  return out;
 }
 
 }  // namespace
@@ -240,9 +301,15 @@ std::string correlation_table(const Comparison& run) {
   for (const auto& a : run.assumptions)
     if (a.differs) s << "the models differ: " << a.component << ": lumped " << a.lumped << "; FE " << a.fe << "\n";
   s << "causes: " << causes_summary(run) << "\n";
+  for (const auto& line : split_lines(run)) s << "split: " << line << "\n";
+  if (!run.calibrated.summary.empty()) s << "calibrated lumped model: " << run.calibrated.summary << "\n";
   for (const auto& w : health_warnings(run)) s << "warning: " << w << "\n";
   return s.str();
 }
+
+namespace {
+nlohmann::ordered_json number_or_null(double v) { return v == v ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
+}  // namespace
 
 std::string correlation_json(const Comparison& run) {
   const auto& c = run.correlation;
@@ -303,8 +370,31 @@ std::string correlation_json(const Comparison& run) {
                      {"mac", p.mac}, {"weighted_mac", p.weighted_mac}, {"cross_orthogonality", p.cross_orthogonality},
                      {"cluster", p.cluster + 1}, {"subspace_mac", p.subspace_mac}, {"pass", p.pass}, {"reason", p.reason},
                      {"causes", causes}});
+    if (k < run.split.size()) {
+      pairs.back()["delta_stiffness"] = number_or_null(run.split[k].stiffness);
+      pairs.back()["delta_remainder"] = number_or_null(run.split[k].remainder);
+    }
   }
   j["pairs"] = pairs;
+  {
+    const CalibratedModel& cal = run.calibrated;
+    auto cal_pairs = nlohmann::ordered_json::array();
+    for (std::size_t k = 0; k < cal.correlation.pairs.size(); ++k) {
+      const auto& p = cal.correlation.pairs[k];
+      cal_pairs.push_back({{"lumped_mode", p.lumped + cal.modes.n_rigid + 1}, {"lumped_hz", p.lumped_hz},
+                           {"fe_mode", p.fe >= 0 ? p.fe + run.fe.n_rigid + 1 : 0}, {"fe_hz", p.fe_hz}, {"delta", p.delta},
+                           {"mac", p.mac}, {"weighted_mac", p.weighted_mac}, {"cross_orthogonality", p.cross_orthogonality},
+                           {"cluster", p.cluster + 1}, {"subspace_mac", p.subspace_mac}, {"pass", p.pass}, {"reason", p.reason},
+                           {"paper_mode", cal.split[k].paper_mode >= 0 ? cal.split[k].paper_mode + run.lumped.n_rigid + 1 : 0},
+                           {"delta_stiffness", number_or_null(cal.split[k].stiffness)},
+                           {"delta_remainder", number_or_null(cal.split[k].remainder)},
+                           {"fe_least_body_rigidity", number_or_null(cal.partner_rigidity[k])}, {"judged", static_cast<bool>(cal.judged[k])}});
+    }
+    std::vector<double> compliance = cal.solids.mesh_compliance;
+    j["calibrated"] = {{"pass", cal.pass}, {"summary", cal.summary}, {"band_max_hz", cal.band_max_hz},
+                       {"stiffness_file", "calibrated_stiffness.toml"}, {"mesh_compliance_m_per_n", compliance},
+                       {"condensation_rigid_residual", cal.solids.rigid_residual}, {"seconds", cal.seconds}, {"pairs", cal_pairs}};
+  }
   auto unpaired = nlohmann::ordered_json::array();
   for (std::size_t k = 0; k < c.unpaired_fe.size(); ++k)
     unpaired.push_back({{"fe_mode", c.unpaired_fe[k] + run.fe.n_rigid + 1},
@@ -319,7 +409,8 @@ std::string correlation_json(const Comparison& run) {
 
 std::vector<std::string> compare_report_files() {
   return {"report.html", "report.md", "correlation.json", "pairs.csv", "unpaired.csv", "comac.csv",
-          "mac.csv", "weighted_mac.csv", "mac.svg", "delta_f.svg", "comac.svg", "stiffness.svg"};
+          "mac.csv", "weighted_mac.csv", "mac.svg", "delta_f.svg", "comac.svg", "stiffness.svg",
+          "calibrated.csv", "calibrated_stiffness.toml"};
 }
 
 void write_compare_report(const Comparison& run, const std::string& dir) {
@@ -385,12 +476,14 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
     std::vector<bool> off;
     for (const auto& k : run.stiffness) {
       // "shaft1 bending": the bar chart's rotated labels show about 15 characters
-      labels.push_back(k.component.substr(k.component.rfind("shaft")) + " " + k.direction);
+      const auto shaft = k.component.rfind("shaft");
+      labels.push_back((shaft == std::string::npos ? k.component : k.component.substr(shaft)) + " " +
+                       (k.direction == "line of action" ? "k_eff" : k.direction == "hub to teeth" ? "" : k.direction));
       ratio.push_back(k.lumped ? k.ratio : NAN);
       off.push_back(!k.lumped || std::abs(k.ratio - 1.0) > run.options.tolerance);
     }
     // Titles are centred on the plot area: about 70 characters fit.
-    stiffness_svg = io::bar_chart_svg("Shaft stiffness, FE condensed / lumped (x: rigid in the lumped model)",
+    stiffness_svg = io::bar_chart_svg("Stiffness, FE condensed / lumped (x: rigid in the lumped model)",
                                       "FE / lumped", labels,
                                       Eigen::Map<const Eigen::VectorXd>(ratio.data(), static_cast<Eigen::Index>(ratio.size())),
                                       {1.0}, off);
@@ -405,6 +498,10 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   io::write_output(path("mac.csv"), matrix_csv(c.mac, run.lumped.n_rigid + 1, run.fe.n_rigid + 1), inputs);
   io::write_output(path("weighted_mac.csv"), matrix_csv(c.weighted_mac, run.lumped.n_rigid + 1, run.fe.n_rigid + 1), inputs);
   io::write_output(path("correlation.json"), correlation_json(run), inputs);
+  const Table calibrated = calibrated_table(run, false);
+  io::write_output(path("calibrated.csv"), calibrated_table(run, true).csv(), inputs);
+  io::write_output(path("calibrated_stiffness.toml"), lumped::calibration_text(run.calibrated.calibration), inputs);
+  const auto splits = split_lines(run);
 
   const std::string title = "gearvib compare: " + (run.scene.title.empty() ? run.scene_path : run.scene.title);
   const std::string verdict = std::string(c.pass ? "PASS" : "FAIL") + ": " + c.summary;
@@ -415,14 +512,20 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   if (!c.not_checked.empty()) md << "Not checked: lumped modes " << mode_list(run, c.not_checked) << ": " << not_checked_reason(run) << ".\n\n";
   if (!c.outside_band.empty())
     md << "Outside the band, not judged: lumped modes " << mode_list(run, c.outside_band) << ".\n\n";
+  const std::string cal_verdict = "FE-calibrated lumped model: " + run.calibrated.summary;
+  md << "**" << cal_verdict << "**\n\n";
+  for (const auto& line : splits) md << "- " << line << "\n";
+  if (!splits.empty()) md << "\n";
   md << "## What each model assumes\n\n" << assumed.markdown() << "\n";
   if (!stiff.rows.empty())
-    md << "## Counter-shaft stiffness, FE condensed onto the two bodies against the lumped shaft\n\n" << stiff.markdown()
+    md << "## Stiffness, FE condensed onto the lumped coordinates against the lumped model\n\n" << stiff.markdown()
        << "\n![stiffness](stiffness.svg)\n\n";
   md << "Scene: `" << run.scene_path << "`. Criteria: weighted MAC >= "
      << run.options.mac_floor << " (mass-weighted with the lumped masses and inertias), |f_lumped - f_FE| / f_FE <= "
      << 100.0 * run.options.tolerance << " %, for every lumped flexible mode up to " << f("%.0f Hz", c.band_max_hz)
      << "; close modes (within " << f("%g", 100.0 * run.options.cluster_gap) << " %) are compared as subspaces (principal angles).\n\n";
+  md << "## FE-calibrated lumped model\n\n" << calibration_note(run) << "\n\n" << calibrated.markdown()
+     << "\n(`calibrated.csv`; the stiffness in `calibrated_stiffness.toml`)\n\n";
   md << "## Models\n\n" << settings.markdown() << "\n";
   md << "## Numerical health\n\n";
   if (warnings.empty()) md << "All residuals, orthogonality errors and rigid-body counts are within tolerance.\n\n";
@@ -447,14 +550,22 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
          << io::xml_escape(not_checked_reason(run)) << ".</p>\n";
   if (!c.outside_band.empty())
     html << "<p>Outside the band, not judged: lumped modes " << io::xml_escape(mode_list(run, c.outside_band)) << ".</p>\n";
+  html << "<p class=\"verdict " << (run.calibrated.pass ? "pass" : "fail") << "\">" << io::xml_escape(cal_verdict) << "</p>\n";
+  if (!splits.empty()) {
+    html << "<ul>";
+    for (const auto& line : splits) html << "<li>" << io::xml_escape(line) << "</li>";
+    html << "</ul>\n";
+  }
   html << "<h2>What each model assumes</h2>\n" << assumed.html();
   if (!stiff.rows.empty())
-    html << "<h2>Counter-shaft stiffness, FE condensed onto the two bodies against the lumped shaft</h2>\n" << stiff.html()
+    html << "<h2>Stiffness, FE condensed onto the lumped coordinates against the lumped model</h2>\n" << stiff.html()
          << stiffness_svg;
   html << "<p>Scene <code>" << io::xml_escape(run.scene_path) << "</code>. Criteria: weighted MAC &ge; " << run.options.mac_floor
        << " (mass-weighted with the lumped masses and inertias), |f<sub>lumped</sub> &minus; f<sub>FE</sub>| / f<sub>FE</sub> &le; "
        << 100.0 * run.options.tolerance << " %, every lumped flexible mode up to " << f("%.0f Hz", c.band_max_hz)
        << "; close modes (within " << f("%g", 100.0 * run.options.cluster_gap) << " %) compared as subspaces.</p>\n";
+  html << "<h2>FE-calibrated lumped model</h2>\n<p>" << io::xml_escape(calibration_note(run)) << "</p>\n" << calibrated.html()
+       << "<p>Data: <a href=\"calibrated.csv\">calibrated.csv</a>, stiffness <a href=\"calibrated_stiffness.toml\">calibrated_stiffness.toml</a></p>\n";
   html << "<h2>Models</h2>\n" << settings.html();
   html << "<h2>Numerical health</h2>\n";
   if (warnings.empty()) html << "<p>All residuals, orthogonality errors and rigid-body counts are within tolerance.</p>\n";

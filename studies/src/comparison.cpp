@@ -70,6 +70,14 @@ std::vector<Cause> failed_mode_causes(const Comparison& run, const lumped::GearT
     Cause c{e.component, e.direction, e.share, shaft && e.direction != "bending" ? "" : suspect(e.component), std::nullopt, ""};
     if (shaft)
       if (const auto* k = stiffness_of(run, e.component, e.direction)) c.ratio = k->ratio;
+    // A mesh whose discs, elastic between hub and teeth in the FE, add compliance in series.
+    if (e.component.rfind("mesh ", 0) == 0)
+      if (const auto* k = stiffness_of(run, e.component, "line of action"); k && k->lumped && k->ratio < 0.999) {
+        c.ratio = k->ratio;
+        c.suspect = "the gear discs of " + e.component + " (rigid in the lumped model; in the FE elastic between hub and teeth, in series with k_m)";
+        c.detail = "k_eff " + io::format("%.3g", k->fe) + " N/m is " + io::format("%.3g", k->ratio) + "x k_m = " +
+                   io::format("%.3g", *k->lumped) + " N/m";
+      }
     if (c.suspect.empty() && e.component.rfind("bearings of ", 0) == 0) {
       const auto [body, on] = body_and_shaft(train, e.component.substr(12));
       if (body && !on.empty() && e.direction != "axial") c.suspect = suspect(on);
@@ -134,6 +142,106 @@ std::vector<std::pair<std::string, int>> rank_suspects(const Comparison& run) {
   return ranked;
 }
 
+lumped::Scene without_calibration(lumped::Scene scene) {
+  scene.calibration.reset();
+  return scene;
+}
+
+/// Per mesh k_eff (k_m in series with its discs' compliance between hub and teeth) against k_m,
+/// and per disc its stiffness between hub and teeth along its line of action (rigid in the
+/// lumped model): only where the FE has mesh nodes.
+void add_mesh_stiffness(Comparison& run, const lumped::GearTrain& train) {
+  const SolidStiffness& s = run.calibrated.solids;
+  if (run.fe.mesh_node_offset.empty()) return;
+  for (std::size_t i = 0; i < train.meshes.size(); ++i) {
+    const double k_m = train.meshes[i].stiffness, k_eff = 1.0 / (1.0 / k_m + s.mesh_compliance[i]);
+    run.stiffness.push_back({"mesh " + std::to_string(i + 1), "line of action", k_m, k_eff, k_eff / k_m});
+  }
+  for (std::size_t b = 0; b < train.bodies.size(); ++b)
+    if (s.disc_compliance[b] > 0.0)
+      run.stiffness.push_back({train.bodies[b].name + " disc", "hub to teeth", std::nullopt, 1.0 / s.disc_compliance[b], 0.0});
+}
+
+/// The least body_rigidity over the gear bodies of FE mode `mode` (all modes, rigid included).
+double least_rigidity(const fem::Solution& fe, int mode) {
+  return fe.body_rigidity.rows() ? fe.body_rigidity.col(mode).minCoeff() : 1.0;
+}
+
+/// The FE-calibrated lumped model: solved, correlated with the FE in the paper's band, judged on
+/// the modes whose FE partner keeps its discs rigid, and each paper mode's Δf split at it.
+void calibrate(Comparison& run, const compare::ModeSet& paper, const compare::ModeSet& fe,
+               const compare::CorrelationOptions& options, const ComparisonOptions& o) {
+  CalibratedModel& cal = run.calibrated;
+  cal.rigidity_floor = o.calibrated_rigidity;
+  const std::string origin = "gearvib compare " + run.scene_path + ": " + run.mesh_name + ", P" + std::to_string(run.fe.order) +
+                             ", coupling " + lumped::to_string(run.scene.fem.coupling_surface);
+  if (run.fe.calibrated_structure.size() == 0) {
+    cal.summary = "no calibrated model: the FE solve has no condensed stiffness on the bodies' fitted motions";
+    return;
+  }
+  cal.calibration = make_calibration(run.fe, lumped::make_gear_train(without_calibration(run.scene)), origin);
+  lumped::Scene scene = without_calibration(run.scene);
+  scene.calibration = std::make_shared<const lumped::Calibration>(cal.calibration);
+  cal.system = lumped::assemble(lumped::make_gear_train(scene));
+  cal.modes = lumped::solve_modes(cal.system, o.lumped);
+  if (cal.modes.status == Status::failed) {
+    cal.summary = "the calibrated lumped solve failed: " + cal.modes.message;
+    return;
+  }
+  const compare::ModeSet cal_set = lumped_mode_set(cal.system, cal.modes, run.fe.coordinates);
+  cal.correlation = compare::correlate(cal_set, fe, run.weight, options);
+  // Paper ↔ calibrated by shape, for the split.
+  const compare::ModePairing match = compare::pair_modes(paper, cal_set, run.weight, {options.mac_floor, options.cluster_gap});
+  std::vector<int> paper_of(static_cast<std::size_t>(cal_set.frequencies_hz.size()), -1);
+  for (std::size_t j = 0; j < match.partner.size(); ++j)
+    if (match.partner[j] >= 0) paper_of[static_cast<std::size_t>(match.partner[j])] = static_cast<int>(j);
+  const auto split = [&](int paper_mode, int cal_mode, int fe_mode) {
+    DeltaSplit d;
+    d.paper_mode = paper_mode, d.calibrated_mode = cal_mode;
+    if (paper_mode < 0 || cal_mode < 0 || fe_mode < 0) return d;
+    const double f_paper = paper.frequencies_hz(paper.n_rigid + paper_mode), f_cal = cal_set.frequencies_hz(cal_set.n_rigid + cal_mode),
+                 f_fe = fe.frequencies_hz(fe.n_rigid + fe_mode);
+    d.stiffness = (f_paper - f_cal) / f_fe;
+    d.remainder = (f_cal - f_fe) / f_fe;
+    return d;
+  };
+  for (const auto& p : run.correlation.pairs)
+    run.split.push_back(split(p.lumped, match.partner[static_cast<std::size_t>(p.lumped)], p.fe));
+  // The calibrated verdict: the modes whose FE partner (or nearest mode) keeps its discs rigid.
+  const auto& c = cal.correlation;
+  bool judged_pass = c.rigid_counts_agree && c.not_checked.empty();
+  int judged = 0, passed = 0;
+  std::vector<int> left_out;
+  for (const auto& p : c.pairs) {
+    cal.split.push_back(split(paper_of[static_cast<std::size_t>(p.lumped)], p.lumped, p.fe));
+    int j = p.fe;
+    if (j < 0 && c.weighted_mac.cols() > 0) c.weighted_mac.row(p.lumped).maxCoeff(&j);
+    const double rigidity = j >= 0 ? least_rigidity(run.fe, run.fe.n_rigid + j) : std::numeric_limits<double>::quiet_NaN();
+    cal.partner_rigidity.push_back(rigidity);
+    const bool in = !(rigidity < o.calibrated_rigidity);
+    cal.judged.push_back(in);
+    if (!in) {
+      left_out.push_back(p.lumped + cal.modes.n_rigid + 1);
+      continue;
+    }
+    ++judged;
+    passed += p.pass;
+    judged_pass = judged_pass && p.pass;
+    cal.band_max_hz = std::max(cal.band_max_hz, p.lumped_hz);
+  }
+  cal.pass = judged_pass && judged > 0;
+  cal.summary = std::string(cal.pass ? "PASS" : "FAIL") + ": " + std::to_string(passed) + " of " + std::to_string(judged) +
+                " calibrated lumped modes up to " + io::format("%.0f", cal.band_max_hz) +
+                " Hz paired within the tolerance (the modes whose FE partner keeps every gear body >= " +
+                io::percent(o.calibrated_rigidity) + " rigid)";
+  if (!c.not_checked.empty()) cal.summary += "; " + std::to_string(c.not_checked.size()) + " not checked";
+  if (!left_out.empty()) {
+    std::string list;
+    for (int m : left_out) list += (list.empty() ? "" : ", ") + std::to_string(m);
+    cal.summary += "; left out, their FE partner's discs deform: mode" + std::string(left_out.size() > 1 ? "s " : " ") + list;
+  }
+}
+
 }  // namespace
 
 void ComparisonOptions::validate() const {
@@ -151,6 +259,8 @@ void ComparisonOptions::validate() const {
   io::require(fe_modes >= 0, "ComparisonOptions", "fe_modes", std::to_string(fe_modes), "must be >= 0 (0: sized to the band)");
   io::require(max_auto_modes >= 1, "ComparisonOptions", "max_auto_modes", std::to_string(max_auto_modes), "must be >= 1");
   io::require(max_solves >= 1, "ComparisonOptions", "max_solves", std::to_string(max_solves), "must be >= 1");
+  io::require(calibrated_rigidity >= 0.0 && calibrated_rigidity <= 1.0, "ComparisonOptions", "calibrated_rigidity",
+              io::format_number(calibrated_rigidity), "must lie in [0, 1]");
 }
 
 Comparison compare_models(const lumped::Scene& scene, const std::string& scene_path, const ComparisonOptions& o) {
@@ -216,7 +326,14 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
   const compare::ModeSet lumped_set = lumped_mode_set(run.system, run.lumped, run.fe.coordinates);
   const compare::ModeSet fe_set = fe_mode_set(run.fe);
   run.weight = lumped::assemble_springs(train).mass.asDiagonal();
-  run.stiffness = shaft_stiffness(train, run.fe.condensed_stiffness, run.fe.coordinates);
+  const lumped::GearTrain plain = run.scene.calibration ? lumped::make_gear_train(without_calibration(scene)) : train;
+  t0 = std::chrono::steady_clock::now();
+  run.calibrated.solids = solid_stiffness(run.fe, plain);
+  run.stiffness = shaft_stiffness(plain, run.calibrated.solids.structure, run.fe.coordinates);
+  add_mesh_stiffness(run, plain);
+  const double solids_seconds = seconds_since(t0);
+  compare::CorrelationOptions calibrated_options = o.correlation;
+  calibrated_options.band_max_hz = band;
   run.correlation = compare::correlate(lumped_set, fe_set, run.weight, o.correlation);
   for (auto& pair : run.correlation.pairs) {
     run.causes.emplace_back();
@@ -241,6 +358,10 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
                    explain_fe_mode(run.fe, run.fe.n_rigid + j, o.diagnosis, &scene);
   }
   run.cause_ranking = rank_suspects(run);
+  t0 = std::chrono::steady_clock::now();
+  calibrate(run, lumped_set, fe_set, calibrated_options, o);
+  run.calibrated.seconds = solids_seconds + seconds_since(t0);
+  progress("calibrated lumped model: " + run.calibrated.summary);
   for (int j : run.correlation.unpaired_fe)
     run.unpaired_why.push_back(explain_fe_mode(run.fe, run.fe.n_rigid + j, o.diagnosis, &scene));
   return run;

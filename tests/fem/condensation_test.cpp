@@ -49,7 +49,7 @@ fem::Problem shaft_between_discs(double h) {
     r.name = label;
     r.group = p.mesh.group_index(label);
     r.centre = layout.centres[r.group == p.mesh.group_index("disc_a") ? 1 : 2];
-    r.surface = lumped::CouplingSurface::body;
+    r.tie = fem::Tie::body;
     r.offset = static_cast<int>(p.extra.size());
     for (const char* c : {"u_x", "u_y", "u_z", "theta_x", "theta_y", "theta_z"})
       p.extra.push_back({std::string(label) + "." + c, lumped::Family::axial});

@@ -81,7 +81,7 @@ TEST(FemSprings, AVeryStiffPairOnTheLumpedSpringsHasTheLumpedFrequenciesAndShape
 }
 
 TEST(FemSprings, EveryCouplingSurfaceCarriesTheSameRigidBodies) {
-  for (const char* surface : {"bore", "body"}) {
+  for (const char* surface : {"bore", "body", "split"}) {
     // The pinion has no bore: the bore coupling is refused for it with a message.
     if (std::string(surface) == "bore") {
       const lumped::Scene scene = io::parse_scene(stiff_pair(2.06e15, surface), "stiff_pair.toml");
@@ -90,8 +90,9 @@ TEST(FemSprings, EveryCouplingSurfaceCarriesTheSameRigidBodies) {
         ADD_FAILURE() << "a bore coupling on a solid disc was accepted";
       } catch (const io::InputError& e) {
         EXPECT_EQ(std::string(e.what()),
-                  "the generated mesh: body 'pinion_1' has no bore (its only cylindrical face is "
-                  "its rim): use coupling_surface = \"rim\" or \"body\"");
+                  "stiff_pair.toml: fem.coupling_surface = \"bore\": body 'pinion_1' is a solid disc, it has no bore: "
+                  "use \"split\" (a hub zone), \"rim\" or \"body\"");
+        EXPECT_EQ(e.key_path(), "fem.coupling_surface");
       }
       continue;
     }

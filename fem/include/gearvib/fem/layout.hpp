@@ -18,6 +18,11 @@ struct Cylinder {
   Eigen::Vector3d start;   ///< centre of the face at the smaller x, m
   double length = 0.0;     ///< m, along +X
   double outer_radius = 0.0, inner_radius = 0.0;  ///< m
+  /// m: the hub zone of a solid disc with `split` coupling (0 none): every node of the body
+  /// within this radius of its axis is tied to the body's hub node. generate_mesh() puts a
+  /// regular octagonal prism inscribed in it into the mesh, so that the zone has nodes on its
+  /// edge at any element size.
+  double hub_radius = 0.0;
   lumped::Material material;
 };
 
@@ -46,7 +51,8 @@ std::string shaft_group_name(int i);
 /// (b_g + b_p)/2 longer and heavier than the lumped one). Throws io::InputError (naming `source`
 /// and the key) where the scene cannot be built as solids: a bore that does not fit its shaft,
 /// discs of one counter-shaft that overlap, or an explicit mass or inertia, which a solid
-/// cannot honour.
+/// cannot honour; and a hub zone (`[fem] hub_radius`, default a quarter of the outer radius, for
+/// solid discs with `split` coupling) that is not smaller than its disc.
 Layout make_layout(const lumped::Scene& scene, const std::string& source);
 
 }  // namespace gearvib::fem

@@ -5,6 +5,7 @@
 /// AffineConstraints) to a surface of that body, and the lumped model's own springs between
 /// those reference nodes (meshes k_m w wᵀ, bearings, engine and load with their inertias).
 /// deal.II stays inside the .cpp files: this header needs Eigen only.
+#include <array>
 #include <functional>
 #include <memory>
 #include <string>
@@ -21,27 +22,57 @@
 
 namespace gearvib::fem {
 
+/// What a reference node is tied to (rigidly, RBE2-type) on its body. Radii and angles are about
+/// the body's axis, the line along X through `centre`.
+enum class Tie {
+  rim,        ///< the outer cylindrical face
+  bore,       ///< the inner cylindrical face, with its interface to a shaft
+  body,       ///< every coordinate of the body
+  hub_zone,   ///< every coordinate of the body within `hub_radius` of its axis
+  rim_patch   ///< the rim faces whose centroid lies within `patch_half_angle` of `patch_point`
+};
+
 /// A reference node: 6 coordinates (u_x, u_y, u_z, θ_x, θ_y, θ_z) at `centre`, tied rigidly to
-/// the chosen surface of one body, and the body whose rigid-body motion is fitted to it.
+/// part of one body.
 struct ReferenceNode {
   std::string name;          ///< the lumped body name: `pinion1`, `gear1`, …
   int group = -1;            ///< the body's group in the mesh
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  lumped::CouplingSurface surface = lumped::CouplingSurface::rim;
+  Tie tie = Tie::rim;
   int offset = 0;            ///< first of its 6 coordinates among Problem::extra
+  double hub_radius = 0.0;   ///< m, for Tie::hub_zone
+  Eigen::Vector3d patch_point = Eigen::Vector3d::Zero();  ///< for Tie::rim_patch: the mesh's pitch point P
+  double patch_half_angle = 0.0;                          ///< rad, for Tie::rim_patch
+  std::string key;           ///< the scene key that set the tie, for messages ("" none)
 };
+
+/// `"rim"`, `"bore"`, `"body"`, `"hub zone"` or `"rim patch"`.
+const char* to_string(Tie tie);
 
 /// Everything solve() needs: constant input.
 struct Problem {
   MeshData mesh;
   std::vector<lumped::Material> materials;  ///< per mesh group
   int order = 2;                            ///< 1 or 2
+  /// One per gear body (ReferenceNode::name its lumped name), whose body's rigid-body motion is
+  /// fitted to each mode; with `split` coupling the hub node, which the bearings, tilt springs
+  /// and engine or load springs act on.
   std::vector<ReferenceNode> references;
+  /// With `split` coupling, one per gear body (as `references`): the node the mesh spring acts
+  /// on, tied to the teeth. Its coordinates are the last of `extra` and are not fitted.
+  std::vector<ReferenceNode> mesh_nodes;
   /// The coordinates after the FE ones: for a scene the lumped model's full coordinates
   /// (θ_x,E, pinion1.u_x …, θ_x,L), with their springs and masses (a body's mass is in its
   /// solid, so its reference coordinates carry none).
   std::vector<lumped::Coordinate> extra;
   Eigen::MatrixXd extra_stiffness;  ///< symmetric, extra × extra
+  /// The meshes' part of extra_stiffness, k_i b_i b_iᵀ: per mesh b_i on the extra coordinates
+  /// (w_i at the nodes the mesh spring acts on) and k_i (empty for a material-only scene).
+  std::vector<Eigen::VectorXd> mesh_vectors;
+  std::vector<double> mesh_stiffness;
+  /// Per mesh vector's two sides (pinion, gear): the body (index into `references`) whose node it
+  /// acts on, for the calibration (Solution::mesh_transfer).
+  std::vector<std::array<int, 2>> mesh_bodies;
   Eigen::VectorXd extra_mass;       ///< diagonal, extra
   /// FE nodes held at zero displacement (none when empty): clamped ends in tests and studies.
   std::function<bool(const Eigen::Vector3d&)> clamped;
@@ -130,7 +161,8 @@ struct Solution {
   double rigid_residual = 0.0; ///< ‖K R‖_F / (‖K‖₁ ‖R‖_F) of the deflated rigid modes R
   /// Per mode the rigid-body motion of each body fitted to its displacement field (mass-weighted
   /// least squares about the body centre), with the engine and load rotations: rows labelled
-  /// as `coordinates` (the lumped model's full coordinates), columns the modes.
+  /// as `coordinates` (the lumped model's full coordinates: Problem::extra without the mesh
+  /// nodes'), columns the modes.
   std::vector<lumped::Coordinate> coordinates;
   Eigen::MatrixXd fitted;
   /// Share of each mode's kinetic energy in each group's solid (groups × modes); the rest is
@@ -147,8 +179,25 @@ struct Solution {
   /// taken out) condensed statically onto the extra coordinates, extra × extra, symmetric: for
   /// two reference nodes on one shaft, the 12 × 12 stiffness between them: K_ee − K_ei K_ii⁻¹ K_ie
   /// minus the springs, from the factor of K − σM with iterative refinement (no mass left in it).
+  /// Its rows and columns are Problem::extra: `coordinates`, then 6 per mesh node, the first at
+  /// `mesh_node_offset[k]` (per Problem::mesh_nodes, empty without them).
   Eigen::MatrixXd condensed_stiffness;
-  std::vector<StageCost> costs;
+  std::vector<int> mesh_node_offset;
+  /// With SolveOptions::condense and meshes: the FE stiffness on the lumped coordinates (each
+  /// body's coordinates its fitted rigid motion, as `fitted`, a distributing RBE3-type definition
+  /// that adds no stiffness): everything but the mesh springs (solids, bearings, engine and load
+  /// springs), on `coordinates`, from the constrained static condensation.
+  Eigen::MatrixXd calibrated_structure;
+  /// Per body (as Problem::references), about the node its mesh acts on (its mesh node, or its
+  /// only node): with the lumped coordinates held, its static motion per unit motion of its body's
+  /// coordinates (6 × 6, mesh_transfer) and its compliance (6 × 6, m/N, rad/(N m)…, mesh_compliance).
+  std::vector<Eigen::Matrix<double, 6, 6>> mesh_transfer, mesh_compliance;
+  /// How far the per-mesh form is from the exact condensation of all meshes at once: the largest
+  /// |b_iᵀ C b_j| / √(b_iᵀ C b_i b_jᵀ C b_j) between meshes and the largest share of a mesh's
+  /// effective vector on bodies other than its own two (both 0 when exact).
+  double mesh_cross_compliance = 0.0, mesh_vector_leak = 0.0;
+  /// The largest relative residual of the calibration's static solves (the refinement's floor).
+  double calibration_residual = 0.0;  std::vector<StageCost> costs;
   std::shared_ptr<const ModeFields> fields;
   int n_modes() const { return static_cast<int>(eigenvalues.size()); }
 };

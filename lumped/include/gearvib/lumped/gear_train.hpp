@@ -3,11 +3,13 @@
 /// The physical model derived from a scene: body positions, masses, inertias, lines of action
 /// and shaft sections (../shared/MODEL.md). Constant input to assemble().
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "gearvib/lumped/calibration.hpp"
 #include "gearvib/lumped/scene.hpp"
 #include "gearvib/lumped/timoshenko.hpp"
 
@@ -62,13 +64,18 @@ struct GearTrain {
   std::vector<MeshPair> meshes;  ///< n
   std::vector<Shaft> shafts;     ///< n − 1
   Inertia engine, load;
+  /// The scene's FE-calibrated stiffness (calibration.hpp), or none: with it every shaft has two
+  /// nodes, its stiffness is `structure`, and each mesh's `stiffness` is already k_eff.
+  std::shared_ptr<const Calibration> calibration;
 
   int n_meshes() const { return static_cast<int>(meshes.size()); }
   int n_rigid_shafts() const;
 };
 
 /// Builds the model of a valid scene (validation_error(scene) == ""); throws
-/// std::invalid_argument with that sentence otherwise.
+/// std::invalid_argument with that sentence otherwise. With a calibration, every counter-shaft
+/// becomes one two-node element (its stiffness then comes from the calibration) and each mesh
+/// stiffness k_eff,i = 1 / (1/k_m,i + c_i).
 GearTrain make_gear_train(const Scene& scene);
 
 }  // namespace gearvib::lumped

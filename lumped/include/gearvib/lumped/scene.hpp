@@ -3,6 +3,7 @@
 /// The scene: one transmission as the user wrote it (../shared/SCENE.md), a plain validated value.
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -78,12 +79,21 @@ struct Rotor {
   double torsional_stiffness = 0.0;  ///< N m/rad, ≥ 0
 };
 
-/// The surface of a gear body that its reference node is tied to (rigidly, RBE2-type) in the
-/// FE model.
+/// Where the FE model ties the springs of a gear body (rigidly, RBE2-type) to its solid.
 enum class CouplingSurface {
-  rim,   ///< the outer cylindrical face (where the teeth carry the mesh force); the default
-  bore,  ///< the inner cylindrical face, including the interface with the counter-shaft
-  body   ///< every node of the body: the gear body is rigid, only the shafts deform
+  /// Each spring where its physics acts (the default): the bearings, tilt springs and the engine
+  /// or load spring on a hub node tied to the bore (the shaft seat) or, on a solid disc, to a
+  /// central hub zone (`[fem] hub_radius`); the mesh spring on a mesh node tied to the teeth
+  /// (`[fem] mesh_tie`).
+  split,
+  rim,   ///< every spring on one node tied to the outer cylindrical face
+  bore,  ///< every spring on one node tied to the inner cylindrical face (with the shaft interface)
+  body   ///< every spring on one node tied to every node of the body: the disc is rigid
+};
+/// Where a body's mesh node is tied with `coupling_surface = "split"`.
+enum class MeshTie {
+  rim,    ///< the whole rim (the default)
+  patch   ///< the rim faces within ± `patch_pitches` base pitches of the mesh's pitch point P
 };
 /// How far a generated counter-shaft reaches into its discs.
 enum class ShaftEnds {
@@ -97,10 +107,17 @@ struct FemSettings {
   std::optional<double> element_size;     ///< m, largest edge; default from the geometry
   int curvature_elements = 24;            ///< elements per full circle on curved faces, ≥ 6
   int modes = 30;                         ///< flexible modes to compute, ≥ 1
-  CouplingSurface coupling_surface = CouplingSurface::rim;
+  CouplingSurface coupling_surface = CouplingSurface::split;
+  MeshTie mesh_tie = MeshTie::rim;        ///< with `split`
+  double patch_pitches = 1.0;             ///< half-width of a mesh patch in base pitches, > 0
+  /// m: with `split`, the radius of the hub zone of a disc without a bore (default a quarter of
+  /// its outer radius); a disc with a bore is tied at its bore.
+  std::optional<double> hub_radius;
   ShaftEnds shaft_ends = ShaftEnds::midplane;
   std::optional<std::string> mesh_file;   ///< an existing mesh, resolved against the scene's folder
 };
+struct Calibration;  // calibration.hpp
+
 /// A whole transmission as read from a scene file.
 struct Scene {
   std::string title;
@@ -111,6 +128,9 @@ struct Scene {
   std::optional<double> modal_ratio;       ///< ζ of every flexible mode, in [0, 1)
   std::optional<double> input_speed_rpm;   ///< pinion-1 shaft speed, rpm, > 0
   FemSettings fem;                         ///< the `[fem]` table (defaults when absent)
+  /// `[calibration] stiffness_file`: an FE-calibrated stiffness (calibration.hpp) that replaces
+  /// the counter-shafts' and gear bodies' stiffness of the lumped model; none when absent.
+  std::shared_ptr<const Calibration> calibration;
   /// A scene of `[material]` (and `[fem]`) only, for the free elastic bodies of a mesh file
   /// (`gearvib fem --mesh`); it has no meshes, engine or load.
   bool material_only = false;
@@ -157,7 +177,12 @@ struct EnumNames<ShaftEnds> {
 template <>
 struct EnumNames<CouplingSurface> {
   static constexpr std::pair<const char*, CouplingSurface> values[] = {
-      {"rim", CouplingSurface::rim}, {"bore", CouplingSurface::bore}, {"body", CouplingSurface::body}};
+      {"split", CouplingSurface::split}, {"rim", CouplingSurface::rim}, {"bore", CouplingSurface::bore},
+      {"body", CouplingSurface::body}};
+};
+template <>
+struct EnumNames<MeshTie> {
+  static constexpr std::pair<const char*, MeshTie> values[] = {{"rim", MeshTie::rim}, {"patch", MeshTie::patch}};
 };
 
 /// The value of `Enum` named `name` (EnumNames), or nothing.
@@ -187,8 +212,10 @@ inline const char* to_string(Rotation rotation) { return name_of(rotation); }
 inline const char* to_string(ShaftModel model) { return name_of(model); }
 /// `"midplane"` or `"through"`.
 inline const char* to_string(ShaftEnds ends) { return name_of(ends); }
-/// `"rim"`, `"bore"` or `"body"`.
+/// `"split"`, `"rim"`, `"bore"` or `"body"`.
 inline const char* to_string(CouplingSurface surface) { return name_of(surface); }
+/// `"rim"` or `"patch"`.
+inline const char* to_string(MeshTie tie) { return name_of(tie); }
 
 }  // namespace gearvib::lumped
 

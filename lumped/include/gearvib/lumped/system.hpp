@@ -59,8 +59,8 @@ System assemble(const GearTrain& train);
 /// The train's springs without its counter-shafts, on the full coordinates (12n+2, T = I):
 /// bearings, meshes (k_m w wᵀ), engine and load with their couplings; masses of the bodies and
 /// rotors only. This is what the FE model attaches to its reference nodes, where the shafts
-/// and gear bodies are elastic solids instead.
-System assemble_springs(const GearTrain& train);
+/// and gear bodies are elastic solids instead. Without the meshes when `with_meshes` is false.
+System assemble_springs(const GearTrain& train, bool with_meshes = true);
 /// K without the mesh springs: the part of K that position angles, pressure and helix angles
 /// and mesh stiffnesses leave unchanged. Same layout as assemble(train).
 Eigen::MatrixXd stiffness_without_meshes(const GearTrain& train);

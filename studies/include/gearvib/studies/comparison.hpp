@@ -3,6 +3,7 @@
 /// The lumped model against the FE model of the same scene: both solved, their modes
 /// correlated on the lumped coordinates, and each failed pair and unpaired FE mode explained.
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "gearvib/lumped/scene.hpp"
 #include "gearvib/lumped/system.hpp"
 #include "gearvib/studies/assumptions.hpp"
+#include "gearvib/studies/calibration.hpp"
 #include "gearvib/studies/diagnosis.hpp"
 
 namespace gearvib::studies {
@@ -31,6 +33,9 @@ struct ComparisonOptions {
   int max_auto_modes = 400;  ///< the automatic request stops here
   int max_solves = 3;        ///< FE solves the automatic request may take
   DiagnosisOptions diagnosis;               ///< thresholds of the reasons
+  /// The calibrated model's verdict covers the lumped modes whose FE partner keeps at least this
+  /// body_rigidity in every gear body (static condensation holds no disc mode).
+  double calibrated_rigidity = 0.9;
   /// Receives one line per stage of both models (nothing when empty).
   std::function<void(const std::string&)> progress;
   /// Throws io::InputError naming the field (`CorrelationOptions::mac_floor`, …) when one is out
@@ -51,6 +56,37 @@ struct Cause {
   std::string detail;  ///< the numbers behind `ratio`, as a phrase ("" none)
 };
 
+/// One lumped mode's Δf against its FE partner, split at the FE-calibrated model (the same
+/// masses, the FE solids' condensed stiffness): (f_paper − f_FE)/f_FE = stiffness + remainder.
+struct DeltaSplit {
+  /// (f_paper − f_calibrated) / f_FE: what the FE solids' stiffness changes (shafts, discs in
+  /// series with the meshes).
+  double stiffness = std::numeric_limits<double>::quiet_NaN();
+  /// (f_calibrated − f_FE) / f_FE: what static condensation cannot hold: disc inertia and disc
+  /// modes, the shafts' distributed mass.
+  double remainder = std::numeric_limits<double>::quiet_NaN();
+  int paper_mode = -1, calibrated_mode = -1;  ///< flexible-mode indices, −1 when unmatched
+  bool known() const { return paper_mode >= 0 && calibrated_mode >= 0 && stiffness == stiffness; }
+};
+
+/// The FE-calibrated lumped model of a comparison and its own verdict against the FE.
+struct CalibratedModel {
+  SolidStiffness solids;           ///< from the FE's condensed stiffness
+  lumped::Calibration calibration; ///< what `calibrated_stiffness.toml` holds
+  lumped::System system;           ///< the scene's lumped model with the calibration
+  lumped::ModalResult modes;
+  /// Against the FE modes, with the comparison's options and band.
+  compare::Correlation correlation;
+  std::vector<DeltaSplit> split;          ///< per correlation pair
+  std::vector<double> partner_rigidity;   ///< per pair: least body_rigidity of its FE partner (or nearest) mode, NaN none
+  std::vector<bool> judged;               ///< per pair: partner_rigidity ≥ calibrated_rigidity (or no partner: judged, and failed)
+  double rigidity_floor = 0.9;  ///< ComparisonOptions::calibrated_rigidity
+  bool pass = false;         ///< rigid counts agree and every judged pair passes
+  double band_max_hz = 0.0;  ///< the highest judged lumped mode
+  std::string summary;
+  double seconds = 0.0;      ///< condensation post-processing, calibrated solve and correlation
+};
+
 /// What compare_models() found.
 struct Comparison {
   std::string scene_path;  ///< the scene, for messages and reports
@@ -68,6 +104,8 @@ struct Comparison {
   std::vector<Assumption> assumptions;    ///< both models, component by component
   std::vector<StiffnessComparison> stiffness;  ///< each counter-shaft in both models (FE condensed)
   std::vector<std::vector<Cause>> causes; ///< per pair (Correlation::pairs): empty when it passed
+  std::vector<DeltaSplit> split;          ///< per pair (Correlation::pairs)
+  CalibratedModel calibrated;             ///< empty unless complete()
   /// The suspects of the failed and not-checked modes, each with how many modes it explains
   /// (its modes' largest strain-energy share), most first.
   std::vector<std::pair<std::string, int>> cause_ranking;
