@@ -713,21 +713,20 @@ void ModalSolver::calibrate(const Factor& factor) {
   for (int b = 0; b < n_ref; ++b)
     mesh_node[static_cast<std::size_t>(b)] = problem_.mesh_nodes.empty() ? problem_.references[static_cast<std::size_t>(b)].offset
                                                                           : problem_.mesh_nodes[static_cast<std::size_t>(b)].offset;
-  // Right-hand sides [K_ur, Gᵀ, B, E_m].
-  const int n_rhs = n_r + 6 * n_ref + n_mesh + 6 * n_ref;
+  // Right-hand sides [K_ur, Gᵀ, E_m] (the meshes' b_i live on the E_m coordinates).
+  const int n_rhs = n_r + 6 * n_ref + 6 * n_ref;
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n_, n_rhs);
   {
     Eigen::MatrixXd k_ur = k_nm(e_r);
     zero_r(k_ur);
     rhs.leftCols(n_r) = k_ur;
     rhs.middleCols(n_r, 6 * n_ref) = gt;
-    for (int i = 0; i < n_mesh; ++i) rhs.col(n_r + 6 * n_ref + i) = b_solved[static_cast<std::size_t>(i)];
     for (int b = 0; b < n_ref; ++b)
-      for (int c = 0; c < 6; ++c) rhs(reduced_[n_fe_ + mesh_node[static_cast<std::size_t>(b)] + c], n_r + 6 * n_ref + n_mesh + 6 * b + c) = 1.0;
+      for (int c = 0; c < 6; ++c) rhs(reduced_[n_fe_ + mesh_node[static_cast<std::size_t>(b)] + c], n_r + 6 * n_ref + 6 * b + c) = 1.0;
     zero_r(rhs);
   }
-  // Refinement until the largest column residual (relative to its column) stops falling below
-  // 1e-12 or falls no more (the round-off floor of the regularised operator, ~1e-9 here).
+  // Refinement until the largest column residual (relative to its column) is below 1e-9 or
+  // falls no more (the round-off floor of the regularised operator is near 1e-9).
   Eigen::MatrixXd y = solve_reg_a(rhs);
   const Eigen::VectorXd scale = rhs.colwise().norm().transpose().cwiseMax(1e-300);
   int rounds = 0;
@@ -735,13 +734,12 @@ void ModalSolver::calibrate(const Factor& factor) {
   for (; rounds < 30; ++rounds) {
     const Eigen::MatrixXd residual = rhs - k_reg(y);
     const double worst = (residual.colwise().norm().transpose().array() / scale.array()).maxCoeff();
-    if (worst <= 1e-12 || worst > 0.5 * last) break;
+    if (worst <= 1e-9 || worst > 0.5 * last) break;
     last = worst;
     y += solve_reg_a(residual);
   }
-  s_.calibration_residual = last;
-  const auto y_r = y.leftCols(n_r), y_g = y.middleCols(n_r, 6 * n_ref), y_b = y.middleCols(n_r + 6 * n_ref, n_mesh),
-             y_e = y.rightCols(6 * n_ref);
+  s_.calibration_residual = std::min(last, (rhs - k_reg(y)).colwise().norm().cwiseQuotient(scale.transpose()).maxCoeff());
+  const auto y_r = y.leftCols(n_r), y_g = y.middleCols(n_r, 6 * n_ref), y_e = y.rightCols(6 * n_ref);
   const Eigen::MatrixXd h = g * y_g;
   const Eigen::LDLT<Eigen::MatrixXd> h_factor(0.5 * (h + h.transpose()));
   const Eigen::MatrixXd h_inv = h_factor.solve(Eigen::MatrixXd::Identity(6 * n_ref, 6 * n_ref));
@@ -780,10 +778,14 @@ void ModalSolver::calibrate(const Factor& factor) {
     }
   for (auto& c : s_.mesh_compliance) c = (0.5 * (c + c.transpose())).eval();
   // How far the per-mesh form is from exact: cross compliance between meshes, leaking vectors.
-  const Eigen::MatrixXd p_b = y_b - y_g_h * (g * y_b);
-  Eigen::MatrixXd b_all(n_, n_mesh);
-  for (int i = 0; i < n_mesh; ++i) b_all.col(i) = b_solved[static_cast<std::size_t>(i)];
-  const Eigen::MatrixXd cc = b_all.transpose() * p_b;
+  // b_i = E_m β_i (β_i: w_i on the mesh-node coordinates), so P b_i = p_e β_i.
+  Eigen::MatrixXd beta = Eigen::MatrixXd::Zero(6 * n_ref, n_mesh), b_all(n_, n_mesh);
+  for (int i = 0; i < n_mesh; ++i) {
+    b_all.col(i) = b_solved[static_cast<std::size_t>(i)];
+    for (int b = 0; b < n_ref; ++b)
+      for (int c = 0; c < 6; ++c) beta(6 * b + c, i) = b_all(reduced_[n_fe_ + mesh_node[static_cast<std::size_t>(b)] + c], i);
+  }
+  const Eigen::MatrixXd cc = b_all.transpose() * (p_e * beta);
   const Eigen::MatrixXd v_q = h_inv * (y_g.transpose() * b_all);  // the q part of Xᵀb
   s_.mesh_cross_compliance = s_.mesh_vector_leak = 0.0;
   for (int i = 0; i < n_mesh; ++i) {

@@ -184,6 +184,21 @@ TEST_F(FemCli, CompareGatesACiJobWithItsExitStatusAndWritesTheReport) {
   EXPECT_LT(std::abs(std::stod(cells[4])), 3.0) << cells[4];
   EXPECT_NE(read(path("report/report.html")).find("<svg"), std::string::npos);
 
+  // The calibrated stiffness round-trips through `gearvib modes`: the same frequencies.
+  ASSERT_TRUE(fs::exists(path("report/calibrated_stiffness.toml")));
+  const std::string calibrated = write("calibrated_scene.toml", pair_scene(2.06e15) + "[calibration]\nstiffness_file = \"report/calibrated_stiffness.toml\"\n");
+  r = run_gearvib("modes " + calibrated + " -q --json " + path("calibrated_modes.json"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto modes = nlohmann::json::parse(read(path("calibrated_modes.json")));
+  const auto& cal_pairs = j["calibrated"]["pairs"];
+  ASSERT_FALSE(cal_pairs.empty());
+  for (const auto& p : cal_pairs) {
+    const double f = p["lumped_hz"].get<double>();
+    const double g = modes["modes"][p["lumped_mode"].get<int>() - 1]["frequency_hz"].get<double>();
+    EXPECT_NEAR(g, f, 1e-10 * f) << p["lumped_mode"];
+  }
+  EXPECT_TRUE(j["calibrated"]["pass"].get<bool>());
+
   // The FE gear made soft (E / 1e6, a rubber hub): only the FE side changes, and it fails.
   const std::string soft = write("soft.toml", pair_scene(2.06e9));
   r = run_gearvib("compare " + soft + " -q");
