@@ -50,7 +50,7 @@ Table stiffness_table(const Comparison& run) {
   Table t;
   t.header = {"component", "direction", "lumped", "FE (condensed)", "FE / lumped"};
   for (const auto& k : run.stiffness) {
-    const bool force = k.direction == "axial" || k.direction == "bending" || k.direction == "line of action" || k.direction == "hub to teeth";
+    const bool force = k.direction == "axial" || k.direction == "bending" || k.direction == "line of action" || k.direction == "body to teeth";
     const std::string unit = force ? " N/m" : " N m/rad";
     t.rows.push_back({k.component, k.direction, k.lumped ? f("%.4g", *k.lumped) + unit : "rigid", f("%.4g", k.fe) + unit,
                       k.lumped ? f("%.3f", k.ratio) : "0 (finite against rigid)"});
@@ -478,7 +478,7 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
       // "shaft1 bending": the bar chart's rotated labels show about 15 characters
       const auto shaft = k.component.rfind("shaft");
       labels.push_back((shaft == std::string::npos ? k.component : k.component.substr(shaft)) + " " +
-                       (k.direction == "line of action" ? "k_eff" : k.direction == "hub to teeth" ? "" : k.direction));
+                       (k.direction == "line of action" ? "k_eff" : k.direction == "body to teeth" ? "" : k.direction));
       ratio.push_back(k.lumped ? k.ratio : NAN);
       off.push_back(!k.lumped || std::abs(k.ratio - 1.0) > run.options.tolerance);
     }

@@ -74,7 +74,7 @@ std::vector<Cause> failed_mode_causes(const Comparison& run, const lumped::GearT
     if (e.component.rfind("mesh ", 0) == 0)
       if (const auto* k = stiffness_of(run, e.component, "line of action"); k && k->lumped && k->ratio < 0.999) {
         c.ratio = k->ratio;
-        c.suspect = "the gear discs of " + e.component + " (rigid in the lumped model; in the FE elastic between hub and teeth, in series with k_m)";
+        c.suspect = "the gear discs of " + e.component + " (rigid in the lumped model; in the FE elastic between each body's mass and its teeth, in series with k_m)";
         c.detail = "k_eff " + io::format("%.3g", k->fe) + " N/m is " + io::format("%.3g", k->ratio) + "x k_m = " +
                    io::format("%.3g", *k->lumped) + " N/m";
       }
@@ -147,19 +147,24 @@ lumped::Scene without_calibration(lumped::Scene scene) {
   return scene;
 }
 
-/// Per mesh k_eff (k_m in series with its discs' compliance between hub and teeth) against k_m,
-/// and per disc its stiffness between hub and teeth along its line of action (rigid in the
-/// lumped model): only where the FE has mesh nodes.
+/// Per mesh k_eff (k_m in series with its discs' compliance between each body's fitted motion
+/// and the node its mesh acts on, fem::Solution::mesh_compliance) against k_m, and per disc its
+/// stiffness between its fitted motion and its teeth along its line of action (rigid in the
+/// lumped model).
 void add_mesh_stiffness(Comparison& run, const lumped::GearTrain& train) {
-  const SolidStiffness& s = run.calibrated.solids;
-  if (run.fe.mesh_node_offset.empty()) return;
+  if (run.fe.mesh_compliance.size() != train.bodies.size()) return;
   for (std::size_t i = 0; i < train.meshes.size(); ++i) {
-    const double k_m = train.meshes[i].stiffness, k_eff = 1.0 / (1.0 / k_m + s.mesh_compliance[i]);
+    double c = 0.0;
+    for (std::size_t side = 0; side < 2; ++side) {
+      const std::size_t b = 2 * i + side;
+      const Eigen::Matrix<double, 6, 1> w = side == 0 ? train.meshes[i].coupling.head<6>() : train.meshes[i].coupling.tail<6>();
+      const double c_b = w.dot(run.fe.mesh_compliance[b] * w);
+      c += c_b;
+      if (c_b > 0.0) run.stiffness.push_back({train.bodies[b].name + " disc", "body to teeth", std::nullopt, 1.0 / c_b, 0.0});
+    }
+    const double k_m = train.meshes[i].stiffness, k_eff = 1.0 / (1.0 / k_m + c);
     run.stiffness.push_back({"mesh " + std::to_string(i + 1), "line of action", k_m, k_eff, k_eff / k_m});
   }
-  for (std::size_t b = 0; b < train.bodies.size(); ++b)
-    if (s.disc_compliance[b] > 0.0)
-      run.stiffness.push_back({train.bodies[b].name + " disc", "hub to teeth", std::nullopt, 1.0 / s.disc_compliance[b], 0.0});
 }
 
 /// The least body_rigidity over the gear bodies of FE mode `mode` (all modes, rigid included).

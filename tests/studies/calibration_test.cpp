@@ -16,6 +16,7 @@
 #include "gearvib/fem/layout.hpp"
 #include "gearvib/fem/model.hpp"
 #include "gearvib/lumped/calibration.hpp"
+#include "gearvib/lumped/gear_train.hpp"
 #include "gearvib/lumped/modes.hpp"
 #include "gearvib/lumped/read_scene.hpp"
 #include "gearvib/studies/comparison.hpp"
@@ -43,14 +44,21 @@ TEST(Couplings, ANearRigidPairHasKEffEqualToKmAndTheTeethComplianceFallsAs1OverE
   ASSERT_NE(mesh, nullptr);
   EXPECT_NEAR(mesh->ratio, 1.0, 1e-3);  // k_eff = k_m
   EXPECT_DOUBLE_EQ(*mesh->lumped, 4.0e8);
-  // The gear disc's hub-to-teeth compliance along the line of action scales as 1/E: it tends
-  // to 0 for a stiff disc (linear elasticity, the same mesh).
+  // The gear disc's hub-to-teeth compliance along the line of action (the hub held) scales as
+  // 1/E: it tends to 0 for a stiff disc (linear elasticity, the same mesh). So does the one
+  // from the body's fitted motion to the teeth that the calibration uses.
   const studies::Comparison softer = studies::compare_models(pair(2.06e13), "pair.toml", {});
   ASSERT_TRUE(softer.complete());
   const double c_stiff = rigid.calibrated.solids.disc_compliance[1], c_soft = softer.calibrated.solids.disc_compliance[1];
   ASSERT_GT(c_stiff, 0.0);
   EXPECT_NEAR(c_soft / c_stiff, 100.0, 1.0);
   EXPECT_LT(c_stiff * 4.0e8, 1e-3);
+  const auto teeth = [](const studies::Comparison& c) {
+    const Eigen::Matrix<double, 6, 1> w = lumped::make_gear_train(c.scene).meshes[0].coupling.tail<6>();
+    return w.dot(c.fe.mesh_compliance[1] * w);
+  };
+  EXPECT_GT(teeth(rigid), 0.0);
+  EXPECT_NEAR(teeth(softer) / teeth(rigid), 100.0, 5.0);
 }
 
 TEST(Couplings, TheRimTiedTeethComplianceConvergesWithTheElementSize) {

@@ -25,7 +25,8 @@ struct SolidStiffness {
   /// line of action, w_pᵀ C_p w_p + w_gᵀ C_g w_g (C the disc's compliance with its hub held),
   /// in series with k_m. 0 without mesh nodes (rim, bore or body coupling).
   std::vector<double> mesh_compliance;
-  /// Per body, m/N: its own share of its mesh's compliance.
+  /// Per body, m/N: its own share of its mesh's compliance (the disc between its hub, held, and
+  /// its mesh node; fem::Solution::mesh_compliance holds the one with the body's fitted motion held).
   std::vector<double> disc_compliance;
   /// ‖K R‖ / (‖K‖ ‖R‖) of the condensed stiffness before the projection (R the rigid-body
   /// motions): how far the FE condensation was from exact rigid-body invariance.
