@@ -146,7 +146,19 @@ void write_vtu(const fem::Solution& solution, const std::string& path,
   out.build_patches(f.mapping);
   std::ostringstream text;
   out.write_vtu(text);
-  write_output(path, text.str(), inputs);
+  // Each mode's frequency as field data (ParaView: Information panel, spreadsheet "Field Data"):
+  // frequency_hz[m] belongs to mode_(m+1); 0 for a rigid-body mode.
+  std::string vtu = text.str();
+  std::ostringstream field;
+  field << "<FieldData>\n<DataArray type=\"Float64\" Name=\"frequency_hz\" NumberOfTuples=\"" << f.modes.size()
+        << "\" format=\"ascii\">\n";
+  for (std::size_t m = 0; m < f.modes.size(); ++m)
+    field << io::format("%.10g", m < static_cast<std::size_t>(f.frequencies_hz.size()) ? f.frequencies_hz(static_cast<Eigen::Index>(m)) : 0.0)
+          << (m + 1 < f.modes.size() ? " " : "\n");
+  field << "</DataArray>\n</FieldData>\n";
+  const std::string grid = "<UnstructuredGrid>";
+  if (const auto at = vtu.find(grid); at != std::string::npos) vtu.insert(at + grid.size() + 1, field.str());
+  write_output(path, vtu, inputs);
 }
 
 }  // namespace gearvib::io

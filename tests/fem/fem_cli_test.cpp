@@ -71,6 +71,16 @@ TEST_F(FemCli, FemSolvesTheExampleAndWritesJsonAndVtu) {
   EXPECT_EQ(vtu.rfind("<?xml", 0), 0u);
   EXPECT_NE(vtu.find("Name=\"mode_01\""), std::string::npos);
   EXPECT_NE(vtu.find("Name=\"body\""), std::string::npos);
+  // Each mode's frequency beside its field: the FieldData array frequency_hz, in mode order.
+  const auto at = vtu.find("Name=\"frequency_hz\"");
+  ASSERT_NE(at, std::string::npos);
+  const auto j_vtu = nlohmann::json::parse(read(path("n1.json")));
+  std::istringstream values(vtu.substr(vtu.find('>', at) + 1));
+  for (const auto& f : j_vtu["frequencies_hz"]) {
+    double v = -1.0;
+    values >> v;
+    EXPECT_NEAR(v, f.get<double>(), 1e-8 * std::max(1.0, f.get<double>()));
+  }
 }
 
 TEST_F(FemCli, AMaterialOnlySceneSolvesTheFreeBodiesOfAMeshFile) {
