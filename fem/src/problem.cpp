@@ -161,11 +161,9 @@ Problem make_problem(const lumped::Scene& calibrated, MeshData mesh, const std::
         p.extra.push_back({train.bodies[b].name + ".mesh_node." + kComponent[c], springs.full_coordinates[springs.body_offset[b] + c].family});
     p.extra_mass.conservativeResize(static_cast<Eigen::Index>(p.extra.size()));
     p.extra_mass.tail(6 * n_bodies).setZero();
-    p.extra_stiffness = Eigen::MatrixXd::Zero(p.extra_mass.size(), p.extra_mass.size());
-    p.extra_stiffness.topLeftCorner(n_lumped, n_lumped) = lumped::assemble_springs(train, /*with_meshes=*/false).stiffness;
-  } else {
-    p.extra_stiffness = lumped::assemble_springs(train, /*with_meshes=*/false).stiffness;
   }
+  p.extra_stiffness = Eigen::MatrixXd::Zero(p.extra_mass.size(), p.extra_mass.size());
+  p.extra_stiffness.topLeftCorner(n_lumped, n_lumped) = lumped::assemble_springs(train, /*with_meshes=*/false).stiffness;
   for (int i = 0; i < train.n_meshes(); ++i) {
     // On the mesh nodes with split coupling, else on the bodies' only nodes.
     Eigen::VectorXd w = Eigen::VectorXd::Zero(p.extra_mass.size());
@@ -211,9 +209,9 @@ Problem make_problem(const lumped::Scene& calibrated, MeshData mesh, const std::
     if (m.tie == Tie::rim_patch) {
       const lumped::GearPair& pair = scene.meshes[static_cast<std::size_t>(b / 2)];
       const lumped::Body& body = train.bodies[b];
-      const double gamma = pair.rotation == lumped::Rotation::cw ? 1.0 : -1.0;
+      const int gamma = pair.rotation == lumped::Rotation::cw ? 1 : -1;
       const double transverse = lumped::mesh_angles(pair.pressure_angle * M_PI / 180.0, pair.helix_angle * M_PI / 180.0,
-                                                    pair.position_angle * M_PI / 180.0, static_cast<int>(gamma))
+                                                    pair.position_angle * M_PI / 180.0, gamma)
                                     .transverse_pressure;
       const double base_pitch = 2.0 * M_PI * body.pitch_radius * std::cos(transverse) / body.teeth;
       m.key = "fem.patch_pitches";

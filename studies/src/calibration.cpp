@@ -72,7 +72,8 @@ SolidStiffness solid_stiffness(const fem::Solution& fe, const lumped::GearTrain&
   }
   // Exact rigid-body invariance: K ← P K P with P the orthogonal projector off the rigid motions.
   const Eigen::MatrixXd rigid = rigid_motions(train, fe);
-  s.rigid_residual = (s.structure * rigid).norm() / std::max(s.structure.norm() * rigid.norm(), 1e-300);
+  // Against the whole condensed matrix: the hub-level structure alone vanishes on n = 1.
+  s.rigid_residual = (s.structure * rigid).norm() / std::max(k.norm() * rigid.norm(), 1e-300);
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(rigid);
   const Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(rigid.rows(), rigid.cols());
   const Eigen::MatrixXd p = Eigen::MatrixXd::Identity(n_fit, n_fit) - q * q.transpose();

@@ -28,8 +28,9 @@ struct SolidStiffness {
   /// Per body, m/N: its own share of its mesh's compliance (the disc between its hub, held, and
   /// its mesh node; fem::Solution::mesh_compliance holds the one with the body's fitted motion held).
   std::vector<double> disc_compliance;
-  /// ‖K R‖ / (‖K‖ ‖R‖) of the condensed stiffness before the projection (R the rigid-body
-  /// motions): how far the FE condensation was from exact rigid-body invariance.
+  /// ‖K R‖ / (‖K_c‖ ‖R‖) of `structure` before the projection (R the rigid-body motions, K_c
+  /// the whole condensed stiffness): how far the FE condensation was from exact rigid-body
+  /// invariance.
   double rigid_residual = 0.0;
 };
 
