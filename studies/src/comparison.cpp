@@ -70,9 +70,10 @@ std::vector<Cause> failed_mode_causes(const Comparison& run, const lumped::GearT
     Cause c{e.component, e.direction, e.share, shaft && e.direction != "bending" ? "" : suspect(e.component), std::nullopt, ""};
     if (shaft)
       if (const auto* k = stiffness_of(run, e.component, e.direction)) c.ratio = k->ratio;
-    // A mesh whose discs, elastic between hub and teeth in the FE, add compliance in series.
+    // A mesh whose discs, elastic between each body's mass and its teeth in the FE, take more
+    // of k_m than the frequency tolerance (a stiffness off by 2T moves a frequency by about T).
     if (e.component.rfind("mesh ", 0) == 0)
-      if (const auto* k = stiffness_of(run, e.component, "line of action"); k && k->lumped && k->ratio < 0.999) {
+      if (const auto* k = stiffness_of(run, e.component, "line of action"); k && k->lumped && k->ratio < 1.0 - 2.0 * run.options.tolerance) {
         c.ratio = k->ratio;
         c.suspect = "the gear discs of " + e.component + " (rigid in the lumped model; in the FE elastic between each body's mass and its teeth, in series with k_m)";
         c.detail = "k_eff " + io::format("%.3g", k->fe) + " N/m is " + io::format("%.3g", k->ratio) + "x k_m = " +
