@@ -25,7 +25,7 @@ void add_fem_overrides(CLI::App* cmd, FemOverrides& o) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--shaft-ends", o.shaft_ends, "generated shafts end at the disc mid-planes or run through ([fem] shaft_ends)")
       ->check(CLI::IsMember(lumped::names<lumped::ShaftEnds>()));
-  cmd->add_option("--coupling", o.coupling, "surface tied to each reference node ([fem] coupling_surface)")
+  cmd->add_option("--coupling", o.coupling, "where each gear body's springs act ([fem] coupling_surface, default split: bearings on a hub node, the mesh at the teeth)")
       ->check(CLI::IsMember(lumped::names<lumped::CouplingSurface>()));
 }
 
