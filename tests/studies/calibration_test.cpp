@@ -63,7 +63,7 @@ TEST(Couplings, ANearRigidPairHasKEffEqualToKmAndTheTeethComplianceFallsAs1OverE
 
 TEST(Couplings, TheRimTiedTeethComplianceConvergesWithTheElementSize) {
   std::vector<double> c;
-  for (const char* h : {"0.016", "0.011", "0.008"}) {
+  for (const char* h : {"0.02", "0.014", "0.01"}) {
     std::string text = stiff_pair_scene(2.06e11);
     text.replace(text.find("element_size = 0.012"), 20, std::string("element_size = ") + h);
     text.replace(text.find("order = 1"), 9, "order = 2");
