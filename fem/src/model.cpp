@@ -124,6 +124,15 @@ double one_norm(const SpMat& a) {
 
 using dealii::Point;
 
+/// Rigid motion at offset d from a centre: u = a + θ × d = G(d) [a; θ] with G = [I, −[d]×].
+Eigen::Matrix<double, 3, 6> rigid_motion(const Eigen::Vector3d& d) {
+  Eigen::Matrix<double, 3, 6> g;
+  g << 1, 0, 0, 0, d.z(), -d.y(),
+       0, 1, 0, -d.z(), 0, d.x(),
+       0, 0, 1, d.y(), -d.x(), 0;
+  return g;
+}
+
 /// The modal solve in stages on one private state (deal.II step-8's shape): grid and DoFs,
 /// reference-node ties (the input checks, before any assembly), assembly, the eigen-solve
 /// (dense, or factorization + Lanczos with rigid-body deflation), mode selection, accuracy,
@@ -595,10 +604,7 @@ void ModalSolver::fit_operator(Eigen::SparseMatrix<double, Eigen::RowMajor>& g, 
       const double w = rho * values.JxW(q);
       const Point<3>& x = values.quadrature_point(q);
       const Eigen::Vector3d d(x[0] - ref.centre.x(), x[1] - ref.centre.y(), x[2] - ref.centre.z());
-      Eigen::Matrix<double, 3, 6> gq;
-      gq << 1, 0, 0, 0, d.z(), -d.y(),
-            0, 1, 0, -d.z(), 0, d.x(),
-            0, 0, 1, d.y(), -d.x(), 0;
+      const Eigen::Matrix<double, 3, 6> gq = rigid_motion(d);
       gram[static_cast<std::size_t>(r)].noalias() += w * gq.transpose() * gq;
       for (unsigned i = 0; i < dofs; ++i) {
         b[local[i]].noalias() += w * values.shape_value(i, q) * gq.row(local_component_[i]).transpose();
@@ -1010,11 +1016,7 @@ void ModalSolver::fit_rigid_motions() {
       const Point<3>& x = values.quadrature_point(q);
       const ReferenceNode& ref = problem_.references[static_cast<std::size_t>(r)];
       const Eigen::Vector3d d(x[0] - ref.centre.x(), x[1] - ref.centre.y(), x[2] - ref.centre.z());
-      // Rigid motion u = a + θ × d = G(d) [a; θ] with G = [I, −[d]×].
-      Eigen::Matrix<double, 3, 6> g;
-      g << 1, 0, 0, 0, d.z(), -d.y(),
-           0, 1, 0, -d.z(), 0, d.x(),
-           0, 0, 1, d.y(), -d.x(), 0;
+      const Eigen::Matrix<double, 3, 6> g = rigid_motion(d);
       a[static_cast<std::size_t>(r)].noalias() += w * g.transpose() * g;
       p_cell.noalias() += w * g.transpose() * shape;
     }

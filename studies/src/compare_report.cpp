@@ -390,10 +390,16 @@ std::string correlation_json(const Comparison& run) {
                            {"delta_remainder", number_or_null(cal.split[k].remainder)},
                            {"fe_least_body_rigidity", number_or_null(cal.partner_rigidity[k])}, {"judged", static_cast<bool>(cal.judged[k])}});
     }
-    std::vector<double> compliance = cal.solids.mesh_compliance;
+    // Per mesh the discs' compliance in series with k_m, as k_eff in the stiffness table holds it.
+    std::vector<double> compliance;
+    for (const auto& k : run.stiffness)
+      if (k.direction == "line of action" && k.lumped) compliance.push_back(1.0 / k.fe - 1.0 / *k.lumped);
     j["calibrated"] = {{"pass", cal.pass}, {"summary", cal.summary}, {"band_max_hz", cal.band_max_hz},
                        {"stiffness_file", "calibrated_stiffness.toml"}, {"mesh_compliance_m_per_n", compliance},
-                       {"condensation_rigid_residual", cal.solids.rigid_residual}, {"seconds", cal.seconds}, {"pairs", cal_pairs}};
+                       {"condensation_rigid_residual", cal.solids.rigid_residual},
+                       {"refinement_residual", run.fe.calibration_residual},
+                       {"mesh_cross_compliance", run.fe.mesh_cross_compliance},
+                       {"mesh_vector_leak", run.fe.mesh_vector_leak}, {"seconds", cal.seconds}, {"pairs", cal_pairs}};
   }
   auto unpaired = nlohmann::ordered_json::array();
   for (std::size_t k = 0; k < c.unpaired_fe.size(); ++k)
