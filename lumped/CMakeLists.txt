@@ -10,6 +10,7 @@ add_library(gearvib_lumped
   src/write_modes.cpp
   src/response.cpp
   src/plot_svg.cpp
+  src/shape_svg.cpp
   src/scene_path.cpp
   src/sweep.cpp
   src/calibration.cpp)

@@ -47,6 +47,7 @@ std::optional<int> parse_or_exit(CLI::App& app, int argc, char** argv, const std
 struct ModesOptions {
   std::string scene;
   std::string json, csv;
+  std::string plot;         ///< prefix of the mode-shape pictures ("" none)
   std::string shaft_model;  ///< "", "timoshenko" or "rigid"
   bool raw_entries = false;
   bool quiet = false;

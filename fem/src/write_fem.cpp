@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <sstream>
 
@@ -14,6 +15,7 @@
 #include "gearvib/core/format.hpp"
 #include "gearvib/core/text.hpp"
 #include "gearvib/core/output.hpp"
+#include "gearvib/fem/layout.hpp"
 #include "mode_fields.hpp"
 
 namespace gearvib::io {
@@ -159,6 +161,71 @@ void write_vtu(const fem::Solution& solution, const std::string& path,
   const std::string grid = "<UnstructuredGrid>";
   if (const auto at = vtu.find(grid); at != std::string::npos) vtu.insert(at + grid.size() + 1, field.str());
   write_output(path, vtu, inputs);
+}
+
+FemOutline fem_outline(const fem::Solution& solution, const lumped::GearTrain& train) {
+  FemOutline out;
+  if (!solution.fields) return out;
+  const fem::ModeFields& f = *solution.fields;
+  const auto& vertices = f.triangulation.get_vertices();
+  // per vertex its 3 displacement coordinates, per group its vertices
+  std::vector<std::array<long long, 3>> vertex_dofs(vertices.size(), {{-1, -1, -1}});
+  std::vector<std::vector<unsigned>> group_vertices(solution.group_names.size());
+  std::vector<char> seen(vertices.size() * solution.group_names.size(), 0);
+  for (const auto& cell : f.dof_handler.active_cell_iterators())
+    for (unsigned v = 0; v < cell->n_vertices(); ++v) {
+      const unsigned node = cell->vertex_index(v);
+      for (unsigned c = 0; c < 3; ++c) vertex_dofs[node][c] = static_cast<long long>(cell->vertex_dof_index(v, c));
+      const std::size_t g = cell->material_id();
+      if (g < group_vertices.size() && !seen[g * vertices.size() + node]) {
+        seen[g * vertices.size() + node] = 1;
+        group_vertices[g].push_back(node);
+      }
+    }
+  std::vector<int> owner;
+  const auto curves = train_outline(train, owner);
+  for (std::size_t k = 0; k < curves.size(); ++k) {
+    const std::size_t body = static_cast<std::size_t>(owner[k]);
+    const std::string name = body < train.bodies.size() ? fem::body_group_name(static_cast<int>(body))
+                                                        : fem::shaft_group_name(static_cast<int>(body - train.bodies.size()));
+    const auto g = std::find(solution.group_names.begin(), solution.group_names.end(), name);
+    if (g == solution.group_names.end()) continue;
+    const auto& candidates = group_vertices[static_cast<std::size_t>(g - solution.group_names.begin())];
+    if (candidates.empty()) continue;
+    Wire wire;
+    wire.colour = owner[k];
+    std::vector<std::array<long long, 3>> dofs;
+    unsigned last = ~0u;
+    for (const Eigen::Vector3d& p : curves[k]) {
+      unsigned best = candidates.front();
+      double best_distance = std::numeric_limits<double>::infinity();
+      for (const unsigned node : candidates) {
+        const auto& x = vertices[node];
+        const double d = (x[0] - p.x()) * (x[0] - p.x()) + (x[1] - p.y()) * (x[1] - p.y()) + (x[2] - p.z()) * (x[2] - p.z());
+        if (d < best_distance) best_distance = d, best = node;
+      }
+      if (best == last) continue;
+      last = best;
+      wire.points.emplace_back(vertices[best][0], vertices[best][1], vertices[best][2]);
+      dofs.push_back(vertex_dofs[best]);
+    }
+    out.wires.push_back(std::move(wire));
+    out.dofs.push_back(std::move(dofs));
+  }
+  return out;
+}
+
+std::vector<Wire> fem_mode_wires(const fem::Solution& solution, const FemOutline& outline, int mode, double sign) {
+  std::vector<Wire> wires = outline.wires;
+  if (!solution.fields || mode < 0 || static_cast<std::size_t>(mode) >= solution.fields->modes.size()) return {};
+  const dealii::Vector<double>& u = solution.fields->modes[static_cast<std::size_t>(mode)];
+  for (std::size_t w = 0; w < wires.size(); ++w) {
+    wires[w].displacement.clear();
+    for (const auto& d : outline.dofs[w])
+      wires[w].displacement.emplace_back(sign * u[static_cast<unsigned>(d[0])], sign * u[static_cast<unsigned>(d[1])],
+                                         sign * u[static_cast<unsigned>(d[2])]);
+  }
+  return wires;
 }
 
 }  // namespace gearvib::io

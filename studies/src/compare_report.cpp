@@ -13,7 +13,12 @@
 #include "gearvib/core/table.hpp"
 #include "gearvib/core/text.hpp"
 #include "gearvib/lumped/calibration.hpp"
+#include "gearvib/fem/layout.hpp"
+#include "gearvib/fem/write_fem.hpp"
+#include "gearvib/lumped/gear_train.hpp"
 #include "gearvib/lumped/plot_svg.hpp"
+#include "gearvib/lumped/shape_svg.hpp"
+#include "gearvib/studies/mode_sets.hpp"
 #include "gearvib/studies/health.hpp"
 
 namespace gearvib::studies {
@@ -44,6 +49,120 @@ std::string mode_list(const Comparison& run, const std::vector<int>& modes) {
     s += (s.empty() ? "" : ", ") + std::to_string(i + run.lumped.n_rigid + 1) + " (" +
          f("%.0f Hz", run.lumped.frequencies_hz(i + run.lumped.n_rigid)) + ")";
   return s;
+}
+
+/// One picture of the report's shapes/ folder: a failed pair (its lumped mode and FE partner,
+/// or the FE mode nearest by weighted MAC when it has none) or an unpaired FE mode (with the
+/// lumped mode nearest by weighted MAC). Mode indices count the rigid-body modes; −1 none.
+struct ShapePicture {
+  std::string file;       ///< relative to the report folder
+  int lumped = -1, fe = -1;
+  bool partners = false;     ///< the two are a correlation pair
+  bool unpaired_fe = false;  ///< the picture is of an unpaired FE mode (the lumped one is its nearest)
+  std::string caption;       ///< what it shows, one line
+  std::string reason;        ///< why the mode failed or has no partner
+
+};
+
+std::vector<ShapePicture> shape_pictures(const Comparison& run) {
+  std::vector<ShapePicture> out;
+  if (!run.complete()) return out;
+  const auto& c = run.correlation;
+  const int lr = run.lumped.n_rigid, fr = run.fe.n_rigid;
+  for (const auto& p : c.pairs) {
+    if (p.pass) continue;
+    ShapePicture s;
+    s.lumped = p.lumped + lr;
+    s.file = "shapes/lumped_mode_" + f("%02.0f", s.lumped + 1.0) + ".svg";
+    int j = p.fe;
+    if (j < 0 && c.weighted_mac.cols() > 0) c.weighted_mac.row(p.lumped).maxCoeff(&j);
+    s.fe = j >= 0 ? j + fr : -1;
+    s.partners = p.fe >= 0;
+    s.caption = "lumped mode " + std::to_string(s.lumped + 1) + " (" + f("%.1f Hz", run.lumped.frequencies_hz(s.lumped)) + ")" +
+                (s.partners ? " against its FE partner, mode " + std::to_string(s.fe + 1) + " (" + f("%.1f Hz", p.fe_hz) + "): " +
+                                  f("%+.2f %%", 100.0 * p.delta) + ", weighted MAC " + f("%.3f", p.weighted_mac)
+                            : std::string(": no FE partner") +
+                                  (s.fe >= 0 ? "; nearest FE mode " + std::to_string(s.fe + 1) + " (" +
+                                                   f("%.1f Hz", run.fe.frequencies_hz(s.fe)) + ")"
+                                             : ""));
+    s.reason = p.reason;
+    out.push_back(s);
+  }
+  for (std::size_t k = 0; k < c.unpaired_fe.size(); ++k) {
+    ShapePicture s;
+    const int j = c.unpaired_fe[k];
+    s.fe = j + fr;
+    s.unpaired_fe = true;
+    s.file = "shapes/fe_mode_" + f("%02.0f", s.fe + 1.0) + ".svg";
+    int i = -1;
+    if (c.weighted_mac.rows() > 0) c.weighted_mac.col(j).maxCoeff(&i);
+    s.lumped = i >= 0 ? i + lr : -1;
+    s.reason = run.unpaired_why[k];
+    s.caption = "FE mode " + std::to_string(s.fe + 1) + " (" + f("%.1f Hz", run.fe.frequencies_hz(s.fe)) +
+                "): no lumped partner" +
+                (s.lumped >= 0 ? "; nearest lumped mode " + std::to_string(s.lumped + 1) + " (" +
+                                     f("%.1f Hz", run.lumped.frequencies_hz(s.lumped)) + ")"
+                               : "");
+    out.push_back(s);
+  }
+  return out;
+}
+
+/// Draws every picture of shape_pictures(): the FE bodies (sampled at their nodes) above the
+/// lumped rigid bodies, the FE shape's sign chosen to match the lumped one.
+void write_shape_pictures(const Comparison& run, const std::vector<ShapePicture>& pictures, const std::string& dir,
+                          const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  if (pictures.empty()) return;
+  std::vector<std::string> names;
+  for (const auto& p : pictures) names.push_back(fs::path(p.file).filename().string());
+  io::prepare_output_folder((fs::path(dir) / "shapes").string(), names, inputs, "report");
+  const lumped::GearTrain train = lumped::make_gear_train(run.scene);
+  const Eigen::MatrixXd full = lumped::expand(run.system, run.lumped.shapes);
+  const compare::ModeSet common = lumped_mode_set(run.system, run.lumped, run.fe.coordinates);
+  const io::FemOutline outline = io::fem_outline(run.fe, train);
+  // legends: body names, with the FE body's rigidity (its fitted rigid motion's share of its kinetic energy)
+  std::vector<std::string> part_name;
+  for (const auto& b : train.bodies) part_name.push_back(b.name);
+  for (std::size_t i = 0; i < train.shafts.size(); ++i) part_name.push_back("countershaft" + std::to_string(i + 1));
+  std::vector<int> rigidity_row(train.bodies.size(), -1);
+  for (std::size_t r = 0; r < run.fe.reference_group.size(); ++r)
+    for (std::size_t b = 0; b < train.bodies.size(); ++b)
+      if (run.fe.group_names[static_cast<std::size_t>(run.fe.reference_group[r])] == fem::body_group_name(static_cast<int>(b)))
+        rigidity_row[b] = static_cast<int>(r);
+  for (const auto& p : pictures) {
+    std::vector<io::ShapeRow> rows;
+    double sign = 1.0;
+    if (p.lumped >= 0 && p.fe >= 0) {
+      const double dot = common.shapes.col(p.lumped).dot(run.weight * run.fe.fitted.col(p.fe));
+      sign = dot < 0.0 ? -1.0 : 1.0;
+    }
+    if (p.fe >= 0) {
+      io::ShapeRow row;
+      row.label = "FE mode " + std::to_string(p.fe + 1) + ", " + f("%.2f Hz", run.fe.frequencies_hz(p.fe)) +
+                  (p.partners || p.unpaired_fe ? "" : " (nearest by weighted MAC, not a partner)");
+      row.wires = io::fem_mode_wires(run.fe, outline, p.fe, sign);
+      for (std::size_t b = 0; b < part_name.size(); ++b) {
+        const int r = b < rigidity_row.size() ? rigidity_row[b] : -1;
+        row.legend.emplace_back(static_cast<int>(b), part_name[b] + (r >= 0 ? f(" rigidity %.3f", run.fe.body_rigidity(r, p.fe)) : ""));
+      }
+      rows.push_back(std::move(row));
+    }
+    if (p.lumped >= 0) {
+      io::ShapeRow row;
+      row.label = "lumped mode " + std::to_string(p.lumped + 1) + ", " + f("%.2f Hz", run.lumped.frequencies_hz(p.lumped)) +
+                  (p.unpaired_fe ? " (nearest by weighted MAC, not a partner)" : "");
+      row.wires = io::lumped_wires(train, run.system, full.col(p.lumped));
+      for (std::size_t b = 0; b < part_name.size(); ++b) row.legend.emplace_back(static_cast<int>(b), part_name[b]);
+      rows.push_back(std::move(row));
+    }
+    io::write_output((fs::path(dir) / p.file).string(),
+                     io::shape_svg(p.caption,
+                                   {p.reason, "grey: at rest; colour: displaced by the mode, each row scaled to its own largest motion (8 % of the layout's size)",
+                                    "FE: the solid's nodes nearest each body's outline; rigidity: the share of the body's kinetic energy its rigid motion carries"},
+                                   rows),
+                     inputs);
+  }
 }
 
 Table stiffness_table(const Comparison& run) {
@@ -409,6 +528,12 @@ std::string correlation_json(const Comparison& run) {
   auto comac = nlohmann::ordered_json::object();
   for (std::size_t r = 0; r < run.fe.coordinates.size(); ++r) comac[run.fe.coordinates[r].label] = c.comac(static_cast<Eigen::Index>(r));
   j["comac"] = comac;
+  auto pictures = nlohmann::ordered_json::array();
+  for (const auto& p : shape_pictures(run))
+    pictures.push_back({{"file", p.file}, {"lumped_mode", p.lumped >= 0 ? nlohmann::ordered_json(p.lumped + 1) : nullptr},
+                        {"fe_mode", p.fe >= 0 ? nlohmann::ordered_json(p.fe + 1) : nullptr}, {"partners", p.partners},
+                        {"caption", p.caption}, {"reason", p.reason}});
+  j["shape_pictures"] = pictures;
   j["warnings"] = health_warnings(run);
   return j.dump(1) + "\n";
 }
@@ -508,6 +633,8 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   io::write_output(path("calibrated.csv"), calibrated_table(run, true).csv(), inputs);
   io::write_output(path("calibrated_stiffness.toml"), lumped::calibration_text(run.calibrated.calibration), inputs);
   const auto splits = split_lines(run);
+  const auto pictures = shape_pictures(run);
+  write_shape_pictures(run, pictures, dir, inputs);
 
   const std::string title = "gearvib compare: " + (run.scene.title.empty() ? run.scene_path : run.scene.title);
   const std::string verdict = std::string(c.pass ? "PASS" : "FAIL") + ": " + c.summary;
@@ -541,6 +668,10 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   md << "## Weighted MAC\n\n![MAC](mac.svg)\n\n(`weighted_mac.csv`, plain MAC in `mac.csv`)\n\n";
   md << "## Frequency difference\n\n![delta f](delta_f.svg)\n\n";
   md << "## COMAC\n\n![COMAC](comac.svg)\n\n" << comac.markdown() << "\n(`comac.csv`; everything in `correlation.json`)\n";
+  if (!pictures.empty()) {
+    md << "\n## Mode shapes of the failed pairs and the unpaired FE modes\n\n";
+    for (const auto& p : pictures) md << "**" << p.caption << "**: " << p.reason << "\n\n![" << p.caption << "](" << p.file << ")\n\n";
+  }
   io::write_output(path("report.md"), md.str(), inputs);
 
   std::ostringstream html;
@@ -580,7 +711,14 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   html << "<h2>FE modes without a lumped partner</h2>\n" << (unpaired.rows.empty() ? "<p>None in the band.</p>\n" : unpaired.html());
   html << "<h2>Weighted MAC</h2>\n" << mac_svg << "<p>Data: <a href=\"weighted_mac.csv\">weighted_mac.csv</a>, <a href=\"mac.csv\">mac.csv</a></p>\n";
   html << "<h2>Frequency difference</h2>\n" << delta_svg;
-  html << "<h2>COMAC</h2>\n" << comac_svg << "<p>Data: <a href=\"comac.csv\">comac.csv</a></p>\n</body></html>\n";
+  html << "<h2>COMAC</h2>\n" << comac_svg << "<p>Data: <a href=\"comac.csv\">comac.csv</a></p>\n";
+  if (!pictures.empty()) {
+    html << "<h2>Mode shapes of the failed pairs and the unpaired FE modes</h2>\n";
+    for (const auto& p : pictures)
+      html << "<p><b>" << io::xml_escape(p.caption) << "</b>: " << io::xml_escape(p.reason) << "</p><img src=\"" << p.file << "\" loading=\"lazy\" alt=\""
+           << io::xml_escape(p.caption) << "\" style=\"max-width:100%\">\n";
+  }
+  html << "</body></html>\n";
   io::write_output(path("report.html"), html.str(), inputs);
 }
 

@@ -57,6 +57,27 @@ TEST(Cli, ModesWritesJsonWithTheDocumentedKeys) {
   EXPECT_EQ(rows, 30);
 }
 
+TEST(Cli, ModesPlotDrawsEveryFlexibleModeAndChecksItsPathFirst) {
+  const fs::path dir = scratch() / "shapes";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  CommandResult r = run("modes " + scene("n1_spur_pair.toml") + " -q --plot " + (dir / "n1_").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) files += entry.path().filename().string().rfind("n1_mode_", 0) == 0;
+  // n = 1: 14 coordinates, 5 rigid-body modes, 9 flexible ones numbered 6..14 as in the table
+  EXPECT_EQ(files, 9);
+  EXPECT_FALSE(fs::exists(dir / "n1_mode_05.svg"));
+  EXPECT_TRUE(fs::exists(dir / "n1_mode_14.svg"));
+  std::ifstream in(dir / "n1_mode_06.svg");
+  const std::string svg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(svg.find("side view"), std::string::npos);
+  EXPECT_NE(svg.find(">gear1</text>"), std::string::npos);
+  r = run("modes " + scene("n1_spur_pair.toml") + " -q --plot " + (scratch() / "no_such_dir" / "x_").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("does not exist"), std::string::npos) << r.output;
+}
+
 TEST(Cli, ShaftModelOverrideChangesTheDimension) {
   const std::string json = (scratch() / "n3_flex.json").string();
   ASSERT_EQ(run("modes -q " + scene("n3_trihelical.toml") + " --shaft-model timoshenko --json " + json).status, 0);

@@ -8,6 +8,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 #include <unistd.h>
 
 #include "../fem/fem_test_support.hpp"
@@ -15,11 +16,14 @@
 #include "gearvib/core/format.hpp"
 #include "gearvib/fem/layout.hpp"
 #include "gearvib/fem/model.hpp"
+#include "gearvib/fem/write_fem.hpp"
 #include "gearvib/lumped/calibration.hpp"
 #include "gearvib/lumped/gear_train.hpp"
 #include "gearvib/lumped/modes.hpp"
 #include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/studies/compare_report.hpp"
 #include "gearvib/studies/comparison.hpp"
+#include <nlohmann/json.hpp>
 
 namespace gearvib::test {
 namespace {
@@ -98,6 +102,61 @@ TEST(CalibratedModel, ASoftDiscFailsThePapersModelAndPassesTheCalibratedOne) {
     ++split;
   }
   EXPECT_GE(split, 1);
+
+  // The report draws every failed pair and unpaired FE mode; the FE pictures sample the solid
+  // itself: where a body moves rigidly (rigidity near 1) the drawn nodes move as its fitted
+  // rigid motion says, to within the deforming share.
+  const std::string dir = (std::filesystem::temp_directory_path() / ("gearvib_shapes_" + std::to_string(::getpid()))).string();
+  std::filesystem::create_directories(dir);
+  studies::write_compare_report(run, dir);
+  std::ifstream json_file(dir + "/correlation.json");
+  const auto j = nlohmann::json::parse(json_file);
+  std::size_t failed = run.correlation.unpaired_fe.size();
+  for (const auto& p : run.correlation.pairs) failed += p.pass ? 0 : 1;
+  ASSERT_EQ(j["shape_pictures"].size(), failed);
+  ASSERT_GE(failed, 1u);
+  for (const auto& picture : j["shape_pictures"]) {
+    const std::string file = dir + "/" + picture["file"].get<std::string>();
+    ASSERT_TRUE(std::filesystem::exists(file)) << file;
+    std::ifstream svg_file(file);
+    const std::string svg((std::istreambuf_iterator<char>(svg_file)), std::istreambuf_iterator<char>());
+    EXPECT_NE(svg.find("FE mode"), std::string::npos) << file;
+    EXPECT_NE(svg.find("lumped mode"), std::string::npos) << file;
+  }
+  std::filesystem::remove_all(dir);
+  const lumped::GearTrain train = lumped::make_gear_train(run.scene);
+  const io::FemOutline outline = io::fem_outline(run.fe, train);
+  ASSERT_FALSE(outline.wires.empty());
+  int checked = 0;
+  for (int m = run.fe.n_rigid; m < run.fe.n_modes(); ++m) {
+    const std::vector<io::Wire> wires = io::fem_mode_wires(run.fe, outline, m);
+    for (std::size_t r = 0; r < run.fe.reference_group.size(); ++r) {
+      const double rigidity = run.fe.body_rigidity(static_cast<Eigen::Index>(r), m);
+      if (rigidity < 0.999) continue;
+      const std::string body = train.bodies[r].name;
+      const auto row = [&](const std::string& coordinate) {
+        for (std::size_t k = 0; k < run.fe.coordinates.size(); ++k)
+          if (run.fe.coordinates[k].label == body + "." + coordinate) return run.fe.fitted(static_cast<Eigen::Index>(k), m);
+        ADD_FAILURE() << body << "." << coordinate;
+        return 0.0;
+      };
+      const Eigen::Vector3d u(row("u_x"), row("u_y"), row("u_z")), theta(row("theta_x"), row("theta_y"), row("theta_z"));
+      double largest = 0.0, error = 0.0;
+      for (const io::Wire& w : wires) {
+        if (w.colour != static_cast<int>(r)) continue;
+        for (std::size_t k = 0; k < w.points.size(); ++k) {
+          const Eigen::Vector3d rigid = u + theta.cross(w.points[k] - train.bodies[r].centre);
+          largest = std::max(largest, rigid.norm());
+          error = std::max(error, (w.displacement[k] - rigid).norm());
+        }
+      }
+      ASSERT_GT(largest, 0.0);
+      // (a node matched to the wrong coordinates would be off by the order of `largest`)
+      EXPECT_LE(error, std::max(1e-2, 3.0 * std::sqrt(std::max(0.0, 1.0 - rigidity))) * largest) << body << " mode " << m + 1;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 4);
 }
 
 TEST(CalibratedModel, TheFileReadsBackToTheSameModel) {

@@ -2,10 +2,13 @@
 /// \file
 /// Writing FE results: JSON (frequencies, fitted body motions, health, cost), a text table, and
 /// VTU files of the mode shapes for ParaView (deal.II DataOut).
+#include <array>
 #include <string>
 #include <vector>
 
 #include "gearvib/fem/model.hpp"
+#include "gearvib/lumped/gear_train.hpp"
+#include "gearvib/lumped/shape_svg.hpp"
 
 namespace gearvib::io {
 
@@ -30,5 +33,18 @@ std::string fem_table(const FemReport& report, const std::vector<double>& body_r
 /// through a temporary file and a rename. Refuses to overwrite any of `inputs`.
 void write_vtu(const fem::Solution& solution, const std::string& path,
                const std::vector<std::string>& inputs);
+
+/// Where the FE picture of a mode samples the solid: the outline of `train`'s bodies
+/// (io::train_outline()) with every point moved to the mesh node nearest it among the nodes of
+/// that body's own group (`pinion_1`, `countershaft_1`, …), and the displacement coordinates of
+/// each such node. A body whose group the mesh lacks has no wires.
+struct FemOutline {
+  std::vector<Wire> wires;  ///< at the nodes, no displacement yet
+  std::vector<std::vector<std::array<long long, 3>>> dofs;  ///< per wire and point
+};
+FemOutline fem_outline(const fem::Solution& solution, const lumped::GearTrain& train);
+/// The wires of `outline` displaced by mode `mode` (0-based, rigid-body modes counted, as
+/// Solution::frequencies_hz), scaled by `sign`.
+std::vector<Wire> fem_mode_wires(const fem::Solution& solution, const FemOutline& outline, int mode, double sign = 1.0);
 
 }  // namespace gearvib::io
