@@ -20,7 +20,7 @@ void add_compare_command(CLI::App& app, CompareOptions& o) {
   cmd->add_option("--tolerance", o.tolerance, "relative frequency tolerance (default 0.03, the paper's)")
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--band", o.band_max, "judge the lumped modes up to this frequency, Hz (default: every lumped flexible mode)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_rule("must be > 0 Hz", [](double v) { return v > 0.0; }));
   add_fem_overrides(cmd, o.fe);
   cmd->add_flag("-q,--quiet", o.quiet, "no progress and no table, only the verdict line");
 }

@@ -22,7 +22,7 @@ void add_fem_overrides(CLI::App* cmd, FemOverrides& o) {
   cmd->add_option("--modes", o.modes, "flexible modes to compute ([fem] modes, default 30)")->check(CLI::Range(1, 2000));
   cmd->add_option("--order", o.order, "element order 1 or 2 ([fem] order, default 2)")->check(CLI::IsMember({1, 2}));
   cmd->add_option("--element-size", o.element_size, "largest element edge, m ([fem] element_size)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_rule("must be > 0 m", [](double v) { return v > 0.0; }));
   cmd->add_option("--shaft-ends", o.shaft_ends, "generated shafts end at the disc mid-planes or run through ([fem] shaft_ends)")
       ->check(CLI::IsMember(lumped::names<lumped::ShaftEnds>()));
   cmd->add_option("--coupling", o.coupling, "where each gear body's springs act ([fem] coupling_surface, default split: bearings on a hub node, the mesh at the teeth)")
@@ -44,7 +44,7 @@ void add_fem_command(CLI::App& app, FemOptions& o) {
   cmd->add_option("scene", o.scene, "scene file (TOML); [material] alone with --mesh solves free bodies")->required();
   add_fem_overrides(cmd, o.fe);
   cmd->add_option("--shift", o.shift, "Lanczos shift sigma, rad^2/s^2, < 0 (default -(0.2*2*pi*f1)^2, f1 from the lumped model)")
-      ->check(CLI::Range(-1e300, -1e-300));
+      ->check(number_rule("must be < 0 rad^2/s^2 (the shift lies below the rigid-body modes)", [](double v) { return v < 0.0; }));
   cmd->add_option("--json", o.json, "write frequencies, fitted shapes, health and cost as JSON");
   cmd->add_option("--vtu", o.vtu, "write the mode shapes as VTU (ParaView)");
   cmd->add_option("--write-mesh", o.write_mesh, "also write the mesh used (.msh)");
@@ -69,10 +69,15 @@ int run_fem(const FemOptions& o) {
   {
     std::ostringstream line;
     line.precision(3);
+    const fem::MeshStatistics statistics = fem::mesh_statistics(mesh);
     line << "mesh: " << mesh.n_nodes() << " nodes, " << mesh.n_cells() << " tetrahedra in "
-         << mesh.groups.size() << " bodies ("
+         << mesh.groups.size() << " bodies, edges " << 1e3 * statistics.all.min_edge << "-" << 1e3 * statistics.all.max_edge
+         << " mm, worst quality " << statistics.all.worst_quality << " ("
          << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s)";
     progress(line.str());
+    if (scene.fem.element_size && !scene.fem.mesh_file)
+      if (const std::string w = fem::size_saturation_warning(*scene.fem.element_size, statistics); !w.empty())
+        std::cerr << "gearvib: warning: " << o.scene << ": " << w << "\n";
   }
   if (mesh.n_second_order_cells > 0)
     progress("note: " + std::to_string(mesh.n_second_order_cells) +
@@ -120,7 +125,7 @@ void add_mesh_command(CLI::App& app, MeshCommandOptions& o) {
   cmd->add_option("--order", o.order, "element order: 1 (tet4) or 2 (tet10, straight edges)")
       ->check(CLI::IsMember({1, 2}));
   cmd->add_option("--element-size", o.element_size, "largest element edge, m ([fem] element_size)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_rule("must be > 0 m", [](double v) { return v > 0.0; }));
   cmd->add_option("--curvature-elements", o.curvature_elements,
                   "elements per full circle on curved faces ([fem] curvature_elements)")
       ->check(CLI::Range(6, 360));
@@ -137,9 +142,15 @@ int run_mesh(const MeshCommandOptions& o) {
   mo.order = o.order;
   mo.verbose = o.verbose;
   fem::check_mesh_fits(layout, mo.element_size, /*order=*/0, o.scene);
-  fem::write_mesh(layout, mo, o.output);
+  const fem::MeshData mesh = fem::write_mesh(layout, mo, o.output);
+  const fem::MeshStatistics statistics = fem::mesh_statistics(mesh);
   std::cout << "gearvib mesh: wrote " << o.output << " (element size " << mo.element_size << " m, order "
-            << mo.order << ")\n";
+            << mo.order << "): " << statistics.all.cells << " tetrahedra\n"
+            << fem::mesh_statistics_table(statistics)
+            << "  quality: mean ratio 12 (3V)^(2/3) / sum of squared edges, 1 for a regular tetrahedron\n";
+  if (o.element_size > 0 || scene.fem.element_size)
+    if (const std::string w = fem::size_saturation_warning(mo.element_size, statistics); !w.empty())
+      std::cerr << "gearvib: warning: " << o.scene << ": " << w << "\n";
   return kExitSuccess;
 }
 

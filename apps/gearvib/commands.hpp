@@ -39,6 +39,11 @@ double number_of(const std::string& option, const std::string& text);
 /// by the flag that sets it, from `flag_of` (key path → flag); the message as it is otherwise.
 std::string with_flag(const io::InputError& error, const std::map<std::string, std::string>& flag_of);
 
+/// A CLI11 check: a whole number >= 1, else "N: must be >= 1 (`meaning`)".
+CLI::Validator count_at_least_one(const std::string& meaning);
+/// A CLI11 check: a finite number for which `ok` holds, else "X: `rule`" (e.g. "must be > 0 m").
+CLI::Validator number_rule(const std::string& rule, const std::function<bool(double)>& ok);
+
 /// Parses the command line; when parsing ends the run (--help, --version, a parse error: one
 /// line and `usage_hint`, kExitBadInput) returns the exit status, else nothing.
 std::optional<int> parse_or_exit(CLI::App& app, int argc, char** argv, const std::string& usage_hint);

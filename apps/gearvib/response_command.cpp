@@ -28,11 +28,13 @@ void add_response_command(CLI::App& app, ResponseCommandOptions& o) {
       ->check(CLI::IsMember({"mesh", "excitation"}));
   cmd->add_option("--method", o.method, "modal expansion or direct solution")
       ->check(CLI::IsMember({"modal", "direct"}));
-  cmd->add_option("--modes", o.modes, "modal: keep the lowest N modes (default all)");
+  cmd->add_option("--modes", o.modes, "modal: keep the lowest N modes, rigid-body modes counted (default all)")
+      ->check(count_at_least_one("the lowest N modes, rigid-body modes counted; omit it for all"));
   cmd->add_option("--output", o.outputs,
                   "force:I, delta:I, disp:LABEL, vel:LABEL, acc:LABEL, tangential_acc:BODY "
                   "(repeatable; default force:I of every mesh)");
-  cmd->add_option("--excite", o.excite, "excite mesh I alone (1-based; default all meshes)");
+  cmd->add_option("--excite", o.excite, "excite mesh I alone (1-based; default all meshes)")
+      ->check(count_at_least_one("a mesh number, 1-based; omit it for all meshes"));
   cmd->add_option("--harmonics", o.harmonics, "only these harmonics k (default all in the scene)")->delimiter(',');
   cmd->add_flag("--unit-error", o.unit_error,
                 "1 m error amplitude (phases kept): results per unit error; without error tables, "
@@ -122,7 +124,8 @@ int run_response(const ResponseCommandOptions& o) {
     } catch (const io::InputError& e) {
       static const std::map<std::string, std::string> flag_of{
           {"ResponseRequest::excite", "--excite"}, {"ResponseRequest::outputs", "--output"},
-          {"ResponseRequest::unit_error", "--unit-error"}, {"ResponseOptions::damping_ratio", "--damping"}};
+          {"ResponseRequest::unit_error", "--unit-error"}, {"ResponseOptions::damping_ratio", "--damping"},
+          {"ResponseOptions::n_modes", "--modes"}};
       throw io::InputError(o.scene + suffix + ": " + with_flag(e, flag_of));
     }
     if (!report_modal_status(curves.modes, o.scene + suffix)) return kExitFailure;

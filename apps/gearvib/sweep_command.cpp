@@ -27,12 +27,15 @@ void add_sweep_command(CLI::App& app, SweepCommandOptions& o) {
   cmd->add_option("--band-step", o.band_step, "frequency resolution in the band, Hz (default 2)");
   cmd->add_option("--axis", o.axis, "band axis: excitation frequency (default) or mesh-1 mesh frequency")
       ->check(CLI::IsMember({"mesh", "excitation"}));
-  cmd->add_option("--excite", o.excite, "excite mesh I alone (1-based; default all)");
+  cmd->add_option("--excite", o.excite, "excite mesh I alone (1-based; default all)")
+      ->check(count_at_least_one("a mesh number, 1-based; omit it for all meshes"));
   cmd->add_option("--harmonics", o.harmonics, "only these harmonics")->delimiter(',');
   cmd->add_flag("--unit-error", o.unit_error, "1 m error amplitudes (harmonic 1 where the scene has none)");
   cmd->add_option("--damping", o.damping, "modal damping ratio (default the scene's)");
-  cmd->add_option("--frequencies", o.frequencies, "frequencies: the lowest N flexible modes (default all)");
-  cmd->add_option("--threads", o.threads, "worker threads (default all cores)");
+  cmd->add_option("--frequencies", o.frequencies, "frequencies: the lowest N flexible modes (default all)")
+      ->check(count_at_least_one("the lowest N flexible modes; omit it for all"));
+  cmd->add_option("--threads", o.threads, "worker threads (default all cores)")
+      ->check(count_at_least_one("worker threads; omit it for all cores"));
   cmd->add_option("--csv", o.csv, "write the result table as CSV");
   cmd->add_option("--plot", o.plot, "write PREFIX<measure>.svg: lines for 1-D, heat maps for 2-D");
   cmd->add_flag("--timing", o.timing, "print the time spent per stage");
@@ -40,6 +43,10 @@ void add_sweep_command(CLI::App& app, SweepCommandOptions& o) {
 }
 
 int run_sweep(const SweepCommandOptions& o) {
+  // every output path before any work (the plots' names come from the measures; their folder is the prefix's)
+  if (!o.csv.empty()) io::check_output_path(o.csv, {o.scene});
+  if (!o.plot.empty())
+    for (const auto& measure : o.measures) io::check_output_path(o.plot + measure + ".svg", {o.scene});
   const lumped::Scene scene = io::read_scene(o.scene);
   lumped::SweepOptions s;
   try {
@@ -126,8 +133,7 @@ int run_sweep(const SweepCommandOptions& o) {
     }
   }
   if (!o.quiet) {
-    std::printf("%ld points in %.2f s wall; %d failed%s%s\n", static_cast<long>(r.table.rows()), r.wall_seconds,
-                r.n_failed, r.n_failed ? ", first: " : "", r.first_failure.c_str());
+    std::printf("%ld points in %.2f s wall; %d failed\n", static_cast<long>(r.table.rows()), r.wall_seconds, r.n_failed);
     auto where = [&](Eigen::Index p) {
       std::string at;
       for (int k = 0; k < n_par; ++k) at += (k ? ", " : "") + r.columns[k] + " = " + io::format_number(r.table(p, k));
@@ -142,6 +148,9 @@ int run_sweep(const SweepCommandOptions& o) {
                   where(hi).c_str());
     }
   }
+  if (r.n_failed)  // the reason reaches stderr even with -q
+    std::fprintf(stderr, "gearvib: error: %s: %d of %ld sweep points failed (their rows hold NaN); first: %s\n",
+                 o.scene.c_str(), r.n_failed, static_cast<long>(r.table.rows()), r.first_failure.c_str());
   if (o.timing)
     std::printf("time per stage (thread-seconds): model %.3f, eigen-solve %.3f, response %.3f, reduction %.3f\n",
                 r.timing.model, r.timing.eigen, r.timing.response, r.timing.reduction);

@@ -148,43 +148,53 @@ auto with_gmsh(const MeshOptions& options, F&& f) {
 
 }  // namespace
 
+namespace {
+
+/// The current Gmsh model's tetrahedra as MeshData: corner nodes only (a tet10's first 4).
+MeshData model_mesh(const std::vector<std::string>& names, int order) {
+  MeshData mesh;
+  mesh.source = "the generated mesh";
+  std::vector<std::size_t> node_tags;
+  std::vector<double> coords, parametric;
+  gmsh::model::mesh::getNodes(node_tags, coords, parametric, -1, -1, false, false);
+  std::map<std::size_t, int> index;
+  for (std::size_t k = 0; k < node_tags.size(); ++k) {
+    index[node_tags[k]] = static_cast<int>(k);
+    mesh.nodes.emplace_back(coords[3 * k], coords[3 * k + 1], coords[3 * k + 2]);
+  }
+  const int type = order == 2 ? 11 : 4, per_cell = order == 2 ? 10 : 4;
+  for (std::size_t g = 0; g < names.size(); ++g) {
+    mesh.groups.push_back({static_cast<int>(g) + 1, names[g]});
+    std::vector<int> entities;
+    gmsh::model::getEntitiesForPhysicalGroup(3, static_cast<int>(g) + 1, entities);
+    for (int entity : entities) {
+      std::vector<std::size_t> element_tags, element_nodes;
+      gmsh::model::mesh::getElementsByType(type, element_tags, element_nodes, entity);
+      for (std::size_t e = 0; e < element_tags.size(); ++e) {
+        std::array<int, 4> cell{};
+        for (int k = 0; k < 4; ++k) cell[k] = index.at(element_nodes[per_cell * e + k]);
+        mesh.cells.push_back(cell);
+        mesh.cell_group.push_back(static_cast<int>(g));
+      }
+    }
+  }
+  check_mesh(mesh);
+  return mesh;
+}
+
+}  // namespace
+
 MeshData generate_mesh(const Layout& layout, const MeshOptions& options) {
   MeshOptions first = options;
   first.order = 1;
   return with_gmsh(first, [&] {
     std::vector<std::string> names;
     build(layout, first, names);
-    MeshData mesh;
-    mesh.source = "the generated mesh";
-    std::vector<std::size_t> node_tags;
-    std::vector<double> coords, parametric;
-    gmsh::model::mesh::getNodes(node_tags, coords, parametric, -1, -1, false, false);
-    std::map<std::size_t, int> index;
-    for (std::size_t k = 0; k < node_tags.size(); ++k) {
-      index[node_tags[k]] = static_cast<int>(k);
-      mesh.nodes.emplace_back(coords[3 * k], coords[3 * k + 1], coords[3 * k + 2]);
-    }
-    for (std::size_t g = 0; g < names.size(); ++g) {
-      mesh.groups.push_back({static_cast<int>(g) + 1, names[g]});
-      std::vector<int> entities;
-      gmsh::model::getEntitiesForPhysicalGroup(3, static_cast<int>(g) + 1, entities);
-      for (int entity : entities) {
-        std::vector<std::size_t> element_tags, element_nodes;
-        gmsh::model::mesh::getElementsByType(4, element_tags, element_nodes, entity);
-        for (std::size_t e = 0; e < element_tags.size(); ++e) {
-          std::array<int, 4> cell{};
-          for (int k = 0; k < 4; ++k) cell[k] = index.at(element_nodes[4 * e + k]);
-          mesh.cells.push_back(cell);
-          mesh.cell_group.push_back(static_cast<int>(g));
-        }
-      }
-    }
-    check_mesh(mesh);
-    return mesh;
+    return model_mesh(names, 1);
   });
 }
 
-void write_mesh(const Layout& layout, const MeshOptions& options, const std::string& path) {
+MeshData write_mesh(const Layout& layout, const MeshOptions& options, const std::string& path) {
   namespace fs = std::filesystem;
   const std::string extension = fs::path(path).extension().string();
   if (extension != ".msh" && extension != ".inp")
@@ -192,14 +202,14 @@ void write_mesh(const Layout& layout, const MeshOptions& options, const std::str
   // Gmsh picks the format from the extension, so the temporary file keeps it.
   const fs::path target(path);
   const fs::path temporary = target.parent_path() / (".gearvib-" + target.stem().string() + ".tmp" + extension);
-  with_gmsh(options, [&] {
+  MeshData mesh = with_gmsh(options, [&] {
     std::vector<std::string> names;
     build(layout, options, names);
     gmsh::option::setNumber("Mesh.MshFileVersion", 4.1);
     gmsh::option::setNumber("Mesh.Binary", 0);
     gmsh::option::setNumber("Mesh.SaveAll", 0);
     gmsh::write(temporary.string());
-    return 0;
+    return model_mesh(names, options.order);
   });
   std::error_code ec;
   fs::rename(temporary, target, ec);
@@ -207,6 +217,7 @@ void write_mesh(const Layout& layout, const MeshOptions& options, const std::str
     fs::remove(temporary, ec);
     throw io::InputError(path + ": cannot write the mesh file");
   }
+  return mesh;
 }
 
 }  // namespace gearvib::fem

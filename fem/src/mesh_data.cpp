@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <numeric>
 
 #include <Eigen/Geometry>
@@ -100,6 +102,69 @@ void check_mesh(const MeshData& mesh) {
          " degenerate tetrahedra (negative or zero volume), the first is cell " +
          std::to_string(first_bad + 1) + " of physical volume '" +
          mesh.groups[mesh.cell_group[first_bad]].name + "'");
+}
+
+MeshStatistics mesh_statistics(const MeshData& mesh) {
+  MeshStatistics st;
+  const double inf = std::numeric_limits<double>::infinity();
+  const auto reset = [&](MeshPartStatistics& p, const std::string& name) {
+    p.name = name;
+    p.min_edge = inf;
+    p.max_edge = 0.0;
+  };
+  st.groups.resize(mesh.groups.size());
+  for (std::size_t g = 0; g < mesh.groups.size(); ++g) reset(st.groups[g], mesh.groups[g].name);
+  reset(st.all, "all");
+  static constexpr int kEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+  for (int c = 0; c < mesh.n_cells(); ++c) {
+    const auto& v = mesh.cells[static_cast<std::size_t>(c)];
+    double sum = 0.0, lo = inf, hi = 0.0;
+    for (const auto& e : kEdges) {
+      const double l = (mesh.nodes[static_cast<std::size_t>(v[e[1]])] - mesh.nodes[static_cast<std::size_t>(v[e[0]])]).norm();
+      sum += l * l;
+      lo = std::min(lo, l);
+      hi = std::max(hi, l);
+    }
+    const double quality = sum > 0.0 ? 12.0 * std::pow(3.0 * std::abs(signed_volume(mesh, c)), 2.0 / 3.0) / sum : 0.0;
+    const int g = mesh.cell_group[static_cast<std::size_t>(c)];
+    for (MeshPartStatistics* p : {&st.all, g >= 0 && g < static_cast<int>(st.groups.size()) ? &st.groups[static_cast<std::size_t>(g)] : nullptr}) {
+      if (!p) continue;
+      ++p->cells;
+      p->min_edge = std::min(p->min_edge, lo);
+      p->max_edge = std::max(p->max_edge, hi);
+      if (quality < p->worst_quality || p->worst_cell < 0) p->worst_quality = quality, p->worst_cell = c;
+    }
+  }
+  for (MeshPartStatistics* p : {&st.all})
+    if (p->cells == 0) p->min_edge = 0.0;
+  for (auto& p : st.groups)
+    if (p.cells == 0) p.min_edge = 0.0;
+  return st;
+}
+
+std::string mesh_statistics_table(const MeshStatistics& st) {
+  std::string out;
+  char line[160];
+  std::snprintf(line, sizeof line, "  %-16s %9s %12s %12s %13s %10s\n", "body", "cells", "edge min mm", "edge max mm",
+                "worst quality", "(cell)");
+  out += line;
+  std::vector<const MeshPartStatistics*> parts;
+  for (const auto& p : st.groups) parts.push_back(&p);
+  parts.push_back(&st.all);
+  for (const MeshPartStatistics* p : parts) {
+    std::snprintf(line, sizeof line, "  %-16s %9d %12.3f %12.3f %13.3f %10d\n", p->name.c_str(), p->cells, 1e3 * p->min_edge,
+                  1e3 * p->max_edge, p->worst_quality, p->worst_cell + 1);
+    out += line;
+  }
+  return out;
+}
+
+std::string size_saturation_warning(double requested, const MeshStatistics& st) {
+  if (!(st.all.max_edge > 0.0) || requested <= 1.5 * st.all.max_edge) return "";
+  return "element size " + io::format("%.4g m", requested) + " saturates: the longest edge of the mesh is " +
+         io::format("%.4g m", st.all.max_edge) +
+         " (the curvature sizing, [fem] curvature_elements per circle, and the bodies' own dimensions bound the cells), "
+         "so a size above that changes little";
 }
 
 }  // namespace gearvib::fem

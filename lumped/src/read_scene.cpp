@@ -25,20 +25,6 @@ using io::format_number;
 
 constexpr std::uintmax_t kMaxSceneBytes = 4u << 20;  // a scene is a few kB; refuse the absurd
 
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1 : 0)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
 
 
 /// The TOML text of a value, shortened for a one-line message.
@@ -251,17 +237,9 @@ class SceneReader {
     for (const auto& [key, node] : table) {
       const std::string_view name = key.str();
       if (std::find(keys.begin(), keys.end(), name) != keys.end()) continue;
-      std::string_view best;
-      std::size_t best_distance = 3;
-      for (const auto candidate : keys) {
-        const std::size_t d = edit_distance(name, candidate);
-        if (d < best_distance && d <= std::max<std::size_t>(1, candidate.size() / 3)) {
-          best = candidate;
-          best_distance = d;
-        }
-      }
+      const std::string best = closest_name(name, std::vector<std::string>(keys.begin(), keys.end()));
       std::string sentence = join(path, printable(name)) + ": unknown key";
-      if (!best.empty()) sentence += " (did you mean '" + std::string(best) + "'?)";
+      if (!best.empty()) sentence += " (did you mean '" + best + "'?)";
       sentence += "; ";
       sentence += path.empty() ? "the top level" : path;
       sentence += " takes:";

@@ -356,6 +356,13 @@ ResponseCurves response_curves(const Scene& scene, const ResponseRequest& r) {
   c.system = assemble(make_gear_train(excited));
   c.modes = solve_modes(c.system);
   if (c.modes.status == Status::failed) return c;
+  if (r.options.method == ResponseMethod::modal && r.options.n_modes != -1) {
+    io::require(r.options.n_modes >= 1, "ResponseOptions", "n_modes", std::to_string(r.options.n_modes),
+                "must be >= 1 (the lowest N modes; -1 for all)");
+    io::require(r.options.n_modes > c.modes.n_rigid, "ResponseOptions", "n_modes", std::to_string(r.options.n_modes),
+                "keeps only rigid-body modes: the model has " + std::to_string(c.modes.n_rigid) +
+                    " (their response is no dynamics, only k e); keep at least " + std::to_string(c.modes.n_rigid + 1));
+  }
   try {
     for (const auto& spec : r.outputs) c.outputs.push_back(parse_output(c.system, spec));
     if (c.outputs.empty())

@@ -78,6 +78,63 @@ TEST(Cli, ModesPlotDrawsEveryFlexibleModeAndChecksItsPathFirst) {
   EXPECT_NE(r.output.find("does not exist"), std::string::npos) << r.output;
 }
 
+/// The first line of a command's output.
+std::string first_line(const CommandResult& r) { return r.output.substr(0, r.output.find('\n')); }
+
+TEST(Cli, FlagsThatMeanNothingAreRefusedWithOneLine) {
+  const std::string n1 = scene("n1_spur_pair.toml");
+  CommandResult r = run("response " + n1 + " --modes 0");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(first_line(r), "gearvib: error: --modes: 0: must be >= 1 (the lowest N modes, rigid-body modes counted; omit it for all)");
+  EXPECT_EQ(run("response " + n1 + " --modes -3").status, 2);
+  // n = 1 has 5 rigid-body modes: keeping those alone is no dynamics
+  r = run("response " + n1 + " --modes 5 -q");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(first_line(r), "gearvib: error: " + n1 + ": --modes = 5: keeps only rigid-body modes: the model has 5 "
+                           "(their response is no dynamics, only k e); keep at least 6");
+  EXPECT_EQ(run("response " + n1 + " --modes 6 -q").status, 0);
+  r = run("sweep " + n1 + " --set mesh[1].pressure_angle=15:25:5 --measure frequencies --frequencies 0");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(first_line(r), "gearvib: error: --frequencies: 0: must be >= 1 (the lowest N flexible modes; omit it for all)");
+  EXPECT_EQ(run("sweep " + n1 + " --set mesh[1].pressure_angle=15:25:5 --measure frequencies --threads 0").status, 2);
+  EXPECT_EQ(run("response " + n1 + " --excite 0").status, 2);
+}
+
+TEST(Cli, UnknownCommandsAndOptionsGetADidYouMean) {
+  const std::string n1 = scene("n1_spur_pair.toml");
+  CommandResult r = run("modes " + n1 + " --jsn x.json");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(first_line(r), "gearvib: error: unknown option '--jsn' of 'modes' (did you mean '--json'?)");
+  r = run("mode " + n1);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(first_line(r), "gearvib: error: unknown command 'mode' (did you mean 'modes'?); the commands are modes, "
+                           "response, sweep, fem, mesh, compare, convergence");
+  r = run("sweep " + n1 + " --set mesh[1].pressure_angle=15:25:5 --measure frequencies --band=100:200 --plott x");
+  EXPECT_EQ(first_line(r), "gearvib: error: unknown option '--plott' of 'sweep' (did you mean '--plot'?)");
+  r = run("response " + n1 + " --from -5");  // a negative number is a value, not an option
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("need 0 < from < to"), std::string::npos) << r.output;
+}
+
+TEST(Cli, SweepChecksItsOutputsFirstAndGivesItsFailuresOnStderrEvenQuiet) {
+  const std::string n1 = scene("n1_spur_pair.toml");
+  CommandResult r = run("sweep " + n1 + " --set mesh[1].pressure_angle=15:25:5 --measure frequencies --csv " +
+                        (scratch() / "nodir" / "p.csv").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("the folder does not exist"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("points in"), std::string::npos) << r.output;  // no sweep ran
+  r = run("sweep " + n1 + " --set mesh[1].pressure_angle=15:25:5 --measure frequencies --csv " + n1);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output.find("points in"), std::string::npos) << r.output;
+  r = run("sweep " + n1 + " --set mesh[1].pressure_angle=15:25:5 --measure frequencies --plot " +
+          (scratch() / "nodir" / "p_").string());
+  EXPECT_EQ(r.status, 2);
+  r = run("sweep " + n1 + " --set mesh[1].pressure_angle=10:90:20 --measure frequencies -q");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(first_line(r), "gearvib: error: " + n1 + ": 1 of 5 sweep points failed (their rows hold NaN); first: "
+                           "mesh[1].pressure_angle = 90: must lie in (0, 90) degrees");
+}
+
 TEST(Cli, ShaftModelOverrideChangesTheDimension) {
   const std::string json = (scratch() / "n3_flex.json").string();
   ASSERT_EQ(run("modes -q " + scene("n3_trihelical.toml") + " --shaft-model timoshenko --json " + json).status, 0);

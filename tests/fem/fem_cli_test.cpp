@@ -12,6 +12,7 @@
 #include "../apps/run_command.hpp"
 #include "fem_test_support.hpp"
 #include "gearvib/core/format.hpp"
+#include "gearvib/fem/mesh_data.hpp"
 #include "gearvib/fem/read_msh.hpp"
 #include "gearvib/lumped/scene.hpp"
 
@@ -52,6 +53,35 @@ TEST_F(FemCli, MeshWritesAnMshFileWithTheScenesPhysicalVolumes) {
   EXPECT_EQ(mesh.groups.size(), 5u);
   // The shaft is fused with its two discs (one piece), the outer discs are apart: 3 pieces.
   EXPECT_EQ(fem::n_connected_pieces(mesh), 3);
+  // What it prints is what the file holds: cells per body, edges and quality.
+  const fem::MeshStatistics st = fem::mesh_statistics(mesh);
+  EXPECT_EQ(st.all.cells, mesh.n_cells());
+  EXPECT_NE(r.output.find(io::format("%9.0f", st.all.cells)), std::string::npos) << r.output;
+  EXPECT_GT(st.all.worst_quality, 0.05);
+  EXPECT_LE(st.all.worst_quality, 1.0);
+  EXPECT_LT(st.all.min_edge, st.all.max_edge);
+  EXPECT_EQ(r.output.find("saturates"), std::string::npos) << r.output;
+  // A size far above what the bodies allow is said to saturate, and at what.
+  const auto big = run_gearvib("mesh " + kScenes + "n1_spur_pair.toml -o " + path("n1.msh") + " --element-size 10");
+  ASSERT_EQ(big.status, 0) << big.output;
+  EXPECT_NE(big.output.find("warning: " + kScenes + "n1_spur_pair.toml: element size 10 m saturates: the longest edge of the mesh is 0.0"),
+            std::string::npos) << big.output;
+}
+
+TEST(MeshStatistics, ARegularTetrahedronHasQualityOneAndAFlatOneNearZero) {
+  fem::MeshData mesh;
+  mesh.nodes = {{0, 0, 0}, {1, 0, 0}, {0.5, std::sqrt(3.0) / 2, 0}, {0.5, std::sqrt(3.0) / 6, std::sqrt(2.0 / 3.0)},
+                {0.5, std::sqrt(3.0) / 6, 1e-6}};
+  mesh.cells = {{0, 1, 2, 3}, {0, 1, 2, 4}};
+  mesh.cell_group = {0, 1};
+  mesh.groups = {{1, "regular"}, {2, "flat"}};
+  const fem::MeshStatistics st = fem::mesh_statistics(mesh);
+  EXPECT_NEAR(st.groups[0].worst_quality, 1.0, 1e-12);
+  EXPECT_NEAR(st.groups[0].min_edge, 1.0, 1e-12);
+  EXPECT_NEAR(st.groups[0].max_edge, 1.0, 1e-12);
+  EXPECT_LT(st.groups[1].worst_quality, 1e-3);  // (height 1e-6)^(2/3)
+  EXPECT_EQ(st.all.worst_cell, 1);
+  EXPECT_EQ(st.all.cells, 2);
 }
 
 TEST_F(FemCli, FemSolvesTheExampleAndWritesJsonAndVtu) {
@@ -112,6 +142,13 @@ TEST_F(FemCli, BadInputExitsWithStatus2AndOneLineNamingTheFile) {
   EXPECT_EQ(r.output, "gearvib: error: " + path("out.stl") +
                           ": the mesh file must end in .msh (Gmsh MSH 4.1) or .inp (Abaqus, for CalculiX)\n");
   EXPECT_EQ(run_gearvib("fem --modes 0 " + kScenes + "n1_spur_pair.toml").status, 2);
+  // Flags say their rule in words, not as a 300-digit range.
+  r = run_gearvib("fem " + kScenes + "n1_spur_pair.toml --element-size 0");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output.substr(0, r.output.find('\n')), "gearvib: error: --element-size: 0: must be > 0 m") << r.output;
+  r = run_gearvib("compare " + kScenes + "n1_spur_pair.toml --tolrance 0.05");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output.substr(0, r.output.find('\n')), "gearvib: error: unknown option '--tolrance' of 'compare' (did you mean '--tolerance'?)") << r.output;
   // An element size one digit too small stops at once with the estimate, not after the machine
   // runs out of memory.
   const std::string n2 = kScenes + "n2_dual_mesh.toml";

@@ -4,6 +4,7 @@
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace gearvib::io {
 
@@ -14,5 +15,11 @@ std::string csv_quote(std::string_view text);
 /// User text made safe for a one-line message: control characters escaped (\n, \t, \x01),
 /// text longer than `limit` characters cut with "...".
 std::string printable(std::string_view text, std::size_t limit = 60);
+
+/// Levenshtein distance (insertions, deletions, substitutions) between two names.
+std::size_t edit_distance(std::string_view a, std::string_view b);
+/// The candidate nearest to `name` for a "did you mean" hint: within 2 edits and a third of
+/// its length (at least 1); "" when none is that close.
+std::string closest_name(std::string_view name, const std::vector<std::string>& candidates);
 
 }  // namespace gearvib::io

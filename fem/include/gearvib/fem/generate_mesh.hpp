@@ -25,7 +25,8 @@ MeshData generate_mesh(const Layout& layout, const MeshOptions& options);
 
 /// Meshes the layout and writes it to `path`: ASCII MSH 4.1 for `.msh`, Abaqus input (for
 /// CalculiX) for `.inp`, chosen by the extension. Writes a temporary file beside `path` and
-/// renames it, so that a failed run leaves any earlier file intact.
-void write_mesh(const Layout& layout, const MeshOptions& options, const std::string& path);
+/// renames it, so that a failed run leaves any earlier file intact. Returns the mesh written
+/// (corner nodes of its cells, for mesh_statistics()).
+MeshData write_mesh(const Layout& layout, const MeshOptions& options, const std::string& path);
 
 }  // namespace gearvib::fem

@@ -42,6 +42,28 @@ std::vector<int> piece_of_cell(const MeshData& mesh);
 /// The number of connected pieces of the mesh (cells that share a node are connected).
 int n_connected_pieces(const MeshData& mesh);
 
+/// What Gmsh users read of a mesh, per group and for all of it: cells, the shortest and longest
+/// edge, and the worst cell by the mean-ratio quality η = 12 (3|V|)^(2/3) / Σ l_e² over its six
+/// edges (1 for a regular tetrahedron, → 0 as a cell flattens; Liu & Joe 1994).
+struct MeshPartStatistics {
+  std::string name;  ///< the group's, or "all"
+  int cells = 0;
+  double min_edge = 0.0, max_edge = 0.0;  ///< m
+  double worst_quality = 1.0;
+  int worst_cell = -1;  ///< 0-based, into MeshData::cells
+};
+struct MeshStatistics {
+  std::vector<MeshPartStatistics> groups;  ///< as MeshData::groups
+  MeshPartStatistics all;
+};
+MeshStatistics mesh_statistics(const MeshData& mesh);
+/// The statistics as an aligned table, one line per group and one for all.
+std::string mesh_statistics_table(const MeshStatistics& statistics);
+/// When a requested element size is above 1.5 × the longest edge the mesh has, one sentence
+/// saying that it saturates and at what (the curvature sizing and the bodies' own dimensions
+/// bound the cells there); "" otherwise.
+std::string size_saturation_warning(double requested, const MeshStatistics& statistics);
+
 /// Checks what every FE run relies on and throws io::InputError naming `mesh.source` when it
 /// fails: at least one cell, every cell in a group, no inverted or degenerate cell, node
 /// indices in range.
