@@ -89,10 +89,11 @@ int run_response(const ResponseCommandOptions& o) {
   const Eigen::VectorXd x = grid(o);
   const std::string x_name = axis == lumped::Axis::excitation ? "excitation frequency" : "mesh-1 mesh frequency";
   std::vector<io::Series> series;
-  std::vector<std::string> units;
+  std::vector<std::string> units, series_unit;
   std::ostringstream summary;
   double zeta = 0.0;
-  for (double value : family_values) {
+  for (std::size_t curve = 0; curve < family_values.size(); ++curve) {
+    const double value = family_values[curve];
     lumped::Scene scene = base;
     std::string suffix;
     if (family) {
@@ -134,19 +135,29 @@ int run_response(const ResponseCommandOptions& o) {
                   curves.n_components, static_cast<int>(x.size()), x(0), x(x.size() - 1), x_name.c_str(),
                   o.method.c_str(), zeta, suffix.c_str());
     summary << line;
+    // with --unit-error every result is per metre of error amplitude (powers per square metre)
+    const auto unit_of = [&](const std::string& unit) {
+      if (!o.unit_error) return unit;
+      return (unit.find('/') == std::string::npos ? unit : "(" + unit + ")") + "/m";
+    };
+    const std::string power_unit = o.unit_error ? "W/m^2" : "W";
     for (std::size_t k = 0; k < curves.outputs.size(); ++k) {
       const lumped::Output& out = curves.outputs[k];
-      series.push_back({out.label + suffix + " [" + out.unit + "]", x, curves.magnitude.row(static_cast<Eigen::Index>(k)).transpose()});
-      if (std::find(units.begin(), units.end(), out.unit) == units.end()) units.push_back(out.unit);
-      std::snprintf(line, sizeof line, "  %-28s peak %.4g %s at %.2f Hz\n", out.label.c_str(), curves.peak[k], out.unit.c_str(),
+      const std::string unit = unit_of(out.unit);
+      series.push_back({out.label + suffix + " [" + unit + "]", x, curves.magnitude.row(static_cast<Eigen::Index>(k)).transpose()});
+      series.back().colour = static_cast<int>((k + curves.outputs.size() * curve) % 10);  // one colour per curve across the stacked plots
+      series_unit.push_back(unit);
+      if (std::find(units.begin(), units.end(), unit) == units.end()) units.push_back(unit);
+      std::snprintf(line, sizeof line, "  %-28s peak %.4g %s at %.2f Hz\n", out.label.c_str(), curves.peak[k], unit.c_str(),
                     x(curves.peak_at[k]));
       summary << line;
     }
     for (std::size_t i = 0; i < curves.mesh_power.size(); ++i) {
-      std::snprintf(line, sizeof line, "  mesh power P_m,%d = %.4g W over the x range\n", static_cast<int>(i + 1), curves.mesh_power[i]);
+      std::snprintf(line, sizeof line, "  mesh power P_m,%d = %.4g %s over the x range\n", static_cast<int>(i + 1),
+                    curves.mesh_power[i], power_unit.c_str());
       summary << line;
     }
-    std::snprintf(line, sizeof line, "  total mesh power P_m = %.4g W\n", curves.total_power);
+    std::snprintf(line, sizeof line, "  total mesh power P_m = %.4g %s\n", curves.total_power, power_unit.c_str());
     summary << line;
   }
 
@@ -155,10 +166,16 @@ int run_response(const ResponseCommandOptions& o) {
     io::write_output(o.csv, io::series_table(x_column, x, series).csv(), {o.scene});
   }
   if (!o.svg.empty()) {
-    std::string unit_text;
-    for (const auto& u : units) unit_text += (unit_text.empty() ? "" : ", ") + u;
+    // one plot per unit, stacked: N and m/s^2 never share an axis
     const std::string title = (base.title.empty() ? o.scene : base.title) + " (zeta = " + io::format_number(zeta) + ")";
-    io::write_output(o.svg, io::line_plot_svg(title, x_name + " (Hz)", "magnitude (" + unit_text + ")", series, true), {o.scene});
+    std::vector<std::string> pictures;
+    for (const auto& unit : units) {
+      std::vector<io::Series> same;
+      for (std::size_t k = 0; k < series.size(); ++k)
+        if (series_unit[k] == unit) same.push_back(series[k]);
+      pictures.push_back(io::line_plot_svg(title, x_name + " (Hz)", "magnitude (" + unit + ")", same, true));
+    }
+    io::write_output(o.svg, io::stack_svg(pictures), {o.scene});
   }
   if (!o.quiet) std::cout << summary.str();
   return kExitSuccess;

@@ -42,6 +42,22 @@ void add_sweep_command(CLI::App& app, SweepCommandOptions& o) {
   cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors");
 }
 
+/// A result column as an axis label with its unit: `power_total_w` → "power_total (W)"; per
+/// unit error (1 m amplitudes) forces are per metre and powers per square metre.
+std::string measure_label(const std::string& column, bool unit_error) {
+  static const std::pair<const char*, const char*> units[] = {{"_w", "W"}, {"_n", "N"}, {"_hz", "Hz"}};
+  for (const auto& [suffix, unit] : units) {
+    const std::string sfx = suffix;
+    if (column.size() > sfx.size() && column.compare(column.size() - sfx.size(), sfx.size(), sfx) == 0) {
+      std::string u = unit;
+      if (unit_error && u == "W") u = "W/m^2 of error";
+      else if (unit_error && u == "N") u = "N/m of error";
+      return column.substr(0, column.size() - sfx.size()) + " (" + u + ")";
+    }
+  }
+  return column;
+}
+
 int run_sweep(const SweepCommandOptions& o) {
   // every output path before any work (the plots' names come from the measures; their folder is the prefix's)
   if (!o.csv.empty()) io::check_output_path(o.csv, {o.scene});
@@ -101,21 +117,25 @@ int run_sweep(const SweepCommandOptions& o) {
   const int n_par = static_cast<int>(s.parameters.size());
   if (!o.plot.empty()) {
     const std::string title = scene.title.empty() ? o.scene : scene.title;
+    std::vector<std::string> axis;  // each parameter's path with its unit
+    for (const auto& p : s.parameters) axis.push_back(lumped::axis_label(lumped::scene_key(scene, p.path)));
     if (n_par == 1) {
       const Eigen::VectorXd x = r.table.col(0);
       std::vector<io::Series> freq;
       for (int c = 1; c < static_cast<int>(r.columns.size()); ++c) {
         const std::string& name = r.columns[c];
         if (name[0] == 'f' && name.find("_hz") != std::string::npos) {
-          freq.push_back({name, x, r.table.col(c)});
+          // f3_hz: the third flexible mode, followed across the sweep
+          freq.push_back({"mode " + name.substr(1, name.find("_hz") - 1), x, r.table.col(c)});
         } else {
           io::write_output(o.plot + name + ".svg",
-                           io::line_plot_svg(title, s.parameters[0].path, name, {{name, x, r.table.col(c)}}, true), {o.scene});
+                           io::line_plot_svg(title, axis[0], measure_label(name, o.unit_error), {{"", x, r.table.col(c)}}, true),
+                           {o.scene});
         }
       }
       if (!freq.empty())
         io::write_output(o.plot + "frequencies.svg",
-                         io::line_plot_svg(title + ": tracked natural frequencies", s.parameters[0].path,
+                         io::line_plot_svg(title + ": natural frequencies, each flexible mode followed by its shape", axis[0],
                                            "natural frequency (Hz)", freq, false), {o.scene});
     } else {
       const auto& p0 = s.parameters[0].values;
@@ -127,7 +147,7 @@ int run_sweep(const SweepCommandOptions& o) {
         for (Eigen::Index i = 0; i < y.size(); ++i)
           for (Eigen::Index j = 0; j < x.size(); ++j) grid(i, j) = r.table(i * x.size() + j, c);
         io::write_output(o.plot + r.columns[c] + ".svg",
-                         io::heat_map_svg(title, s.parameters[1].path, s.parameters[0].path, r.columns[c], x, y, grid),
+                         io::heat_map_svg(title, axis[1], axis[0], measure_label(r.columns[c], o.unit_error), x, y, grid),
                          {o.scene});
       }
     }

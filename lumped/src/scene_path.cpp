@@ -184,7 +184,19 @@ SceneKey scene_key(const Scene& scene, const std::string& path) {
   } else {
     throw unknown();
   }
+  // the key's unit, from its last name
+  const std::string& last = t.back().first;
+  static const std::pair<const char*, const char*> units[] = {
+      {"position_angle", "deg"}, {"pressure_angle", "deg"}, {"helix_angle", "deg"}, {"phase", "deg"},
+      {"torsional_stiffness", "N m/rad"}, {"stiffness", "N/m"}, {"inertia", "kg m^2"}, {"x", "N/m"}, {"y", "N/m"},
+      {"z", "N/m"}, {"tilt", "N m/rad"}, {"pitch_radius", "m"}, {"face_width", "m"}, {"outer_radius", "m"},
+      {"bore_radius", "m"}, {"length", "m"}, {"diameter", "m"}, {"bore_diameter", "m"}, {"amplitude", "m"},
+      {"mass", "kg"}, {"youngs_modulus", "Pa"}, {"density", "kg/m^3"}, {"input_speed_rpm", "rpm"}};
+  for (const auto& [name, unit] : units)
+    if (last == name) key.unit = unit;
   return key;
 }
+
+std::string axis_label(const SceneKey& key) { return key.path + (key.unit.empty() ? "" : " (" + key.unit + ")"); }
 
 }  // namespace gearvib::lumped

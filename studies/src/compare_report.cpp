@@ -564,7 +564,8 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
       y(i) = c.pairs[static_cast<std::size_t>(i)].lumped + run.lumped.n_rigid + 1;
       for (int j = 0; j < cols; ++j) values(i, j) = c.weighted_mac(c.pairs[static_cast<std::size_t>(i)].lumped, j);
     }
-    mac_svg = io::heat_map_svg("Weighted MAC, lumped modes against FE modes", "FE mode", "lumped mode", "MAC", x, y, values);
+    mac_svg = io::heat_map_svg("Weighted MAC, lumped modes against FE modes", "FE mode", "lumped mode", "weighted MAC", x, y,
+                               values, std::make_pair(0.0, 1.0));
   }
   {  // every lumped mode of the band (failed red, no partner or not checked a cross), then the unpaired FE modes
     std::vector<std::string> labels;

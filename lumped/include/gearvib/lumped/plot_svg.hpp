@@ -2,7 +2,9 @@
 /// \file
 /// Self-contained SVG plots: line plots (linear or log y) and heat maps with a colour bar.
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -44,6 +46,15 @@ std::string bar_chart_svg(const std::string& title, const std::string& y_label,
 std::string heat_map_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
                          const std::string& value_label, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
                          const Eigen::MatrixXd& values);
+/// The same with the colour scale fixed to `range` (lo, hi), e.g. (0, 1) for MAC, so that its
+/// ends are ticks; values outside take the end colours.
+std::string heat_map_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
+                         const std::string& value_label, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                         const Eigen::MatrixXd& values, const std::optional<std::pair<double, double>>& range);
+
+/// Pictures of this file (each a whole SVG) one above the other as one SVG, e.g. one plot per
+/// unit where one axis must not mix N and m/s².
+std::string stack_svg(const std::vector<std::string>& pictures);
 
 /// Curves on a common x as one table: the x column, then one column per series (its label),
 /// every value in shortest round-trip form. Throws std::invalid_argument when a series has

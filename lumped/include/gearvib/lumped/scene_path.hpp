@@ -29,7 +29,10 @@ struct SceneKey {
   std::string path;
   ChangeKind kind = ChangeKind::model;
   std::function<void(Scene&, double)> set;
+  std::string unit;  ///< of the value: "deg", "N/m", "m", … ("" none: counts, ratios, Poisson's ratio)
 };
 SceneKey scene_key(const Scene& scene, const std::string& path);
+/// "mesh[3].position_angle (deg)": the key's path and unit, for an axis.
+std::string axis_label(const SceneKey& key);
 
 }  // namespace gearvib::lumped
