@@ -13,7 +13,8 @@ add_library(gearvib_lumped
   src/shape_svg.cpp
   src/scene_path.cpp
   src/sweep.cpp
-  src/calibration.cpp)
+  src/calibration.cpp
+  src/campbell.cpp)
 add_library(gearvib::lumped ALIAS gearvib_lumped)
 target_include_directories(gearvib_lumped PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -10,6 +10,7 @@ gearvib_add_test(lumped_tests
     lumped/response_test.cpp
     lumped/plot_svg_test.cpp
     lumped/shape_svg_test.cpp
+    lumped/campbell_test.cpp
     lumped/system_test.cpp
   LIBS gearvib::lumped)
 # The stability suite's reference solves in 256-bit arithmetic (MPFR, Debian libmpfrc++-dev).

@@ -82,6 +82,19 @@ struct ResponseCommandOptions {
 void add_response_command(CLI::App& app, ResponseCommandOptions& options);
 int run_response(const ResponseCommandOptions& options);
 
+/// Options of `gearvib campbell`.
+struct CampbellOptions {
+  std::string scene;
+  double from_rpm = 0.0, to_rpm = 0.0;  ///< to 0: the default
+  double min_share = 0.05;              ///< crossings listed and marked from this mesh strain-energy share
+  std::vector<int> harmonics;
+  std::string csv, svg, shaft_model;
+  bool quiet = false;
+};
+
+void add_campbell_command(CLI::App& app, CampbellOptions& options);
+int run_campbell(const CampbellOptions& options);
+
 /// Options of `gearvib sweep`.
 struct SweepCommandOptions {
   std::string scene;

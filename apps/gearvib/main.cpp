@@ -58,6 +58,8 @@ int main(int argc, char** argv) {
   gearvib::app::add_response_command(app, response_options);
   gearvib::app::SweepCommandOptions sweep_options;
   gearvib::app::add_sweep_command(app, sweep_options);
+  gearvib::app::CampbellOptions campbell_options;
+  gearvib::app::add_campbell_command(app, campbell_options);
 
   // The FE commands, run by gearvib-fem (their options and --help are its own).
   const std::vector<std::pair<const char*, const char*>> fe_commands = {
@@ -83,6 +85,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("modes")) return gearvib::app::run_modes(modes_options);
     if (app.got_subcommand("response")) return gearvib::app::run_response(response_options);
     if (app.got_subcommand("sweep")) return gearvib::app::run_sweep(sweep_options);
+    if (app.got_subcommand("campbell")) return gearvib::app::run_campbell(campbell_options);
     return gearvib::app::kExitFailure;
   });
 }

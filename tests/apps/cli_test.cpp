@@ -135,6 +135,27 @@ TEST(Cli, SweepChecksItsOutputsFirstAndGivesItsFailuresOnStderrEvenQuiet) {
                            "mesh[1].pressure_angle = 90: must lie in (0, 90) degrees");
 }
 
+TEST(Cli, CampbellWritesItsCrossingsAndDiagram) {
+  const std::string csv = (scratch() / "campbell.csv").string(), svg = (scratch() / "campbell.svg").string();
+  CommandResult r = run("campbell " + scene("n2_dual_mesh.toml") + " --to-rpm 6000 --harmonics 1,2 --csv " + csv + " --svg " + svg);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("harmonics 1,2 over 0-6000 rpm"), std::string::npos) << r.output;
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "speed_rpm,mode,frequency_hz,mesh,harmonic,mesh_strain_energy_share");
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) ++rows;
+  EXPECT_GT(rows, 10);
+  std::ifstream svg_in(svg);
+  const std::string text((std::istreambuf_iterator<char>(svg_in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("mesh 2, 2 x f_m"), std::string::npos);
+  r = run("campbell " + scene("n2_dual_mesh.toml") + " --from-rpm 7000 --to-rpm 6000");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--to-rpm = 6000: need 0 <= from < to (rpm)"), std::string::npos) << r.output;
+  EXPECT_EQ(run("campbell " + scene("n2_dual_mesh.toml") + " --harmonics 0").status, 2);
+}
+
 TEST(Cli, ShaftModelOverrideChangesTheDimension) {
   const std::string json = (scratch() / "n3_flex.json").string();
   ASSERT_EQ(run("modes -q " + scene("n3_trihelical.toml") + " --shaft-model timoshenko --json " + json).status, 0);

@@ -1,0 +1,137 @@
+#include <cstdio>
+#include <iostream>
+#include <set>
+
+#include "commands.hpp"
+#include "gearvib/core/format.hpp"
+#include "gearvib/core/output.hpp"
+#include "gearvib/core/table.hpp"
+#include "gearvib/lumped/campbell.hpp"
+#include "gearvib/lumped/classify.hpp"
+#include "gearvib/lumped/gear_train.hpp"
+#include "gearvib/lumped/plot_svg.hpp"
+#include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/lumped/system.hpp"
+
+namespace gearvib::app {
+
+
+void add_campbell_command(CLI::App& app, CampbellOptions& o) {
+  auto* cmd = app.add_subcommand("campbell", "Campbell (interference) diagram: natural frequencies against input speed "
+                                             "with every mesh's harmonics k f_m,j over them, and their crossings");
+  cmd->add_option("scene", o.scene, "scene file (TOML)")->required();
+  cmd->add_option("--from-rpm", o.from_rpm, "lowest input speed, rpm (default 0)")
+      ->check(number_rule("must be >= 0 rpm", [](double v) { return v >= 0.0; }));
+  cmd->add_option("--to-rpm", o.to_rpm, "highest input speed, rpm (default 1.5 x [operating] input_speed_rpm, else 6000)")
+      ->check(number_rule("must be > 0 rpm", [](double v) { return v > 0.0; }));
+  cmd->add_option("--harmonics", o.harmonics, "mesh harmonics k (default: the scene's transmission-error harmonics, else 1,2,3)")
+      ->delimiter(',')
+      ->check(count_at_least_one("a harmonic number"));
+  cmd->add_option("--min-share", o.min_share,
+                  "list and mark the crossings whose mesh holds at least this share of the mode's strain energy (default 0.05)")
+      ->check(number_rule("must lie in [0, 1]", [](double v) { return v >= 0.0 && v <= 1.0; }));
+  cmd->add_option("--csv", o.csv, "write every crossing as CSV");
+  cmd->add_option("--svg", o.svg, "write the diagram as SVG");
+  cmd->add_option("--shaft-model", o.shaft_model, "model every counter-shaft as this")
+      ->check(CLI::IsMember(lumped::names<lumped::ShaftModel>()));
+  cmd->add_flag("-q,--quiet", o.quiet, "do not print the crossings");
+}
+
+int run_campbell(const CampbellOptions& o) {
+  for (const std::string& out : {o.csv, o.svg})
+    if (!out.empty()) io::check_output_path(out, {o.scene});
+  lumped::Scene scene = io::read_scene(o.scene);
+  if (const auto model = lumped::from_string<lumped::ShaftModel>(o.shaft_model)) scene = lumped::with_shaft_model(scene, *model);
+  const lumped::System system = lumped::assemble(lumped::make_gear_train(scene));
+  const lumped::ModalResult modes = lumped::solve_modes(system);
+  if (!report_modal_status(modes, o.scene)) return kExitFailure;
+  const auto classes = lumped::classify_modes(system, modes);
+  std::vector<int> harmonics = o.harmonics;
+  if (harmonics.empty()) {
+    std::set<int> in_scene;
+    for (const auto& m : scene.meshes)
+      for (const auto& e : m.transmission_error) in_scene.insert(e.harmonic);
+    harmonics = in_scene.empty() ? std::vector<int>{1, 2, 3} : std::vector<int>(in_scene.begin(), in_scene.end());
+  }
+  const double to = o.to_rpm > 0.0 ? o.to_rpm : scene.input_speed_rpm ? 1.5 * *scene.input_speed_rpm : 6000.0;
+  lumped::Campbell c;
+  try {
+    c = lumped::campbell(scene, modes, classes, o.from_rpm, to, harmonics);
+  } catch (const io::InputError& e) {
+    throw io::InputError(o.scene + ": " + with_flag(e, {{"CampbellOptions::to_rpm", "--to-rpm"}, {"CampbellOptions::harmonics", "--harmonics"}}));
+  }
+
+  io::Table table;
+  table.header = {"speed_rpm", "mode", "frequency_hz", "mesh", "harmonic", "mesh_strain_energy_share"};
+  for (const auto& x : c.crossings)
+    table.rows.push_back({io::format_number(x.rpm), std::to_string(x.mode + 1), io::format_number(x.frequency_hz),
+                          std::to_string(x.mesh + 1), std::to_string(x.harmonic), io::format_number(x.mesh_energy_share)});
+  if (!o.csv.empty()) io::write_output(o.csv, table.csv(), {o.scene});
+  if (!o.svg.empty()) {
+    std::vector<io::Series> series;
+    const Eigen::Vector2d speeds(c.from_rpm, c.to_rpm);
+    for (std::size_t r = 0; r < c.modes.size(); ++r) {
+      io::Series s{r == 0 ? "natural frequencies (lumped)" : "", speeds, Eigen::Vector2d::Constant(c.frequencies_hz[r])};
+      s.colour = 7;
+      series.push_back(s);
+    }
+    for (std::size_t j = 0; j < c.mesh_hz_per_rpm.size(); ++j)
+      for (std::size_t h = 0; h < c.harmonics.size(); ++h) {
+        const int k = c.harmonics[h];
+        io::Series s{"mesh " + std::to_string(j + 1) + ", " + std::to_string(k) + " x f_m", speeds,
+                     speeds * (k * c.mesh_hz_per_rpm[j])};
+        s.colour = static_cast<int>(j);
+        s.dashed = h > 0;
+        series.push_back(s);
+      }
+    io::Series strong{"crossing: the mesh holds >= " + io::percent(o.min_share) + " of the mode's strain energy", {}, {}},
+        weak{"other crossings", {}, {}};
+    strong.line = weak.line = false;
+    strong.square = true;
+    strong.colour = 1;
+    weak.colour = 7;
+    std::vector<double> sx, sy, wx, wy;
+    for (const auto& x : c.crossings) {
+      auto& xs = x.mesh_energy_share >= o.min_share ? sx : wx;
+      auto& ys = x.mesh_energy_share >= o.min_share ? sy : wy;
+      xs.push_back(x.rpm);
+      ys.push_back(x.frequency_hz);
+    }
+    strong.x = Eigen::Map<const Eigen::VectorXd>(sx.data(), static_cast<Eigen::Index>(sx.size()));
+    strong.y = Eigen::Map<const Eigen::VectorXd>(sy.data(), static_cast<Eigen::Index>(sy.size()));
+    weak.x = Eigen::Map<const Eigen::VectorXd>(wx.data(), static_cast<Eigen::Index>(wx.size()));
+    weak.y = Eigen::Map<const Eigen::VectorXd>(wy.data(), static_cast<Eigen::Index>(wy.size()));
+    if (!wx.empty()) series.push_back(weak);
+    if (!sx.empty()) series.push_back(strong);
+    // the diagram stops at the highest harmonic at the top speed: clip the tallest lines there
+    for (auto& s : series)
+      for (Eigen::Index p = 0; p < s.y.size(); ++p)
+        if (s.y(p) > c.max_hz && s.x.size() == 2 && s.y(0) < s.y(1)) s.x(p) = c.max_hz / (s.y(1) / s.x(1)), s.y(p) = c.max_hz;
+    io::write_output(o.svg,
+                     io::line_plot_svg((scene.title.empty() ? o.scene : scene.title) + ": Campbell diagram",
+                                       "input speed (rpm)", "frequency (Hz)", series, false),
+                     {o.scene});
+  }
+  if (!o.quiet) {
+    int strong = 0;
+    for (const auto& x : c.crossings) strong += x.mesh_energy_share >= o.min_share;
+    std::printf("%s: %zu flexible modes up to %.0f Hz, meshes' harmonics %s over %.0f-%.0f rpm: %zu crossings; the %d "
+                "where the mesh holds >= %s of the mode's strain energy:\n",
+                o.scene.c_str(), c.modes.size(), c.frequencies_hz.empty() ? 0.0 : c.frequencies_hz.back(),
+                [&] {
+                  std::string k;
+                  for (int h : c.harmonics) k += (k.empty() ? "" : ",") + std::to_string(h);
+                  return k;
+                }().c_str(),
+                c.from_rpm, c.to_rpm, c.crossings.size(), strong, io::percent(o.min_share).c_str());
+    std::printf("%10s %5s %10s %5s %3s  %s\n", "rpm", "mode", "f (Hz)", "mesh", "k", "mesh strain energy");
+    for (const auto& x : c.crossings)
+      if (x.mesh_energy_share >= o.min_share)
+        std::printf("%10.1f %5d %10.2f %5d %3d  %5.1f %%\n", x.rpm, x.mode + 1, x.frequency_hz, x.mesh + 1, x.harmonic,
+                    100.0 * x.mesh_energy_share);
+    if (!o.csv.empty()) std::printf("(every crossing in %s)\n", o.csv.c_str());
+  }
+  return kExitSuccess;
+}
+
+}  // namespace gearvib::app
