@@ -42,6 +42,7 @@ int run_convergence(const ConvergenceOptions& o) {
     return kExitFailure;
   }
   studies::write_convergence_report(c, o.out, inputs);
+  for (const auto& w : c.warnings) std::cerr << "gearvib convergence: warning: " << w << "\n";
   std::cout << studies::convergence_markdown(c);
   return kExitSuccess;
 }

@@ -88,6 +88,7 @@ int run_fem(const FemOptions& o) {
     const fem::Layout layout = fem::make_layout(scene, o.scene);
     fem::write_mesh(layout, fem::scene_mesh_options(scene, layout), o.write_mesh);
   }
+  const double mesh_peak_mb = fem::peak_rss_mb();
   const double mesh_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string mesh_name = fem::mesh_description(scene, o.scene);
   const fem::Problem problem = fem::make_problem(scene, std::move(mesh), o.scene);
@@ -97,7 +98,7 @@ int run_fem(const FemOptions& o) {
   so.shift = o.shift;
   so.progress = progress;
   fem::Solution solution = fem::solve(problem, so);
-  solution.costs.insert(solution.costs.begin(), fem::StageCost{"mesh", mesh_seconds, 0.0});
+  solution.costs.insert(solution.costs.begin(), fem::StageCost{"mesh", mesh_seconds, mesh_peak_mb});
   if (solution.status == gearvib::Status::failed) {
     std::cerr << "gearvib: error: " << o.scene << ": the FE modal solve failed: " << solution.message << "\n";
     return kExitFailure;

@@ -24,8 +24,12 @@ Extrapolation richardson(const double h[3], const double f[3], double assumed_or
     }
   }
   if (!e.observed) e.order = assumed_order;
-  const double hp2 = std::pow(h[1], e.order), hp3 = std::pow(h[2], e.order);
-  e.limit = f[2] + (f[2] - f[1]) * hp3 / (hp2 - hp3);
+  const auto limit_at = [&](double p) {
+    const double hp2 = std::pow(h[1], p), hp3 = std::pow(h[2], p);
+    return f[2] + (f[2] - f[1]) * hp3 / (hp2 - hp3);
+  };
+  e.limit = limit_at(e.order);
+  e.uncertainty = e.observed ? std::abs(e.limit - limit_at(assumed_order)) : std::abs(e.limit - f[2]);
   return e;
 }
 

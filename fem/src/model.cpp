@@ -37,16 +37,18 @@
 
 namespace gearvib::fem {
 
-namespace {
-
-using dealii::types::global_dof_index;
-using SpMat = Eigen::SparseMatrix<double>;
-
 double peak_rss_mb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return static_cast<double>(usage.ru_maxrss) / 1024.0;
 }
+
+
+namespace {
+
+using dealii::types::global_dof_index;
+using SpMat = Eigen::SparseMatrix<double>;
+
 
 /// Times the stages of a solve and reports each to the progress callback.
 class Stages {
@@ -517,6 +519,7 @@ bool ModalSolver::solve_dense() {
   phi_ = dense.eigenvectors();
   nev_ = n_;
   s_.n_requested = s_.n_converged = n_;
+  s_.n_asked = options_.modes;
   stages_.done("dense eigen-solve", std::to_string(n_) + " modes");
   if (options_.condense) {
     const Eigen::LDLT<Eigen::MatrixXd> factor(k_dense - s_.shift * m_dense);
@@ -879,6 +882,7 @@ bool ModalSolver::solve_lanczos() {
   const int ncv = std::min(n_ - 1 - n_deflated, std::max(2 * nev_ + 1, nev_ + 20));
   nev_ = std::min(nev_, ncv - 1);
   s_.n_requested = nev_;
+  s_.n_asked = options_.modes;
   CholmodShiftInvert op(factor, n_, stages_);
   if (deflate) op.deflate(&rigid, &m_rigid);
   Spectra::SparseSymMatProd<double> mass_op(M_);

@@ -36,6 +36,7 @@ std::string fem_json(const FemReport& report) {
   j["dofs"] = s.n_dofs;
   j["solver"] = s.solver;
   j["shift_rad2_per_s2"] = s.shift;
+  j["flexible_modes_asked"] = s.n_asked;
   j["modes_requested"] = s.n_requested;
   j["modes_converged"] = s.n_converged;
   j["operator_applications"] = s.n_operator_applications;

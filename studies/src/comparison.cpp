@@ -293,6 +293,7 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
   t0 = std::chrono::steady_clock::now();
   progress(scene.fem.mesh_file ? "reading " + *scene.fem.mesh_file : "meshing the scene with Gmsh");
   fem::MeshData mesh = fem::scene_mesh(scene, scene_path);
+  const double mesh_peak_mb = fem::peak_rss_mb();
   const double mesh_seconds = seconds_since(t0);
   {
     const fem::MeshStatistics statistics = fem::mesh_statistics(mesh);
@@ -332,7 +333,7 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
     progress("fem: the FE modes reach " + io::format("%.0f", reach) + " Hz, short of " + io::format("%.0f", target) +
              " Hz (the band x (1 + tolerance)): solving again for " + std::to_string(request) + " modes");
   }
-  run.fe.costs.insert(run.fe.costs.begin(), fem::StageCost{"mesh", mesh_seconds, 0.0});
+  run.fe.costs.insert(run.fe.costs.begin(), fem::StageCost{"mesh", mesh_seconds, mesh_peak_mb});
   run.fe_seconds = seconds_since(t0);
   run.assumptions = model_assumptions(scene);
   if (run.fe.status == Status::failed) return run;

@@ -103,7 +103,23 @@ void extrapolate(Convergence& c, const compare::ModeSet& reference) {
     }
     l = compare::richardson(h, f, 2.0);
     note = l.observed ? g(l.order) : g(l.order) + " (assumed)";
+    // straight-sided cells on curved boundaries give order 2 to P1 and P2 alike (up to 2p on
+    // smooth exact geometry): an observed order outside [1, 2 x order + 1] is the ladder's noise
+    const double p_max = 2.0 * c.top_order + 1.0;
+    if (l.observed && (l.order < 1.0 || l.order > p_max)) {
+      note += " (outside 1-" + g(p_max) + " that P" + std::to_string(c.top_order) + " allows: unreliable)";
+      c.warnings.push_back("mode " + std::to_string(i + 1) + ": observed order " + io::format("%.2g", l.order) + " outside 1-" +
+                           g(p_max) + ": the limit " + io::format("%.6g Hz", l.limit) + " is unreliable (+/- " +
+                           io::format("%.2g Hz", l.uncertainty) + ")");
+    }
   }
+  if (c.extrapolated)
+    for (int k = nl - 2; k < nl; ++k)
+      if (ladder[k - 1]->h_rep < 1.15 * ladder[k]->h_rep)
+        c.warnings.push_back("representative sizes " + io::format("%.3g", 1e3 * ladder[k - 1]->h_rep) + " and " +
+                             io::format("%.3g mm", 1e3 * ladder[k]->h_rep) +
+                             " differ by less than 15 %: the mesher's sizing saturates there, and the extrapolation "
+                             "amplifies their noise; give --sizes that differ more (finer ones)");
 }
 
 }  // namespace

@@ -17,6 +17,10 @@ namespace gearvib::studies {
 namespace {
 
 std::string g(double v) { return io::format("%.6g", v); }
+/// A relative error as a percentage with 3 decimals; "-" for NaN.
+std::string pct(double v) { return std::isnan(v) ? "-" : io::format("%+.3f %%", 100.0 * v); }
+/// A time in seconds, 3 significant digits.
+std::string sec(double v) { return io::format("%.3g", v); }
 
 /// Appends (x, max(y, 1e-12)) to a log-log series (an exact zero would drop off the plot).
 void add_point(io::Series& s, double x, double y) {
@@ -81,10 +85,11 @@ std::string convergence_json(const Convergence& c) {
   auto limits = nlohmann::ordered_json::array();
   for (int i = 0; i < c.modes; ++i) {
     const auto& l = c.limits[static_cast<std::size_t>(i)];
-    limits.push_back({{"mode", i + 1}, {"limit_hz", l.limit}, {"order", l.order}, {"observed", l.observed},
-                      {"note", c.limit_notes[static_cast<std::size_t>(i)]}});
+    limits.push_back({{"mode", i + 1}, {"limit_hz", l.limit}, {"uncertainty_hz", l.uncertainty}, {"order", l.order},
+                      {"observed", l.observed}, {"note", c.limit_notes[static_cast<std::size_t>(i)]}});
   }
   j["limits"] = limits;
+  j["extrapolation_warnings"] = c.warnings;
   auto runs = nlohmann::ordered_json::array();
   for (const ConvergenceRun& r : c.runs) {
     const std::vector<double> hz = run_hz(c, r);
@@ -122,25 +127,31 @@ std::string convergence_markdown(const Convergence& c) {
      << (c.matched_by_shape ? "matched to the finest P" + std::to_string(top) + " run by weighted MAC >= " + g(c.pairing.mac_floor) +
                                   " (clusters closer than " + g(100.0 * c.pairing.cluster_gap) + " % as subspaces)"
                             : std::string("matched by their order (no fitted coordinates)"))
-     << ". Errors are (f - limit) / limit.\n\n"
-     << "| mode | limit (Hz) | order p | lumped (Hz) | weighted MAC | lumped error |\n| --- | --- | --- | --- | --- | --- |\n";
+     << ". Errors are (f - limit) / limit. Each limit's uncertainty is the spread between the extrapolation at the observed "
+     << "order and the one at order 2 from the two finest sizes (the step to the finest run where the order is assumed); "
+     << "a lumped error smaller than it is not resolved.\n\n"
+     << "| mode | limit (Hz) | +/- (Hz) | order p | lumped (Hz) | weighted MAC | lumped error |\n| --- | --- | --- | --- | --- | --- | --- |\n";
   for (int i = 0; i < k; ++i) {
     const double lh = c.lumped ? c.lumped->hz[static_cast<std::size_t>(i)] : NAN;
-    md << "| " << i + 1 << " | " << g(c.limits[static_cast<std::size_t>(i)].limit) << " | " << c.limit_notes[static_cast<std::size_t>(i)]
-       << " | " << (std::isnan(lh) ? std::string("no partner") : g(lh)) << " | "
-       << (std::isnan(lh) ? std::string("-") : g(c.lumped->mac[static_cast<std::size_t>(i)])) << " | "
-       << (std::isnan(lh) ? std::string("-") : g(c.relative_error(lh, i))) << " |\n";
+    const auto& l = c.limits[static_cast<std::size_t>(i)];
+    md << "| " << i + 1 << " | " << io::format("%.2f", l.limit) << " | " << io::format("%.2g", l.uncertainty) << " | "
+       << c.limit_notes[static_cast<std::size_t>(i)] << " | " << (std::isnan(lh) ? std::string("no partner") : io::format("%.2f", lh))
+       << " | " << (std::isnan(lh) ? std::string("-") : io::format("%.3f", c.lumped->mac[static_cast<std::size_t>(i)])) << " | "
+       << (std::isnan(lh) ? std::string("-") : pct(c.relative_error(lh, i))) << " |\n";
   }
-  md << "\n| model | h asked (m) | h representative (m) | cells | coordinates | run time (s) | peak memory (MB) | max |error|, first "
+  for (const auto& w : c.warnings) md << "\n- warning: " << w;
+  if (!c.warnings.empty()) md << "\n";
+  md << "\n| model | h asked (mm) | h representative (mm) | cells | coordinates | run time (s) | peak memory (MB) | max |error|, first "
      << k << " modes | modes without partner |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const ConvergenceRun& r : c.runs) {
     const auto [w, unmatched] = worst(c, run_hz(c, r));
-    md << "| FE P" << r.order << " | " << g(r.h) << " | " << g(r.h_rep) << " | " << r.cells << " | " << r.dofs << " | " << g(r.seconds)
-       << " | " << g(r.peak_mb) << " | " << g(w) << " | " << unmatched << " |\n";
+    md << "| FE P" << r.order << " | " << io::format("%.3g", 1e3 * r.h) << " | " << io::format("%.3g", 1e3 * r.h_rep) << " | "
+       << io::with_commas(r.cells) << " | " << io::with_commas(r.dofs) << " | " << sec(r.seconds) << " | "
+       << io::format("%.0f", r.peak_mb) << " | " << pct(w) << " | " << unmatched << " |\n";
   }
   if (c.lumped) {
     const auto [w, unmatched] = worst(c, c.lumped->hz);
-    md << "| lumped | - | - | - | " << c.lumped->coordinates << " | " << g(c.lumped->seconds) << " | - | " << g(w) << " | "
+    md << "| lumped | - | - | - | " << c.lumped->coordinates << " | " << sec(c.lumped->seconds) << " | - | " << pct(w) << " | "
        << unmatched << " |\n";
   }
   md << "\nThe maximum is over the modes with a partner; a mode without one (weighted MAC below the floor: "

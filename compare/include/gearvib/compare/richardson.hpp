@@ -10,6 +10,10 @@ namespace gearvib::compare {
 struct Extrapolation {
   double limit = 0.0, order = 0.0;
   bool observed = false;
+  /// An uncertainty of `limit`, same unit: |limit − the two finest sizes' limit at
+  /// `assumed_order`|, the spread between the two extrapolations (0 when the order is assumed:
+  /// then it is |limit − f[2]|, the extrapolation step itself).
+  double uncertainty = 0.0;
 };
 Extrapolation richardson(const double h[3], const double f[3], double assumed_order);
 

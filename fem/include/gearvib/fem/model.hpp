@@ -134,8 +134,10 @@ struct SolveOptions {
 struct StageCost {
   std::string stage;
   double seconds = 0.0;
-  double peak_rss_mb = 0.0;
+  double peak_rss_mb = 0.0;  ///< the process's peak resident memory at the stage's end
 };
+/// The process's peak resident memory so far, MB (getrusage), for StageCost.
+double peak_rss_mb();
 
 struct ModeFields;  // deal.II state behind write_vtu()
 
@@ -147,7 +149,10 @@ struct Solution {
   int n_constrained = 0;   ///< of those, tied to reference nodes or clamped
   int n_dofs = 0;          ///< coordinates the eigensolver sees (unconstrained + extra)
   double shift = 0.0;      ///< rad²/s²
-  int n_requested = 0, n_converged = 0, n_operator_applications = 0;
+  /// Modes: `n_asked` flexible ones asked for (SolveOptions::modes); `n_requested` the Lanczos
+  /// iteration was set for (the expected rigid-body modes and a margin of max(4, n_asked/5)
+  /// added, so that a cluster at the top is not cut); `n_converged` of those converged.
+  int n_asked = 0, n_requested = 0, n_converged = 0, n_operator_applications = 0;
   std::string solver = "Spectra 1.0.1 shift-invert Lanczos + CHOLMOD supernodal Cholesky";
   Eigen::VectorXd eigenvalues;     ///< rad²/s², ascending: rigid-body modes, then flexible
   Eigen::VectorXd frequencies_hz;  ///< 0 for rigid-body modes

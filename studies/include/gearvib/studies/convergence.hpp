@@ -78,6 +78,9 @@ struct Convergence {
   bool matched_by_shape = true;      ///< false: no fitted coordinates, modes matched by order
   std::vector<compare::Extrapolation> limits;  ///< per measured mode
   std::vector<std::string> limit_notes;        ///< per mode: the order p, "(assumed)", or why it is a run's value
+  /// About the extrapolation itself: an observed order outside what the element allows, a
+  /// ladder whose representative sizes barely differ.
+  std::vector<std::string> warnings;
   std::vector<ConvergenceRun> runs;            ///< in ladder order: orders ascending, sizes descending
   std::optional<LumpedEstimate> lumped;
   compare::PairingOptions pairing;
