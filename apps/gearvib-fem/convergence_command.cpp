@@ -14,7 +14,7 @@ void add_convergence_command(CLI::App& app, ConvergenceOptions& o) {
   auto* cmd = app.add_subcommand("convergence", "FE frequencies on a ladder of mesh sizes and orders against their "
                                                 "Richardson limit, with the lumped model: error against run time");
   cmd->add_option("scene", o.scene, "scene file (TOML)")->required();
-  cmd->add_option("--sizes", o.sizes, "element sizes, m (default: 2, 1.41, 1 x the scene's)")
+  cmd->add_option("--sizes", o.sizes, "element sizes, m (default: the three coarsest of 2, 1.41, 1, 0.71, 0.5 x the scene's whose meshes differ by >= 15 %)")
       ->delimiter(',')->check(number_rule("must be > 0 m", [](double v) { return v > 0.0; }));
   cmd->add_option("--orders", o.orders, "element orders (default 1,2)")->delimiter(',')->check(CLI::IsMember({1, 2}));
   cmd->add_option("--modes", o.modes, "first flexible modes to measure (default 6)")->check(CLI::Range(1, 200));

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "gearvib/core/error.hpp"
 #include "gearvib/core/format.hpp"
+#include "gearvib/fem/generate_mesh.hpp"
 #include "gearvib/fem/layout.hpp"
 #include "gearvib/lumped/gear_train.hpp"
 #include "gearvib/lumped/system.hpp"
@@ -102,7 +104,7 @@ void extrapolate(Convergence& c, const compare::ModeSet& reference) {
       continue;
     }
     l = compare::richardson(h, f, 2.0);
-    note = l.observed ? g(l.order) : g(l.order) + " (assumed)";
+    note = l.observed ? io::format("%.2f", l.order) : io::format("%.0f", l.order) + " (assumed)";
     // straight-sided cells on curved boundaries give order 2 to P1 and P2 alike (up to 2p on
     // smooth exact geometry): an observed order outside [1, 2 x order + 1] is the ladder's noise
     const double p_max = 2.0 * c.top_order + 1.0;
@@ -227,8 +229,40 @@ Convergence scene_convergence(const lumped::Scene& scene, const std::string& sce
   const fem::Layout layout = fem::make_layout(scene, scene_path);
   ConvergenceOptions o = options;
   if (o.sizes.empty()) {
-    const double h0 = fem::scene_mesh_options(scene, layout).element_size;
-    o.sizes = {2.0 * h0, std::sqrt(2.0) * h0, h0};
+    // Default ladder: the three coarsest of h0 x 2, sqrt 2, 1, 1/sqrt 2, 1/2 whose meshes'
+    // representative sizes each fall by at least 15 % (a mesher's sizing saturates on thin
+    // bodies, so asked sizes that differ can give meshes that barely do). Meshing is cheap
+    // against the solves; a size that cannot fit this machine ends the search.
+    const fem::MeshOptions base = fem::scene_mesh_options(scene, layout);
+    const int top = *std::max_element(o.orders.begin(), o.orders.end());
+    double last_rep = std::numeric_limits<double>::infinity();
+    std::string seen;
+    for (const double factor : {2.0, std::sqrt(2.0), 1.0, 1.0 / std::sqrt(2.0), 0.5}) {
+      const double h = factor * base.element_size;
+      try {
+        fem::check_mesh_fits(layout, h, top, scene_path);
+      } catch (const io::InputError&) {
+        break;
+      }
+      fem::MeshOptions mo = base;
+      mo.element_size = h;
+      const fem::MeshData mesh = fem::generate_mesh(layout, mo);
+      double volume = 0.0;
+      for (int c = 0; c < mesh.n_cells(); ++c) volume += std::abs(fem::signed_volume(mesh, c));
+      const double rep = std::cbrt(volume / std::max(1, mesh.n_cells()));
+      seen += (seen.empty() ? "" : ", ") + io::format("%.3g", 1e3 * h) + " -> " + io::format("%.3g", 1e3 * rep);
+      if (rep < last_rep / 1.15) {
+        o.sizes.push_back(h);
+        last_rep = rep;
+      }
+      if (o.sizes.size() == 3) break;
+    }
+    if (o.progress) o.progress("default ladder: asked -> representative size (mm) " + seen + "; solving at " + [&] {
+                                 std::string list;
+                                 for (double h : o.sizes) list += (list.empty() ? "" : ", ") + io::format("%.3g mm", 1e3 * h);
+                                 return list;
+                               }());
+    if (o.sizes.empty()) o.sizes = {base.element_size};
   }
   for (int order : o.orders)  // a size that cannot fit stops the run before the ladder starts
     for (double h : o.sizes) fem::check_mesh_fits(layout, h, order, scene_path);

@@ -68,6 +68,21 @@ TEST(ConvergenceStudy, TwoSizeLadderOnAFreeBeamApproachesTimoshenkoAndTakesTheFi
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * 2) << csv;  // header + runs × modes
 }
 
+TEST(ConvergenceStudy, TheDefaultLadderTakesSizesWhoseMeshesDiffer) {
+  // n = 1 at its default size: asked 20 and 14.1 mm mesh to nearly the same cells (the curvature
+  // sizing saturates), so the default ladder skips 14.1 mm for a finer rung
+  const lumped::Scene scene = io::read_scene(std::string(GEARVIB_SOURCE_DIR) + "/scenes/n1_spur_pair.toml");
+  studies::ConvergenceOptions o;
+  o.orders = {1};
+  o.modes = 2;
+  const studies::Convergence c = studies::scene_convergence(scene, "n1_spur_pair.toml", o);
+  ASSERT_EQ(c.status, Status::success) << c.message;
+  ASSERT_EQ(c.runs.size(), 3u);
+  for (std::size_t k = 1; k < c.runs.size(); ++k) EXPECT_LT(c.runs[k].h_rep * 1.15, c.runs[k - 1].h_rep) << k;
+  EXPECT_TRUE(c.extrapolated);
+  for (const auto& l : c.limits) EXPECT_GE(l.uncertainty, 0.0);
+}
+
 TEST(ConvergenceStudy, OptionsNameTheFieldTheyRefuse) {
   studies::ConvergenceOptions o;
   o.orders = {3};
