@@ -940,9 +940,11 @@ void ModalSolver::select_modes() {
 /// Residuals and M-orthogonality against the options' tolerances.
 void ModalSolver::check_accuracy() {
   const double k_norm = one_norm(K_), m_norm = one_norm(M_);
+  s_.residuals.resize(count_);
   for (int j = 0; j < count_; ++j) {
     const Eigen::VectorXd r = K_ * phi_.col(j) - lambda_(j) * (M_ * phi_.col(j));
     const double eta = r.norm() / ((k_norm + std::abs(lambda_(j)) * m_norm) * phi_.col(j).norm());
+    s_.residuals(j) = eta;
     s_.max_residual = std::max(s_.max_residual, eta);
   }
   const Eigen::MatrixXd mphi = M_ * phi_;
@@ -1049,6 +1051,7 @@ void ModalSolver::fit_rigid_motions() {
 
 void ModalSolver::finish() {
   s_.fields = fields_;
+  s_.warnings = warnings_;
   if (warnings_.empty()) {
     s_.status = Status::success;
   } else {

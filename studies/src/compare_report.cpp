@@ -188,6 +188,16 @@ Table assumptions_table(const Comparison& run) {
   return t;
 }
 
+/// The FE modes computed above the band that the comparison does not use, and their residual
+/// ("" when there are none): the health check leaves them out, and says so.
+std::string unused_modes_note(const Comparison& run) {
+  const int used = run.fe_modes_used, n = run.fe.n_modes();
+  if (used >= n || run.fe.residuals.size() < n) return "";
+  return std::to_string(n - used) + " FE modes computed above the band (" + f("%.0f", run.fe.frequencies_hz(used)) + "-" +
+         f("%.0f Hz", run.fe.frequencies_hz(n - 1)) + ", largest residual " + f("%.1e", run.fe.residuals.tail(n - used).maxCoeff()) +
+         ") are not used by the comparison and not judged by its health check.";
+}
+
 /// One paragraph: what failed, and the suspects ranked by how many modes each explains.
 std::string causes_summary(const Comparison& run) {
   const auto& c = run.correlation;
@@ -379,7 +389,7 @@ std::vector<std::string> split_lines(const Comparison& run) {
 
 std::vector<std::string> health_warnings(const Comparison& run) {
   std::vector<std::string> w = lumped_health_warnings(run.lumped, run.lumped_options);
-  for (auto& line : fe_health_warnings(run.fe)) w.push_back(std::move(line));
+  for (auto& line : fe_health_warnings(run.fe, run.fe_modes_used)) w.push_back(std::move(line));
   if (!run.correlation.rigid_counts_agree)
     w.push_back("rigid-body modes: lumped " + std::to_string(run.lumped.n_rigid) + ", FE " + std::to_string(run.fe.n_rigid));
   return w;
@@ -472,7 +482,10 @@ std::string correlation_json(const Comparison& run) {
              {"mesh", run.mesh_name}, {"coupling_surface", lumped::to_string(run.scene.fem.coupling_surface)},
              {"shaft_ends", lumped::to_string(run.scene.fem.shaft_ends)},
              {"solver", run.fe.solver}, {"shift_rad2_per_s2", run.fe.shift}, {"rigid_body_modes", run.fe.n_rigid},
-             {"max_residual", run.fe.max_residual}, {"orthogonality_error", run.fe.orthogonality},
+             {"max_residual", run.fe.max_residual}, {"modes_used", run.fe_modes_used},
+             {"max_residual_of_modes_used", run.fe_modes_used > 0 && run.fe_modes_used <= run.fe.residuals.size()
+                                                ? run.fe.residuals.head(run.fe_modes_used).maxCoeff() : run.fe.max_residual},
+             {"orthogonality_error", run.fe.orthogonality},
              {"status", gearvib::to_string(run.fe.status)}, {"seconds", run.fe_seconds}, {"stages", stages}};
   auto pairs = nlohmann::ordered_json::array();
   for (std::size_t k = 0; k < c.pairs.size(); ++k) {
@@ -664,6 +677,7 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   md << "## Numerical health\n\n";
   if (warnings.empty()) md << "All residuals, orthogonality errors and rigid-body counts are within tolerance.\n\n";
   for (const auto& w : warnings) md << "- warning: " << w << "\n";
+  if (const std::string note = unused_modes_note(run); !note.empty()) md << "\n" << note << "\n";
   md << "\n## Paired modes\n\n" << pairs.markdown() << "\n(`pairs.csv`)\n\n";
   md << "## FE modes without a lumped partner\n\n" << (unpaired.rows.empty() ? "None in the band.\n" : unpaired.markdown()) << "\n";
   md << "## Weighted MAC\n\n![MAC](mac.svg)\n\n(`weighted_mac.csv`, plain MAC in `mac.csv`)\n\n";
@@ -708,6 +722,7 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   html << "<h2>Numerical health</h2>\n";
   if (warnings.empty()) html << "<p>All residuals, orthogonality errors and rigid-body counts are within tolerance.</p>\n";
   for (const auto& w : warnings) html << "<p class=\"verdict fail\">warning: " << io::xml_escape(w) << "</p>\n";
+  if (const std::string note = unused_modes_note(run); !note.empty()) html << "<p>" << io::xml_escape(note) << "</p>\n";
   html << "<h2>Paired modes</h2>\n" << pairs.html() << "<p>Data: <a href=\"pairs.csv\">pairs.csv</a>, <a href=\"correlation.json\">correlation.json</a></p>\n";
   html << "<h2>FE modes without a lumped partner</h2>\n" << (unpaired.rows.empty() ? "<p>None in the band.</p>\n" : unpaired.html());
   html << "<h2>Weighted MAC</h2>\n" << mac_svg << "<p>Data: <a href=\"weighted_mac.csv\">weighted_mac.csv</a>, <a href=\"mac.csv\">mac.csv</a></p>\n";

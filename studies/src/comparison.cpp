@@ -314,7 +314,10 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
   const double target = band * (1.0 + o.correlation.tolerance);
   const int in_band = static_cast<int>((lumped_flexible.array() <= band).count());
   run.fe_capped = o.fe_modes > 0;
-  int request = run.fe_capped ? o.fe_modes : std::min(std::max(scene.fem.modes, in_band + 5), o.max_auto_modes);
+  // The automatic request: the band's lumped modes and a third more for the FE's own (disc and
+  // shaft modes the lumped model lacks), at least 5; solved again, sized by the spectrum's
+  // growth, when that falls short. Not [fem] modes: modes far above the band are not computed.
+  int request = run.fe_capped ? o.fe_modes : std::min(in_band + std::max(5, (in_band + 2) / 3), o.max_auto_modes);
   fem::SolveOptions so = o.fe;
   so.condense = true;
   so.progress = [&](const std::string& line) { progress("fem: " + line); };
@@ -334,6 +337,8 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
              " Hz (the band x (1 + tolerance)): solving again for " + std::to_string(request) + " modes");
   }
   run.fe.costs.insert(run.fe.costs.begin(), fem::StageCost{"mesh", mesh_seconds, mesh_peak_mb});
+  run.fe_modes_used = 0;
+  while (run.fe_modes_used < run.fe.n_modes() && run.fe.frequencies_hz(run.fe_modes_used) <= target) ++run.fe_modes_used;
   run.fe_seconds = seconds_since(t0);
   run.assumptions = model_assumptions(scene);
   if (run.fe.status == Status::failed) return run;

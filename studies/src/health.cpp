@@ -16,14 +16,22 @@ std::vector<std::string> lumped_health_warnings(const lumped::ModalResult& m, co
   return w;
 }
 
-std::vector<std::string> fe_health_warnings(const fem::Solution& fe) {
+std::vector<std::string> fe_health_warnings(const fem::Solution& fe, int used) {
   std::vector<std::string> w;
-  if (fe.max_residual > fe.residual_tolerance)
-    w.push_back("FE residual " + io::format("%.1e", fe.max_residual) + " above " + io::format("%.0e", fe.residual_tolerance));
+  const bool judged_part = used >= 0 && used < fe.residuals.size();
+  const double residual = judged_part ? (used > 0 ? fe.residuals.head(used).maxCoeff() : 0.0) : fe.max_residual;
+  if (residual > fe.residual_tolerance)
+    w.push_back("FE residual " + io::format("%.1e", residual) + " above " + io::format("%.0e", fe.residual_tolerance) +
+                (judged_part ? " (over the " + std::to_string(used) + " modes used)" : ""));
   if (fe.orthogonality > fe.orthogonality_tolerance)
     w.push_back("FE orthogonality " + io::format("%.1e", fe.orthogonality) + " above " +
                 io::format("%.0e", fe.orthogonality_tolerance));
-  if (fe.status != Status::success) w.push_back("FE solve: " + fe.message);
+  // the solver's own reasons, its residual judged above
+  if (fe.status == Status::failed) w.push_back("FE solve: " + fe.message);
+  for (const auto& reason : fe.warnings)
+    if (reason.rfind("max relative residual", 0) != 0 && reason.rfind("M-orthogonality error", 0) != 0 &&
+        reason.find("rigid-body modes where the structure has") == std::string::npos)
+      w.push_back("FE solve: " + reason);
   if (fe.expected_rigid >= 0 && fe.n_rigid != fe.expected_rigid)
     w.push_back("FE rigid-body modes " + std::to_string(fe.n_rigid) + ", the structure has " + std::to_string(fe.expected_rigid));
   return w;

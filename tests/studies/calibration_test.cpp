@@ -65,6 +65,20 @@ TEST(Couplings, ANearRigidPairHasKEffEqualToKmAndTheTeethComplianceFallsAs1OverE
   EXPECT_NEAR(teeth(softer) / teeth(rigid), 100.0, 5.0);
 }
 
+TEST(ComparisonHealth, ANearRigidPairComputesFewModesAboveItsBandAndJudgesOnlyThoseItUses) {
+  // Both discs 10^4 x steel: their own modes lie above 1 MHz, far above the 13 lumped modes up
+  // to ~7 kHz, and converge least (far from the shift). They are not judged, and few are computed.
+  const studies::Comparison run = studies::compare_models(pair(2.06e15), "pair.toml", {});
+  ASSERT_TRUE(run.complete());
+  EXPECT_TRUE(run.correlation.pass) << run.correlation.summary;
+  EXPECT_TRUE(studies::health_warnings(run).empty()) << studies::health_warnings(run).front();
+  const int above = run.fe.n_modes() - run.fe_modes_used;
+  EXPECT_GE(above, 1);  // the band is seen to be reached
+  EXPECT_LE(above, 8) << "FE modes computed above the band";
+  ASSERT_EQ(run.fe_requests.size(), 1u);
+  EXPECT_GT(run.fe.frequencies_hz(run.fe_modes_used), 50.0 * run.correlation.band_max_hz);  // the reach
+}
+
 TEST(Couplings, TheRimTiedTeethComplianceConvergesWithTheElementSize) {
   std::vector<double> c;
   for (const char* h : {"0.02", "0.014", "0.01"}) {

@@ -63,7 +63,7 @@ TEST(ConvergenceStudy, TwoSizeLadderOnAFreeBeamApproachesTimoshenkoAndTakesTheFi
   }
   const std::string md = studies::convergence_markdown(c);
   EXPECT_NE(md.find("matched by their order"), std::string::npos) << md;
-  EXPECT_NE(md.find("| FE P2 | 0.05 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| FE P2 | 50 |"), std::string::npos) << md;  // sizes in mm
   const std::string csv = studies::convergence_csv(c);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * 2) << csv;  // header + runs × modes
 }

@@ -159,6 +159,9 @@ struct Solution {
   int n_rigid = 0;
   int expected_rigid = -1;
   double max_residual = 0.0;   ///< max ‖Kφ − λMφ‖ / ((‖K‖₁ + |λ|‖M‖₁)‖φ‖)
+  Eigen::VectorXd residuals;   ///< that relative residual of each mode
+  /// Each reason the status is `inaccurate`, one sentence each (`message` joins them).
+  std::vector<std::string> warnings;
   double orthogonality = 0.0;  ///< max |ΦᵀMΦ − I|
   /// The tolerances the solve was checked against (SolveOptions), for reports.
   double residual_tolerance = 1e-8, orthogonality_tolerance = 1e-8;

@@ -112,6 +112,10 @@ struct Comparison {
   std::vector<int> fe_requests;   ///< flexible modes asked of each FE solve, in order
   bool fe_capped = false;         ///< the request was the user's cap (ComparisonOptions::fe_modes)
   int fe_modes_needed = 0;        ///< estimated flexible FE modes to reach the band (when short)
+  /// FE modes (rigid counted) the comparison uses: those up to the band × (1 + tolerance) (a
+  /// mode above only shows that the band is reached); the numerical health judges these, not
+  /// the ones computed beyond, which lie far from the shift and converge least.
+  int fe_modes_used = 0;
   /// Both solves produced modes (neither status is failed), so the correlation exists.
   bool complete() const { return lumped.status != Status::failed && fe.status != Status::failed; }
 };
