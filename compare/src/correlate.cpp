@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
+
+#include <Eigen/SVD>
 
 #include "gearvib/compare/assignment.hpp"
 #include "gearvib/compare/mac.hpp"
@@ -29,9 +32,29 @@ struct Flexible {
   Eigen::VectorXd fl, ff;
   int nl = 0, nf = 0;
 };
-Flexible flexible(const ModeSet& a, const ModeSet& b, const Eigen::MatrixXd& w) {
+/// Refuses what would give a NaN verdict: a set without flexible modes, a shape or frequency
+/// that is not finite, a flexible shape of zero weighted length (mode numbers count the rigid
+/// ones, 1-based).
+void check_set(const ModeSet& s, const std::string& name, const Eigen::MatrixXd& w) {
+  if (s.frequencies_hz.size() != s.shapes.cols() || s.n_rigid < 0 || s.n_rigid > s.shapes.cols())
+    throw std::invalid_argument("correlate: the " + name + " set's frequencies, shapes and rigid count disagree");
+  if (s.shapes.cols() - s.n_rigid < 1) throw std::invalid_argument("correlate: the " + name + " set has no flexible modes");
+  for (Eigen::Index j = s.n_rigid; j < s.shapes.cols(); ++j) {
+    const std::string mode = "correlate: mode " + std::to_string(j + 1) + " of the " + name + " set";
+    if (!s.shapes.col(j).allFinite() || !std::isfinite(s.frequencies_hz(j))) throw std::invalid_argument(mode + " is not finite");
+    if (!(s.shapes.col(j).dot(w * s.shapes.col(j)) > 0.0))
+      throw std::invalid_argument(mode + " has a zero shape (no motion on any coordinate the weight counts)");
+  }
+}
+
+Flexible flexible(const ModeSet& a, const ModeSet& b, const Eigen::MatrixXd& w, const std::string& a_name,
+                  const std::string& b_name) {
   if (a.shapes.rows() != b.shapes.rows() || w.rows() != a.shapes.rows() || w.cols() != w.rows())
     throw std::invalid_argument("correlate: the mode sets and the weight need the same coordinates");
+  if (!w.allFinite() || (w.diagonal().array() < 0.0).any() || !(w.diagonal().sum() > 0.0))
+    throw std::invalid_argument("correlate: the weight (the lumped masses) must be finite, non-negative and not all zero");
+  check_set(a, a_name, w);
+  check_set(b, b_name, w);
   Flexible x;
   x.nl = static_cast<int>(a.shapes.cols()) - a.n_rigid;
   x.nf = static_cast<int>(b.shapes.cols()) - b.n_rigid;
@@ -108,7 +131,7 @@ Clustering cluster(const Flexible& x, const Eigen::MatrixXd& w, const std::vecto
 }  // namespace
 
 ModePairing pair_modes(const ModeSet& a, const ModeSet& b, const Eigen::MatrixXd& w, const PairingOptions& o) {
-  const Flexible x = flexible(a, b, w);
+  const Flexible x = flexible(a, b, w, "first", "second");
   const Eigen::MatrixXd weighted_mac = mac(x.l, x.f, w);
   std::vector<int> band(static_cast<std::size_t>(std::max(x.nl, 0)));
   for (int i = 0; i < x.nl; ++i) band[static_cast<std::size_t>(i)] = i;
@@ -130,7 +153,7 @@ ModePairing pair_modes(const ModeSet& a, const ModeSet& b, const Eigen::MatrixXd
 
 Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::MatrixXd& w,
                       const CorrelationOptions& o) {
-  const Flexible x = flexible(lumped, fe, w);
+  const Flexible x = flexible(lumped, fe, w, "lumped", "FE");
   const Eigen::MatrixXd &l = x.l, &f = x.f;
   const Eigen::VectorXd &fl = x.fl, &ff = x.ff;
   const int nl = x.nl, nf = x.nf;
@@ -204,6 +227,20 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
     for (std::size_t k = 0; k < passing.size(); ++k) {
       a.col(static_cast<Eigen::Index>(k)) = l.col(c.pairs[static_cast<std::size_t>(passing[k])].lumped);
       b.col(static_cast<Eigen::Index>(k)) = f.col(c.pairs[static_cast<std::size_t>(passing[k])].fe);
+    }
+    // Inside a cluster of close modes only the subspace is defined: each FE block is turned onto
+    // its lumped block (orthogonal Procrustes in the w inner product) before COMAC, so that a
+    // rotation inside a repeated pair leaves it unchanged.
+    for (int ci = 0; ci < static_cast<int>(c.clusters.size()); ++ci) {
+      std::vector<Eigen::Index> cols;
+      for (std::size_t k = 0; k < passing.size(); ++k)
+        if (c.pairs[static_cast<std::size_t>(passing[k])].cluster == ci) cols.push_back(static_cast<Eigen::Index>(k));
+      if (cols.size() < 2) continue;
+      Eigen::MatrixXd ac(a.rows(), static_cast<Eigen::Index>(cols.size())), bc(b.rows(), static_cast<Eigen::Index>(cols.size()));
+      for (std::size_t k = 0; k < cols.size(); ++k) ac.col(static_cast<Eigen::Index>(k)) = a.col(cols[k]), bc.col(static_cast<Eigen::Index>(k)) = b.col(cols[k]);
+      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(bc.transpose() * w * ac, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      const Eigen::MatrixXd turned = bc * (svd.matrixU() * svd.matrixV().transpose());
+      for (std::size_t k = 0; k < cols.size(); ++k) b.col(cols[k]) = turned.col(static_cast<Eigen::Index>(k));
     }
     c.comac = comac(a, b);
   } else {

@@ -135,5 +135,75 @@ TEST(Correlate, DisagreeingRigidBodyCountsFailTheVerdict) {
   EXPECT_NE(c.summary.find("rigid-body modes differ: lumped 1, FE 2"), std::string::npos);
 }
 
+TEST(Correlate, NoiseAtRoundOffAndTiedFrequenciesLeaveThePairingAndVerdictAlone) {
+  const Eigen::MatrixXd w = weight(18);
+  Eigen::VectorXd hz(7);
+  hz << 120, 300, 700, 700, 1100, 1600, 2400;  // an exactly repeated pair
+  const ModeSet a = random_set(hz, w, 7);
+  CorrelationOptions o;
+  o.band_max_hz = 2000;
+  const Correlation reference = correlate(a, a, w, o);
+  ASSERT_TRUE(reference.pass) << reference.summary;
+  for (unsigned seed : {11u, 12u, 13u}) {
+    std::srand(seed);
+    ModeSet b = a;
+    // 1e-12 relative noise on every shape entry, every sign flipped at random, and the tied
+    // pair rotated inside its subspace by a random angle
+    b.shapes += 1e-12 * b.shapes.cwiseAbs().maxCoeff() * Eigen::MatrixXd::Random(b.shapes.rows(), b.shapes.cols());
+    for (int j = 0; j < b.shapes.cols(); ++j)
+      if (std::rand() % 2) b.shapes.col(j) *= -1.0;
+    const double t = 2.0 * M_PI * (std::rand() / double(RAND_MAX));
+    const Eigen::VectorXd u = b.shapes.col(3), v = b.shapes.col(4);
+    b.shapes.col(3) = std::cos(t) * u + std::sin(t) * v;
+    b.shapes.col(4) = -std::sin(t) * u + std::cos(t) * v;
+    // frequencies one unit in the last place apart
+    for (int j = 1; j < b.frequencies_hz.size(); ++j)
+      b.frequencies_hz(j) = std::nextafter(b.frequencies_hz(j), (j % 2) ? 1e300 : 0.0);
+    const Correlation c = correlate(a, b, w, o);
+    EXPECT_EQ(c.pass, reference.pass) << seed << ": " << c.summary;
+    EXPECT_EQ(c.summary, reference.summary) << seed;
+    ASSERT_EQ(c.pairs.size(), reference.pairs.size());
+    for (std::size_t k = 0; k < c.pairs.size(); ++k) {
+      EXPECT_EQ(c.pairs[k].pass, reference.pairs[k].pass) << seed << " pair " << k;
+      const bool in_pair = c.pairs[k].cluster >= 0;
+      if (!in_pair) EXPECT_EQ(c.pairs[k].fe, reference.pairs[k].fe) << seed << " pair " << k;
+      if (!in_pair) EXPECT_NEAR(c.pairs[k].weighted_mac, 1.0, 1e-10);
+      if (in_pair) EXPECT_NEAR(c.pairs[k].subspace_mac, 1.0, 1e-10);
+      EXPECT_LT(std::abs(c.pairs[k].delta), 1e-14);
+    }
+    EXPECT_NEAR(c.comac.minCoeff(), 1.0, 1e-10);
+  }
+}
+
+TEST(Correlate, DegenerateSetsAreRefusedWithAReasonNotANanVerdict) {
+  const Eigen::MatrixXd w = weight(12);
+  Eigen::VectorXd hz(3);
+  hz << 200, 500, 900;
+  const ModeSet a = random_set(hz, w, 3);
+  ModeSet zero = a;
+  zero.shapes.col(2).setZero();
+  try {
+    correlate(a, zero, w);
+    ADD_FAILURE() << "a zero shape was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("mode 3 of the FE set has a zero shape"), std::string::npos) << e.what();
+  }
+  ModeSet rigid_only = a;
+  rigid_only.frequencies_hz.conservativeResize(1);
+  rigid_only.shapes.conservativeResize(Eigen::NoChange, 1);
+  try {
+    correlate(rigid_only, a, w);
+    ADD_FAILURE() << "a set without flexible modes was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("the lumped set has no flexible modes"), std::string::npos) << e.what();
+  }
+  ModeSet nan = a;
+  nan.shapes(0, 1) = NAN;
+  EXPECT_THROW(correlate(a, nan, w), std::invalid_argument);
+  Eigen::MatrixXd massless = w;
+  massless.setZero();
+  EXPECT_THROW(correlate(a, a, massless), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace gearvib::compare
