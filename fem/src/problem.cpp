@@ -1,5 +1,6 @@
 // The FE problem of a scene: groups, materials, reference nodes and the lumped springs.
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <cstdio>
 
@@ -103,6 +104,52 @@ double free_body_estimate_hz(const MeshData& mesh, const lumped::Material& m) {
   return 5.0 * c * extent.minCoeff() / (extent.maxCoeff() * extent.maxCoeff()) / (2.0 * M_PI);
 }
 
+/// Each body of the mesh where the scene puts it: its outermost node at the scene's outer radius
+/// about the scene's axis (1 %), its axial extent on the scene's (5 % of the length), its
+/// centroid on the axis (1 % of the radius). A mesh of another scene, or one written in other
+/// units, would otherwise tie the wrong nodes without a word.
+void check_mesh_matches_layout(const MeshData& mesh, const std::vector<const Cylinder*>& expected, const std::string& scene_source) {
+  for (const Cylinder* c : expected) {
+    const int g = mesh.group_index(c->group);
+    std::vector<char> used(mesh.nodes.size(), 0);
+    double volume = 0.0, r_max = 0.0, x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (int k = 0; k < mesh.n_cells(); ++k) {
+      if (mesh.cell_group[static_cast<std::size_t>(k)] != g) continue;
+      const double v = std::abs(signed_volume(mesh, k));
+      Eigen::Vector3d mid = Eigen::Vector3d::Zero();
+      for (int node : mesh.cells[static_cast<std::size_t>(k)]) {
+        mid += 0.25 * mesh.nodes[static_cast<std::size_t>(node)];
+        if (used[static_cast<std::size_t>(node)]++) continue;
+        const Eigen::Vector3d& x = mesh.nodes[static_cast<std::size_t>(node)];
+        r_max = std::max(r_max, std::hypot(x.y() - c->start.y(), x.z() - c->start.z()));
+        x_lo = std::min(x_lo, x.x());
+        x_hi = std::max(x_hi, x.x());
+      }
+      volume += v;
+      centroid += v * mid;
+    }
+    if (!(volume > 0.0)) continue;  // check_mesh() refuses degenerate cells
+    centroid /= volume;
+    const std::string where = mesh.source + ": physical volume '" + c->group + "' ";
+    const std::string units = r_max > 300.0 * c->outer_radius ? " (the mesh looks like millimetres: gearvib reads metres)" : "";
+    const std::string hint = units.empty() ? ": a mesh of another scene? Mesh it again from " + scene_source : units;
+    if (std::abs(r_max - c->outer_radius) > 0.01 * c->outer_radius)
+      throw io::InputError(where + "reaches " + io::format("%.5g m", r_max) + " from its axis, where the scene " + scene_source +
+                           " has its outer radius at " + io::format("%.5g m", c->outer_radius) +
+                           " (pitch_radius, or outer_radius where the scene gives one)" + hint);
+    const double tolerance = 0.05 * c->length;
+    if (std::abs(x_lo - c->start.x()) > tolerance || std::abs(x_hi - (c->start.x() + c->length)) > tolerance)
+      throw io::InputError(where + "spans x = " + io::format("%.5g", x_lo) + " .. " + io::format("%.5g m", x_hi) +
+                           ", where the scene " + scene_source + " has it at " + io::format("%.5g", c->start.x()) + " .. " +
+                           io::format("%.5g m", c->start.x() + c->length) + hint);
+    const double off_axis = std::hypot(centroid.y() - c->start.y(), centroid.z() - c->start.z());
+    if (off_axis > 0.01 * c->outer_radius)
+      throw io::InputError(where + "has its centroid " + io::format("%.4g m", off_axis) + " off the axis the scene " + scene_source +
+                           " gives it (y = " + io::format("%.5g", c->start.y()) + ", z = " + io::format("%.5g m", c->start.z()) + ")" + hint);
+  }
+}
+
 }  // namespace
 
 Problem make_problem(const lumped::Scene& calibrated, MeshData mesh, const std::string& scene_source) {
@@ -144,6 +191,7 @@ Problem make_problem(const lumped::Scene& calibrated, MeshData mesh, const std::
     if (g < 0) fail("no physical volume '" + c->group + "': the scene " + scene_source + " needs " + names);
     if (mesh.n_cells_in(g) == 0) fail("physical volume '" + c->group + "' has no elements");
   }
+  check_mesh_matches_layout(mesh, expected, scene_source);
 
   const lumped::GearTrain train = lumped::make_gear_train(scene);
   const lumped::System springs = lumped::assemble_springs(train);

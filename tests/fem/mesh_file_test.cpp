@@ -98,7 +98,9 @@ std::string problem_error(const std::string& mesh_text) {
 }
 
 TEST(MeshFile, ASceneNeedsEveryBodyItsMeshAndNothingElse) {
-  EXPECT_EQ(problem_error(two_tets()), "(accepted)");
+  // two unit tetrahedra named right, but nowhere near the scene's discs
+  EXPECT_EQ(problem_error(two_tets()).rfind("bad.msh: physical volume 'pinion_1' reaches 1 m from its axis, where the scene "
+                                            "pair.toml has its outer radius at 0.045 m", 0), 0u);
   EXPECT_EQ(problem_error(two_tets("3 1 \"pinion_1\"\n", "1 4 2 1 1 1 2 3 4\n")),
             "bad.msh: no physical volume 'gear_1': the scene pair.toml needs pinion_1, gear_1");
   EXPECT_EQ(problem_error(two_tets("3 1 \"pinion_1\"\n3 2 \"gear_1\"\n", "1 4 2 1 1 1 2 3 4\n")),
@@ -106,6 +108,42 @@ TEST(MeshFile, ASceneNeedsEveryBodyItsMeshAndNothingElse) {
   EXPECT_EQ(problem_error(two_tets("3 1 \"pinion_1\"\n3 2 \"hub_7\"\n")),
             "bad.msh: physical volume 'hub_7' is not a body of the scene pair.toml, which has: "
             "pinion_1, gear_1");
+}
+
+TEST(MeshFile, AMeshOfAnotherSceneOrInMillimetresIsRefusedByName) {
+  const lumped::Scene scene = io::parse_scene(kPair, "pair.toml");
+  fem::MeshOptions options;
+  options.element_size = 0.01;
+  options.curvature_elements = 12;
+  const fem::MeshData mesh = fem::generate_mesh(fem::make_layout(scene, "pair.toml"), options);
+  const auto error = [&](const lumped::Scene& s, const fem::MeshData& m) -> std::string {
+    try {
+      fem::make_problem(s, m, "pair.toml");
+    } catch (const io::InputError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  EXPECT_EQ(error(scene, mesh), "(accepted)");
+  // the pinion made 5 mm larger in the scene after the mesh was written: a stale mesh
+  std::string larger = kPair;
+  larger.replace(larger.find("pitch_radius = 0.045"), 20, "pitch_radius = 0.050");
+  const std::string stale = error(io::parse_scene(larger, "pair.toml"), mesh);
+  EXPECT_NE(stale.find("physical volume 'pinion_1' reaches 0.045 m from its axis, where the scene pair.toml has its outer "
+                       "radius at 0.05 m"), std::string::npos) << stale;
+  // the same mesh written in millimetres
+  fem::MeshData mm = mesh;
+  for (auto& x : mm.nodes) x *= 1000.0;
+  EXPECT_NE(error(scene, mm).find("the mesh looks like millimetres"), std::string::npos) << error(scene, mm);
+  // the gear moved off its axis by 2 mm
+  fem::MeshData moved = mesh;
+  const int gear = moved.group_index("gear_1");
+  std::vector<char> shifted(moved.nodes.size(), 0);
+  for (int c = 0; c < moved.n_cells(); ++c)
+    if (moved.cell_group[static_cast<std::size_t>(c)] == gear)
+      for (int n : moved.cells[static_cast<std::size_t>(c)])
+        if (!shifted[static_cast<std::size_t>(n)]++) moved.nodes[static_cast<std::size_t>(n)].z() += 0.002;
+  EXPECT_NE(error(scene, moved).find("physical volume 'gear_1' reaches"), std::string::npos) << error(scene, moved);
 }
 
 TEST(MeshFile, AGeneratedMeshRoundTripsThroughMsh41WithItsPhysicalVolumes) {
