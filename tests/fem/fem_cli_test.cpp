@@ -72,7 +72,7 @@ TEST(MeshStatistics, ARegularTetrahedronHasQualityOneAndAFlatOneNearZero) {
   fem::MeshData mesh;
   mesh.nodes = {{0, 0, 0}, {1, 0, 0}, {0.5, std::sqrt(3.0) / 2, 0}, {0.5, std::sqrt(3.0) / 6, std::sqrt(2.0 / 3.0)},
                 {0.5, std::sqrt(3.0) / 6, 1e-6}};
-  mesh.cells = {{0, 1, 2, 3}, {0, 1, 2, 4}};
+  mesh.cells = {{{0, 1, 2, 3}}, {{0, 1, 2, 4}}};
   mesh.cell_group = {0, 1};
   mesh.groups = {{1, "regular"}, {2, "flat"}};
   const fem::MeshStatistics st = fem::mesh_statistics(mesh);
