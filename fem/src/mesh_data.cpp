@@ -52,6 +52,28 @@ std::vector<int> piece_of_cell(const MeshData& mesh) {
   return piece;
 }
 
+int n_connected_pieces(const MeshData& mesh, int g) {
+  std::vector<int> parent(mesh.nodes.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::vector<char> used(mesh.nodes.size(), 0);
+  for (std::size_t c = 0; c < mesh.cells.size(); ++c) {
+    if (mesh.cell_group[c] != g) continue;
+    const auto& cell = mesh.cells[c];
+    for (int k = 0; k < 4; ++k) {
+      used[cell[k]] = 1;
+      if (k > 0) parent[find(cell[k])] = find(cell[0]);
+    }
+  }
+  int pieces = 0;
+  for (std::size_t n = 0; n < mesh.nodes.size(); ++n)
+    if (used[n] && find(static_cast<int>(n)) == static_cast<int>(n)) ++pieces;
+  return pieces;
+}
+
 int n_connected_pieces(const MeshData& mesh) {
   std::vector<int> parent(mesh.nodes.size());
   std::iota(parent.begin(), parent.end(), 0);

@@ -191,6 +191,10 @@ Problem make_problem(const lumped::Scene& calibrated, MeshData mesh, const std::
     if (g < 0) fail("no physical volume '" + c->group + "': the scene " + scene_source + " needs " + names);
     if (mesh.n_cells_in(g) == 0) fail("physical volume '" + c->group + "' has no elements");
   }
+  for (const Cylinder* c : expected)
+    if (const int pieces = n_connected_pieces(mesh, mesh.group_index(c->group)); pieces > 1)
+      fail("physical volume '" + c->group + "' is " + std::to_string(pieces) +
+           " pieces that share no node: one body of the scene must be one solid (a duplicated or non-conforming part?)");
   check_mesh_matches_layout(mesh, expected, scene_source);
 
   const lumped::GearTrain train = lumped::make_gear_train(scene);

@@ -1,5 +1,6 @@
 // Mesh files: our reader's checks (header, groups, element types, orientation), a round trip
 // through Gmsh, and the groups a scene needs. Every message names the file.
+#include <array>
 #include <filesystem>
 #include <fstream>
 
@@ -135,6 +136,25 @@ TEST(MeshFile, AMeshOfAnotherSceneOrInMillimetresIsRefusedByName) {
   fem::MeshData mm = mesh;
   for (auto& x : mm.nodes) x *= 1000.0;
   EXPECT_NE(error(scene, mm).find("the mesh looks like millimetres"), std::string::npos) << error(scene, mm);
+  // the pinion's cells twice, on copies of their nodes: two coincident pieces that share nothing
+  fem::MeshData twice = mesh;
+  const int pinion = twice.group_index("pinion_1");
+  std::vector<int> copy(twice.nodes.size(), -1);
+  for (int c = 0; c < mesh.n_cells(); ++c) {
+    if (mesh.cell_group[static_cast<std::size_t>(c)] != pinion) continue;
+    std::array<int, 4> cell = mesh.cells[static_cast<std::size_t>(c)];
+    for (int& n : cell) {
+      if (copy[static_cast<std::size_t>(n)] < 0) {
+        copy[static_cast<std::size_t>(n)] = static_cast<int>(twice.nodes.size());
+        twice.nodes.push_back(mesh.nodes[static_cast<std::size_t>(n)]);
+      }
+      n = copy[static_cast<std::size_t>(n)];
+    }
+    twice.cells.push_back(cell);
+    twice.cell_group.push_back(pinion);
+  }
+  EXPECT_NE(error(scene, twice).find("physical volume 'pinion_1' is 2 pieces that share no node"), std::string::npos)
+      << error(scene, twice);
   // the gear moved off its axis by 2 mm
   fem::MeshData moved = mesh;
   const int gear = moved.group_index("gear_1");

@@ -41,6 +41,8 @@ std::vector<int> piece_of_cell(const MeshData& mesh);
 
 /// The number of connected pieces of the mesh (cells that share a node are connected).
 int n_connected_pieces(const MeshData& mesh);
+/// The same for the cells of group `g` alone.
+int n_connected_pieces(const MeshData& mesh, int g);
 
 /// What Gmsh users read of a mesh, per group and for all of it: cells, the shortest and longest
 /// edge, and the worst cell by the mean-ratio quality η = 12 (3|V|)^(2/3) / Σ l_e² over its six
