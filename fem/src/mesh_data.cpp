@@ -52,7 +52,7 @@ std::vector<int> piece_of_cell(const MeshData& mesh) {
   return piece;
 }
 
-int n_connected_pieces(const MeshData& mesh, int g) {
+int n_connected_pieces(const MeshData& mesh, int g) {  // g < 0: every cell
   std::vector<int> parent(mesh.nodes.size());
   std::iota(parent.begin(), parent.end(), 0);
   const auto find = [&](int x) {
@@ -61,7 +61,7 @@ int n_connected_pieces(const MeshData& mesh, int g) {
   };
   std::vector<char> used(mesh.nodes.size(), 0);
   for (std::size_t c = 0; c < mesh.cells.size(); ++c) {
-    if (mesh.cell_group[c] != g) continue;
+    if (g >= 0 && mesh.cell_group[c] != g) continue;
     const auto& cell = mesh.cells[c];
     for (int k = 0; k < 4; ++k) {
       used[cell[k]] = 1;
@@ -74,24 +74,7 @@ int n_connected_pieces(const MeshData& mesh, int g) {
   return pieces;
 }
 
-int n_connected_pieces(const MeshData& mesh) {
-  std::vector<int> parent(mesh.nodes.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  const auto find = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  std::vector<char> used(mesh.nodes.size(), 0);
-  for (const auto& cell : mesh.cells)
-    for (int k = 0; k < 4; ++k) {
-      used[cell[k]] = 1;
-      if (k > 0) parent[find(cell[k])] = find(cell[0]);
-    }
-  int pieces = 0;
-  for (std::size_t n = 0; n < mesh.nodes.size(); ++n)
-    if (used[n] && find(static_cast<int>(n)) == static_cast<int>(n)) ++pieces;
-  return pieces;
-}
+int n_connected_pieces(const MeshData& mesh) { return n_connected_pieces(mesh, -1); }
 
 void check_mesh(const MeshData& mesh) {
   const auto fail = [&](const std::string& sentence) {
@@ -124,6 +107,12 @@ void check_mesh(const MeshData& mesh) {
          " degenerate tetrahedra (negative or zero volume), the first is cell " +
          std::to_string(first_bad + 1) + " of physical volume '" +
          mesh.groups[mesh.cell_group[first_bad]].name + "'");
+}
+
+double representative_size(const MeshData& mesh) {
+  double volume = 0.0;
+  for (int c = 0; c < mesh.n_cells(); ++c) volume += std::abs(signed_volume(mesh, c));
+  return std::cbrt(volume / std::max(1, mesh.n_cells()));
 }
 
 MeshStatistics mesh_statistics(const MeshData& mesh) {

@@ -45,8 +45,7 @@ ConvergenceRun solve_run(const Ladder& ladder, const ConvergenceOptions& o, int 
                          const std::string& run_name, Status& status, std::string& message) {
   const auto t0 = std::chrono::steady_clock::now();
   const fem::Problem problem = ladder.problem(order, h);
-  double volume = 0.0;
-  for (int c = 0; c < problem.mesh.n_cells(); ++c) volume += std::abs(fem::signed_volume(problem.mesh, c));
+  const double h_rep = fem::representative_size(problem.mesh);
   fem::SolveOptions so = o.fe;
   so.modes = o.modes + o.extra_modes;
   so.progress = [&](const std::string& line) {
@@ -58,7 +57,7 @@ ConvergenceRun solve_run(const Ladder& ladder, const ConvergenceOptions& o, int 
   r.h = h;
   r.name = "P" + std::to_string(order) + ", h = " + g(h) + " m";
   r.cells = problem.mesh.n_cells();
-  r.h_rep = std::cbrt(volume / std::max(r.cells, 1));
+  r.h_rep = h_rep;
   r.seconds = seconds_since(t0);
   for (const auto& c : sol.costs) r.peak_mb = std::max(r.peak_mb, c.peak_rss_mb);
   r.dofs = sol.n_dofs;
@@ -246,10 +245,7 @@ Convergence scene_convergence(const lumped::Scene& scene, const std::string& sce
       }
       fem::MeshOptions mo = base;
       mo.element_size = h;
-      const fem::MeshData mesh = fem::generate_mesh(layout, mo);
-      double volume = 0.0;
-      for (int c = 0; c < mesh.n_cells(); ++c) volume += std::abs(fem::signed_volume(mesh, c));
-      const double rep = std::cbrt(volume / std::max(1, mesh.n_cells()));
+      const double rep = fem::representative_size(fem::generate_mesh(layout, mo));
       seen += (seen.empty() ? "" : ", ") + io::format("%.3g", 1e3 * h) + " -> " + io::format("%.3g", 1e3 * rep);
       if (rep < last_rep / 1.15) {
         o.sizes.push_back(h);

@@ -41,8 +41,10 @@ std::vector<int> piece_of_cell(const MeshData& mesh);
 
 /// The number of connected pieces of the mesh (cells that share a node are connected).
 int n_connected_pieces(const MeshData& mesh);
-/// The same for the cells of group `g` alone.
+/// The same for the cells of group `g` alone (g < 0: all cells).
 int n_connected_pieces(const MeshData& mesh, int g);
+/// The mesh's representative element size (V / cells)^(1/3), V the cells' total volume, m.
+double representative_size(const MeshData& mesh);
 
 /// What Gmsh users read of a mesh, per group and for all of it: cells, the shortest and longest
 /// edge, and the worst cell by the mean-ratio quality η = 12 (3|V|)^(2/3) / Σ l_e² over its six
