@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <set>
@@ -77,9 +78,12 @@ int run_campbell(const CampbellOptions& o) {
     }
     for (std::size_t j = 0; j < c.mesh_hz_per_rpm.size(); ++j)
       for (std::size_t h = 0; h < c.harmonics.size(); ++h) {
+        // each line ends at the top speed or where it leaves the diagram's top, whichever is first
         const int k = c.harmonics[h];
-        io::Series s{"mesh " + std::to_string(j + 1) + ", " + std::to_string(k) + " x f_m", speeds,
-                     speeds * (k * c.mesh_hz_per_rpm[j])};
+        const double rate = k * c.mesh_hz_per_rpm[j], end = std::min(c.to_rpm, c.max_hz / rate);
+        if (end <= c.from_rpm) continue;  // wholly above the diagram
+        const Eigen::Vector2d line(c.from_rpm, end);
+        io::Series s{"mesh " + std::to_string(j + 1) + ", " + std::to_string(k) + " x f_m", line, line * rate};
         s.colour = static_cast<int>(j);
         s.dashed = h > 0;
         series.push_back(s);
@@ -103,10 +107,6 @@ int run_campbell(const CampbellOptions& o) {
     weak.y = Eigen::Map<const Eigen::VectorXd>(wy.data(), static_cast<Eigen::Index>(wy.size()));
     if (!wx.empty()) series.push_back(weak);
     if (!sx.empty()) series.push_back(strong);
-    // the diagram stops at the highest harmonic at the top speed: clip the tallest lines there
-    for (auto& s : series)
-      for (Eigen::Index p = 0; p < s.y.size(); ++p)
-        if (s.y(p) > c.max_hz && s.x.size() == 2 && s.y(0) < s.y(1)) s.x(p) = c.max_hz / (s.y(1) / s.x(1)), s.y(p) = c.max_hz;
     io::write_output(o.svg,
                      io::line_plot_svg((scene.title.empty() ? o.scene : scene.title) + ": Campbell diagram",
                                        "input speed (rpm)", "frequency (Hz)", series, false),
