@@ -72,8 +72,6 @@ std::vector<std::string> option_names(const CLI::App& command) {
   return names;
 }
 
-std::string hint(const std::string& best) { return best.empty() ? "" : " (did you mean '" + best + "'?)"; }
-
 /// The parse error as the scene reader would put it: an unknown command or option by name,
 /// with the nearest known one.
 std::string explain(CLI::App& app, int argc, char** argv, const CLI::ParseError& e) {
@@ -86,7 +84,7 @@ std::string explain(CLI::App& app, int argc, char** argv, const CLI::ParseError&
     if (sub->get_name() == first) command = sub;
   }
   if (first.empty() || first[0] != '-') {
-    if (!command) return "unknown command '" + io::printable(first) + "'" + hint(io::closest_name(first, commands)) +
+    if (!command) return "unknown command '" + io::printable(first) + "'" + io::did_you_mean(first, commands) +
                          "; the commands are " + [&] {
                            std::string list;
                            for (const auto& c : commands) list += (list.empty() ? "" : ", ") + c;
@@ -102,7 +100,7 @@ std::string explain(CLI::App& app, int argc, char** argv, const CLI::ParseError&
     word = word.substr(0, word.find('='));
     if (std::find(known.begin(), known.end(), word) != known.end()) continue;
     return "unknown option '" + io::printable(word) + "'" + (command ? " of '" + command->get_name() + "'" : std::string()) +
-           hint(io::closest_name(word, known));
+           io::did_you_mean(word, known);
   }
   return e.what();
 }

@@ -53,9 +53,7 @@ int run_modes(const ModesOptions& o) {
   if (!o.plot.empty()) {
     const Eigen::MatrixXd full = lumped::expand(system, modes.shapes);
     std::vector<std::pair<int, std::string>> legend;
-    for (std::size_t b = 0; b < train.bodies.size(); ++b) legend.emplace_back(static_cast<int>(b), train.bodies[b].name);
-    for (std::size_t i = 0; i < train.shafts.size(); ++i)
-      legend.emplace_back(static_cast<int>(train.bodies.size() + i), "countershaft" + std::to_string(i + 1));
+    for (const std::string& name : io::outline_part_names(train)) legend.emplace_back(static_cast<int>(legend.size()), name);
     for (int m = modes.n_rigid; m < modes.frequencies_hz.size(); ++m) {
       const lumped::ModeClass& c = classes[static_cast<std::size_t>(m)];
       io::ShapeRow row{"lumped model, rigid bodies", io::lumped_wires(train, system, full.col(m)), legend};

@@ -146,8 +146,8 @@ MeshStatistics mesh_statistics(const MeshData& mesh) {
       if (quality < p->worst_quality || p->worst_cell < 0) p->worst_quality = quality, p->worst_cell = c;
     }
   }
-  for (MeshPartStatistics* p : {&st.all})
-    if (p->cells == 0) p->min_edge = 0.0;
+  // a part without cells reports 0, not infinity
+  if (st.all.cells == 0) st.all.min_edge = 0.0;
   for (auto& p : st.groups)
     if (p.cells == 0) p.min_edge = 0.0;
   return st;

@@ -237,9 +237,8 @@ class SceneReader {
     for (const auto& [key, node] : table) {
       const std::string_view name = key.str();
       if (std::find(keys.begin(), keys.end(), name) != keys.end()) continue;
-      const std::string best = closest_name(name, std::vector<std::string>(keys.begin(), keys.end()));
-      std::string sentence = join(path, printable(name)) + ": unknown key";
-      if (!best.empty()) sentence += " (did you mean '" + best + "'?)";
+      std::string sentence = join(path, printable(name)) + ": unknown key" +
+                             did_you_mean(name, std::vector<std::string>(keys.begin(), keys.end()));
       sentence += "; ";
       sentence += path.empty() ? "the top level" : path;
       sentence += " takes:";

@@ -87,6 +87,13 @@ std::vector<std::vector<Eigen::Vector3d>> train_outline(const lumped::GearTrain&
   return curves;
 }
 
+std::vector<std::string> outline_part_names(const lumped::GearTrain& train) {
+  std::vector<std::string> names;
+  for (const auto& b : train.bodies) names.push_back(b.name);
+  for (std::size_t i = 0; i < train.shafts.size(); ++i) names.push_back("countershaft" + std::to_string(i + 1));
+  return names;
+}
+
 std::vector<Wire> lumped_wires(const lumped::GearTrain& train, const lumped::System& system, const Eigen::VectorXd& full) {
   const auto rigid = [&](std::size_t b, const Eigen::Vector3d& p) -> Eigen::Vector3d {
     const int o = system.body_offset[b];

@@ -122,9 +122,7 @@ void write_shape_pictures(const Comparison& run, const std::vector<ShapePicture>
   const compare::ModeSet common = lumped_mode_set(run.system, run.lumped, run.fe.coordinates);
   const io::FemOutline outline = io::fem_outline(run.fe, train);
   // legends: body names, with the FE body's rigidity (its fitted rigid motion's share of its kinetic energy)
-  std::vector<std::string> part_name;
-  for (const auto& b : train.bodies) part_name.push_back(b.name);
-  for (std::size_t i = 0; i < train.shafts.size(); ++i) part_name.push_back("countershaft" + std::to_string(i + 1));
+  const std::vector<std::string> part_name = io::outline_part_names(train);
   std::vector<int> rigidity_row(train.bodies.size(), -1);
   for (std::size_t r = 0; r < run.fe.reference_group.size(); ++r)
     for (std::size_t b = 0; b < train.bodies.size(); ++b)

@@ -21,5 +21,7 @@ std::size_t edit_distance(std::string_view a, std::string_view b);
 /// The candidate nearest to `name` for a "did you mean" hint: within 2 edits and a third of
 /// its length (at least 1); "" when none is that close.
 std::string closest_name(std::string_view name, const std::vector<std::string>& candidates);
+/// " (did you mean 'x'?)" with x = closest_name(name, candidates), or "" when none is close.
+std::string did_you_mean(std::string_view name, const std::vector<std::string>& candidates);
 
 }  // namespace gearvib::io

@@ -33,6 +33,8 @@ std::vector<std::vector<Eigen::Vector3d>> cylinder_outline(const Eigen::Vector3d
 /// The outline of every body of `train` (GearTrain::bodies order, then the counter-shafts), as
 /// cylinder_outline() gives them; `owner` gets each curve's body (shaft i: bodies.size() + i).
 std::vector<std::vector<Eigen::Vector3d>> train_outline(const lumped::GearTrain& train, std::vector<int>& owner);
+/// The name of each owner index of train_outline(): the bodies' names, then `countershaft1`, ….
+std::vector<std::string> outline_part_names(const lumped::GearTrain& train);
 
 /// The lumped model's picture of one mode: every body's outline moving rigidly with its 6
 /// coordinates in `full` (one full-coordinate shape of `system`, System::body_offset), each
