@@ -50,6 +50,11 @@ if(GEARVIB_HAVE_FEM)
     LIBS gearvib::fem)
   target_compile_definitions(fem_tests PRIVATE GEARVIB_EXECUTABLE="$<TARGET_FILE:gearvib>")
   add_dependencies(fem_tests gearvib gearvib-fem)
+  # The FE stability suite (issue 14): its reference solves are dense long double.
+  gearvib_add_test(fem_stability_tests OWN_MAIN
+    SOURCES fem/fem_test_main.cpp fem/fem_test_support.cpp fem/stability_test.cpp
+    LIBS gearvib::fem)
+  target_include_directories(fem_stability_tests SYSTEM PRIVATE ${GEARVIB_DEAL_II_INCLUDE_DIRS})
   gearvib_add_test(studies_tests OWN_MAIN
     SOURCES fem/fem_test_main.cpp fem/fem_test_support.cpp studies/studies_test.cpp studies/calibration_test.cpp
     LIBS gearvib::studies)

@@ -109,6 +109,17 @@ void check_mesh(const MeshData& mesh) {
          mesh.groups[mesh.cell_group[first_bad]].name + "'");
 }
 
+int shared_nodes(const MeshData& mesh, int a, int b) {
+  std::vector<char> in(mesh.nodes.size(), 0);  // bit 1: a node of group a, bit 2: of group b
+  for (int c = 0; c < mesh.n_cells(); ++c) {
+    const int g = mesh.cell_group[static_cast<std::size_t>(c)];
+    const char bit = g == a ? 1 : g == b ? 2 : 0;
+    if (bit)
+      for (int n : mesh.cells[static_cast<std::size_t>(c)]) in[static_cast<std::size_t>(n)] |= bit;
+  }
+  return static_cast<int>(std::count(in.begin(), in.end(), 3));
+}
+
 double representative_size(const MeshData& mesh) {
   double volume = 0.0;
   for (int c = 0; c < mesh.n_cells(); ++c) volume += std::abs(signed_volume(mesh, c));

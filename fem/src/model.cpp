@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <numeric>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -109,6 +110,10 @@ class CholmodShiftInvert {
 /// Up to this many solved coordinates, a dense solve gives every mode (its O(n³) cost: 0.61 s at
 /// 884 coordinates on the benchmark machine, where Lanczos took 0.05 s).
 constexpr int kDenseLimit = 300;
+/// A request for half the modes or more is solved densely up to this many coordinates: Lanczos
+/// with a Krylov space the size of the problem loses orthogonality (measured: 3 digits left on
+/// 392 coordinates with every mode asked), where the dense solve keeps them all.
+constexpr int kDenseAllModesLimit = 4000;
 /// Spectra's convergence test: residual of each Ritz pair below this times its Ritz value.
 constexpr double kLanczosTolerance = 1e-10;
 /// Relative gap below which the next mode continues a cluster that the mode count would split.
@@ -125,6 +130,16 @@ double one_norm(const SpMat& a) {
 }
 
 using dealii::Point;
+
+}  // namespace
+
+std::string digits_warning(const Solution& s, int mode, double floor) {
+  return "frequency digits: mode " + std::to_string(mode + 1) + " (" + io::format("%.6g", s.frequencies_hz(mode)) +
+         " Hz) keeps only " + io::format("%.1f", s.digits(mode)) + " significant digits (|d lambda| <= " +
+         io::format("%.2e", s.eigenvalue_bounds(mode)) + " rad^2/s^2), fewer than " + io::format("%.1f", floor);
+}
+
+namespace {
 
 /// Rigid motion at offset d from a centre: u = a + θ × d = G(d) [a; θ] with G = [I, −[d]×].
 Eigen::Matrix<double, 3, 6> rigid_motion(const Eigen::Vector3d& d) {
@@ -156,7 +171,10 @@ class ModalSolver {
     assemble();
     stages_.done("assembly", io::with_commas(K_.nonZeros()) + " non-zeros in K");
     choose_shift();
-    if (!(n_ <= kDenseLimit ? solve_dense() : solve_lanczos())) return s_;
+    if (options_.keep_matrices) s_.stiffness = K_, s_.mass = M_;
+    const int wanted = std::max(problem_.expected_rigid, 0) + options_.modes;
+    const bool dense = n_ <= kDenseLimit || (2 * wanted >= n_ && n_ <= kDenseAllModesLimit);
+    if (!(dense ? solve_dense() : solve_lanczos())) return s_;
     select_modes();
     check_accuracy();
     reconstruct_fields();
@@ -174,6 +192,7 @@ class ModalSolver {
   void number_solved_coordinates();
   void assemble();
   void reduce(const dealii::SparseMatrix<double>& k_global, const dealii::SparseMatrix<double>& m_global, std::size_t nnz);
+  double default_shift() const;
   void choose_shift();
   bool solve_dense();
   template <typename Factor>
@@ -181,6 +200,8 @@ class ModalSolver {
   void fit_operator(Eigen::SparseMatrix<double, Eigen::RowMajor>& g, std::vector<Eigen::Matrix<double, 6, 6>>& gram) const;
   template <typename Factor>
   void calibrate(const Factor& factor);
+  template <typename Factor>
+  void bound_errors(const Factor& factor);
   void make_rigid_deflation(Eigen::MatrixXd& rigid) const;
   bool solve_lanczos();
   void select_modes();
@@ -206,6 +227,7 @@ class ModalSolver {
   SpMat K_, M_;
   Eigen::VectorXd lambda_;
   Eigen::MatrixXd phi_;
+  Eigen::VectorXd bound_;                   ///< bound on |λ − λ_exact| of each computed mode
   int nev_ = 0, count_ = 0;
   std::vector<std::string> warnings_;
   Eigen::MatrixXd extra_values_;            ///< extra coordinates × modes
@@ -218,8 +240,17 @@ void ModalSolver::describe_problem() {
   s_.expected_rigid = problem_.expected_rigid;
   s_.residual_tolerance = options_.residual_tolerance;
   s_.orthogonality_tolerance = options_.orthogonality_tolerance;
+  s_.min_digits_required = options_.min_digits;
   for (const ReferenceNode& r : problem_.mesh_nodes) s_.mesh_node_offset.push_back(r.offset);
   for (const Group& g : mesh_.groups) s_.group_names.push_back(g.name);
+  // Nearly incompressible solids lock on low-order tetrahedra: the volumetric strain cannot
+  // vanish cell by cell, so the solid is too stiff and its frequencies too high.
+  const double locking = problem_.order == 1 ? 0.45 : 0.495;
+  for (std::size_t g = 0; g < mesh_.groups.size(); ++g)
+    if (problem_.materials[g].poisson_ratio >= locking)
+      warnings_.push_back("body '" + mesh_.groups[g].name + "': poisson_ratio = " + io::format_number(problem_.materials[g].poisson_ratio) +
+                          " on P" + std::to_string(problem_.order) + " tetrahedra: volumetric locking makes the solid too stiff" +
+                          (problem_.order == 1 ? " (use [fem] order = 2)" : " (P2 locks too as nu approaches 0.5)"));
   for (std::size_t g = 0; g < mesh_.groups.size(); ++g)
     s_.body_mass.push_back(mass_properties(mesh_, static_cast<int>(g), problem_.materials[g].density, Eigen::Vector3d::Zero()).mass);
 }
@@ -498,13 +529,24 @@ void ModalSolver::reduce(const dealii::SparseMatrix<double>& k_global, const dea
   M_.resize(n_, n_);
   K_.setFromTriplets(kt.begin(), kt.end());
   M_.setFromTriplets(mt.begin(), mt.end());
+  // The condensation through the constraints leaves K and M symmetric only to rounding; CHOLMOD
+  // reads one triangle and the products both, so they would solve pencils that differ by
+  // u |K| (seen as eigenvalue errors 10-1000 times the residual bounds on stiff contrasts).
+  const auto symmetrize = [](SpMat& a) {
+    const SpMat t = a.transpose();
+    a = 0.5 * (a + t);
+  };
+  symmetrize(K_);
+  symmetrize(M_);
 }
 
-void ModalSolver::choose_shift() {
+/// −(0.2 · 2π f_estimate)²: well below the first flexible mode, far enough from the rigid ones.
+double ModalSolver::default_shift() const {
   const double f_estimate = problem_.frequency_estimate_hz > 0.0 ? problem_.frequency_estimate_hz : 100.0;
-  const double omega_estimate = 2.0 * M_PI * f_estimate;
-  s_.shift = options_.shift < 0.0 ? options_.shift : -std::pow(0.2 * omega_estimate, 2);
+  return -std::pow(0.2 * 2.0 * M_PI * f_estimate, 2);
 }
+
+void ModalSolver::choose_shift() { s_.shift = options_.shift < 0.0 ? options_.shift : default_shift(); }
 
 /// Few coordinates (a mesh coarse or tied nearly whole): all modes by a dense solve.
 bool ModalSolver::solve_dense() {
@@ -521,11 +563,12 @@ bool ModalSolver::solve_dense() {
   s_.n_requested = s_.n_converged = n_;
   s_.n_asked = options_.modes;
   stages_.done("dense eigen-solve", std::to_string(n_) + " modes");
+  const Eigen::LDLT<Eigen::MatrixXd> factor(k_dense - s_.shift * m_dense);
   if (options_.condense) {
-    const Eigen::LDLT<Eigen::MatrixXd> factor(k_dense - s_.shift * m_dense);
     condense(factor);
     calibrate(factor);
   }
+  bound_errors(factor);
   return true;
 }
 
@@ -855,8 +898,9 @@ bool ModalSolver::solve_lanczos() {
   }
   if (factor.info() != Eigen::Success) {
     s_.message = "K - sigma M (sigma = " + io::format_number(s_.shift) +
-                 " rad^2/s^2) could not be factored: it is not positive definite (a negative "
-                 "stiffness or a mode below the shift)";
+                 " rad^2/s^2) could not be factored: it is not positive definite (a negative stiffness, or a shift so "
+                 "close to the rigid-body eigenvalue 0 that K - sigma M is singular to working precision; the default "
+                 "shift here is " + io::format("%.4g", default_shift()) + " rad^2/s^2)";
     stages_.done("factorization", "failed");
     return false;
   }
@@ -911,12 +955,100 @@ bool ModalSolver::solve_lanczos() {
   }
   stages_.done("lanczos", std::to_string(nev_) + " modes, " + std::to_string(op.count()) + " solves, " +
                               std::to_string(eigs.num_iterations()) + " restarts");
+  bound_errors(factor);
   return true;
+}
+
+/// A bound on each computed eigenvalue's distance to an eigenvalue of the exact pencil (K, M)
+/// of the solved coordinates, from its residual in the norm of A⁻¹ = (K − σM)⁻¹ (one block solve
+/// on the factor the solve already has). T = A⁻¹M is self-adjoint in the A inner product with
+/// eigenvalues μ = 1/(λ − σ); for x with Rayleigh quotient ρ, ν = ρ − σ and r = Kx − ρMx,
+/// ‖Tx − x/ν‖_A / ‖x‖_A = ε = ‖r‖_{A⁻¹} / (ν ‖x‖_A), so some μ_i lies within ε of 1/ν (linear
+/// bound) and, when the other eigenvalues are at least δ away, within ε²/δ (Kato–Temple; δ from
+/// the computed neighbours less their own linear bounds: it assumes no eigenvalue between them was
+/// missed, which the dense reference of the stability suite checks). Mapped back to λ through
+/// ν = 1/μ; the value reported is ρ, rounded to double. ρ and r are computed in long double: in double, the low modes of a
+/// stiff solid cancel in Kx and the rounding of ρ, not the solve, would set the floor. What is
+/// left of that rounding is added, u_ld √(row non-zeros) (|x|ᵀ|K||x| + |ρ| |x|ᵀ|M||x|) / xᵀMx
+/// (the probabilistic bound of Higham & Mary 2019).
+template <typename Factor>
+void ModalSolver::bound_errors(const Factor& factor) {
+  using Long = long double;
+  const int n_modes = static_cast<int>(lambda_.size());
+  Eigen::VectorXd rho(n_modes), x_m_x(n_modes), rounding(n_modes);
+  Eigen::MatrixXd r(n_, n_modes);
+  Eigen::Index row_nnz = 1;
+  for (int k = 0; k < K_.outerSize(); ++k) row_nnz = std::max<Eigen::Index>(row_nnz, K_.col(k).nonZeros());
+  const double u = static_cast<double>(std::numeric_limits<Long>::epsilon()) / 2.0;
+  std::vector<Long> kx(static_cast<std::size_t>(n_)), mx(static_cast<std::size_t>(n_));
+  for (int j = 0; j < n_modes; ++j) {
+    const auto x = phi_.col(j);
+    double abs_k = 0.0, abs_m = 0.0;
+    const auto product = [&](const SpMat& a, std::vector<Long>& y, double& abs) {
+      std::fill(y.begin(), y.end(), Long(0));
+      for (int k = 0; k < a.outerSize(); ++k)
+        for (SpMat::InnerIterator it(a, k); it; ++it) {
+          y[static_cast<std::size_t>(it.row())] += static_cast<Long>(it.value()) * static_cast<Long>(x(k));
+          abs += std::abs(it.value() * x(k) * x(it.row()));
+        }
+    };
+    product(K_, kx, abs_k);
+    product(M_, mx, abs_m);
+    Long xkx = 0, xmx = 0;
+    for (int i = 0; i < n_; ++i) {
+      xkx += static_cast<Long>(x(i)) * kx[static_cast<std::size_t>(i)];
+      xmx += static_cast<Long>(x(i)) * mx[static_cast<std::size_t>(i)];
+    }
+    const Long q = xkx / xmx;
+    for (int i = 0; i < n_; ++i) r(i, j) = static_cast<double>(kx[static_cast<std::size_t>(i)] - q * mx[static_cast<std::size_t>(i)]);
+    rho(j) = static_cast<double>(q);
+    x_m_x(j) = static_cast<double>(xmx);
+    rounding(j) = u * std::sqrt(static_cast<double>(row_nnz)) * (abs_k + std::abs(rho(j)) * abs_m) / x_m_x(j);
+  }
+  const Eigen::MatrixXd z = factor.solve(r);
+  Eigen::VectorXd mu(n_modes), eps(n_modes);
+  for (int j = 0; j < n_modes; ++j) {
+    const double nu = rho(j) - s_.shift;  // > 0: A is positive definite
+    mu(j) = 1.0 / nu;
+    eps(j) = std::sqrt(std::max(r.col(j).dot(z.col(j)), 0.0)) / (nu * std::sqrt(std::max(nu * x_m_x(j), 1e-300)));
+  }
+  bound_.resize(n_modes);
+  const auto to_lambda = [&](int j, double d_mu) {  // |Δν| for |Δμ| ≤ d_mu
+    return d_mu < mu(j) ? d_mu / (mu(j) * (mu(j) - d_mu)) : std::numeric_limits<double>::infinity();
+  };
+  for (int j = 0; j < n_modes; ++j) {
+    double gap = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < n_modes; ++k)
+      if (k != j) gap = std::min(gap, std::abs(mu(k) - mu(j)) - eps(k));
+    // the top computed mode has uncomputed eigenvalues just above it: no gap known there
+    if (j == n_modes - 1 && n_modes < n_) gap = 0.0;
+    double d_mu = eps(j);
+    if (gap > eps(j)) d_mu = std::min(d_mu, eps(j) * eps(j) / gap);
+    // and the rounding of ρ to the double it is reported in
+    bound_(j) = to_lambda(j, d_mu) + rounding(j) + std::numeric_limits<double>::epsilon() * std::abs(rho(j));
+  }
+  // Report the Rayleigh quotients: their error is quadratic in the vector's, where the Ritz
+  // values' follows the Lanczos tolerance (1e-12…1e-11 relative on the examples).
+  std::vector<int> order(static_cast<std::size_t>(n_modes));
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return rho(a) < rho(b); });
+  const Eigen::MatrixXd phi = phi_;
+  const Eigen::VectorXd bound = bound_;
+  for (int j = 0; j < n_modes; ++j) {
+    const int from = order[static_cast<std::size_t>(j)];
+    lambda_(j) = lambda_(from) == 0.0 ? 0.0 : rho(from);  // deflated rigid-body modes stay exactly 0
+    phi_.col(j) = phi.col(from);
+    bound_(j) = bound(from);
+  }
 }
 
 /// The modes reported: the rigid ones, `modes` flexible ones, and the rest of a cluster.
 void ModalSolver::select_modes() {
-  const double rigid_tolerance = 1e-3 * std::abs(s_.shift);
+  // Rigid-body modes: |λ| below 1e-3 |σ|, and 1e-4 of the lowest flexible eigenvalue the
+  // problem expects (a shift far above the band would otherwise count flexible modes as rigid).
+  double rigid_tolerance = 1e-3 * std::abs(s_.shift);
+  if (problem_.frequency_estimate_hz > 0.0)
+    rigid_tolerance = std::min(rigid_tolerance, 1e-4 * std::pow(2.0 * M_PI * problem_.frequency_estimate_hz, 2));
   int n_rigid = 0;
   while (n_rigid < nev_ && std::abs(lambda_(n_rigid)) <= rigid_tolerance) ++n_rigid;
   s_.n_rigid = n_rigid;
@@ -929,10 +1061,19 @@ void ModalSolver::select_modes() {
   if (problem_.expected_rigid >= 0 && n_rigid != problem_.expected_rigid)
     warnings_.push_back(std::to_string(n_rigid) + " rigid-body modes where the structure has " +
                         std::to_string(problem_.expected_rigid));
+  // A shift far below the band crowds the shifted eigenvalues 1/(λ − σ) together (a relative
+  // spread of λ_top / (λ_top − σ)), and Lanczos can then miss modes without a sign.
+  const double top = lambda_(std::max(count - 1, 0));
+  if (count > n_rigid && -s_.shift > 10.0 * top)
+    warnings_.push_back("the shift sigma = " + io::format_number(s_.shift) + " rad^2/s^2 lies more than 10 times below the highest mode " +
+                        "found (" + io::format("%.4g", top) + " rad^2/s^2): the shifted eigenvalues crowd together and modes may be " +
+                        "missed; use the default shift (" + io::format("%.4g", default_shift()) + " rad^2/s^2) or one near the band");
   lambda_.conservativeResize(count);
+  bound_.conservativeResize(count);
   phi_.conservativeResize(Eigen::NoChange, count);
   count_ = count;
   s_.eigenvalues = lambda_;
+  if (options_.keep_matrices) s_.vectors = phi_;
   s_.frequencies_hz.resize(count);
   for (int j = 0; j < count; ++j) s_.frequencies_hz(j) = j < n_rigid ? 0.0 : std::sqrt(std::max(lambda_(j), 0.0)) / (2.0 * M_PI);
 }
@@ -947,6 +1088,19 @@ void ModalSolver::check_accuracy() {
     s_.residuals(j) = eta;
     s_.max_residual = std::max(s_.max_residual, eta);
   }
+  // Claimed digits of each flexible frequency: f ∝ √λ halves the relative error of λ.
+  s_.eigenvalue_bounds = bound_;
+  s_.digits = Eigen::VectorXd::Zero(count_);
+  s_.min_digits = 16.0;
+  int worst = -1;
+  for (int j = s_.n_rigid; j < count_; ++j) {
+    const double lambda = std::max(lambda_(j), std::numeric_limits<double>::min());
+    // plus the rounding of f = √λ / 2π itself (2 u)
+    s_.digits(j) = std::clamp(-std::log10(0.5 * bound_(j) / lambda + 2.0 * std::numeric_limits<double>::epsilon()), 0.0, 15.9);
+    if (s_.digits(j) < s_.min_digits) s_.min_digits = s_.digits(j), worst = j;
+  }
+  if (worst >= 0 && s_.min_digits < options_.min_digits)
+    warnings_.push_back(digits_warning(s_, worst, options_.min_digits));
   const Eigen::MatrixXd mphi = M_ * phi_;
   s_.orthogonality = (phi_.transpose() * mphi - Eigen::MatrixXd::Identity(count_, count_)).cwiseAbs().maxCoeff();
   if (s_.max_residual > options_.residual_tolerance)
@@ -1071,6 +1225,8 @@ void SolveOptions::validate() const {
               io::format_number(orthogonality_tolerance), "must be > 0");
   io::require(rigid_residual_tolerance > 0.0, "SolveOptions", "rigid_residual_tolerance",
               io::format_number(rigid_residual_tolerance), "must be > 0");
+  io::require(min_digits >= 0.0 && min_digits <= 16.0, "SolveOptions", "min_digits", io::format_number(min_digits),
+              "must lie in [0, 16]");
 }
 
 void check_problem(const Problem& p) {

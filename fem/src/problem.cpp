@@ -196,6 +196,19 @@ Problem make_problem(const lumped::Scene& calibrated, MeshData mesh, const std::
       fail("physical volume '" + c->group + "' is " + std::to_string(pieces) +
            " pieces that share no node: one body of the scene must be one solid (a duplicated or non-conforming part?)");
   check_mesh_matches_layout(mesh, expected, scene_source);
+  // Each counter-shaft joins its two discs through shared nodes (a conforming mesh): a disc
+  // that does not touch its shaft, or one meshed apart from it, would float free.
+  for (std::size_t i = 0; i < layout.shafts.size(); ++i) {
+    const int shaft = mesh.group_index(layout.shafts[i].group);
+    for (const int b : {static_cast<int>(2 * i + 1), static_cast<int>(2 * i + 2)}) {
+      const int disc = mesh.group_index(layout.bodies[static_cast<std::size_t>(b)].group);
+      if (shared_nodes(mesh, disc, shaft) < 3)
+        fail("physical volume '" + layout.bodies[static_cast<std::size_t>(b)].group + "' shares " +
+             std::to_string(shared_nodes(mesh, disc, shaft)) + " nodes with '" + layout.shafts[i].group +
+             "', its counter-shaft: the disc does not touch its shaft or was meshed apart from it (one conforming mesh: "
+             "Gmsh BooleanFragments)");
+    }
+  }
 
   const lumped::GearTrain train = lumped::make_gear_train(scene);
   const lumped::System springs = lumped::assemble_springs(train);
@@ -224,7 +237,7 @@ Problem make_problem(const lumped::Scene& calibrated, MeshData mesh, const std::
     p.extra_stiffness.noalias() += train.meshes[i].stiffness * w * w.transpose();
     p.mesh_vectors.push_back(w);
     p.mesh_stiffness.push_back(train.meshes[i].stiffness);
-    p.mesh_bodies.push_back({2 * i, 2 * i + 1});
+    p.mesh_bodies.push_back({{2 * i, 2 * i + 1}});
   }
   for (int b = 0; b < n_bodies; ++b) {
     const Cylinder& disc = layout.bodies[b];

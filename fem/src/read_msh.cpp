@@ -16,6 +16,11 @@
 namespace gearvib::io {
 
 namespace {
+/// No gearbox reaches 1000 km; a coordinate beyond this is a unit or export error.
+constexpr double kLargestCoordinate = 1e6;
+}  // namespace
+
+namespace {
 
 /// Nodes per Gmsh element type 1..19 (0: unknown).
 int nodes_of_type(int type) {
@@ -221,7 +226,12 @@ class MshReader {
   }
   Eigen::Vector3d point() {
     Eigen::Vector3d x;
-    for (int k = 0; k < 3; ++k) x(k) = t_.number("a node coordinate");
+    for (int k = 0; k < 3; ++k) {
+      x(k) = t_.number("a node coordinate");
+      // finite but absurd: cell volumes would overflow to inf and read as degenerate
+      if (std::abs(x(k)) > kLargestCoordinate)
+        t_.fail("a node coordinate = " + io::format("%.4g", x(k)) + ": beyond 1e6 m from the origin (gearvib reads metres)");
+    }
     return x;
   }
 

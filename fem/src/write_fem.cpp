@@ -46,8 +46,11 @@ std::string fem_json(const FemReport& report) {
   j["rigid_body_residual"] = s.rigid_residual;
   j["max_residual"] = s.max_residual;
   j["orthogonality_error"] = s.orthogonality;
+  j["min_digits"] = s.min_digits;
   j["frequencies_hz"] = std::vector<double>(s.frequencies_hz.data(), s.frequencies_hz.data() + s.frequencies_hz.size());
+  j["digits"] = std::vector<double>(s.digits.data(), s.digits.data() + s.digits.size());
   j["eigenvalues_rad2_per_s2"] = std::vector<double>(s.eigenvalues.data(), s.eigenvalues.data() + s.eigenvalues.size());
+  j["eigenvalue_bounds_rad2_per_s2"] = std::vector<double>(s.eigenvalue_bounds.data(), s.eigenvalue_bounds.data() + s.eigenvalue_bounds.size());
   auto labels = nlohmann::ordered_json::array();
   for (const auto& c : s.coordinates) labels.push_back(c.label);
   j["coordinates"] = labels;
@@ -103,11 +106,12 @@ std::string fem_table(const FemReport& report, const std::vector<double>& body_r
     if (b >= 0 && b < static_cast<int>(body_radius.size())) scale[r] = body_radius[b];
   }
   const bool fitted = !s.coordinates.empty();
-  out << (fitted ? " mode  frequency (Hz)  largest fitted coordinates (rotations as r*theta)\n"
-                 : " mode  frequency (Hz)\n");
+  out << (fitted ? " mode  frequency (Hz)  digits  largest fitted coordinates (rotations as r*theta)\n"
+                 : " mode  frequency (Hz)  digits\n");
   for (int m = 0; m < s.n_modes(); ++m) {
-    std::snprintf(line, sizeof line, "%5d  %14.6g ", m + 1, s.frequencies_hz(m));
-    out << line << (m < s.n_rigid ? " rigid" : "");
+    std::snprintf(line, sizeof line, "%5d  %14.6g  %6s ", m + 1, s.frequencies_hz(m),
+                  m < s.n_rigid ? "rigid" : m < s.digits.size() ? format("%.1f", s.digits(m)).c_str() : "");
+    out << line;
     if (fitted) {
       std::vector<std::pair<double, int>> size;
       for (int r = 0; r < s.fitted.rows(); ++r) size.emplace_back(std::abs(s.fitted(r, m)) * scale[r], r);

@@ -23,6 +23,13 @@ std::vector<std::string> fe_health_warnings(const fem::Solution& fe, int used) {
   if (residual > fe.residual_tolerance)
     w.push_back("FE residual " + io::format("%.1e", residual) + " above " + io::format("%.0e", fe.residual_tolerance) +
                 (judged_part ? " (over the " + std::to_string(used) + " modes used)" : ""));
+  // the fewest digits claimed on a flexible mode that is used
+  const int judged = judged_part ? used : static_cast<int>(fe.digits.size());
+  int worst = -1;
+  for (int j = fe.n_rigid; j < std::min<int>(judged, static_cast<int>(fe.digits.size())); ++j)
+    if (worst < 0 || fe.digits(j) < fe.digits(worst)) worst = j;
+  if (worst >= 0 && fe.digits(worst) < fe.min_digits_required)
+    w.push_back("FE " + fem::digits_warning(fe, worst, fe.min_digits_required));
   if (fe.orthogonality > fe.orthogonality_tolerance)
     w.push_back("FE orthogonality " + io::format("%.1e", fe.orthogonality) + " above " +
                 io::format("%.0e", fe.orthogonality_tolerance));
@@ -30,6 +37,7 @@ std::vector<std::string> fe_health_warnings(const fem::Solution& fe, int used) {
   if (fe.status == Status::failed) w.push_back("FE solve: " + fe.message);
   for (const auto& reason : fe.warnings)
     if (reason.rfind("max relative residual", 0) != 0 && reason.rfind("M-orthogonality error", 0) != 0 &&
+        reason.rfind("frequency digits", 0) != 0 &&
         reason.find("rigid-body modes where the structure has") == std::string::npos)
       w.push_back("FE solve: " + reason);
   if (fe.expected_rigid >= 0 && fe.n_rigid != fe.expected_rigid)

@@ -1,7 +1,10 @@
 // The FE commands as a user runs them: gearvib mesh and gearvib fem, their outputs and exit
 // codes, and that the lumped program never links deal.II or Gmsh.
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
+#include <functional>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -14,7 +17,9 @@
 #include "gearvib/core/format.hpp"
 #include "gearvib/fem/mesh_data.hpp"
 #include "gearvib/fem/read_msh.hpp"
+#include "gearvib/lumped/read_scene.hpp"
 #include "gearvib/lumped/scene.hpp"
+#include "gearvib/fem/model.hpp"
 
 namespace gearvib::test {
 namespace {
@@ -319,6 +324,145 @@ TEST_F(FemCli, ConvergenceExtrapolatesTowardsAFinerMeshAndPlacesTheLumpedModel) 
   r = run_gearvib("convergence " + path("missing.toml") + " -q --out " + path("conv"));
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("missing.toml"), std::string::npos) << r.output;
+}
+
+
+namespace hostile {
+
+/// A mesh as MSH 2.2 text: nodes tagged 1.., tetrahedra with their group's index + 1 as
+/// physical tag; `node_line` may rewrite each node's line (its 0-based index and text).
+std::string msh22(const fem::MeshData& mesh, const std::function<std::string(int, const std::string&)>& node_line = {}) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n" << mesh.groups.size() << "\n";
+  for (std::size_t g = 0; g < mesh.groups.size(); ++g) out << "3 " << g + 1 << " \"" << mesh.groups[g].name << "\"\n";
+  out << "$EndPhysicalNames\n$Nodes\n" << mesh.n_nodes() << "\n";
+  for (int n = 0; n < mesh.n_nodes(); ++n) {
+    std::ostringstream line;
+    line.precision(17);
+    const auto& x = mesh.nodes[static_cast<std::size_t>(n)];
+    line << n + 1 << " " << x.x() << " " << x.y() << " " << x.z();
+    out << (node_line ? node_line(n, line.str()) : line.str()) << "\n";
+  }
+  out << "$EndNodes\n$Elements\n" << mesh.n_cells() << "\n";
+  for (int c = 0; c < mesh.n_cells(); ++c) {
+    const int tag = mesh.cell_group[static_cast<std::size_t>(c)] + 1;
+    out << c + 1 << " 4 2 " << tag << " " << tag;
+    for (int v : mesh.cells[static_cast<std::size_t>(c)]) out << " " << v + 1;
+    out << "\n";
+  }
+  out << "$EndElements\n";
+  return out.str();
+}
+
+/// The cells of group `name` again, on copies of their nodes moved by `shift`.
+fem::MeshData with_copy_of(fem::MeshData mesh, const std::string& name, const Eigen::Vector3d& shift, bool replace) {
+  const int g = mesh.group_index(name);
+  std::vector<int> copy(mesh.nodes.size(), -1);
+  const int n_cells = mesh.n_cells();
+  for (int c = 0; c < n_cells; ++c) {
+    if (mesh.cell_group[static_cast<std::size_t>(c)] != g) continue;
+    std::array<int, 4> cell = mesh.cells[static_cast<std::size_t>(c)];
+    for (int& n : cell) {
+      if (copy[static_cast<std::size_t>(n)] < 0) {
+        copy[static_cast<std::size_t>(n)] = mesh.n_nodes();
+        mesh.nodes.push_back(mesh.nodes[static_cast<std::size_t>(n)] + shift);
+      }
+      n = copy[static_cast<std::size_t>(n)];
+    }
+    if (replace) {
+      mesh.cells[static_cast<std::size_t>(c)] = cell;
+    } else {
+      mesh.cells.push_back(cell);
+      mesh.cell_group.push_back(g);
+    }
+  }
+  return mesh;
+}
+
+}  // namespace hostile
+
+// Hostile mesh files through the command line (issue 14): each gives exit 2 and one line that
+// names the file (and its line, where the reader finds it), or is read as documented, within 10 s.
+TEST_F(FemCli, HostileMeshFilesExitTwoWithOneLineNamingTheFile) {
+  const std::string n1 = kScenes + "n1_spur_pair.toml", n2 = kScenes + "n2_dual_mesh.toml";
+  const auto generated = [&](const std::string& scene_path, double h) {
+    std::ifstream in(scene_path);
+    std::stringstream text;
+    text << in.rdbuf();
+    lumped::Scene scene = io::parse_scene(text.str(), scene_path);
+    scene.fem.element_size = h;
+    return fem::scene_mesh(scene, scene_path);
+  };
+  const fem::MeshData mesh = generated(n1, 0.01);
+  const std::string valid = hostile::msh22(mesh);
+  struct Case {
+    std::string name, text, scene, expect;
+    int status = 2;
+  };
+  const auto node_text = [&](int which, const std::string& replacement) {
+    return hostile::msh22(mesh, [&](int n, const std::string& line) {
+      return n == which ? std::to_string(n + 1) + " " + replacement : line;
+    });
+  };
+  std::string crlf;
+  for (char c : valid) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  fem::MeshData mm = mesh;
+  for (auto& x : mm.nodes) x *= 1000.0;
+  fem::MeshData sliver = mesh;
+  sliver.nodes.push_back(mesh.nodes[0] + Eigen::Vector3d(1e-3, 0, 0));
+  sliver.nodes.push_back(mesh.nodes[0] + Eigen::Vector3d(2e-3, 0, 0));
+  sliver.nodes.push_back(mesh.nodes[0] + Eigen::Vector3d(3e-3, 0, 0));
+  sliver.cells.push_back({{0, sliver.n_nodes() - 3, sliver.n_nodes() - 2, sliver.n_nodes() - 1}});
+  sliver.cell_group.push_back(0);
+  // the gear moved onto the pinion's axis: two bodies that overlap
+  fem::MeshData overlap = hostile::with_copy_of(mesh, "gear_1", Eigen::Vector3d(0, -0.1125, 0), true);
+  const fem::MeshData n2_mesh = generated(n2, 0.02);
+  std::string stale_scene = read(n1);
+  stale_scene.replace(stale_scene.find("pitch_radius = 0.045"), 20, "pitch_radius = 0.050");
+  const std::string stale = write("stale.toml", stale_scene);
+  std::vector<Case> cases = {
+      {"nan.msh", node_text(5, "nan 0 0"), n1, ":16: a node coordinate = 'nan': must be a finite number"},
+      {"inf.msh", node_text(5, "0 inf 0"), n1, ": must be a finite number"},
+      {"huge.msh", node_text(5, "1e300 0 0"), n1, ":16: a node coordinate = 1e+300: beyond 1e6 m from the origin"},
+      {"tag.msh", "", n1, "an element refers to node 6, which $Nodes does not define"},
+      {"duplicate.msh", "", n1, ""},
+      {"sliver.msh", hostile::msh22(sliver), n1, "degenerate tetrahedra"},
+      {"pieces.msh", hostile::msh22(hostile::with_copy_of(mesh, "pinion_1", Eigen::Vector3d::Zero(), false)), n1,
+       "physical volume 'pinion_1' is 2 pieces that share no node"},
+      {"overlap.msh", hostile::msh22(overlap), n1, "physical volume 'gear_1'"},
+      {"count.msh", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2000000000\n1 0 0 0\n", n1, ":5: the number of nodes = 2000000000: out of range"},
+      {"crlf.msh", crlf, n1, "", 0},
+      {"mm.msh", hostile::msh22(mm), n1, "the mesh looks like millimetres"},
+      {"stale.msh", valid, stale, "reaches 0.045 m from its axis, where the scene"},
+      {"apart.msh", hostile::msh22(hostile::with_copy_of(n2_mesh, "gear_1", Eigen::Vector3d::Zero(), true)), n2,
+       "physical volume 'gear_1' shares 0 nodes with 'countershaft_1', its counter-shaft"},
+  };
+  // a duplicated node tag: node 6 written a second time in place of node 7
+  cases[4].text = hostile::msh22(mesh, [&](int n, const std::string& line) {
+    if (n != 6) return line;
+    std::ostringstream six;
+    six.precision(17);
+    six << "6 " << mesh.nodes[5].x() << " " << mesh.nodes[5].y() << " " << mesh.nodes[5].z();
+    return six.str();
+  });
+  cases[4].expect = "node 6 is defined twice";
+  // node 6 tagged 2^31 instead: read (tags are 64-bit), so node 6 is missing where a cell uses it
+  cases[3].text = hostile::msh22(mesh, [&](int n, const std::string& line) {
+    return n == 5 ? "2147483648" + line.substr(line.find(' ')) : line;
+  });
+  for (const Case& c : cases) {
+    const std::string file = write(c.name, c.text);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = run_gearvib("fem " + c.scene + " --mesh " + file + " -q --modes 3");
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_LT(seconds, 10.0) << c.name;
+    EXPECT_EQ(r.status, c.status) << c.name << ": " << r.output;
+    if (c.status != 2) continue;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.name << ": " << r.output;
+    EXPECT_EQ(r.output.rfind("gearvib: error: " + file, 0), 0u) << c.name << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.name << ": " << r.output;
+  }
 }
 
 }  // namespace

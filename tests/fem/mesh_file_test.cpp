@@ -3,6 +3,7 @@
 #include <array>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -96,6 +97,33 @@ std::string problem_error(const std::string& mesh_text) {
     return e.what();
   }
   return "(accepted)";
+}
+
+// Replays every input in tests/fem/msh_regressions/ (seeds and crashers of scripts/fuzz.sh msh):
+// each is read or refused with a one-line InputError naming the source, and a mesh that is read
+// gives its statistics and pieces without a crash.
+TEST(MeshFile, EveryFuzzRegressionIsReadOrRefusedInOneLine) {
+  const auto dir = std::filesystem::path(GEARVIB_SOURCE_DIR) / "tests/fem/msh_regressions";
+  int count = 0, accepted = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    std::ifstream in(entry.path(), std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    ++count;
+    try {
+      const fem::MeshData mesh = io::parse_msh(text.str(), "fuzz.msh");
+      fem::check_mesh(mesh);
+      fem::mesh_statistics(mesh);
+      fem::n_connected_pieces(mesh);
+      ++accepted;
+    } catch (const io::InputError& e) {
+      const std::string message = e.what();
+      EXPECT_EQ(message.find('\n'), std::string::npos) << entry.path() << ": " << message;
+      EXPECT_EQ(message.rfind("fuzz.msh", 0), 0u) << entry.path() << ": " << message;
+    }
+  }
+  EXPECT_GE(count, 3);
+  EXPECT_GE(accepted, 3) << "the three seeds (MSH 2.2, MSH 4.1, CRLF with tag 2^31 - 1) are valid";
 }
 
 TEST(MeshFile, ASceneNeedsEveryBodyItsMeshAndNothingElse) {

@@ -43,6 +43,8 @@ std::vector<int> piece_of_cell(const MeshData& mesh);
 int n_connected_pieces(const MeshData& mesh);
 /// The same for the cells of group `g` alone (g < 0: all cells).
 int n_connected_pieces(const MeshData& mesh, int g);
+/// The number of nodes that cells of group `a` and cells of group `b` share.
+int shared_nodes(const MeshData& mesh, int a, int b);
 /// The mesh's representative element size (V / cells)^(1/3), V the cells' total volume, m.
 double representative_size(const MeshData& mesh);
 

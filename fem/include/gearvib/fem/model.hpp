@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 
 #include "gearvib/core/status.hpp"
 #include "gearvib/fem/generate_mesh.hpp"
@@ -122,6 +123,12 @@ struct SolveOptions {
   double orthogonality_tolerance = 1e-8;
   /// Above this ‖K R‖_F / (‖K‖₁ ‖R‖_F) the deflated rigid-body modes R are not rigid: `inaccurate`.
   double rigid_residual_tolerance = 1e-10;
+  /// Below this many significant digits claimed on a flexible frequency (Solution::digits) the
+  /// solve is `inaccurate`, with a warning naming the mode.
+  double min_digits = 6.0;
+  /// Keep the assembled K and M of the solved coordinates in Solution::stiffness and ::mass
+  /// (for an independent solve of the same pencil, as the stability suite does).
+  bool keep_matrices = false;
   /// Also condense the structure's stiffness onto the extra coordinates (Solution::condensed_stiffness).
   bool condense = false;
   /// Receives one line per stage and Lanczos progress (nothing when empty).
@@ -160,11 +167,20 @@ struct Solution {
   int expected_rigid = -1;
   double max_residual = 0.0;   ///< max ‖Kφ − λMφ‖ / ((‖K‖₁ + |λ|‖M‖₁)‖φ‖)
   Eigen::VectorXd residuals;   ///< that relative residual of each mode
+  /// Per mode a bound on |λ − λ_exact| (rad²/s²), λ_exact an eigenvalue of the assembled pencil
+  /// (K, M) of the solved coordinates: from the residual in the (K − σM)⁻¹ norm, linear or over
+  /// the spectral gap to the computed neighbours (Kato–Temple), plus the rounding of the
+  /// Rayleigh quotient. It bounds the algebraic error of the solve, not the discretization's.
+  Eigen::VectorXd eigenvalue_bounds;
+  /// Significant digits claimed for each flexible frequency, −log10(bound / 2λ + 2ε) in [0, 15.4]
+  /// (0 for rigid-body modes), and their least over the flexible modes (16 when none).
+  Eigen::VectorXd digits;
+  double min_digits = 16.0;
   /// Each reason the status is `inaccurate`, one sentence each (`message` joins them).
   std::vector<std::string> warnings;
   double orthogonality = 0.0;  ///< max |ΦᵀMΦ − I|
   /// The tolerances the solve was checked against (SolveOptions), for reports.
-  double residual_tolerance = 1e-8, orthogonality_tolerance = 1e-8;
+  double residual_tolerance = 1e-8, orthogonality_tolerance = 1e-8, min_digits_required = 6.0;
   bool rigid_deflated = false; ///< the rigid-body modes were deflated (SolveOptions)
   double rigid_residual = 0.0; ///< ‖K R‖_F / (‖K‖₁ ‖R‖_F) of the deflated rigid modes R
   /// Per mode the rigid-body motion of each body fitted to its displacement field (mass-weighted
@@ -205,10 +221,19 @@ struct Solution {
   /// effective vector on bodies other than its own two (both 0 when exact).
   double mesh_cross_compliance = 0.0, mesh_vector_leak = 0.0;
   /// The largest relative residual of the calibration's static solves (the refinement's floor).
-  double calibration_residual = 0.0;  std::vector<StageCost> costs;
+  double calibration_residual = 0.0;
+  std::vector<StageCost> costs;
+  /// With SolveOptions::keep_matrices: K and M of the solved coordinates (n_dofs × n_dofs), in
+  /// the order of the eigenvectors the solve used.
+  Eigen::SparseMatrix<double> stiffness, mass;
+  Eigen::MatrixXd vectors;  ///< and the modes on them (n_dofs × modes, M-normalised)
   std::shared_ptr<const ModeFields> fields;
   int n_modes() const { return static_cast<int>(eigenvalues.size()); }
 };
+
+/// The sentence of a flexible mode that keeps fewer than `floor` digits (Solution::digits):
+/// "frequency digits: mode N (f Hz) keeps only d significant digits (…), fewer than floor".
+std::string digits_warning(const Solution& s, int mode, double floor);
 
 /// Throws io::InputError (key path `Problem::…`) when the problem is inconsistent: an element
 /// order other than 1 or 2, a material count other than the mesh's groups, extra stiffness or
