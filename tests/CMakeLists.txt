@@ -55,6 +55,9 @@ if(GEARVIB_HAVE_FEM)
     SOURCES fem/fem_test_main.cpp fem/fem_test_support.cpp fem/stability_test.cpp
     LIBS gearvib::fem)
   target_include_directories(fem_stability_tests SYSTEM PRIVATE ${GEARVIB_DEAL_II_INCLUDE_DIRS})
+  # Its long double references are Eigen templates of this file: optimised even in the Debug
+  # (sanitizer) build, where -O0 would make them minutes per case.
+  set_source_files_properties(fem/stability_test.cpp PROPERTIES COMPILE_OPTIONS "-O2")
   gearvib_add_test(studies_tests OWN_MAIN
     SOURCES fem/fem_test_main.cpp fem/fem_test_support.cpp studies/studies_test.cpp studies/calibration_test.cpp
     LIBS gearvib::studies)

@@ -99,8 +99,8 @@ fem::MeshData symmetric_bar(int n, double a) {
           int p[3] = {f[0], f[1], f[2]}, q[3] = {f[0], f[1], f[2]};
           p[u] += du[e], p[v] += dv[e];
           q[u] += du[(e + 1) % 4], q[v] += dv[(e + 1) % 4];
-          std::array<int, 4> cell = {node(centre[0], centre[1], centre[2]), node(f[0], f[1], f[2]), node(p[0], p[1], p[2]),
-                                     node(q[0], q[1], q[2])};
+          std::array<int, 4> cell = {{node(centre[0], centre[1], centre[2]), node(f[0], f[1], f[2]), node(p[0], p[1], p[2]),
+                                      node(q[0], q[1], q[2])}};
           mesh.cells.push_back(cell);
           mesh.cell_group.push_back(0);
           if (fem::signed_volume(mesh, mesh.n_cells() - 1) < 0.0) std::swap(mesh.cells.back()[2], mesh.cells.back()[3]);
@@ -200,7 +200,9 @@ Outcome check_against(const fem::Solution& s, const Eigen::VectorXd& ref, const 
                           all.cwiseAbs().maxCoeff();
     o.missed = static_cast<int>((all.array() <= top + coarse).count()) - s.n_modes();
   }
-  if (expect_complete) EXPECT_EQ(o.missed, 0) << name << ": eigenvalues of the pencil below the highest mode found were missed";
+  if (expect_complete) {
+    EXPECT_EQ(o.missed, 0) << name << ": eigenvalues of the pencil below the highest mode found were missed";
+  }
   return o;
 }
 
@@ -388,7 +390,7 @@ TEST(FeStability, ShiftsFarFromAndCloseToAnEigenvalue) {
   run_case("shift -1e-2 rad^2/s^2 (near the rigid mode)", problem, close);
 }
 
-TEST(FeStability, MoreModesThanExistAndTwoThousandModes) {
+TEST(FeStability, MoreModesAskedThanExist) {
   PairSpec coarse;
   coarse.element_size = 0.03;
   coarse.curvature = 8;
