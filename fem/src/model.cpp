@@ -1044,11 +1044,12 @@ void ModalSolver::bound_errors(const Factor& factor) {
 
 /// The modes reported: the rigid ones, `modes` flexible ones, and the rest of a cluster.
 void ModalSolver::select_modes() {
-  // Rigid-body modes: |λ| below 1e-3 |σ|, and 1e-4 of the lowest flexible eigenvalue the
-  // problem expects (a shift far above the band would otherwise count flexible modes as rigid).
-  double rigid_tolerance = 1e-3 * std::abs(s_.shift);
-  if (problem_.frequency_estimate_hz > 0.0)
-    rigid_tolerance = std::min(rigid_tolerance, 1e-4 * std::pow(2.0 * M_PI * problem_.frequency_estimate_hz, 2));
+  // Rigid-body modes: |λ| below 1e-4 of the lowest flexible eigenvalue the problem expects (its
+  // lumped model's), else below 1e-3 |σ|. Not |σ| alone: a far shift then counts flexible modes
+  // as rigid, and one near 0 counts the rounding-level eigenvalues of the rigid modes (1e-5
+  // rad²/s² at σ = −1e-2 in a Debug build) as flexible.
+  const double rigid_tolerance = problem_.frequency_estimate_hz > 0.0 ? 1e-4 * std::pow(2.0 * M_PI * problem_.frequency_estimate_hz, 2)
+                                                                       : 1e-3 * std::abs(s_.shift);
   int n_rigid = 0;
   while (n_rigid < nev_ && std::abs(lambda_(n_rigid)) <= rigid_tolerance) ++n_rigid;
   s_.n_rigid = n_rigid;

@@ -1,9 +1,11 @@
 // The FE model on stiff and extreme cases (issue 14): every frequency must agree with an
 // independent solve of the same assembled pencil to the digits the program claims
-// (Solution::digits). The independent route is a dense generalized solve in long double
-// (64-bit mantissa) where the solved coordinates allow, else the same solve at a second shift.
+// (Solution::digits). The independent route is Rayleigh-quotient iteration in long double from
+// each mode found, with a dense long double solve for the count of modes, where the solved
+// coordinates allow (1,000), else the same solve at a second shift.
 // Each case prints one line "FE-STABILITY | name | coordinates | modes | claimed | kept | reference | missed | seconds | route" that
-// scripts/fe-stability-table.sh collects into docs/stability.md.
+// docs/stability.md tabulates. FeStabilityHeavy.* are the cases with 12,000–16,000 coordinates
+// or 1500 modes: the sanitizer job (scripts/check-sanitizers.sh) leaves them to the Release run.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -323,11 +325,11 @@ TEST(FeStability, ThinDiscsOneElementThroughTheThickness) {
   run_case("thin discs (b / d = 1/100, one element through)", scene_problem(pair_scene(p), "thin"), modes(12));
 }
 
-TEST(FeStability, ASlenderCounterShaft) {
+TEST(FeStabilityHeavy, ASlenderCounterShaft) {
   run_case("slender counter-shaft (L / d = 50)", scene_problem(slender_shaft_scene(), "slender"), modes(16));
 }
 
-TEST(FeStability, StronglyGradedSizes) {
+TEST(FeStabilityHeavy, StronglyGradedSizes) {
   // a curvature sizing of 64 elements per circle against a 12 mm body size: cells from ~1 mm at
   // the bore to the body size
   PairSpec p;
