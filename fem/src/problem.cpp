@@ -201,10 +201,9 @@ Problem make_problem(const lumped::Scene& calibrated, MeshData mesh, const std::
   for (std::size_t i = 0; i < layout.shafts.size(); ++i) {
     const int shaft = mesh.group_index(layout.shafts[i].group);
     for (const int b : {static_cast<int>(2 * i + 1), static_cast<int>(2 * i + 2)}) {
-      const int disc = mesh.group_index(layout.bodies[static_cast<std::size_t>(b)].group);
-      if (shared_nodes(mesh, disc, shaft) < 3)
-        fail("physical volume '" + layout.bodies[static_cast<std::size_t>(b)].group + "' shares " +
-             std::to_string(shared_nodes(mesh, disc, shaft)) + " nodes with '" + layout.shafts[i].group +
+      const std::string& disc = layout.bodies[static_cast<std::size_t>(b)].group;
+      if (const int shared = shared_nodes(mesh, mesh.group_index(disc), shaft); shared < 3)
+        fail("physical volume '" + disc + "' shares " + std::to_string(shared) + " nodes with '" + layout.shafts[i].group +
              "', its counter-shaft: the disc does not touch its shaft or was meshed apart from it (one conforming mesh: "
              "Gmsh BooleanFragments)");
     }

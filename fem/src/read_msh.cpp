@@ -16,11 +16,9 @@
 namespace gearvib::io {
 
 namespace {
+
 /// No gearbox reaches 1000 km; a coordinate beyond this is a unit or export error.
 constexpr double kLargestCoordinate = 1e6;
-}  // namespace
-
-namespace {
 
 /// Nodes per Gmsh element type 1..19 (0: unknown).
 int nodes_of_type(int type) {
