@@ -133,7 +133,12 @@ using dealii::Point;
 
 }  // namespace
 
-std::string digits_warning(const Solution& s, int mode, double floor) {
+std::string digits_warning(const Solution& s, int used, double floor) {
+  const int n = used < 0 ? static_cast<int>(s.digits.size()) : std::min(used, static_cast<int>(s.digits.size()));
+  int mode = -1;
+  for (int j = s.n_rigid; j < n; ++j)
+    if (mode < 0 || s.digits(j) < s.digits(mode)) mode = j;
+  if (mode < 0 || !(s.digits(mode) < floor)) return "";
   return "frequency digits: mode " + std::to_string(mode + 1) + " (" + io::format("%.6g", s.frequencies_hz(mode)) +
          " Hz) keeps only " + io::format("%.1f", s.digits(mode)) + " significant digits (|d lambda| <= " +
          io::format("%.2e", s.eigenvalue_bounds(mode)) + " rad^2/s^2), fewer than " + io::format("%.1f", floor);
@@ -1093,15 +1098,13 @@ void ModalSolver::check_accuracy() {
   s_.eigenvalue_bounds = bound_;
   s_.digits = Eigen::VectorXd::Zero(count_);
   s_.min_digits = 16.0;
-  int worst = -1;
   for (int j = s_.n_rigid; j < count_; ++j) {
     const double lambda = std::max(lambda_(j), std::numeric_limits<double>::min());
     // plus the rounding of f = √λ / 2π itself (2 u)
     s_.digits(j) = std::clamp(-std::log10(0.5 * bound_(j) / lambda + 2.0 * std::numeric_limits<double>::epsilon()), 0.0, 15.9);
-    if (s_.digits(j) < s_.min_digits) s_.min_digits = s_.digits(j), worst = j;
+    s_.min_digits = std::min(s_.min_digits, s_.digits(j));
   }
-  if (worst >= 0 && s_.min_digits < options_.min_digits)
-    warnings_.push_back(digits_warning(s_, worst, options_.min_digits));
+  if (std::string w = digits_warning(s_, count_, options_.min_digits); !w.empty()) warnings_.push_back(std::move(w));
   const Eigen::MatrixXd mphi = M_ * phi_;
   s_.orthogonality = (phi_.transpose() * mphi - Eigen::MatrixXd::Identity(count_, count_)).cwiseAbs().maxCoeff();
   if (s_.max_residual > options_.residual_tolerance)

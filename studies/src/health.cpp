@@ -24,12 +24,8 @@ std::vector<std::string> fe_health_warnings(const fem::Solution& fe, int used) {
     w.push_back("FE residual " + io::format("%.1e", residual) + " above " + io::format("%.0e", fe.residual_tolerance) +
                 (judged_part ? " (over the " + std::to_string(used) + " modes used)" : ""));
   // the fewest digits claimed on a flexible mode that is used
-  const int judged = judged_part ? used : static_cast<int>(fe.digits.size());
-  int worst = -1;
-  for (int j = fe.n_rigid; j < std::min<int>(judged, static_cast<int>(fe.digits.size())); ++j)
-    if (worst < 0 || fe.digits(j) < fe.digits(worst)) worst = j;
-  if (worst >= 0 && fe.digits(worst) < fe.min_digits_required)
-    w.push_back("FE " + fem::digits_warning(fe, worst, fe.min_digits_required));
+  if (const std::string digits = fem::digits_warning(fe, judged_part ? used : -1, fe.min_digits_required); !digits.empty())
+    w.push_back("FE " + digits);
   if (fe.orthogonality > fe.orthogonality_tolerance)
     w.push_back("FE orthogonality " + io::format("%.1e", fe.orthogonality) + " above " +
                 io::format("%.0e", fe.orthogonality_tolerance));

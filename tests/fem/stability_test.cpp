@@ -330,7 +330,7 @@ TEST(FeStabilityHeavy, ASlenderCounterShaft) {
 }
 
 TEST(FeStabilityHeavy, StronglyGradedSizes) {
-  // a curvature sizing of 64 elements per circle against a 12 mm body size: cells from ~1 mm at
+  // a curvature sizing of 64 elements per circle against a 20 mm body size: cells from ~1 mm at
   // the bore to the body size
   PairSpec p;
   p.curvature = 64;

@@ -231,9 +231,10 @@ struct Solution {
   int n_modes() const { return static_cast<int>(eigenvalues.size()); }
 };
 
-/// The sentence of a flexible mode that keeps fewer than `floor` digits (Solution::digits):
-/// "frequency digits: mode N (f Hz) keeps only d significant digits (…), fewer than floor".
-std::string digits_warning(const Solution& s, int mode, double floor);
+/// The sentence for the flexible mode with the fewest digits (Solution::digits) among the first
+/// `used` modes (all when `used` < 0), when it keeps fewer than `floor`: "frequency digits: mode N
+/// (f Hz) keeps only d significant digits (…), fewer than floor"; "" otherwise.
+std::string digits_warning(const Solution& s, int used, double floor);
 
 /// Throws io::InputError (key path `Problem::…`) when the problem is inconsistent: an element
 /// order other than 1 or 2, a material count other than the mesh's groups, extra stiffness or
