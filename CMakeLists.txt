@@ -33,6 +33,13 @@ else()
 endif()
 add_feature_info(mpfr GEARVIB_HAVE_MPFR "256-bit reference of the stability suite (libmpfrc++-dev)")
 
+# Hidden symbols: the programs export no template instances of their own. libgmsh calls Eigen
+# templates (compute_inverse of a Map) through its PLT, so an exported instance of the same name
+# from our objects, built from another Eigen, would interpose on Gmsh's and corrupt its heap
+# (seen as "double free" in setOrder(2) on curved meshes).
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 flags Eigen's AVX-512 intrinsics as maybe-uninitialized (a known false positive).

@@ -80,7 +80,7 @@ def main():
         tag = "h%g" % h
         msh, inp = os.path.join(a.out, tag + ".msh"), os.path.join(a.out, tag + ".inp")
         run([GEARVIB, "mesh", a.scene, "-o", msh, "--element-size", str(h)])
-        run([GEARVIB, "mesh", a.scene, "-o", inp, "--element-size", str(h), "--order", "2"])
+        run([GEARVIB, "mesh", a.scene, "-o", inp, "--element-size", str(h), "--order", "2", "--straight"])
         # -- gearvib on the free bodies
         free_json = os.path.join(a.out, tag + "_free.json")
         g_seconds, g_mb, _ = run([GEARVIB, "fem", steel, "--mesh", msh, "--order", "2", "--modes", str(a.modes),

@@ -19,11 +19,14 @@ void add_convergence_command(CLI::App& app, ConvergenceOptions& o) {
   cmd->add_option("--orders", o.orders, "element orders (default 1,2)")->delimiter(',')->check(CLI::IsMember({1, 2}));
   cmd->add_option("--modes", o.modes, "first flexible modes to measure (default 6)")->check(CLI::Range(1, 200));
   cmd->add_option("--out", o.out, "folder for convergence.csv, .json, .md and .svg (default convergence)");
+  cmd->add_option("--geometry", o.geometry, "P2 cells curved on the true surfaces or straight-sided ([fem] geometry, default curved)")
+      ->check(CLI::IsMember(lumped::names<lumped::Geometry>()));
   cmd->add_flag("-q,--quiet", o.quiet, "no progress");
 }
 
 int run_convergence(const ConvergenceOptions& o) {
-  const lumped::Scene scene = io::read_scene(o.scene);
+  lumped::Scene scene = io::read_scene(o.scene);
+  if (const auto geometry = lumped::from_string<lumped::Geometry>(o.geometry)) scene.fem.geometry = *geometry;
   const std::vector<std::string> inputs{o.scene};
   studies::ConvergenceOptions co;
   co.sizes = o.sizes;

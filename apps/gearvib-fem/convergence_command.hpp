@@ -14,6 +14,7 @@ struct ConvergenceOptions {
   std::vector<double> sizes;        ///< m, empty: 2, 1.41 and 1 times the scene's element size
   std::vector<int> orders{1, 2};
   int modes = 6;                    ///< first flexible modes whose error is measured
+  std::string geometry;             ///< overrides [fem] geometry when given
   bool quiet = false;
 };
 void add_convergence_command(CLI::App& app, ConvergenceOptions& options);

@@ -27,6 +27,8 @@ void add_fem_overrides(CLI::App* cmd, FemOverrides& o) {
       ->check(CLI::IsMember(lumped::names<lumped::ShaftEnds>()));
   cmd->add_option("--coupling", o.coupling, "where each gear body's springs act ([fem] coupling_surface, default split: bearings on a hub node, the mesh at the teeth)")
       ->check(CLI::IsMember(lumped::names<lumped::CouplingSurface>()));
+  cmd->add_option("--geometry", o.geometry, "P2 cells curved on the true surfaces or straight-sided ([fem] geometry, default curved)")
+      ->check(CLI::IsMember(lumped::names<lumped::Geometry>()));
 }
 
 void apply_fem_overrides(const FemOverrides& o, lumped::Scene& scene) {
@@ -36,6 +38,7 @@ void apply_fem_overrides(const FemOverrides& o, lumped::Scene& scene) {
   if (o.element_size > 0.0) scene.fem.element_size = o.element_size;
   if (const auto ends = lumped::from_string<lumped::ShaftEnds>(o.shaft_ends)) scene.fem.shaft_ends = *ends;
   if (const auto surface = lumped::from_string<lumped::CouplingSurface>(o.coupling)) scene.fem.coupling_surface = *surface;
+  if (const auto geometry = lumped::from_string<lumped::Geometry>(o.geometry)) scene.fem.geometry = *geometry;
 }
 
 void add_fem_command(CLI::App& app, FemOptions& o) {
@@ -45,6 +48,9 @@ void add_fem_command(CLI::App& app, FemOptions& o) {
   add_fem_overrides(cmd, o.fe);
   cmd->add_option("--shift", o.shift, "Lanczos shift sigma, rad^2/s^2, < 0 (default -(0.2*2*pi*f1)^2, f1 from the lumped model)")
       ->check(number_rule("must be < 0 rad^2/s^2 (the shift lies below the rigid-body modes)", [](double v) { return v < 0.0; }));
+  cmd->add_option("--eigensolver", o.eigensolver, "block (block Lanczos, the default) or lanczos (Spectra's single-vector Lanczos)")
+      ->check(CLI::IsMember({"block", "lanczos"}));
+  cmd->add_option("--block-size", o.block_size, "right-hand sides per solve of the block Lanczos (default 8)")->check(CLI::Range(1, 64));
   cmd->add_option("--json", o.json, "write frequencies, fitted shapes, health and cost as JSON");
   cmd->add_option("--vtu", o.vtu, "write the mode shapes as VTU (ParaView)");
   cmd->add_option("--write-mesh", o.write_mesh, "also write the mesh used (.msh)");
@@ -79,9 +85,9 @@ int run_fem(const FemOptions& o) {
       if (const std::string w = fem::size_saturation_warning(*scene.fem.element_size, statistics); !w.empty())
         std::cerr << "gearvib: warning: " << o.scene << ": " << w << "\n";
   }
-  if (mesh.n_second_order_cells > 0)
-    progress("note: " + std::to_string(mesh.n_second_order_cells) +
-             " 10-node tetrahedra read as straight-sided (corner nodes only)");
+  if (mesh.n_second_order_cells > 0 && !mesh.curved())
+    progress("note: " + std::to_string(mesh.n_second_order_cells) + " 10-node tetrahedra used as straight-sided (corner nodes only: " +
+             (scene.fem.order == 1 ? "P1" : "[fem] geometry = \"straight\"") + ")");
   if (!o.write_mesh.empty()) {
     if (scene.fem.mesh_file || scene.material_only)
       throw io::InputError("--write-mesh " + o.write_mesh + ": only a generated mesh can be written");
@@ -96,6 +102,8 @@ int run_fem(const FemOptions& o) {
   fem::SolveOptions so;
   so.modes = scene.fem.modes;
   so.shift = o.shift;
+  if (o.eigensolver == "lanczos") so.eigensolver = fem::SolveOptions::Eigensolver::lanczos;
+  if (o.block_size > 0) so.block_size = o.block_size;
   so.progress = progress;
   fem::Solution solution = fem::solve(problem, so);
   solution.costs.insert(solution.costs.begin(), fem::StageCost{"mesh", mesh_seconds, mesh_peak_mb});
@@ -123,8 +131,9 @@ void add_mesh_command(CLI::App& app, MeshCommandOptions& o) {
                                          "(physical volumes pinion_1, gear_1, countershaft_1, ...)");
   cmd->add_option("scene", o.scene, "scene file (TOML)")->required();
   cmd->add_option("-o,--output", o.output, "mesh file: .msh (ASCII MSH 4.1) or .inp (Abaqus/CalculiX)")->required();
-  cmd->add_option("--order", o.order, "element order: 1 (tet4) or 2 (tet10, straight edges)")
+  cmd->add_option("--order", o.order, "element order: 1 (tet4) or 2 (tet10, mid-edge nodes on the curved surfaces)")
       ->check(CLI::IsMember({1, 2}));
+  cmd->add_flag("--straight", o.straight, "with --order 2: mid-edge nodes at the edges' midpoints (straight-sided tet10)");
   cmd->add_option("--element-size", o.element_size, "largest element edge, m ([fem] element_size)")
       ->check(number_rule("must be > 0 m", [](double v) { return v > 0.0; }));
   cmd->add_option("--curvature-elements", o.curvature_elements,
@@ -141,12 +150,13 @@ int run_mesh(const MeshCommandOptions& o) {
   if (o.element_size > 0) mo.element_size = o.element_size;
   if (o.curvature_elements > 0) mo.curvature_elements = o.curvature_elements;
   mo.order = o.order;
+  mo.straight_edges = o.straight;
   mo.verbose = o.verbose;
   fem::check_mesh_fits(layout, mo.element_size, /*order=*/0, o.scene);
   const fem::MeshData mesh = fem::write_mesh(layout, mo, o.output);
   const fem::MeshStatistics statistics = fem::mesh_statistics(mesh);
   std::cout << "gearvib mesh: wrote " << o.output << " (element size " << mo.element_size << " m, order "
-            << mo.order << "): " << statistics.all.cells << " tetrahedra\n"
+            << mo.order << (mo.order == 2 ? (mo.straight_edges ? ", straight" : ", curved") : "") << "): " << statistics.all.cells << " tetrahedra\n"
             << fem::mesh_statistics_table(statistics)
             << "  quality: mean ratio 12 (3V)^(2/3) / sum of squared edges, 1 for a regular tetrahedron\n";
   if (o.element_size > 0 || scene.fem.element_size)

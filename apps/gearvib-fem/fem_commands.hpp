@@ -17,9 +17,9 @@ struct FemOverrides {
   std::string mesh;
   int modes = 0, order = 0;
   double element_size = 0.0;
-  std::string coupling, shaft_ends;
+  std::string coupling, shaft_ends, geometry;
 };
-/// Registers --mesh, --modes, --order, --element-size, --shaft-ends, --coupling on `cmd`.
+/// Registers --mesh, --modes, --order, --element-size, --shaft-ends, --coupling, --geometry on `cmd`.
 void add_fem_overrides(CLI::App* cmd, FemOverrides& o);
 /// The scene with the given flags applied to its [fem] table.
 void apply_fem_overrides(const FemOverrides& o, lumped::Scene& scene);
@@ -28,6 +28,8 @@ struct FemOptions {
   std::string scene;
   FemOverrides fe;
   double shift = 0.0;
+  std::string eigensolver;
+  int block_size = 0;
   std::string json, vtu, write_mesh;
   bool shapes = false, quiet = false;
 };
@@ -40,7 +42,7 @@ struct MeshCommandOptions {
   int order = 1;
   double element_size = 0.0;
   int curvature_elements = 0;
-  bool verbose = false;
+  bool straight = false, verbose = false;
 };
 void add_mesh_command(CLI::App& app, MeshCommandOptions& options);
 int run_mesh(const MeshCommandOptions& options);

@@ -38,6 +38,10 @@ int run_fe_program(const std::string& subcommand, const std::vector<std::string>
   // ran faster so on this 2-core machine (n = 2 scene, 158k coordinates: factorization 5.3 ->
   // 4.6 s, Lanczos 10.2 -> 8.5 s; docs/benchmarks.md). OpenBLAS reads it when it loads.
   setenv("OPENBLAS_NUM_THREADS", "1", /*overwrite=*/0);
+  // Transparent huge pages for glibc's heap: page faults on the large fresh allocations of
+  // assembly (matrices, patterns) cost the n = 2 run at 170k coordinates 2 s of its 22 s on this
+  // virtual machine (docs/benchmarks.md). glibc reads its tunables when the program starts.
+  setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", /*overwrite=*/0);
   std::cout.flush();
   execv(program.c_str(), argv.data());
   std::cerr << "gearvib: error: cannot run " << program.string() << ": " << std::strerror(errno) << "\n";

@@ -1,6 +1,7 @@
 #include "gearvib/fem/generate_mesh.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <stdexcept>
@@ -117,7 +118,7 @@ void build(const Layout& layout, const MeshOptions& options, std::vector<std::st
   gmsh::option::setNumber("Mesh.Algorithm", 5);
   gmsh::model::mesh::generate(3);
   if (options.order == 2) {
-    gmsh::option::setNumber("Mesh.SecondOrderLinear", 1);
+    gmsh::option::setNumber("Mesh.SecondOrderLinear", options.straight_edges ? 1 : 0);
     gmsh::model::mesh::setOrder(2);
   }
 }
@@ -150,19 +151,35 @@ auto with_gmsh(const MeshOptions& options, F&& f) {
 
 namespace {
 
-/// The current Gmsh model's tetrahedra as MeshData: corner nodes only (a tet10's first 4).
-MeshData model_mesh(const std::vector<std::string>& names, int order) {
+/// The current Gmsh model's tetrahedra as MeshData (with their mid-edge nodes when order = 2).
+/// `corner_tags` (when given) receives the Gmsh tag of each of MeshData::nodes.
+MeshData model_mesh(const std::vector<std::string>& names, int order, std::vector<std::size_t>* corner_tags = nullptr) {
   MeshData mesh;
   mesh.source = "the generated mesh";
   std::vector<std::size_t> node_tags;
   std::vector<double> coords, parametric;
   gmsh::model::mesh::getNodes(node_tags, coords, parametric, -1, -1, false, false);
   std::map<std::size_t, int> index;
-  for (std::size_t k = 0; k < node_tags.size(); ++k) {
-    index[node_tags[k]] = static_cast<int>(k);
-    mesh.nodes.emplace_back(coords[3 * k], coords[3 * k + 1], coords[3 * k + 2]);
-  }
+  for (std::size_t k = 0; k < node_tags.size(); ++k) index[node_tags[k]] = static_cast<int>(k);
   const int type = order == 2 ? 11 : 4, per_cell = order == 2 ? 10 : 4;
+  // MeshData::nodes holds the corner nodes, in Gmsh's order; Gmsh lists mid-edge nodes among them.
+  std::vector<int> compact(node_tags.size(), -1);
+  {
+    std::vector<int> types;
+    std::vector<std::vector<std::size_t>> tags, nodes;
+    gmsh::model::mesh::getElements(types, tags, nodes, 3);
+    for (std::size_t t = 0; t < types.size(); ++t)
+      if (types[t] == type)
+        for (std::size_t e = 0; e < tags[t].size(); ++e)
+          for (int k = 0; k < 4; ++k) compact[static_cast<std::size_t>(index.at(nodes[t][per_cell * e + k]))] = 0;
+    for (std::size_t k = 0; k < node_tags.size(); ++k)
+      if (compact[k] == 0) {
+        compact[k] = mesh.n_nodes();
+        mesh.nodes.emplace_back(coords[3 * k], coords[3 * k + 1], coords[3 * k + 2]);
+        if (corner_tags) corner_tags->push_back(node_tags[k]);
+      }
+  }
+  const auto corner = [&](std::size_t tag) { return compact[static_cast<std::size_t>(index.at(tag))]; };
   for (std::size_t g = 0; g < names.size(); ++g) {
     mesh.groups.push_back({static_cast<int>(g) + 1, names[g]});
     std::vector<int> entities;
@@ -172,10 +189,55 @@ MeshData model_mesh(const std::vector<std::string>& names, int order) {
       gmsh::model::mesh::getElementsByType(type, element_tags, element_nodes, entity);
       for (std::size_t e = 0; e < element_tags.size(); ++e) {
         std::array<int, 4> cell{};
-        for (int k = 0; k < 4; ++k) cell[k] = index.at(element_nodes[per_cell * e + k]);
+        for (int k = 0; k < 4; ++k) cell[k] = corner(element_nodes[per_cell * e + k]);
         mesh.cells.push_back(cell);
         mesh.cell_group.push_back(static_cast<int>(g));
+        if (order != 2) continue;
+        std::array<Eigen::Vector3d, 6> mid;
+        for (int m = 0; m < 6; ++m) {
+          const int k = index.at(element_nodes[per_cell * e + kGmshMidEdgeNode[m]]);
+          mid[m] = Eigen::Vector3d(coords[3 * k], coords[3 * k + 1], coords[3 * k + 2]);
+        }
+        mesh.mid_edge.push_back(mid);
+        ++mesh.n_second_order_cells;
       }
+    }
+  }
+  return mesh;
+}
+
+/// The current model's mesh, checked. Gmsh places the mid-edge nodes on the CAD surfaces; where
+/// that folds a thin cell next to a curved face (2 of 35,150 cells on n = 2, det J down to
+/// −1e-3 of the straight value), the edge farthest from straight is made straight in the model
+/// too, so that the mesh written is the one solved. (Gmsh 4.8's optimisers, HighOrder,
+/// HighOrderElastic and HighOrderFastCurving, left those two cells folded, the first throwing.)
+MeshData checked_model_mesh(const std::vector<std::string>& names, const MeshOptions& options) {
+  std::vector<std::size_t> corner_tag;
+  MeshData mesh = model_mesh(names, options.order, &corner_tag);
+  if (mesh.curved()) {
+    const auto edges = straighten_folded_cells(mesh);
+    if (!edges.empty()) {
+      // the model's mid-edge node of each edge, by the Gmsh tags of its corners
+      std::vector<int> types;
+      std::vector<std::vector<std::size_t>> tags, nodes;
+      gmsh::model::mesh::getElements(types, tags, nodes, 3);
+      std::map<std::pair<std::size_t, std::size_t>, std::size_t> mid_tag;
+      for (std::size_t t = 0; t < types.size(); ++t)
+        if (types[t] == 11)
+          for (std::size_t e = 0; e < tags[t].size(); ++e)
+            for (int m = 0; m < 6; ++m) {
+              const std::size_t a = nodes[t][10 * e + kCellEdges[m][0]], b = nodes[t][10 * e + kCellEdges[m][1]];
+              mid_tag[{std::min(a, b), std::max(a, b)}] = nodes[t][10 * e + kGmshMidEdgeNode[m]];
+            }
+      for (const auto& [a, b] : edges) {
+        const Eigen::Vector3d& xa = mesh.nodes[static_cast<std::size_t>(a)];
+        const Eigen::Vector3d& xb = mesh.nodes[static_cast<std::size_t>(b)];
+        const std::size_t ta = corner_tag[static_cast<std::size_t>(a)], tb = corner_tag[static_cast<std::size_t>(b)];
+        const Eigen::Vector3d mid = 0.5 * (xa + xb);
+        gmsh::model::mesh::setNode(mid_tag.at({std::min(ta, tb), std::max(ta, tb)}), {mid.x(), mid.y(), mid.z()}, {});
+      }
+      if (options.verbose)
+        std::fprintf(stderr, "gearvib: %zu curved edges made straight to unfold their cells\n", edges.size());
     }
   }
   check_mesh(mesh);
@@ -185,12 +247,10 @@ MeshData model_mesh(const std::vector<std::string>& names, int order) {
 }  // namespace
 
 MeshData generate_mesh(const Layout& layout, const MeshOptions& options) {
-  MeshOptions first = options;
-  first.order = 1;
-  return with_gmsh(first, [&] {
+  return with_gmsh(options, [&] {
     std::vector<std::string> names;
-    build(layout, first, names);
-    return model_mesh(names, 1);
+    build(layout, options, names);
+    return checked_model_mesh(names, options);
   });
 }
 
@@ -205,11 +265,12 @@ MeshData write_mesh(const Layout& layout, const MeshOptions& options, const std:
   MeshData mesh = with_gmsh(options, [&] {
     std::vector<std::string> names;
     build(layout, options, names);
+    MeshData written = checked_model_mesh(names, options);
     gmsh::option::setNumber("Mesh.MshFileVersion", 4.1);
     gmsh::option::setNumber("Mesh.Binary", 0);
     gmsh::option::setNumber("Mesh.SaveAll", 0);
     gmsh::write(temporary.string());
-    return model_mesh(names, options.order);
+    return written;
   });
   std::error_code ec;
   fs::rename(temporary, target, ec);

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <numeric>
+#include <unordered_map>
 
 #include <Eigen/Geometry>
 
@@ -31,6 +33,106 @@ double signed_volume(const MeshData& mesh, int c) {
   const Eigen::Vector3d b = mesh.nodes[v[2]] - mesh.nodes[v[0]];
   const Eigen::Vector3d d = mesh.nodes[v[3]] - mesh.nodes[v[0]];
   return a.dot(b.cross(d)) / 6.0;
+}
+
+namespace {
+
+/// The 10 nodes of cell c: its corners, then its mid-edge nodes in kCellEdges order (the
+/// edges' midpoints on a straight mesh).
+std::array<Eigen::Vector3d, 10> cell_nodes(const MeshData& mesh, int c) {
+  std::array<Eigen::Vector3d, 10> x;
+  const auto& v = mesh.cells[static_cast<std::size_t>(c)];
+  for (int k = 0; k < 4; ++k) x[k] = mesh.nodes[static_cast<std::size_t>(v[k])];
+  for (int e = 0; e < 6; ++e)
+    x[4 + e] = mesh.curved() ? mesh.mid_edge[static_cast<std::size_t>(c)][e] : 0.5 * (x[kCellEdges[e][0]] + x[kCellEdges[e][1]]);
+  return x;
+}
+
+/// The Jacobian dx/dξ at ξ of the second-order map x(ξ) = Σ N_k(ξ) x_k, with the barycentric
+/// L = (1 − ξ₁ − ξ₂ − ξ₃, ξ₁, ξ₂, ξ₃): N_a = L_a (2 L_a − 1) at corner a, 4 L_a L_b on edge (a, b).
+Eigen::Matrix3d p2_jacobian(const std::array<Eigen::Vector3d, 10>& x, const Eigen::Vector3d& xi, Eigen::Vector3d* position = nullptr) {
+  const double l[4] = {1.0 - xi.sum(), xi(0), xi(1), xi(2)};
+  const Eigen::Vector3d dl[4] = {Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()};
+  Eigen::Matrix3d j = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (int a = 0; a < 4; ++a) {
+    j += x[a] * ((4.0 * l[a] - 1.0) * dl[a]).transpose();
+    p += l[a] * (2.0 * l[a] - 1.0) * x[a];
+  }
+  for (int e = 0; e < 6; ++e) {
+    const int a = kCellEdges[e][0], b = kCellEdges[e][1];
+    j += x[4 + e] * (4.0 * (l[b] * dl[a] + l[a] * dl[b])).transpose();
+    p += 4.0 * l[a] * l[b] * x[4 + e];
+  }
+  if (position) *position = p;
+  return j;
+}
+
+/// The collapsed Gauss rule on the unit tetrahedron: ξ = (u, v(1 − u), w(1 − u)(1 − v)) with
+/// dξ = (1 − u)² (1 − v) du dv dw and 5 Gauss–Legendre points in each of u, v, w on [0, 1];
+/// exact to degree 7 (the Jacobian factor raises the degree in u by 2, in v by 1).
+struct UnitRule {
+  std::vector<Eigen::Vector3d> xi;
+  std::vector<double> w;
+};
+const UnitRule& unit_rule() {
+  static const UnitRule rule = [] {
+    const double t[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640};
+    const double wt[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665, 0.2369268850561891};
+    UnitRule r;
+    for (int i = 0; i < 5; ++i)
+      for (int j = 0; j < 5; ++j)
+        for (int k = 0; k < 5; ++k) {
+          const double u = 0.5 * (t[i] + 1.0), v = 0.5 * (t[j] + 1.0), w = 0.5 * (t[k] + 1.0);
+          r.xi.emplace_back(u, v * (1.0 - u), w * (1.0 - u) * (1.0 - v));
+          r.w.push_back(0.125 * wt[i] * wt[j] * wt[k] * (1.0 - u) * (1.0 - u) * (1.0 - v));
+        }
+    return r;
+  }();
+  return rule;
+}
+
+/// The unit tetrahedron's corners and edge midpoints (the 10 nodes).
+const std::array<Eigen::Vector3d, 10>& unit_nodes() {
+  static const std::array<Eigen::Vector3d, 10> nodes = [] {
+    std::array<Eigen::Vector3d, 10> n;
+    n[0] = Eigen::Vector3d::Zero(), n[1] = Eigen::Vector3d::UnitX(), n[2] = Eigen::Vector3d::UnitY(), n[3] = Eigen::Vector3d::UnitZ();
+    for (int e = 0; e < 6; ++e) n[4 + e] = 0.5 * (n[kCellEdges[e][0]] + n[kCellEdges[e][1]]);
+    return n;
+  }();
+  return nodes;
+}
+
+}  // namespace
+
+void cell_quadrature(const MeshData& mesh, int c, std::vector<CellQuadraturePoint>& out) {
+  const auto x = cell_nodes(mesh, c);
+  const UnitRule& rule = unit_rule();
+  out.resize(rule.xi.size());
+  for (std::size_t q = 0; q < rule.xi.size(); ++q) {
+    const Eigen::Matrix3d j = p2_jacobian(x, rule.xi[q], &out[q].x);
+    out[q].weight = j.determinant() * rule.w[q];
+  }
+}
+
+bool cell_is_straight(const MeshData& mesh, int c) {
+  if (!mesh.curved()) return true;
+  const auto& v = mesh.cells[static_cast<std::size_t>(c)];
+  for (int e = 0; e < 6; ++e) {
+    const Eigen::Vector3d& a = mesh.nodes[static_cast<std::size_t>(v[kCellEdges[e][0]])];
+    const Eigen::Vector3d& b = mesh.nodes[static_cast<std::size_t>(v[kCellEdges[e][1]])];
+    if ((mesh.mid_edge[static_cast<std::size_t>(c)][e] - 0.5 * (a + b)).norm() > 1e-12 * (a - b).norm()) return false;
+  }
+  return true;
+}
+
+double min_jacobian(const MeshData& mesh, int c) {
+  if (cell_is_straight(mesh, c)) return 6.0 * signed_volume(mesh, c);
+  const auto x = cell_nodes(mesh, c);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const auto& xi : unit_nodes()) lowest = std::min(lowest, p2_jacobian(x, xi).determinant());
+  for (const auto& xi : unit_rule().xi) lowest = std::min(lowest, p2_jacobian(x, xi).determinant());
+  return lowest;
 }
 
 std::vector<int> piece_of_cell(const MeshData& mesh) {
@@ -107,6 +209,85 @@ void check_mesh(const MeshData& mesh) {
          " degenerate tetrahedra (negative or zero volume), the first is cell " +
          std::to_string(first_bad + 1) + " of physical volume '" +
          mesh.groups[mesh.cell_group[first_bad]].name + "'");
+  if (mesh.curved()) check_curved_cells(mesh);
+}
+
+void check_curved_cells(const MeshData& mesh) {
+  const auto fail = [&](const std::string& sentence) { throw io::InputError(mesh.source + ": " + sentence); };
+  const auto name = [&](int c) {
+    return "cell " + std::to_string(c + 1) + " of physical volume '" + mesh.groups[static_cast<std::size_t>(mesh.cell_group[static_cast<std::size_t>(c)])].name + "'";
+  };
+  if (mesh.mid_edge.size() != mesh.cells.size()) fail("the mid-edge nodes do not match the cells");
+  // One mid-edge node per edge: cells that share an edge must curve it alike.
+  std::unordered_map<std::uint64_t, std::pair<int, Eigen::Vector3d>> edges;
+  edges.reserve(7 * mesh.nodes.size());
+  for (int c = 0; c < mesh.n_cells(); ++c) {
+    const auto& v = mesh.cells[static_cast<std::size_t>(c)];
+    for (int e = 0; e < 6; ++e) {
+      const Eigen::Vector3d& x = mesh.mid_edge[static_cast<std::size_t>(c)][e];
+      if (!x.allFinite()) fail("a mid-edge node of " + name(c) + " is not a finite point");
+      const int a = v[kCellEdges[e][0]], b = v[kCellEdges[e][1]];
+      const std::uint64_t key = static_cast<std::uint64_t>(std::min(a, b)) << 32 | static_cast<std::uint32_t>(std::max(a, b));
+      const auto [it, inserted] = edges.try_emplace(key, c, x);
+      const double length = (mesh.nodes[static_cast<std::size_t>(a)] - mesh.nodes[static_cast<std::size_t>(b)]).norm();
+      if (!inserted && (it->second.second - x).norm() > 1e-9 * length)
+        fail(name(it->second.first) + " and " + name(c) + " share the edge from node " + std::to_string(a + 1) + " to node " +
+             std::to_string(b + 1) + " but give it different mid-edge nodes (a straight 4-node tetrahedron beside a curved "
+             "10-node one, or a mesh that is not conforming)");
+    }
+  }
+  // det J > 0 everywhere the solver integrates: a mid-edge node pushed too far folds the cell.
+  int inverted = 0, first = -1;
+  for (int c = 0; c < mesh.n_cells(); ++c)
+    if (!cell_unfolded(mesh, c)) {
+      if (first < 0) first = c;
+      ++inverted;
+    }
+  const double first_det = first < 0 ? 0.0 : min_jacobian(mesh, first) / (6.0 * std::abs(signed_volume(mesh, first)));
+  if (inverted > 0)
+    fail(std::to_string(inverted) + " curved tetrahedra are inverted by their mid-edge nodes (det J <= 0 at a node or "
+         "quadrature point), the first is " + name(first) + " (its smallest det J is " + io::format("%.3g", first_det) +
+         " times its straight-sided value): move its mid-edge nodes back toward the edges' midpoints, or let Gmsh "
+         "optimise the high-order mesh (Mesh.HighOrderOptimize)");
+}
+
+bool cell_unfolded(const MeshData& mesh, int c) {
+  return min_jacobian(mesh, c) > 1e-6 * 6.0 * std::abs(signed_volume(mesh, c));
+}
+
+std::vector<std::array<int, 2>> straighten_folded_cells(MeshData& mesh) {
+  std::vector<std::array<int, 2>> straightened;
+  if (!mesh.curved()) return straightened;
+  std::vector<int> folded;
+  for (int c = 0; c < mesh.n_cells(); ++c)
+    if (!cell_unfolded(mesh, c)) folded.push_back(c);
+  if (folded.empty()) return straightened;
+  // every (cell, local edge) on each edge, by its corner pair
+  std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>> on_edge;
+  const auto key = [](int a, int b) { return static_cast<std::uint64_t>(std::min(a, b)) << 32 | static_cast<std::uint32_t>(std::max(a, b)); };
+  for (int c = 0; c < mesh.n_cells(); ++c)
+    for (int e = 0; e < 6; ++e)
+      on_edge[key(mesh.cells[c][kCellEdges[e][0]], mesh.cells[c][kCellEdges[e][1]])].emplace_back(c, e);
+  for (int c : folded) {
+    while (!cell_unfolded(mesh, c)) {
+      const auto& v = mesh.cells[static_cast<std::size_t>(c)];
+      int worst = -1;
+      double deviation = 0.0;
+      for (int e = 0; e < 6; ++e) {
+        const Eigen::Vector3d& a = mesh.nodes[static_cast<std::size_t>(v[kCellEdges[e][0]])];
+        const Eigen::Vector3d& b = mesh.nodes[static_cast<std::size_t>(v[kCellEdges[e][1]])];
+        const double d = (mesh.mid_edge[static_cast<std::size_t>(c)][e] - 0.5 * (a + b)).norm() / (a - b).norm();
+        if (d > deviation) deviation = d, worst = e;
+      }
+      if (worst < 0) break;  // straight and still folded: check_mesh() names it
+      const int a = v[kCellEdges[worst][0]], b = v[kCellEdges[worst][1]];
+      const Eigen::Vector3d mid = 0.5 * (mesh.nodes[static_cast<std::size_t>(a)] + mesh.nodes[static_cast<std::size_t>(b)]);
+      for (const auto& [cell, e] : on_edge[key(a, b)]) mesh.mid_edge[static_cast<std::size_t>(cell)][e] = mid;
+      straightened.push_back({a, b});
+    }
+  }
+  mesh.n_straightened_edges += static_cast<int>(straightened.size());
+  return straightened;
 }
 
 int shared_nodes(const MeshData& mesh, int a, int b) {

@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <numeric>
 #include <chrono>
 #include <cmath>
@@ -16,6 +17,7 @@
 #include <Spectra/MatOp/SparseSymMatProd.h>
 #include <Spectra/SymGEigsShiftSolver.h>
 
+#include <deal.II/base/parallel.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/base/work_stream.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -34,6 +36,7 @@
 
 #include "gearvib/core/error.hpp"
 #include "gearvib/core/format.hpp"
+#include "block_lanczos.hpp"
 #include "mode_fields.hpp"
 
 namespace gearvib::fem {
@@ -192,11 +195,12 @@ class ModalSolver {
  private:
   void describe_problem();
   void make_grid();
+  void make_curved_mapping();
   std::vector<global_dof_index> coupled_dofs(const ReferenceNode& ref) const;
   void tie_reference_nodes();
   void number_solved_coordinates();
   void assemble();
-  void reduce(const dealii::SparseMatrix<double>& k_global, const dealii::SparseMatrix<double>& m_global, std::size_t nnz);
+  void reduce(const dealii::SparseMatrix<double>& k_global, const dealii::SparseMatrix<double>& m_global);
   double default_shift() const;
   void choose_shift();
   bool solve_dense();
@@ -240,6 +244,7 @@ class ModalSolver {
 
 void ModalSolver::describe_problem() {
   s_.order = problem_.order;
+  s_.curved = mesh_.curved() && problem_.order == 2;
   s_.n_cells = mesh_.n_cells();
   s_.n_nodes = mesh_.n_nodes();
   s_.expected_rigid = problem_.expected_rigid;
@@ -256,8 +261,6 @@ void ModalSolver::describe_problem() {
       warnings_.push_back("body '" + mesh_.groups[g].name + "': poisson_ratio = " + io::format_number(problem_.materials[g].poisson_ratio) +
                           " on P" + std::to_string(problem_.order) + " tetrahedra: volumetric locking makes the solid too stiff" +
                           (problem_.order == 1 ? " (use [fem] order = 2)" : " (P2 locks too as nu approaches 0.5)"));
-  for (std::size_t g = 0; g < mesh_.groups.size(); ++g)
-    s_.body_mass.push_back(mass_properties(mesh_, static_cast<int>(g), problem_.materials[g].density, Eigen::Vector3d::Zero()).mass);
 }
 
 /// The triangulation, the DoFs, their support points and displacement components.
@@ -278,11 +281,12 @@ void ModalSolver::make_grid() {
   dof_handler.distribute_dofs(fields_->fe);
   const auto& fe = fields_->fe;
   n_fe_ = dof_handler.n_dofs();
+  if (mesh_.curved() && problem_.order == 2) make_curved_mapping();
   n_extra_ = static_cast<int>(problem_.extra.size());
   n_total_ = n_fe_ + static_cast<global_dof_index>(n_extra_);
   s_.n_fe_dofs = static_cast<int>(n_fe_);
   support_.resize(n_fe_);
-  DoFTools::map_dofs_to_support_points(fields_->mapping, dof_handler, support_);
+  DoFTools::map_dofs_to_support_points(fields_->mapping(), dof_handler, support_);
   local_component_.resize(fe.n_dofs_per_cell());
   for (unsigned k = 0; k < local_component_.size(); ++k) local_component_[k] = fe.system_to_component_index(k).first;
   component_.assign(n_fe_, 0);
@@ -291,6 +295,45 @@ void ModalSolver::make_grid() {
     cell->get_dof_indices(local);
     for (unsigned k = 0; k < local.size(); ++k) component_[local[k]] = local_component_[k];
   }
+}
+
+/// The isoparametric map of curved P2 cells: MappingFEField on the displacement's own P2 space,
+/// whose vector holds each support point's position, the cell's corner node or the mid-edge
+/// node of the line it lies on. Each line is matched to the mesh cell's edge by its two end
+/// vertices, not by the local numbering (Gmsh's Tet10 and deal.II's P2 order the edges apart).
+void ModalSolver::make_curved_mapping() {
+  using namespace dealii;
+  const auto& fe = fields_->fe;
+  auto& positions = fields_->positions;
+  positions.reinit(n_fe_);
+  std::vector<global_dof_index> local(fe.n_dofs_per_cell());
+  for (const auto& cell : fields_->dof_handler.active_cell_iterators()) {
+    const auto c = static_cast<std::size_t>(cell->active_cell_index());
+    const std::array<int, 4>& corners = mesh_.cells[c];
+    for (unsigned v = 0; v < 4; ++v)
+      if (cell->vertex_index(v) != static_cast<unsigned>(corners[v]))
+        throw std::logic_error("curved mapping: deal.II renumbered the vertices of cell " + std::to_string(c + 1));
+    cell->get_dof_indices(local);
+    for (unsigned k = 0; k < local.size(); ++k) {
+      const auto [component, base] = fe.system_to_component_index(k);
+      double x = 0.0;
+      if (base < 4) {
+        x = mesh_.nodes[static_cast<std::size_t>(corners[base])](component);
+      } else {
+        const auto line = cell->line(base - 4);
+        const unsigned a = line->vertex_index(0), b = line->vertex_index(1);
+        int edge = -1;
+        for (int e = 0; e < 6; ++e) {
+          const auto p = static_cast<unsigned>(corners[kCellEdges[e][0]]), q = static_cast<unsigned>(corners[kCellEdges[e][1]]);
+          if ((p == a && q == b) || (p == b && q == a)) edge = e;
+        }
+        if (edge < 0) throw std::logic_error("curved mapping: a line of cell " + std::to_string(c + 1) + " is none of its edges");
+        x = mesh_.mid_edge[c][static_cast<std::size_t>(edge)](component);
+      }
+      positions[local[k]] = x;
+    }
+  }
+  fields_->curved = std::make_unique<MappingFEField<3, 3, Vector<double>>>(fields_->dof_handler, positions);
 }
 
 /// The FE coordinates tied to `ref`: every coordinate of its body, those within its hub radius,
@@ -455,7 +498,7 @@ void ModalSolver::assemble() {
   pattern.copy_from(dsp);
   SparseMatrix<double> k_global(pattern), m_global(pattern);
 
-  const QGaussSimplex<3> quadrature(problem_.order + 1);
+  const QGaussSimplex<3> quadrature = fields_->quadrature();
   const unsigned dofs = fe.n_dofs_per_cell();
   const std::vector<unsigned>& comp = local_component_;
   struct Scratch {
@@ -468,6 +511,9 @@ void ModalSolver::assemble() {
   struct Copy {
     FullMatrix<double> k, m;
     std::vector<global_dof_index> dofs;
+    double mass = 0.0;     // ∫ρ dV of the cell
+    bool folded = false;   // det J ≤ 0 at a quadrature point
+    unsigned material = 0, cell = 0;
   };
   const auto worker = [&](const DoFHandler<3>::active_cell_iterator& cell, Scratch& scratch, Copy& copy) {
     const lumped::Material& mat = problem_.materials[cell->material_id()];
@@ -478,8 +524,14 @@ void ModalSolver::assemble() {
     copy.k.reinit(dofs, dofs);
     copy.m.reinit(dofs, dofs);
     copy.dofs.resize(dofs);
+    copy.mass = 0.0;
+    copy.folded = false;
+    copy.material = cell->material_id();
+    copy.cell = cell->active_cell_index();
     for (unsigned q = 0; q < quadrature.size(); ++q) {
       const double jxw = values.JxW(q);
+      copy.mass += mat.density * jxw;
+      if (!(jxw > 0.0)) copy.folded = true;
       for (unsigned i = 0; i < dofs; ++i) {
         const Tensor<1, 3> gi = values.shape_grad(i, q);
         const double vi = values.shape_value(i, q);
@@ -498,42 +550,63 @@ void ModalSolver::assemble() {
       for (unsigned j = 0; j < i; ++j) copy.k(i, j) = copy.k(j, i), copy.m(i, j) = copy.m(j, i);
     cell->get_dof_indices(copy.dofs);
   };
+  s_.body_mass.assign(mesh_.groups.size(), 0.0);
+  long long folded = 0, first_folded = -1;
   const auto copier = [&](const Copy& copy) {
+    s_.body_mass[copy.material] += copy.mass;
+    if (copy.folded && folded++ == 0) first_folded = copy.cell;
     constraints_.distribute_local_to_global(copy.k, copy.dofs, k_global);
     constraints_.distribute_local_to_global(copy.m, copy.dofs, m_global);
   };
-  WorkStream::run(dof_handler.begin_active(), dof_handler.end(), worker, copier, Scratch(fields_->mapping, fe, quadrature), Copy());
+  WorkStream::run(dof_handler.begin_active(), dof_handler.end(), worker, copier, Scratch(fields_->mapping(), fe, quadrature), Copy());
+  // check_mesh() tests det J on its own points; this is the solver's quadrature itself.
+  if (folded > 0)
+    throw io::InputError(mesh_.source + ": " + std::to_string(folded) + " cells have det J <= 0 at a quadrature point of the FE "
+                         "integration, the first is cell " + std::to_string(first_folded + 1) + " of physical volume '" +
+                         mesh_.groups[static_cast<std::size_t>(mesh_.cell_group[static_cast<std::size_t>(first_folded)])].name + "'");
   for (int a = 0; a < n_extra_; ++a) {
     for (int b = 0; b < n_extra_; ++b)
       if (problem_.extra_stiffness(a, b) != 0.0) k_global.add(n_fe_ + a, n_fe_ + b, problem_.extra_stiffness(a, b));
     if (problem_.extra_mass(a) != 0.0) m_global.add(n_fe_ + a, n_fe_ + a, problem_.extra_mass(a));
   }
-  reduce(k_global, m_global, pattern.n_nonzero_elements());
+  reduce(k_global, m_global);
 }
 
 /// K and M on the solved coordinates only (constrained rows keep a diagonal entry in deal.II's
 /// matrices that would be a spurious mode).
-void ModalSolver::reduce(const dealii::SparseMatrix<double>& k_global, const dealii::SparseMatrix<double>& m_global,
-                         std::size_t nnz) {
-  std::vector<Eigen::Triplet<double>> kt, mt;
-  kt.reserve(nnz);
-  mt.reserve(nnz);
-  for (global_dof_index row = 0; row < n_total_; ++row) {
-    const int r = reduced_[row];
-    if (r < 0) continue;
-    for (auto it = k_global.begin(row); it != k_global.end(row); ++it) {
-      const int c = reduced_[it->column()];
-      if (c >= 0 && it->value() != 0.0) kt.emplace_back(r, c, it->value());
+void ModalSolver::reduce(const dealii::SparseMatrix<double>& k_global, const dealii::SparseMatrix<double>& m_global) {
+  // Row r of the deal.II matrix becomes column r of the Eigen one, written straight into its
+  // compressed arrays (the pattern is symmetric and the values are symmetrized below).
+  const auto to_eigen = [&](const dealii::SparseMatrix<double>& a, SpMat& out) {
+    std::vector<int> outer(static_cast<std::size_t>(n_) + 1, 0);
+    for (global_dof_index row = 0; row < n_total_; ++row) {
+      const int r = reduced_[row];
+      if (r < 0) continue;
+      int count = 0;
+      for (auto it = a.begin(row); it != a.end(row); ++it)
+        if (reduced_[it->column()] >= 0 && it->value() != 0.0) ++count;
+      outer[static_cast<std::size_t>(r) + 1] = count;
     }
-    for (auto it = m_global.begin(row); it != m_global.end(row); ++it) {
-      const int c = reduced_[it->column()];
-      if (c >= 0 && it->value() != 0.0) mt.emplace_back(r, c, it->value());
+    for (int r = 0; r < n_; ++r) outer[static_cast<std::size_t>(r) + 1] += outer[static_cast<std::size_t>(r)];
+    std::vector<int> inner(static_cast<std::size_t>(outer.back()));
+    std::vector<double> values(inner.size());
+    std::vector<std::pair<int, double>> entries;
+    for (global_dof_index row = 0; row < n_total_; ++row) {
+      const int r = reduced_[row];
+      if (r < 0) continue;
+      entries.clear();
+      for (auto it = a.begin(row); it != a.end(row); ++it) {
+        const int c = reduced_[it->column()];
+        if (c >= 0 && it->value() != 0.0) entries.emplace_back(c, it->value());
+      }
+      std::sort(entries.begin(), entries.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+      std::size_t k = static_cast<std::size_t>(outer[static_cast<std::size_t>(r)]);
+      for (const auto& [c, v] : entries) inner[k] = c, values[k++] = v;
     }
-  }
-  K_.resize(n_, n_);
-  M_.resize(n_, n_);
-  K_.setFromTriplets(kt.begin(), kt.end());
-  M_.setFromTriplets(mt.begin(), mt.end());
+    out = Eigen::Map<const SpMat>(n_, n_, static_cast<Eigen::Index>(inner.size()), outer.data(), inner.data(), values.data());
+  };
+  to_eigen(k_global, K_);
+  to_eigen(m_global, M_);
   // The condensation through the constraints leaves K and M symmetric only to rounding; CHOLMOD
   // reads one triangle and the products both, so they would solve pencils that differ by
   // u |K| (seen as eigenvalue errors 10-1000 times the residual bounds on stiff contrasts).
@@ -633,8 +706,8 @@ void ModalSolver::condense(const Factor& factor) {
 void ModalSolver::fit_operator(Eigen::SparseMatrix<double, Eigen::RowMajor>& g, std::vector<Eigen::Matrix<double, 6, 6>>& gram) const {
   using namespace dealii;
   const auto& fe = fields_->fe;
-  const QGaussSimplex<3> quadrature(problem_.order + 1);
-  FEValues<3> values(fields_->mapping, fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+  const QGaussSimplex<3> quadrature = fields_->quadrature();
+  FEValues<3> values(fields_->mapping(), fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
   const unsigned dofs = fe.n_dofs_per_cell();
   std::vector<int> reference_of_group(mesh_.groups.size(), -1);
   for (std::size_t r = 0; r < problem_.references.size(); ++r)
@@ -932,23 +1005,68 @@ bool ModalSolver::solve_lanczos() {
   nev_ = std::min(nev_, ncv - 1);
   s_.n_requested = nev_;
   s_.n_asked = options_.modes;
-  CholmodShiftInvert op(factor, n_, stages_);
-  if (deflate) op.deflate(&rigid, &m_rigid);
-  Spectra::SparseSymMatProd<double> mass_op(M_);
-  Spectra::SymGEigsShiftSolver<CholmodShiftInvert, Spectra::SparseSymMatProd<double>, Spectra::GEigsMode::ShiftInvert> eigs(
-      op, mass_op, nev_, ncv, s_.shift);
-  eigs.init();
-  s_.n_converged =
-      static_cast<int>(eigs.compute(Spectra::SortRule::LargestMagn, 1000, kLanczosTolerance, Spectra::SortRule::SmallestAlge));
-  s_.n_operator_applications = op.count();
-  if (eigs.info() != Spectra::CompInfo::Successful || s_.n_converged < nev_) {
-    s_.message = "the Lanczos iteration converged " + std::to_string(s_.n_converged) + " of " + std::to_string(nev_) +
-                 " modes in " + std::to_string(eigs.num_iterations()) + " restarts";
+  std::string detail;
+  const auto spectra = [&]() {
+    s_.solver = "Spectra 1.0.1 shift-invert Lanczos + CHOLMOD supernodal Cholesky";
+    CholmodShiftInvert op(factor, n_, stages_);
+    if (deflate) op.deflate(&rigid, &m_rigid);
+    Spectra::SparseSymMatProd<double> mass_op(M_);
+    Spectra::SymGEigsShiftSolver<CholmodShiftInvert, Spectra::SparseSymMatProd<double>, Spectra::GEigsMode::ShiftInvert> eigs(
+        op, mass_op, nev_, ncv, s_.shift);
+    eigs.init();
+    s_.n_converged =
+        static_cast<int>(eigs.compute(Spectra::SortRule::LargestMagn, 1000, kLanczosTolerance, Spectra::SortRule::SmallestAlge));
+    s_.n_operator_applications += op.count();
+    if (eigs.info() != Spectra::CompInfo::Successful || s_.n_converged < nev_) {
+      s_.message = "the Lanczos iteration converged " + std::to_string(s_.n_converged) + " of " + std::to_string(nev_) +
+                   " modes in " + std::to_string(eigs.num_iterations()) + " restarts";
+      return false;
+    }
+    lambda_ = eigs.eigenvalues();
+    phi_ = eigs.eigenvectors();
+    detail += std::to_string(op.count()) + " solves, " + std::to_string(eigs.num_iterations()) + " restarts";
+    return true;
+  };
+  bool solved = false;
+  if (options_.eigensolver == SolveOptions::Eigensolver::block) {
+    s_.solver = "thick-restart block Lanczos (" + std::to_string(options_.block_size) + " right-hand sides per solve) + CHOLMOD supernodal Cholesky";
+    BlockLanczosOptions bo;
+    bo.nev = nev_;
+    bo.block = options_.block_size;
+    // A basis of about 3 nev: on n = 2 (41 modes, 170k coordinates, 8 per block) 91 vectors
+    // restarted 4 times, 130 once and 4.9 s against 5.4 s (docs/benchmarks.md).
+    bo.max_basis = std::max(ncv + options_.block_size, 3 * nev_ + options_.block_size);
+    bo.tolerance = kLanczosTolerance;
+    int said = 0;
+    bo.progress = [&](int solves) {
+      if (solves >= said + 50) stages_.say("block lanczos: " + std::to_string(said = solves) + " solves");
+    };
+    const auto solve = [&](const Eigen::MatrixXd& b) -> Eigen::MatrixXd { return factor.solve(b); };
+    BlockLanczosResult r = block_lanczos(solve, M_, s_.shift, bo, deflate ? &rigid : nullptr, deflate ? &m_rigid : nullptr);
+    s_.n_converged = r.n_converged;
+    s_.n_operator_applications = r.n_solves;
+    detail = std::to_string(r.n_solves) + " solves in " + std::to_string(r.n_block_solves) + " blocks, " + std::to_string(r.n_restarts) + " restarts";
+    // The block basis rounds at u θ_max (see block_lanczos): when the wanted θ = 1/(λ − σ) span
+    // more than 1e8, as with a shift next to the rigid-body modes, the lowest modes keep too few
+    // digits there, and Spectra's single-vector Lanczos solves it again.
+    const double spread = r.lambda.size() > 0 ? (r.lambda.maxCoeff() - s_.shift) / (r.lambda.minCoeff() - s_.shift) : 0.0;
+    if (r.converged && spread <= 1e8) {
+      lambda_ = r.lambda;
+      phi_ = r.vectors;
+      solved = true;
+    } else {
+      detail += (r.converged ? ", eigenvalues 1/(lambda - sigma) spread " + io::format("%.2g", spread) : std::string(", not converged")) +
+                "; then ";
+      solved = spectra();
+      if (solved) s_.solver += " (after the block Lanczos: " + std::string(r.converged ? "spread of 1/(lambda - sigma) above 1e8" : "not converged") + ")";
+    }
+  } else {
+    solved = spectra();
+  }
+  if (!solved) {
     stages_.done("lanczos", "failed");
     return false;
   }
-  lambda_ = eigs.eigenvalues();
-  phi_ = eigs.eigenvectors();
   if (n_deflated > 0) {
     Eigen::VectorXd all_lambda(n_deflated + lambda_.size());
     all_lambda << Eigen::VectorXd::Zero(n_deflated), lambda_;
@@ -958,8 +1076,7 @@ bool ModalSolver::solve_lanczos() {
     phi_ = all_phi;
     nev_ += n_deflated;
   }
-  stages_.done("lanczos", std::to_string(nev_) + " modes, " + std::to_string(op.count()) + " solves, " +
-                              std::to_string(eigs.num_iterations()) + " restarts");
+  stages_.done("lanczos", std::to_string(nev_) + " modes, " + detail);
   bound_errors(factor);
   return true;
 }
@@ -985,31 +1102,47 @@ void ModalSolver::bound_errors(const Factor& factor) {
   Eigen::Index row_nnz = 1;
   for (int k = 0; k < K_.outerSize(); ++k) row_nnz = std::max<Eigen::Index>(row_nnz, K_.col(k).nonZeros());
   const double u = static_cast<double>(std::numeric_limits<Long>::epsilon()) / 2.0;
-  std::vector<Long> kx(static_cast<std::size_t>(n_)), mx(static_cast<std::size_t>(n_));
-  for (int j = 0; j < n_modes; ++j) {
-    const auto x = phi_.col(j);
-    double abs_k = 0.0, abs_m = 0.0;
-    const auto product = [&](const SpMat& a, std::vector<Long>& y, double& abs) {
-      std::fill(y.begin(), y.end(), Long(0));
-      for (int k = 0; k < a.outerSize(); ++k)
-        for (SpMat::InnerIterator it(a, k); it; ++it) {
-          y[static_cast<std::size_t>(it.row())] += static_cast<Long>(it.value()) * static_cast<Long>(x(k));
-          abs += std::abs(it.value() * x(k) * x(it.row()));
+  // Four modes per pass over K and M (one read of the matrices for four products), the groups
+  // shared out among the threads.
+  constexpr int kGroup = 4;
+  const auto products = [&](int first, int last) {
+    std::vector<Long> kx(static_cast<std::size_t>(kGroup * n_)), mx(static_cast<std::size_t>(kGroup * n_));
+    for (int j0 = first * kGroup; j0 < std::min(last * kGroup, n_modes); j0 += kGroup) {
+      const int w = std::min(kGroup, n_modes - j0);
+      double abs_k[kGroup] = {}, abs_m[kGroup] = {};
+      const auto product = [&](const SpMat& a, std::vector<Long>& y, double* abs) {
+        std::fill(y.begin(), y.end(), Long(0));
+        for (int k = 0; k < a.outerSize(); ++k)
+          for (SpMat::InnerIterator it(a, k); it; ++it) {
+            const auto row = static_cast<std::size_t>(it.row());
+            const Long v = static_cast<Long>(it.value());
+            for (int t = 0; t < w; ++t) {
+              const double xk = phi_(k, j0 + t);
+              y[kGroup * row + static_cast<std::size_t>(t)] += v * static_cast<Long>(xk);
+              abs[t] += std::abs(it.value() * xk * phi_(it.row(), j0 + t));
+            }
+          }
+      };
+      product(K_, kx, abs_k);
+      product(M_, mx, abs_m);
+      for (int t = 0; t < w; ++t) {
+        const int j = j0 + t;
+        const auto x = phi_.col(j);
+        Long xkx = 0, xmx = 0;
+        for (int i = 0; i < n_; ++i) {
+          xkx += static_cast<Long>(x(i)) * kx[static_cast<std::size_t>(kGroup * i + t)];
+          xmx += static_cast<Long>(x(i)) * mx[static_cast<std::size_t>(kGroup * i + t)];
         }
-    };
-    product(K_, kx, abs_k);
-    product(M_, mx, abs_m);
-    Long xkx = 0, xmx = 0;
-    for (int i = 0; i < n_; ++i) {
-      xkx += static_cast<Long>(x(i)) * kx[static_cast<std::size_t>(i)];
-      xmx += static_cast<Long>(x(i)) * mx[static_cast<std::size_t>(i)];
+        const Long q = xkx / xmx;
+        for (int i = 0; i < n_; ++i)
+          r(i, j) = static_cast<double>(kx[static_cast<std::size_t>(kGroup * i + t)] - q * mx[static_cast<std::size_t>(kGroup * i + t)]);
+        rho(j) = static_cast<double>(q);
+        x_m_x(j) = static_cast<double>(xmx);
+        rounding(j) = u * std::sqrt(static_cast<double>(row_nnz)) * (abs_k[t] + std::abs(rho(j)) * abs_m[t]) / x_m_x(j);
+      }
     }
-    const Long q = xkx / xmx;
-    for (int i = 0; i < n_; ++i) r(i, j) = static_cast<double>(kx[static_cast<std::size_t>(i)] - q * mx[static_cast<std::size_t>(i)]);
-    rho(j) = static_cast<double>(q);
-    x_m_x(j) = static_cast<double>(xmx);
-    rounding(j) = u * std::sqrt(static_cast<double>(row_nnz)) * (abs_k + std::abs(rho(j)) * abs_m) / x_m_x(j);
-  }
+  };
+  dealii::parallel::apply_to_subranges(0, (n_modes + kGroup - 1) / kGroup, products, 1);
   const Eigen::MatrixXd z = factor.solve(r);
   Eigen::VectorXd mu(n_modes), eps(n_modes);
   for (int j = 0; j < n_modes; ++j) {
@@ -1149,8 +1282,8 @@ void ModalSolver::reconstruct_fields() {
 void ModalSolver::fit_rigid_motions() {
   using namespace dealii;
   const auto& fe = fields_->fe;
-  const QGaussSimplex<3> quadrature(problem_.order + 1);
-  FEValues<3> values(fields_->mapping, fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+  const QGaussSimplex<3> quadrature = fields_->quadrature();
+  FEValues<3> values(fields_->mapping(), fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
   const unsigned dofs = fe.n_dofs_per_cell();
   const int n_groups = static_cast<int>(mesh_.groups.size());
   std::vector<int> reference_of_group(static_cast<std::size_t>(n_groups), -1);
@@ -1231,6 +1364,7 @@ void SolveOptions::validate() const {
               io::format_number(rigid_residual_tolerance), "must be > 0");
   io::require(min_digits >= 0.0 && min_digits <= 16.0, "SolveOptions", "min_digits", io::format_number(min_digits),
               "must lie in [0, 16]");
+  io::require(block_size >= 1 && block_size <= 64, "SolveOptions", "block_size", std::to_string(block_size), "must lie in 1...64");
 }
 
 void check_problem(const Problem& p) {

@@ -23,8 +23,20 @@ MassProperties mass_properties(const MeshData& mesh, int group, double density,
   MassProperties p;
   Eigen::Matrix3d second = Eigen::Matrix3d::Zero();  // ∫ρ r rᵀ dV about `about`
   Eigen::Vector3d first = Eigen::Vector3d::Zero();
+  std::vector<CellQuadraturePoint> points;
   for (int c = 0; c < mesh.n_cells(); ++c) {
     if (mesh.cell_group[c] != group) continue;
+    if (!cell_is_straight(mesh, c)) {
+      cell_quadrature(mesh, c, points);
+      for (const CellQuadraturePoint& q : points) {
+        const Eigen::Vector3d r = q.x - about;
+        const double m = density * q.weight;
+        second += m * r * r.transpose();
+        first += m * r;
+        p.mass += m;
+      }
+      continue;
+    }
     const double m = density * signed_volume(mesh, c);
     Eigen::Vector3d s = Eigen::Vector3d::Zero();
     Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
@@ -44,7 +56,11 @@ MassProperties mass_properties(const MeshData& mesh, int group, double density,
 }
 
 MeshData scene_mesh(const lumped::Scene& scene, const std::string& scene_source) {
-  if (scene.fem.mesh_file) return io::read_msh(*scene.fem.mesh_file);
+  if (scene.fem.mesh_file) {
+    MeshData mesh = io::read_msh(*scene.fem.mesh_file);
+    if (!curved_geometry(scene)) mesh.make_straight();
+    return mesh;
+  }
   if (scene.material_only)
     throw io::InputError(scene_source + ": a scene of [material] only needs a mesh: give --mesh "
                          "FILE.msh or [fem] mesh_file");
@@ -58,7 +74,12 @@ MeshOptions scene_mesh_options(const lumped::Scene& scene, const Layout& layout)
   MeshOptions options;
   options.element_size = scene.fem.element_size.value_or(layout.default_element_size());
   options.curvature_elements = scene.fem.curvature_elements;
+  options.order = curved_geometry(scene) ? 2 : 1;
   return options;
+}
+
+bool curved_geometry(const lumped::Scene& scene) {
+  return scene.fem.order == 2 && scene.fem.geometry == lumped::Geometry::curved;
 }
 
 std::string mesh_description(const lumped::Scene& scene, const std::string& scene_source) {

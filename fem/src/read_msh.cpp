@@ -123,6 +123,7 @@ struct RawElement {
   int physical = 0;  // physical tag
   int line = 0;
   std::array<long long, 4> corners{};
+  std::array<long long, 6> mid_edge{};  // kCellEdges order
   bool second_order = false;
 };
 
@@ -271,6 +272,8 @@ class MshReader {
     e.line = line;
     e.second_order = type == 11;
     for (int k = 0; k < 4; ++k) e.corners[k] = nodes[static_cast<std::size_t>(k)];
+    if (e.second_order)
+      for (int m = 0; m < 6; ++m) e.mid_edge[m] = nodes[static_cast<std::size_t>(fem::kGmshMidEdgeNode[m])];
     elements_.push_back(e);
   }
 
@@ -364,6 +367,23 @@ class MshReader {
       mesh.cells.push_back(cell);
       mesh.cell_group.push_back(g->second);
       if (e.second_order) ++mesh.n_second_order_cells;
+    }
+    // Second-order cells keep their mid-edge nodes (tet4 cells of a mixed file: the midpoints).
+    if (mesh.n_second_order_cells > 0) {
+      mesh.mid_edge.resize(mesh.cells.size());
+      for (std::size_t c = 0; c < elements_.size(); ++c)
+        for (int m = 0; m < 6; ++m) {
+          const RawElement& e = elements_[c];
+          if (!e.second_order) {
+            mesh.mid_edge[c][m] = 0.5 * (mesh.nodes[static_cast<std::size_t>(mesh.cells[c][fem::kCellEdges[m][0]])] +
+                                         mesh.nodes[static_cast<std::size_t>(mesh.cells[c][fem::kCellEdges[m][1]])]);
+            continue;
+          }
+          const auto it = node_index_.find(e.mid_edge[m]);
+          if (it == node_index_.end())
+            t_.fail_at(e.line, "an element refers to node " + std::to_string(e.mid_edge[m]) + ", which $Nodes does not define");
+          mesh.mid_edge[c][m] = nodes_[static_cast<std::size_t>(it->second)];
+        }
     }
     fem::check_mesh(mesh);
     return mesh;

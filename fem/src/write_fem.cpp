@@ -29,6 +29,7 @@ std::string fem_json(const FemReport& report) {
   j["status"] = gearvib::to_string(s.status);
   j["message"] = s.message;
   j["element_order"] = s.order;
+  j["geometry"] = s.curved ? "curved" : "straight";
   j["cells"] = s.n_cells;
   j["nodes"] = s.n_nodes;
   j["fe_dofs"] = s.n_fe_dofs;
@@ -88,8 +89,8 @@ std::string fem_table(const FemReport& report, const std::vector<double>& body_r
   const fem::Solution& s = *report.solution;
   std::ostringstream out;
   char line[256];
-  std::snprintf(line, sizeof line, "%s: FE model, P%d, %d cells, %d coordinates solved (%d FE, %d tied)\n",
-                report.scene.c_str(), s.order, s.n_cells, s.n_dofs, s.n_fe_dofs, s.n_constrained);
+  std::snprintf(line, sizeof line, "%s: FE model, P%d%s, %d cells, %d coordinates solved (%d FE, %d tied)\n",
+                report.scene.c_str(), s.order, s.curved ? " curved" : "", s.n_cells, s.n_dofs, s.n_fe_dofs, s.n_constrained);
   out << line;
   std::snprintf(line, sizeof line, "rigid-body modes: %d   max residual: %.1e   orthogonality: %.1e   status: %s\n",
                 s.n_rigid, s.max_residual, s.orthogonality, gearvib::to_string(s.status));
@@ -150,7 +151,7 @@ void write_vtu(const fem::Solution& solution, const std::string& path,
   for (const auto& cell : f.triangulation.active_cell_iterators())
     body[cell->active_cell_index()] = static_cast<float>(cell->material_id());
   out.add_data_vector(body, "body");
-  out.build_patches(f.mapping);
+  out.build_patches(f.mapping());
   std::ostringstream text;
   out.write_vtu(text);
   // Each mode's frequency as field data (ParaView: Information panel, spreadsheet "Field Data"):

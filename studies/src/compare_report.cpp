@@ -246,7 +246,7 @@ Table settings_table(const Comparison& run) {
   t.rows = {
       {"coordinates solved", std::to_string(run.system.n_dofs()), std::to_string(fe.n_dofs) + " (" + std::to_string(fe.n_fe_dofs) + " FE, " + std::to_string(fe.n_constrained) + " tied to reference nodes)"},
       {"discretisation", "rigid gear bodies; counter-shafts: " + (shafts.empty() ? std::string("none") : shafts),
-       "P" + std::to_string(fe.order) + " tetrahedra, " + std::to_string(fe.n_cells) + " cells, mesh " + run.mesh_name + ", coupling " + lumped::to_string(run.scene.fem.coupling_surface) +
+       "P" + std::to_string(fe.order) + (fe.curved ? " curved" : "") + " tetrahedra, " + std::to_string(fe.n_cells) + " cells, mesh " + run.mesh_name + ", coupling " + lumped::to_string(run.scene.fem.coupling_surface) +
            " (rigid), shaft ends " + lumped::to_string(run.scene.fem.shaft_ends)},
       {"solver", "dense symmetric (" + run.lumped.precision + ")", fe.solver + ", shift " + f("%.4g rad^2/s^2", fe.shift)},
       {"rigid-body modes", std::to_string(run.lumped.n_rigid), std::to_string(fe.n_rigid) + " (structure: " + std::to_string(fe.expected_rigid) + ")"},
@@ -477,7 +477,7 @@ std::string correlation_json(const Comparison& run) {
   auto stages = nlohmann::ordered_json::array();
   for (const auto& s : run.fe.costs) stages.push_back({{"stage", s.stage}, {"seconds", s.seconds}, {"peak_rss_mb", s.peak_rss_mb}});
   j["fe"] = {{"element_order", run.fe.order}, {"cells", run.fe.n_cells}, {"dofs", run.fe.n_dofs}, {"fe_dofs", run.fe.n_fe_dofs},
-             {"mesh", run.mesh_name}, {"coupling_surface", lumped::to_string(run.scene.fem.coupling_surface)},
+             {"mesh", run.mesh_name}, {"geometry", run.fe.curved ? "curved" : "straight"}, {"coupling_surface", lumped::to_string(run.scene.fem.coupling_surface)},
              {"shaft_ends", lumped::to_string(run.scene.fem.shaft_ends)},
              {"solver", run.fe.solver}, {"shift_rad2_per_s2", run.fe.shift}, {"rigid_body_modes", run.fe.n_rigid},
              {"max_residual", run.fe.max_residual}, {"modes_used", run.fe_modes_used},

@@ -155,6 +155,7 @@ Convergence converge(const Ladder& ladder, const ConvergenceOptions& o) {
   Convergence c;
   c.source = ladder.source;
   c.title = ladder.title;
+  c.geometry = ladder.geometry;
   c.pairing = o.pairing;
   c.matched_by_shape = ladder.weight.size() > 0;
   c.lumped_tolerance = o.lumped.accuracy_tolerance;
@@ -245,6 +246,7 @@ Convergence scene_convergence(const lumped::Scene& scene, const std::string& sce
       }
       fem::MeshOptions mo = base;
       mo.element_size = h;
+      mo.order = 1;  // the corner mesh gives the size
       const double rep = fem::representative_size(fem::generate_mesh(layout, mo));
       seen += (seen.empty() ? "" : ", ") + io::format("%.3g", 1e3 * h) + " -> " + io::format("%.3g", 1e3 * rep);
       if (rep < last_rep / 1.15) {
@@ -292,6 +294,8 @@ Convergence scene_convergence(const lumped::Scene& scene, const std::string& sce
     lumped.estimate.seconds = seconds_since(t0) / o.lumped_repeats;
   }
   ladder.lumped = std::move(lumped);
+  ladder.geometry = scene.fem.geometry == lumped::Geometry::curved ? "P2 cells curved (isoparametric, on the true round faces), P1 cells straight-sided"
+                                                                   : "straight-sided cells (every round face a polygon)";
   ladder.problem = [&](int order, double h) {
     lumped::Scene s = scene;
     s.fem.order = order;

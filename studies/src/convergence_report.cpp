@@ -121,7 +121,7 @@ std::string convergence_markdown(const Convergence& c) {
   std::ostringstream md;
   const int k = c.modes, top = c.top_order;
   md << "# gearvib convergence: " << (c.title.empty() ? c.source : c.title) << "\n\n"
-     << "Scene `" << c.source << "`. Limit of each of the first " << k << " flexible modes: Richardson extrapolation "
+     << "Scene `" << c.source << "`" << (c.geometry.empty() ? "" : "; " + c.geometry) << ". Limit of each of the first " << k << " flexible modes: Richardson extrapolation "
      << "of the P" << top << " frequencies on the three finest sizes (representative size (V / cells)^(1/3))"
      << (c.extrapolated ? "" : "; fewer than three decreasing sizes, so the finest run stands for the limit") << ". Modes are "
      << (c.matched_by_shape ? "matched to the finest P" + std::to_string(top) + " run by weighted MAC >= " + g(c.pairing.mac_floor) +

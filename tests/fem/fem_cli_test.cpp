@@ -268,7 +268,10 @@ TEST_F(FemCli, CompareGatesACiJobWithItsExitStatusAndWritesTheReport) {
 
 TEST_F(FemCli, ConvergenceExtrapolatesTowardsAFinerMeshAndPlacesTheLumpedModel) {
   const std::string scene = kScenes + "n1_spur_pair.toml";
-  auto r = run_gearvib("convergence " + scene + " --sizes 0.02,0.014,0.01 --modes 4 -q --out " + path("conv"));
+  // straight-sided cells, whose frequencies converge smoothly as h² (the geometry's faceting):
+  // the extrapolation's own test (curved cells converge faster, to a singularity-limited rate,
+  // CurvedMesh.*)
+  auto r = run_gearvib("convergence " + scene + " --geometry straight --sizes 0.02,0.014,0.01 --modes 4 -q --out " + path("conv"));
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* name : {"convergence.csv", "convergence.json", "convergence.md", "convergence.svg", "convergence_modes.svg"})
     EXPECT_TRUE(fs::exists(path("conv/") + name)) << name;
@@ -294,7 +297,7 @@ TEST_F(FemCli, ConvergenceExtrapolatesTowardsAFinerMeshAndPlacesTheLumpedModel) 
 
   // An independent finer P2 run (h = 7 mm, not in the ladder): the extrapolated limit of every
   // mode is closer to it than the ladder's finest run is.
-  r = run_gearvib("fem " + scene + " --order 2 --element-size 0.007 -q --json " + path("fine.json"));
+  r = run_gearvib("fem " + scene + " --order 2 --geometry straight --element-size 0.007 -q --json " + path("fine.json"));
   ASSERT_EQ(r.status, 0) << r.output;
   const auto fine = nlohmann::json::parse(read(path("fine.json")));
   const int rigid = fine["rigid_body_modes"].get<int>();

@@ -14,20 +14,30 @@ namespace gearvib::test {
 
 inline lumped::Material steel() { return {2.06e11, 0.3, 7850.0}; }
 
-/// A solid cylinder along +X from x = 0, meshed by Gmsh (one group "body").
-inline fem::MeshData cylinder_mesh(double length, double radius, double h, int curvature = 24) {
+/// A tube (a solid cylinder when inner = 0) along +X from x = 0, meshed by Gmsh (one group
+/// "body"): tet4, or curved tet10 with order 2 (straight-sided tet10 with `straight`).
+inline fem::MeshData tube_mesh(double length, double outer, double inner, double h, int curvature, int order = 1,
+                               bool straight = false) {
   fem::Layout layout;
   fem::Cylinder c;
   c.group = "body";
   c.start = Eigen::Vector3d::Zero();
   c.length = length;
-  c.outer_radius = radius;
+  c.outer_radius = outer;
+  c.inner_radius = inner;
   c.material = steel();
   layout.bodies.push_back(c);
   fem::MeshOptions o;
   o.element_size = h;
   o.curvature_elements = curvature;
+  o.order = order;
+  o.straight_edges = straight;
   return fem::generate_mesh(layout, o);
+}
+
+/// A solid cylinder along +X from x = 0, meshed by Gmsh in tet4 (one group "body").
+inline fem::MeshData cylinder_mesh(double length, double radius, double h, int curvature = 24) {
+  return tube_mesh(length, radius, 0.0, h, curvature);
 }
 
 /// A free elastic problem of one material.

@@ -376,13 +376,19 @@ TEST(FeStability, ShiftsFarFromAndCloseToAnEigenvalue) {
   fem::SolveOptions far = modes(12), close = modes(12);
   far.shift = -1e12;   // |σ| far above the band (first flexible λ ~ 2e4)
   close.shift = -1e-6;  // next to the rigid-body eigenvalue 0
-  // far below the band: Lanczos misses modes (the shifted eigenvalues agree to 1e-4), and the
-  // program says so; every mode it does report is an eigenvalue within its bound
-  const Outcome o = run_case("shift -1e12 rad^2/s^2 (far)", problem, far, /*expect_complete=*/false);
-  const fem::Solution s_far = fem::solve(problem, far);
+  // far below the band the shifted eigenvalues agree to 1e-4: Spectra's Lanczos misses modes,
+  // the block Lanczos found them all here; either way the program warns, and every mode either
+  // reports is an eigenvalue within its bound
+  fem::SolveOptions far_spectra = far;
+  far_spectra.eigensolver = fem::SolveOptions::Eigensolver::lanczos;
+  const Outcome o = run_case("shift -1e12 rad^2/s^2 (far), Spectra Lanczos", problem, far_spectra, /*expect_complete=*/false);
   EXPECT_GT(o.missed, 0);
-  EXPECT_EQ(s_far.status, Status::inaccurate);
-  EXPECT_NE(s_far.message.find("lies more than 10 times below the highest mode found"), std::string::npos) << s_far.message;
+  run_case("shift -1e12 rad^2/s^2 (far), block Lanczos", problem, far, /*expect_complete=*/false);
+  for (const fem::SolveOptions& options : {far, far_spectra}) {
+    const fem::Solution s_far = fem::solve(problem, options);
+    EXPECT_EQ(s_far.status, Status::inaccurate);
+    EXPECT_NE(s_far.message.find("lies more than 10 times below the highest mode found"), std::string::npos) << s_far.message;
+  }
   // so close to the rigid-body eigenvalue 0 that K - σM is singular to working precision: a
   // failed status whose message says so and gives the default shift
   const fem::Solution s = fem::solve(problem, close);

@@ -197,7 +197,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "scene.toml:3: fem.coupling_surface = \"hub\": must be \"split\" or \"rim\" or \"bore\" or \"body\""},
         BadScene{"title = \"test\"", "title = \"test\"\n[fem]\nelement_sise = 0.01",
                  "scene.toml:3: fem.element_sise: unknown key (did you mean 'element_size'?); fem "
-                 "takes: order element_size curvature_elements modes coupling_surface mesh_tie patch_pitches hub_radius shaft_ends mesh_file"},
+                 "takes: order element_size curvature_elements modes coupling_surface mesh_tie patch_pitches hub_radius shaft_ends geometry mesh_file"},
         BadScene{"stiffness = 4.0e8\n  [mesh.pinion]", "stiffness = 4.0e8\n  [mesh.pinion\n",
                  "scene.toml:16: not valid TOML: Error while parsing table header: expected ']', saw '\\n'"}));
 

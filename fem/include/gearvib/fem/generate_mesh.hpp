@@ -14,19 +14,21 @@ namespace gearvib::fem {
 struct MeshOptions {
   double element_size = 0.0;    ///< m, the largest element edge (> 0)
   int curvature_elements = 24;  ///< elements per full circle on curved faces
-  /// Order of the elements written by write_mesh(): 1 (tet4) or 2 (tet10 with straight edges,
-  /// Mesh.SecondOrderLinear, the geometry that the FE model's straight-sided cells have).
+  /// Order of the cells: 1 (tet4) or 2 (tet10, whose mid-edge nodes Gmsh places on the CAD
+  /// surfaces: curved cells; Gmsh optimises the high-order mesh where one would fold).
   int order = 1;
+  /// With order 2: mid-edge nodes at the edges' midpoints instead (Mesh.SecondOrderLinear, the
+  /// straight-sided geometry of a P2 model on a tet4 mesh; what the CalculiX benchmark uses).
+  bool straight_edges = false;
   bool verbose = false;         ///< let Gmsh print its log
 };
 
-/// Meshes the layout in memory (first-order tetrahedra; the FE model raises the order itself).
+/// Meshes the layout in memory: tet4, or with order 2 curved tet10 (MeshData::mid_edge).
 MeshData generate_mesh(const Layout& layout, const MeshOptions& options);
 
 /// Meshes the layout and writes it to `path`: ASCII MSH 4.1 for `.msh`, Abaqus input (for
 /// CalculiX) for `.inp`, chosen by the extension. Writes a temporary file beside `path` and
-/// renames it, so that a failed run leaves any earlier file intact. Returns the mesh written
-/// (corner nodes of its cells, for mesh_statistics()).
+/// renames it, so that a failed run leaves any earlier file intact. Returns the mesh written.
 MeshData write_mesh(const Layout& layout, const MeshOptions& options, const std::string& path);
 
 }  // namespace gearvib::fem

@@ -100,6 +100,11 @@ enum class ShaftEnds {
   midplane,  ///< to the discs' mid-planes (centre to centre, the lumped length): exact masses
   through    ///< through the discs' whole face width: a full-width joint, extra shaft mass
 };
+/// The cells' geometry on curved faces with P2 elements.
+enum class Geometry {
+  curved,   ///< second-order cells whose mid-edge nodes lie on the true surface (isoparametric)
+  straight  ///< straight-sided cells: every round face a polygon (the mid-edge nodes dropped)
+};
 /// The `[fem]` table: settings of the 3-D finite-element model (fem/), read and validated with
 /// the scene so that a misspelt key stops the run like any other.
 struct FemSettings {
@@ -114,6 +119,7 @@ struct FemSettings {
   /// its outer radius); a disc with a bore is tied at its bore.
   std::optional<double> hub_radius;
   ShaftEnds shaft_ends = ShaftEnds::midplane;
+  Geometry geometry = Geometry::curved;   ///< with order 2 (P1 cells stay straight)
   std::optional<std::string> mesh_file;   ///< an existing mesh, resolved against the scene's folder
 };
 struct Calibration;  // calibration.hpp
@@ -175,6 +181,11 @@ struct EnumNames<ShaftEnds> {
                                                                  {"through", ShaftEnds::through}};
 };
 template <>
+struct EnumNames<Geometry> {
+  static constexpr std::pair<const char*, Geometry> values[] = {{"curved", Geometry::curved},
+                                                                {"straight", Geometry::straight}};
+};
+template <>
 struct EnumNames<CouplingSurface> {
   static constexpr std::pair<const char*, CouplingSurface> values[] = {
       {"split", CouplingSurface::split}, {"rim", CouplingSurface::rim}, {"bore", CouplingSurface::bore},
@@ -212,6 +223,7 @@ inline const char* to_string(Rotation rotation) { return name_of(rotation); }
 inline const char* to_string(ShaftModel model) { return name_of(model); }
 /// `"midplane"` or `"through"`.
 inline const char* to_string(ShaftEnds ends) { return name_of(ends); }
+inline const char* to_string(Geometry geometry) { return name_of(geometry); }
 /// `"split"`, `"rim"`, `"bore"` or `"body"`.
 inline const char* to_string(CouplingSurface surface) { return name_of(surface); }
 /// `"rim"` or `"patch"`.

@@ -70,6 +70,7 @@ struct Convergence {
   Status status = Status::success;
   std::string message;               ///< why a run failed (status failed)
   std::string source, title;         ///< the scene (or model) and its title
+  std::string geometry;              ///< Ladder::geometry
   std::vector<double> sizes;         ///< descending
   std::vector<int> orders;           ///< ascending, unique
   int modes = 0;                     ///< measured modes (the reference run may have fewer)
@@ -92,6 +93,7 @@ struct Convergence {
 /// What a ladder refines.
 struct Ladder {
   std::string source, title;
+  std::string geometry;  ///< the cells' geometry, for the report ("" when not known)
   /// The FE problem at one element order and size (its mesh made here: it is timed with the solve).
   std::function<fem::Problem(int order, double element_size)> problem;
   /// Weight of the mode matching on the fitted coordinates (the lumped mass). Empty (0 × 0):
