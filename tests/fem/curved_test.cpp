@@ -192,7 +192,7 @@ TEST(CurvedMesh, CellsThatCurveASharedEdgeApartAreRefused) {
   fem::MeshData mesh;
   mesh.source = "split.msh";
   mesh.nodes = {{0, 0, 0}, {0.01, 0, 0}, {0, 0.01, 0}, {0, 0, 0.01}, {0, 0, -0.01}};
-  mesh.cells = {{0, 1, 2, 3}, {0, 2, 1, 4}};
+  mesh.cells = {{{0, 1, 2, 3}}, {{0, 2, 1, 4}}};
   mesh.cell_group = {0, 0};
   mesh.groups = {{1, "body"}};
   mesh.mid_edge.resize(2);
