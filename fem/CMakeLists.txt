@@ -47,3 +47,9 @@ else()
 endif()
 target_link_libraries(gearvib_fem gearvib_lumped nlohmann_json::nlohmann_json ${GMSH_LIBRARY}
                       ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
+# The modal solve's dense kernels (block Lanczos, the long double bounds) at -O2 in Debug too, so
+# that the sanitizer job's FE tests take seconds per solve, not minutes; ASan and UBSan still
+# instrument it.
+if(CMAKE_BUILD_TYPE STREQUAL "Debug")
+  set_source_files_properties(src/model.cpp PROPERTIES COMPILE_OPTIONS "-O2")
+endif()

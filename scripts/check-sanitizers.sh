@@ -2,7 +2,8 @@
 # Builds gearvib and its tests with AddressSanitizer and UndefinedBehaviorSanitizer (Debug,
 # assertions on) into build-asan/ and runs the whole test suite there but the FE stability suite's
 # heavy cases (FeStabilityHeavy.*: 15,000-coordinate solves twice, minutes each at -O0 with ASan;
-# check.sh runs them in Release). CI runs it after check.sh.
+# CurvedMeshHeavy.*: four solves up to 60k coordinates; check.sh runs them in Release). CI runs it
+# after check.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -12,4 +13,4 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DGEARVIB_BUILD_BENCHMARKS=OFF
 cmake --build build-asan -j"$(nproc)"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   LSAN_OPTIONS=suppressions="$PWD/scripts/lsan.supp":print_suppressions=0 \
-  ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^FeStabilityHeavy\.'
+  ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^(FeStabilityHeavy|CurvedMeshHeavy)\.'

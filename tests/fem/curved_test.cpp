@@ -111,7 +111,8 @@ std::vector<std::pair<double, double>> bending(bool curved, const std::vector<do
   return out;
 }
 
-TEST(CurvedMesh, CurvedCellsTakeTheFacetingErrorOutOfABendingFrequency) {
+// Heavy (four FE solves up to 60k coordinates): the sanitizer job leaves it to the Release run.
+TEST(CurvedMeshHeavy, CurvedCellsTakeTheFacetingErrorOutOfABendingFrequency) {
   // The first bending pair of a free tube: straight cells move by 0.5 % between 12 and 8.5 mm
   // (the polygonal section's EI / ρA), curved ones by 100 times less.
   const std::vector<double> sizes{0.012, 0.0085};
