@@ -49,8 +49,10 @@ BlockLanczosResult block_lanczos(const Solve& solve, const Eigen::SparseMatrix<d
   using Eigen::Index;
   using Eigen::MatrixXd;
   const Index n = M.rows();
-  const Index b = std::max<Index>(1, std::min<Index>(o.block, n / 4 + 1));
-  const Index max_basis = std::min<Index>(n - (rigid ? rigid->cols() : 0), std::max<Index>(o.max_basis, o.nev + 2 * b));
+  const Index max_basis =
+      std::min<Index>(n - (rigid ? rigid->cols() : 0), std::max<Index>(o.max_basis, o.nev + 2 * std::max(o.block, 1)));
+  // a restart keeps nev + b vectors and appends a block: b ≤ (max_basis − nev) / 2 always fits
+  const Index b = std::max<Index>(1, std::min<Index>({static_cast<Index>(o.block), n / 4 + 1, (max_basis - o.nev) / 2}));
   BlockLanczosResult out;
   std::mt19937_64 random(20261215);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
