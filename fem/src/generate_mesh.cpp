@@ -152,8 +152,8 @@ auto with_gmsh(const MeshOptions& options, F&& f) {
 namespace {
 
 /// The current Gmsh model's tetrahedra as MeshData (with their mid-edge nodes when order = 2).
-/// `corner_tags` (when given) receives the Gmsh tag of each of MeshData::nodes.
-MeshData model_mesh(const std::vector<std::string>& names, int order, std::vector<std::size_t>* corner_tags = nullptr) {
+/// `mid_tags` (when given) receives the Gmsh tag of each cell's mid-edge nodes, as mid_edge.
+MeshData model_mesh(const std::vector<std::string>& names, int order, std::vector<std::array<std::size_t, 6>>* mid_tags = nullptr) {
   MeshData mesh;
   mesh.source = "the generated mesh";
   std::vector<std::size_t> node_tags;
@@ -176,7 +176,6 @@ MeshData model_mesh(const std::vector<std::string>& names, int order, std::vecto
       if (compact[k] == 0) {
         compact[k] = mesh.n_nodes();
         mesh.nodes.emplace_back(coords[3 * k], coords[3 * k + 1], coords[3 * k + 2]);
-        if (corner_tags) corner_tags->push_back(node_tags[k]);
       }
   }
   const auto corner = [&](std::size_t tag) { return compact[static_cast<std::size_t>(index.at(tag))]; };
@@ -194,11 +193,14 @@ MeshData model_mesh(const std::vector<std::string>& names, int order, std::vecto
         mesh.cell_group.push_back(static_cast<int>(g));
         if (order != 2) continue;
         std::array<Eigen::Vector3d, 6> mid;
+        std::array<std::size_t, 6> tags{};
         for (int m = 0; m < 6; ++m) {
-          const int k = index.at(element_nodes[per_cell * e + kGmshMidEdgeNode[m]]);
+          tags[m] = element_nodes[per_cell * e + kGmshMidEdgeNode[m]];
+          const int k = index.at(tags[m]);
           mid[m] = Eigen::Vector3d(coords[3 * k], coords[3 * k + 1], coords[3 * k + 2]);
         }
         mesh.mid_edge.push_back(mid);
+        if (mid_tags) mid_tags->push_back(tags);
         ++mesh.n_second_order_cells;
       }
     }
@@ -212,29 +214,14 @@ MeshData model_mesh(const std::vector<std::string>& names, int order, std::vecto
 /// too, so that the mesh written is the one solved. (Gmsh 4.8's optimisers, HighOrder,
 /// HighOrderElastic and HighOrderFastCurving, left those two cells folded, the first throwing.)
 MeshData checked_model_mesh(const std::vector<std::string>& names, const MeshOptions& options) {
-  std::vector<std::size_t> corner_tag;
-  MeshData mesh = model_mesh(names, options.order, &corner_tag);
+  std::vector<std::array<std::size_t, 6>> mid_tags;
+  MeshData mesh = model_mesh(names, options.order, &mid_tags);
   if (mesh.curved()) {
     const auto edges = straighten_folded_cells(mesh);
     if (!edges.empty()) {
-      // the model's mid-edge node of each edge, by the Gmsh tags of its corners
-      std::vector<int> types;
-      std::vector<std::vector<std::size_t>> tags, nodes;
-      gmsh::model::mesh::getElements(types, tags, nodes, 3);
-      std::map<std::pair<std::size_t, std::size_t>, std::size_t> mid_tag;
-      for (std::size_t t = 0; t < types.size(); ++t)
-        if (types[t] == 11)
-          for (std::size_t e = 0; e < tags[t].size(); ++e)
-            for (int m = 0; m < 6; ++m) {
-              const std::size_t a = nodes[t][10 * e + kCellEdges[m][0]], b = nodes[t][10 * e + kCellEdges[m][1]];
-              mid_tag[{std::min(a, b), std::max(a, b)}] = nodes[t][10 * e + kGmshMidEdgeNode[m]];
-            }
-      for (const auto& [a, b] : edges) {
-        const Eigen::Vector3d& xa = mesh.nodes[static_cast<std::size_t>(a)];
-        const Eigen::Vector3d& xb = mesh.nodes[static_cast<std::size_t>(b)];
-        const std::size_t ta = corner_tag[static_cast<std::size_t>(a)], tb = corner_tag[static_cast<std::size_t>(b)];
-        const Eigen::Vector3d mid = 0.5 * (xa + xb);
-        gmsh::model::mesh::setNode(mid_tag.at({std::min(ta, tb), std::max(ta, tb)}), {mid.x(), mid.y(), mid.z()}, {});
+      for (const auto& [c, e] : edges) {
+        const Eigen::Vector3d& mid = mesh.mid_edge[static_cast<std::size_t>(c)][e];
+        gmsh::model::mesh::setNode(mid_tags[static_cast<std::size_t>(c)][e], {mid.x(), mid.y(), mid.z()}, {});
       }
       if (options.verbose)
         std::fprintf(stderr, "gearvib: %zu curved edges made straight to unfold their cells\n", edges.size());

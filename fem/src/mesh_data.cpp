@@ -92,6 +92,11 @@ const UnitRule& unit_rule() {
   return rule;
 }
 
+/// One key per edge, whichever way round its corner nodes come.
+std::uint64_t edge_key(int a, int b) {
+  return static_cast<std::uint64_t>(std::min(a, b)) << 32 | static_cast<std::uint32_t>(std::max(a, b));
+}
+
 /// The unit tetrahedron's corners and edge midpoints (the 10 nodes).
 const std::array<Eigen::Vector3d, 10>& unit_nodes() {
   static const std::array<Eigen::Vector3d, 10> nodes = [] {
@@ -227,8 +232,7 @@ void check_curved_cells(const MeshData& mesh) {
       const Eigen::Vector3d& x = mesh.mid_edge[static_cast<std::size_t>(c)][e];
       if (!x.allFinite()) fail("a mid-edge node of " + name(c) + " is not a finite point");
       const int a = v[kCellEdges[e][0]], b = v[kCellEdges[e][1]];
-      const std::uint64_t key = static_cast<std::uint64_t>(std::min(a, b)) << 32 | static_cast<std::uint32_t>(std::max(a, b));
-      const auto [it, inserted] = edges.try_emplace(key, c, x);
+      const auto [it, inserted] = edges.try_emplace(edge_key(a, b), c, x);
       const double length = (mesh.nodes[static_cast<std::size_t>(a)] - mesh.nodes[static_cast<std::size_t>(b)]).norm();
       if (!inserted && (it->second.second - x).norm() > 1e-9 * length)
         fail(name(it->second.first) + " and " + name(c) + " share the edge from node " + std::to_string(a + 1) + " to node " +
@@ -255,8 +259,8 @@ bool cell_unfolded(const MeshData& mesh, int c) {
   return min_jacobian(mesh, c) > 1e-6 * 6.0 * std::abs(signed_volume(mesh, c));
 }
 
-std::vector<std::array<int, 2>> straighten_folded_cells(MeshData& mesh) {
-  std::vector<std::array<int, 2>> straightened;
+std::vector<std::pair<int, int>> straighten_folded_cells(MeshData& mesh) {
+  std::vector<std::pair<int, int>> straightened;
   if (!mesh.curved()) return straightened;
   std::vector<int> folded;
   for (int c = 0; c < mesh.n_cells(); ++c)
@@ -264,10 +268,9 @@ std::vector<std::array<int, 2>> straighten_folded_cells(MeshData& mesh) {
   if (folded.empty()) return straightened;
   // every (cell, local edge) on each edge, by its corner pair
   std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>> on_edge;
-  const auto key = [](int a, int b) { return static_cast<std::uint64_t>(std::min(a, b)) << 32 | static_cast<std::uint32_t>(std::max(a, b)); };
   for (int c = 0; c < mesh.n_cells(); ++c)
     for (int e = 0; e < 6; ++e)
-      on_edge[key(mesh.cells[c][kCellEdges[e][0]], mesh.cells[c][kCellEdges[e][1]])].emplace_back(c, e);
+      on_edge[edge_key(mesh.cells[c][kCellEdges[e][0]], mesh.cells[c][kCellEdges[e][1]])].emplace_back(c, e);
   for (int c : folded) {
     while (!cell_unfolded(mesh, c)) {
       const auto& v = mesh.cells[static_cast<std::size_t>(c)];
@@ -282,11 +285,10 @@ std::vector<std::array<int, 2>> straighten_folded_cells(MeshData& mesh) {
       if (worst < 0) break;  // straight and still folded: check_mesh() names it
       const int a = v[kCellEdges[worst][0]], b = v[kCellEdges[worst][1]];
       const Eigen::Vector3d mid = 0.5 * (mesh.nodes[static_cast<std::size_t>(a)] + mesh.nodes[static_cast<std::size_t>(b)]);
-      for (const auto& [cell, e] : on_edge[key(a, b)]) mesh.mid_edge[static_cast<std::size_t>(cell)][e] = mid;
-      straightened.push_back({a, b});
+      for (const auto& [cell, e] : on_edge[edge_key(a, b)]) mesh.mid_edge[static_cast<std::size_t>(cell)][e] = mid;
+      straightened.emplace_back(c, worst);
     }
   }
-  mesh.n_straightened_edges += static_cast<int>(straightened.size());
   return straightened;
 }
 

@@ -4,7 +4,6 @@
 #include <sys/resource.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <numeric>
 #include <chrono>
 #include <cmath>
@@ -281,7 +280,7 @@ void ModalSolver::make_grid() {
   dof_handler.distribute_dofs(fields_->fe);
   const auto& fe = fields_->fe;
   n_fe_ = dof_handler.n_dofs();
-  if (mesh_.curved() && problem_.order == 2) make_curved_mapping();
+  if (s_.curved) make_curved_mapping();
   n_extra_ = static_cast<int>(problem_.extra.size());
   n_total_ = n_fe_ + static_cast<global_dof_index>(n_extra_);
   s_.n_fe_dofs = static_cast<int>(n_fe_);
@@ -577,31 +576,24 @@ void ModalSolver::assemble() {
 void ModalSolver::reduce(const dealii::SparseMatrix<double>& k_global, const dealii::SparseMatrix<double>& m_global) {
   // Row r of the deal.II matrix becomes column r of the Eigen one, written straight into its
   // compressed arrays (the pattern is symmetric and the values are symmetrized below).
+  // reduced_ numbers the solved coordinates in order, so the columns come out in order too.
   const auto to_eigen = [&](const dealii::SparseMatrix<double>& a, SpMat& out) {
-    std::vector<int> outer(static_cast<std::size_t>(n_) + 1, 0);
-    for (global_dof_index row = 0; row < n_total_; ++row) {
-      const int r = reduced_[row];
-      if (r < 0) continue;
-      int count = 0;
-      for (auto it = a.begin(row); it != a.end(row); ++it)
-        if (reduced_[it->column()] >= 0 && it->value() != 0.0) ++count;
-      outer[static_cast<std::size_t>(r) + 1] = count;
-    }
-    for (int r = 0; r < n_; ++r) outer[static_cast<std::size_t>(r) + 1] += outer[static_cast<std::size_t>(r)];
-    std::vector<int> inner(static_cast<std::size_t>(outer.back()));
-    std::vector<double> values(inner.size());
+    std::vector<int> outer{0}, inner;
+    std::vector<double> values;
     std::vector<std::pair<int, double>> entries;
+    outer.reserve(static_cast<std::size_t>(n_) + 1);
+    inner.reserve(a.n_nonzero_elements());
+    values.reserve(a.n_nonzero_elements());
     for (global_dof_index row = 0; row < n_total_; ++row) {
-      const int r = reduced_[row];
-      if (r < 0) continue;
+      if (reduced_[row] < 0) continue;
       entries.clear();
       for (auto it = a.begin(row); it != a.end(row); ++it) {
         const int c = reduced_[it->column()];
         if (c >= 0 && it->value() != 0.0) entries.emplace_back(c, it->value());
       }
       std::sort(entries.begin(), entries.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-      std::size_t k = static_cast<std::size_t>(outer[static_cast<std::size_t>(r)]);
-      for (const auto& [c, v] : entries) inner[k] = c, values[k++] = v;
+      for (const auto& [c, v] : entries) inner.push_back(c), values.push_back(v);
+      outer.push_back(static_cast<int>(inner.size()));
     }
     out = Eigen::Map<const SpMat>(n_, n_, static_cast<Eigen::Index>(inner.size()), outer.data(), inner.data(), values.data());
   };

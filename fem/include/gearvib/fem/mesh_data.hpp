@@ -32,7 +32,6 @@ struct MeshData {
   std::vector<Group> groups;
   std::string source;                       ///< file name or "generated", for messages
   int n_second_order_cells = 0;             ///< tet10 cells read or generated
-  int n_straightened_edges = 0;             ///< generated curved edges made straight to unfold a cell
   /// Per cell, the mid-edge node of each edge in kCellEdges order, m (a tet4 cell of a mixed
   /// file: the edges' midpoints). Empty: straight cells.
   std::vector<std::array<Eigen::Vector3d, 6>> mid_edge;
@@ -113,8 +112,9 @@ void check_curved_cells(const MeshData& mesh);
 bool cell_unfolded(const MeshData& mesh, int c);
 /// Unfolds the curved cells that fold: in each, the edge whose mid-edge node lies farthest from
 /// its chord's midpoint (relative to its length) is made straight, in every cell sharing it,
-/// until the cell is valid. Returns the edges made straight, as corner-node pairs. For generated
-/// meshes (a user's mesh is refused instead: nothing the user wrote is changed).
-std::vector<std::array<int, 2>> straighten_folded_cells(MeshData& mesh);
+/// until the cell is valid. Returns each edge made straight once, as (cell, edge in kCellEdges
+/// order) of the folded cell. For generated meshes (a user's mesh is refused instead: nothing
+/// the user wrote is changed).
+std::vector<std::pair<int, int>> straighten_folded_cells(MeshData& mesh);
 
 }  // namespace gearvib::fem
