@@ -2,7 +2,7 @@
 # Builds gearvib and its tests with AddressSanitizer and UndefinedBehaviorSanitizer (Debug,
 # assertions on) into build-asan/ and runs the whole test suite there but the FE stability suite's
 # heavy cases (FeStabilityHeavy.*: 15,000-coordinate solves twice, minutes each at -O0 with ASan;
-# CurvedMeshHeavy.*: four solves up to 60k coordinates; check.sh runs them in Release). CI runs it
+# CurvedMeshHeavy.*: four solves up to 60k coordinates, and n = 2 meshed twice (233 s under ASan); check.sh runs them in Release). CI runs it
 # after check.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -49,7 +49,8 @@ std::pair<double, double> worst_errors(const fem::MeshData& mesh, const std::vec
   return {mass, inertia};
 }
 
-TEST(CurvedMesh, GeneratedDiscsAndShaftsHaveTheAnalyticMassesTo1e4AndInertiasTo1e3) {
+// Heavy under the sanitizers (233 s there: it meshes n = 2 twice): the Release run keeps it.
+TEST(CurvedMeshHeavy, GeneratedDiscsAndShaftsHaveTheAnalyticMassesTo1e4AndInertiasTo1e3) {
   for (const char* name : {"n1_spur_pair.toml", "n2_dual_mesh.toml"}) {
     lumped::Scene scene = io::read_scene(kScenes + name);
     scene.fem.shaft_ends = lumped::ShaftEnds::through;  // each shaft a whole cylinder of its own group
