@@ -3,4 +3,6 @@
 # HTML) and safe output files.
 add_library(gearvib_core src/error.cpp src/status.cpp src/format.cpp src/text.cpp src/table.cpp src/output.cpp)
 add_library(gearvib::core ALIAS gearvib_core)
-target_include_directories(gearvib_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+set_target_properties(gearvib_core PROPERTIES EXPORT_NAME core)
+target_include_directories(gearvib_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

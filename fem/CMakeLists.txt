@@ -37,7 +37,9 @@ add_library(gearvib_fem
   src/model.cpp
   src/write_fem.cpp)
 add_library(gearvib::fem ALIAS gearvib_fem)
-target_include_directories(gearvib_fem PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+set_target_properties(gearvib_fem PROPERTIES EXPORT_NAME fem)
+target_include_directories(gearvib_fem PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(gearvib_fem SYSTEM PRIVATE ${GMSH_INCLUDE_DIR} ${SPECTRA_INCLUDE_DIR} ${CHOLMOD_INCLUDE_DIR})
 # deal_ii_setup_target uses the plain target_link_libraries signature, so this target does too.
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")

@@ -16,8 +16,10 @@ add_library(gearvib_lumped
   src/calibration.cpp
   src/campbell.cpp)
 add_library(gearvib::lumped ALIAS gearvib_lumped)
+set_target_properties(gearvib_lumped PROPERTIES EXPORT_NAME lumped)
 target_include_directories(gearvib_lumped PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gearvib_lumped
   PUBLIC Eigen3::Eigen gearvib::core gearvib::compare Threads::Threads
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

@@ -13,6 +13,8 @@ add_library(gearvib_studies
   src/convergence.cpp
   src/convergence_report.cpp)
 add_library(gearvib::studies ALIAS gearvib_studies)
-target_include_directories(gearvib_studies PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+set_target_properties(gearvib_studies PROPERTIES EXPORT_NAME studies)
+target_include_directories(gearvib_studies PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gearvib_studies PUBLIC gearvib::fem gearvib::lumped gearvib::compare gearvib::core
                       PRIVATE nlohmann_json::nlohmann_json)

@@ -31,16 +31,6 @@ void add_fem_overrides(CLI::App* cmd, FemOverrides& o) {
       ->check(CLI::IsMember(lumped::names<lumped::Geometry>()));
 }
 
-void apply_fem_overrides(const FemOverrides& o, lumped::Scene& scene) {
-  if (!o.mesh.empty()) scene.fem.mesh_file = o.mesh;
-  if (o.modes > 0) scene.fem.modes = o.modes;
-  if (o.order > 0) scene.fem.order = o.order;
-  if (o.element_size > 0.0) scene.fem.element_size = o.element_size;
-  if (const auto ends = lumped::from_string<lumped::ShaftEnds>(o.shaft_ends)) scene.fem.shaft_ends = *ends;
-  if (const auto surface = lumped::from_string<lumped::CouplingSurface>(o.coupling)) scene.fem.coupling_surface = *surface;
-  if (const auto geometry = lumped::from_string<lumped::Geometry>(o.geometry)) scene.fem.geometry = *geometry;
-}
-
 void add_fem_command(CLI::App& app, FemOptions& o) {
   auto* cmd = app.add_subcommand("fem", "natural frequencies and mode shapes of the 3-D FE model "
                                         "(deal.II), with each gear body's fitted rigid-body motion");
@@ -69,35 +59,16 @@ int run_fem(const FemOptions& o) {
   for (const auto* out : {&o.json, &o.vtu, &o.write_mesh})
     if (!out->empty()) io::check_output_path(*out, inputs);
 
-  const auto t0 = std::chrono::steady_clock::now();
-  progress(scene.fem.mesh_file ? "reading " + *scene.fem.mesh_file : "meshing the scene with Gmsh");
-  fem::MeshData mesh = fem::scene_mesh(scene, o.scene);
-  {
-    std::ostringstream line;
-    line.precision(3);
-    const fem::MeshStatistics statistics = fem::mesh_statistics(mesh);
-    line << "mesh: " << mesh.n_nodes() << " nodes, " << mesh.n_cells() << " tetrahedra in "
-         << mesh.groups.size() << " bodies, edges " << 1e3 * statistics.all.min_edge << "-" << 1e3 * statistics.all.max_edge
-         << " mm, worst quality " << statistics.all.worst_quality << " ("
-         << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s)";
-    progress(line.str());
-    if (scene.fem.element_size && !scene.fem.mesh_file)
-      if (const std::string w = fem::size_saturation_warning(*scene.fem.element_size, statistics); !w.empty())
-        std::cerr << "gearvib: warning: " << o.scene << ": " << w << "\n";
-  }
-  if (mesh.n_second_order_cells > 0 && !mesh.curved())
-    progress("note: " + std::to_string(mesh.n_second_order_cells) + " 10-node tetrahedra used as straight-sided (corner nodes only: " +
-             (scene.fem.order == 1 ? "P1" : "[fem] geometry = \"straight\"") + ")");
   if (!o.write_mesh.empty()) {
     if (scene.fem.mesh_file || scene.material_only)
       throw io::InputError("--write-mesh " + o.write_mesh + ": only a generated mesh can be written");
     const fem::Layout layout = fem::make_layout(scene, o.scene);
     fem::write_mesh(layout, fem::scene_mesh_options(scene, layout), o.write_mesh);
   }
-  const double mesh_peak_mb = fem::peak_rss_mb();
-  const double mesh_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const std::string mesh_name = fem::mesh_description(scene, o.scene);
-  const fem::Problem problem = fem::make_problem(scene, std::move(mesh), o.scene);
+  const fem::MeshedScene meshed = fem::mesh_scene(scene, o.scene, progress);
+  for (const auto& w : meshed.warnings) std::cerr << "gearvib: warning: " << o.scene << ": " << w << "\n";
+  const fem::Problem& problem = meshed.problem;
+  const std::string& mesh_name = meshed.mesh_name;
 
   fem::SolveOptions so;
   so.modes = scene.fem.modes;
@@ -106,7 +77,7 @@ int run_fem(const FemOptions& o) {
   if (o.block_size > 0) so.block_size = o.block_size;
   so.progress = progress;
   fem::Solution solution = fem::solve(problem, so);
-  solution.costs.insert(solution.costs.begin(), fem::StageCost{"mesh", mesh_seconds, mesh_peak_mb});
+  solution.costs.insert(solution.costs.begin(), fem::StageCost{"mesh", meshed.mesh_seconds, meshed.mesh_peak_mb});
   if (solution.status == gearvib::Status::failed) {
     std::cerr << "gearvib: error: " << o.scene << ": the FE modal solve failed: " << solution.message << "\n";
     return kExitFailure;

@@ -7,22 +7,17 @@
 
 #include "gearvib/fem/generate_mesh.hpp"
 #include "gearvib/fem/layout.hpp"
+#include "gearvib/fem/model.hpp"
 #include "gearvib/lumped/scene.hpp"
 
 namespace gearvib::app {
 
-/// The FE flags that fem, compare and convergence share; each, when given, overrides the
-/// scene's [fem] key.
-struct FemOverrides {
-  std::string mesh;
-  int modes = 0, order = 0;
-  double element_size = 0.0;
-  std::string coupling, shaft_ends, geometry;
-};
+/// The FE flags that fem, compare and convergence share (fem::FemOverrides); each, when given,
+/// overrides the scene's [fem] key.
+using fem::FemOverrides;
 /// Registers --mesh, --modes, --order, --element-size, --shaft-ends, --coupling, --geometry on `cmd`.
 void add_fem_overrides(CLI::App* cmd, FemOverrides& o);
-/// The scene with the given flags applied to its [fem] table.
-void apply_fem_overrides(const FemOverrides& o, lumped::Scene& scene);
+using fem::apply_fem_overrides;
 /// Options of `gearvib fem`.
 struct FemOptions {
   std::string scene;

@@ -35,9 +35,7 @@ std::pair<lumped::SceneKey, std::string> scene_key_and_value(const lumped::Scene
 /// `text` as a number (all of it); io::InputError naming `option` otherwise.
 double number_of(const std::string& option, const std::string& text);
 
-/// The message of `error` with its key path (an options field, `SweepOptions::damping`) replaced
-/// by the flag that sets it, from `flag_of` (key path → flag); the message as it is otherwise.
-std::string with_flag(const io::InputError& error, const std::map<std::string, std::string>& flag_of);
+using io::with_flag;
 
 /// A CLI11 check: a whole number >= 1, else "N: must be >= 1 (`meaning`)".
 CLI::Validator count_at_least_one(const std::string& meaning);

@@ -21,13 +21,6 @@ bool report_modal_status(const lumped::ModalResult& modes, const std::string& wh
   return true;
 }
 
-std::string with_flag(const io::InputError& error, const std::map<std::string, std::string>& flag_of) {
-  const std::string text = error.what();
-  const auto flag = flag_of.find(error.key_path());
-  if (flag == flag_of.end() || text.rfind(error.key_path(), 0) != 0) return text;
-  return flag->second + text.substr(error.key_path().size());
-}
-
 std::pair<lumped::SceneKey, std::string> scene_key_and_value(const lumped::Scene& scene, const std::string& option,
                                                              const std::string& text) {
   const auto eq = text.find('=');

@@ -48,21 +48,6 @@ void add_response_command(CLI::App& app, ResponseCommandOptions& o) {
   cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors");
 }
 
-namespace {
-
-Eigen::VectorXd grid(const ResponseCommandOptions& o) {
-  if (!(o.from > 0.0) || !(o.to > o.from))
-    throw io::InputError("--from " + io::format_number(o.from) + " --to " + io::format_number(o.to) +
-                         ": need 0 < from < to (Hz)");
-  int n = o.points;
-  if (o.step > 0.0) n = static_cast<int>(std::floor((o.to - o.from) / o.step + 1e-9)) + 1;
-  if (n < 2 || n > 10000000) throw io::InputError("--points " + std::to_string(n) + ": must lie in 2..10000000");
-  if (o.step > 0.0) return Eigen::VectorXd::LinSpaced(n, o.from, o.from + (n - 1) * o.step);
-  return Eigen::VectorXd::LinSpaced(n, o.from, o.to);
-}
-
-}  // namespace
-
 int run_response(const ResponseCommandOptions& o) {
   lumped::Scene base = io::read_scene(o.scene);
   try {
@@ -86,7 +71,7 @@ int run_response(const ResponseCommandOptions& o) {
     if (family_values.size() > 50) throw io::InputError("--family " + o.family + ": at most 50 curves");
   }
   const lumped::Axis axis = o.axis == "excitation" ? lumped::Axis::excitation : lumped::Axis::mesh_frequency;
-  const Eigen::VectorXd x = grid(o);
+  const Eigen::VectorXd x = lumped::frequency_grid(o.from, o.to, o.points, o.step, {"--from", "--to", "--points"});
   const std::string x_name = axis == lumped::Axis::excitation ? "excitation frequency" : "mesh-1 mesh frequency";
   std::vector<io::Series> series;
   std::vector<std::string> units, series_unit;

@@ -1,5 +1,6 @@
 // The FE problem of a scene: groups, materials, reference nodes and the lumped springs.
 #include <algorithm>
+#include <chrono>
 #include <limits>
 #include <cmath>
 #include <cstdio>
@@ -68,6 +69,60 @@ MeshData scene_mesh(const lumped::Scene& scene, const std::string& scene_source)
   const MeshOptions options = scene_mesh_options(scene, layout);
   check_mesh_fits(layout, options.element_size, scene.fem.order, scene_source);
   return generate_mesh(layout, options);
+}
+
+namespace {
+
+template <typename Enum>
+Enum named(const std::string& field, const std::string& name) {
+  if (const auto value = lumped::from_string<Enum>(name)) return *value;
+  std::string list;
+  for (const auto& n : lumped::names<Enum>()) list += (list.empty() ? "" : ", ") + n;
+  io::require(false, "FemOverrides", field, "'" + name + "'", "must be one of " + list);
+  return {};
+}
+
+}  // namespace
+
+void apply_fem_overrides(const FemOverrides& o, lumped::Scene& scene) {
+  io::require(o.modes >= 0 && o.modes <= 2000, "FemOverrides", "modes", std::to_string(o.modes), "must lie in 1..2000");
+  io::require(o.order == 0 || o.order == 1 || o.order == 2, "FemOverrides", "order", std::to_string(o.order), "must be 1 or 2");
+  io::require(std::isfinite(o.element_size) && o.element_size >= 0.0, "FemOverrides", "element_size",
+              io::format_number(o.element_size), "must be > 0 m");
+  if (!o.mesh.empty()) scene.fem.mesh_file = o.mesh;
+  if (o.modes > 0) scene.fem.modes = o.modes;
+  if (o.order > 0) scene.fem.order = o.order;
+  if (o.element_size > 0.0) scene.fem.element_size = o.element_size;
+  if (!o.shaft_ends.empty()) scene.fem.shaft_ends = named<lumped::ShaftEnds>("shaft_ends", o.shaft_ends);
+  if (!o.coupling.empty()) scene.fem.coupling_surface = named<lumped::CouplingSurface>("coupling", o.coupling);
+  if (!o.geometry.empty()) scene.fem.geometry = named<lumped::Geometry>("geometry", o.geometry);
+}
+
+MeshedScene mesh_scene(const lumped::Scene& scene, const std::string& scene_source,
+                       const std::function<void(const std::string&)>& progress) {
+  const auto say = [&](const std::string& line) {
+    if (progress) progress(line);
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  say(scene.fem.mesh_file ? "reading " + *scene.fem.mesh_file : "meshing the scene with Gmsh");
+  MeshData mesh = scene_mesh(scene, scene_source);
+  MeshedScene out;
+  out.mesh_peak_mb = peak_rss_mb();
+  out.mesh_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const MeshStatistics statistics = mesh_statistics(mesh);
+  say("mesh: " + std::to_string(mesh.n_nodes()) + " nodes, " + std::to_string(mesh.n_cells()) + " tetrahedra in " +
+      std::to_string(mesh.groups.size()) + " bodies, edges " + io::format("%.3g", 1e3 * statistics.all.min_edge) + "-" +
+      io::format("%.3g mm", 1e3 * statistics.all.max_edge) + ", worst quality " + io::format("%.3g", statistics.all.worst_quality) +
+      io::format(" (%.3g s)", out.mesh_seconds));
+  if (scene.fem.element_size && !scene.fem.mesh_file)
+    if (std::string w = size_saturation_warning(*scene.fem.element_size, statistics); !w.empty())
+      out.warnings.push_back(std::move(w));
+  if (mesh.n_second_order_cells > 0 && !mesh.curved())
+    say("note: " + std::to_string(mesh.n_second_order_cells) + " 10-node tetrahedra used as straight-sided (corner nodes only: " +
+        (scene.fem.order == 1 ? "P1" : "[fem] geometry = \"straight\"") + ")");
+  out.mesh_name = mesh_description(scene, scene_source);
+  out.problem = make_problem(scene, std::move(mesh), scene_source);
+  return out;
 }
 
 MeshOptions scene_mesh_options(const lumped::Scene& scene, const Layout& layout) {

@@ -387,4 +387,16 @@ ResponseCurves response_curves(const Scene& scene, const ResponseRequest& r) {
   return c;
 }
 
+Eigen::VectorXd frequency_grid(double from_hz, double to_hz, int points, double step_hz,
+                               const std::array<std::string, 3>& names) {
+  if (!(from_hz > 0.0) || !(to_hz > from_hz))
+    throw io::InputError(names[0] + " " + io::format_number(from_hz) + " " + names[1] + " " + io::format_number(to_hz) +
+                         ": need 0 < from < to (Hz)");
+  int n = points;
+  if (step_hz > 0.0) n = static_cast<int>(std::floor((to_hz - from_hz) / step_hz + 1e-9)) + 1;
+  if (n < 2 || n > 10000000) throw io::InputError(names[2] + " " + std::to_string(n) + ": must lie in 2..10000000");
+  if (step_hz > 0.0) return Eigen::VectorXd::LinSpaced(n, from_hz, from_hz + (n - 1) * step_hz);
+  return Eigen::VectorXd::LinSpaced(n, from_hz, to_hz);
+}
+
 }  // namespace gearvib::lumped

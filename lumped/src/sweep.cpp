@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
@@ -282,11 +283,23 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
   if (track) threads = 1;  // tracking follows the points in order
   std::vector<std::thread> pool;
   for (int k = 0; k < threads; ++k) pool.emplace_back(work, track);
+  // What the progress callback threw (a user's interrupt): the workers stop after their point,
+  // and it reaches the caller once they are joined.
+  std::exception_ptr stopped;
   while (done.load() < total) {
-    if (progress) progress(done.load(), total);
+    if (progress) {
+      try {
+        progress(done.load(), total);
+      } catch (...) {
+        stopped = std::current_exception();
+        next.store(total);
+        break;
+      }
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   for (auto& t : pool) t.join();
+  if (stopped) std::rethrow_exception(stopped);
   if (progress) progress(total, total);
   result.wall_seconds = seconds_since(start);
   return result;

@@ -291,21 +291,12 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
 
   // ---- the FE model
   t0 = std::chrono::steady_clock::now();
-  progress(scene.fem.mesh_file ? "reading " + *scene.fem.mesh_file : "meshing the scene with Gmsh");
-  fem::MeshData mesh = fem::scene_mesh(scene, scene_path);
-  const double mesh_peak_mb = fem::peak_rss_mb();
-  const double mesh_seconds = seconds_since(t0);
-  {
-    const fem::MeshStatistics statistics = fem::mesh_statistics(mesh);
-    progress("mesh: " + std::to_string(mesh.n_cells()) + " tetrahedra, edges " + io::format("%.3g", 1e3 * statistics.all.min_edge) +
-             "-" + io::format("%.3g mm", 1e3 * statistics.all.max_edge) + ", worst quality " +
-             io::format("%.3f", statistics.all.worst_quality));
-    if (scene.fem.element_size && !scene.fem.mesh_file)
-      if (const std::string w = fem::size_saturation_warning(*scene.fem.element_size, statistics); !w.empty())
-        progress("warning: " + w);
-  }
-  run.mesh_name = fem::mesh_description(scene, scene_path);
-  const fem::Problem problem = fem::make_problem(scene, std::move(mesh), scene_path);
+  fem::MeshedScene meshed = fem::mesh_scene(scene, scene_path, progress);
+  for (const auto& w : meshed.warnings) progress("warning: " + w);
+  const double mesh_peak_mb = meshed.mesh_peak_mb;
+  const double mesh_seconds = meshed.mesh_seconds;
+  run.mesh_name = meshed.mesh_name;
+  const fem::Problem& problem = meshed.problem;
   // The band and the FE modes it needs: every lumped flexible mode up to band_max_hz, reached
   // when the highest FE mode is at band × (1 + tolerance).
   const Eigen::VectorXd lumped_flexible = run.lumped.frequencies_hz.tail(run.lumped.n_modes() - run.lumped.n_rigid);

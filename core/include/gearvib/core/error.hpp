@@ -2,6 +2,7 @@
 /// \file
 /// The one exception for bad user input (a scene, a mesh file, a flag, an options struct).
 
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -24,5 +25,10 @@ class InputError : public std::runtime_error {
 /// `ok`: the check an options struct's validate() makes of each of its fields.
 void require(bool ok, const std::string& owner, const std::string& field, const std::string& value,
              const std::string& rule);
+
+/// The message of `error` with its key path (an options field, `SweepOptions::damping`) replaced
+/// by the name that sets it, from `name_of` (key path → a flag such as `--damping`, or a Python
+/// keyword): the message as it is otherwise.
+std::string with_flag(const InputError& error, const std::map<std::string, std::string>& name_of);
 
 }  // namespace gearvib::io

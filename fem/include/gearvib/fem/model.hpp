@@ -103,6 +103,32 @@ MeshOptions scene_mesh_options(const lumped::Scene& scene, const Layout& layout)
 /// SCENE, element size H m" (with "(default)" when the scene leaves the size to the layout).
 std::string mesh_description(const lumped::Scene& scene, const std::string& scene_source);
 
+/// Changes to a scene's `[fem]` table that a run asks for (`gearvib fem --order 1 …`, the
+/// keywords of the Python module's fem()): each set one replaces the scene's key.
+struct FemOverrides {
+  std::string mesh;           ///< a mesh file ("" keep)
+  int modes = 0, order = 0;   ///< flexible modes 1..2000, order 1 or 2 (0 keep)
+  double element_size = 0.0;  ///< m, > 0 (0 keep)
+  std::string coupling, shaft_ends, geometry;  ///< their scene names ("" keep)
+};
+/// The scene with the overrides applied. Throws io::InputError naming the field
+/// (`FemOverrides::order = 3: …`) for a value the scene key does not accept.
+void apply_fem_overrides(const FemOverrides& overrides, lumped::Scene& scene);
+
+/// A scene's FE problem on its mesh, with what making the mesh cost.
+struct MeshedScene {
+  Problem problem;
+  std::string mesh_name;  ///< mesh_description()
+  double mesh_seconds = 0.0, mesh_peak_mb = 0.0;  ///< the mesh stage: wall time, peak memory at its end
+  /// What a run should show as warnings: a requested element size the geometry does not reach.
+  std::vector<std::string> warnings;
+};
+/// scene_mesh() and make_problem(): the mesh stage of `gearvib fem` and `gearvib compare`, with
+/// one progress line for the mesh read or generated (nodes, cells, bodies, edges, quality, time)
+/// and a note when 10-node cells are used straight-sided.
+MeshedScene mesh_scene(const lumped::Scene& scene, const std::string& scene_source,
+                       const std::function<void(const std::string&)>& progress);
+
 /// A lower estimate of a generated mesh and its FE solve: cells ≥ 4 V / h³ and peak memory
 /// ≥ 40 kB per cell at P2, 4 kB at P1, 0.5 kB to mesh only (`order` 0) (measured on the
 /// examples' fine meshes: 4.9–5.4 V / h³ cells; 47–57 kB, 4.7 kB and 0.8 kB per cell).

@@ -3,6 +3,7 @@
 /// Forced response to transmission-error excitation (the paper's Section 2, end): direct
 /// solution of (K − ω²M + iωC)U = F with modal damping, or modal expansion.
 
+#include <array>
 #include <complex>
 #include <string>
 #include <vector>
@@ -124,6 +125,13 @@ struct ResponseCurves {
   std::vector<double> mesh_power;  ///< per mesh: band_power() of δ_i over the x range, W
   double total_power = 0.0;        ///< W
 };
+
+/// The x grid of a response: `points` values from `from_hz` to `to_hz`, or, when `step_hz` > 0,
+/// every `step_hz` from `from_hz` up to `to_hz`. Throws io::InputError for from ≤ 0, to ≤ from or
+/// fewer than 2 (more than 1e7) points; its message calls the three values by `names` (the
+/// flags or keywords that set them: `--from`, `--to`, `--points`).
+Eigen::VectorXd frequency_grid(double from_hz, double to_hz, int points, double step_hz,
+                               const std::array<std::string, 3>& names);
 
 /// Solves the modes of `scene` and its response to `request`. Throws io::InputError naming the
 /// request field (`ResponseRequest::excite`, `ResponseRequest::outputs`,

@@ -60,6 +60,7 @@ struct SweepResult {
 /// sweep by mass-weighted MAC and optimal assignment (crossings and veering), so it runs in
 /// order on one thread; in 2-D frequencies are sorted. Memory: the table plus one model per
 /// thread. `progress(done, total)` is called from the calling thread about 10 times a second.
+/// When it throws, the workers stop after their current point and the exception reaches the caller.
 /// Throws std::invalid_argument for a bad key, measure or band.
 SweepResult sweep(const Scene& scene, const SweepOptions& options,
                   const std::function<void(long, long)>& progress = {});
