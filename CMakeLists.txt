@@ -10,10 +10,12 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 include(FeatureSummary)
+include(GNUInstallDirs)
 option(GEARVIB_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GEARVIB_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(GEARVIB_BUILD_FUZZERS "Build the libFuzzer targets (clang only)" OFF)
 add_feature_info(tests GEARVIB_BUILD_TESTS "GoogleTest suite (ctest)")
+option(GEARVIB_BUILD_PYTHON "Build the Python module gearvib (needs pybind11, python3-dev, numpy)" ON)
 add_feature_info(benchmarks GEARVIB_BUILD_BENCHMARKS "benchmark programs in bench/ (Google Benchmark ones when found)")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -39,6 +41,9 @@ add_feature_info(mpfr GEARVIB_HAVE_MPFR "256-bit reference of the stability suit
 # (seen as "double free" in setOrder(2) on curved meshes).
 set(CMAKE_CXX_VISIBILITY_PRESET hidden)
 set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+# The static libraries also go into the Python module (a shared object) and into other projects'
+# shared libraries: position-independent code everywhere.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -69,6 +74,14 @@ if(GEARVIB_HAVE_FEM)
   add_subdirectory(studies)
   add_subdirectory(apps/gearvib-fem)
 endif()
+
+# The Python module gearvib (python/): its lumped part always, its FE part with the FE model.
+if(GEARVIB_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
+# cmake --install: libraries, headers, programs, the Python package and gearvibConfig.cmake.
+include(cmake/GearvibInstall.cmake)
 
 if(GEARVIB_BUILD_TESTS)
   enable_testing()

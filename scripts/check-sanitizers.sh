@@ -3,11 +3,12 @@
 # assertions on) into build-asan/ and runs the whole test suite there but the FE stability suite's
 # heavy cases (FeStabilityHeavy.*: 15,000-coordinate solves twice, minutes each at -O0 with ASan;
 # CurvedMeshHeavy.*: four solves up to 60k coordinates, and n = 2 meshed twice (233 s under ASan); check.sh runs them in Release). CI runs it
-# after check.sh.
+# after check.sh. The Python module is left out: an ASan-built extension needs the sanitizer
+# runtime preloaded into the interpreter; check.sh tests it in Release.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DGEARVIB_BUILD_BENCHMARKS=OFF \
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DGEARVIB_BUILD_BENCHMARKS=OFF -DGEARVIB_BUILD_PYTHON=OFF \
   -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
   >build-asan-configure.log 2>&1 || { cat build-asan-configure.log; exit 1; }
 cmake --build build-asan -j"$(nproc)"

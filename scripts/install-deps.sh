@@ -8,7 +8,10 @@ packages=(g++ cmake make pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-j
           # of the FE benchmark and checks.
           libdeal.ii-dev libgmsh-dev gmsh libspectra-dev libsuitesparse-dev calculix-ccx
           # An optimized BLAS for CHOLMOD: the n = 2 FE benchmark runs 2x faster than with netlib.
-          libopenblas0-pthread)
+          libopenblas0-pthread
+          # The Python module (python/): pybind11, Debian's python3 with its headers, numpy for
+          # the arrays and pytest for tests/python.
+          pybind11-dev python3-dev python3-numpy python3-pytest)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -65,3 +65,27 @@ if(GEARVIB_HAVE_FEM)
   target_include_directories(fem_tests SYSTEM PRIVATE ${GEARVIB_DEAL_II_INCLUDE_DIRS})
   target_include_directories(studies_tests SYSTEM PRIVATE ${GEARVIB_DEAL_II_INCLUDE_DIRS})
 endif()
+
+# The Python module (tests/python, pytest) against the gearvib program of the same build, and the
+# model-verification example a user copies (examples/verify_lumped_model.py).
+if(GEARVIB_HAVE_PYTHON)
+  set(python_test_environment "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "GEARVIB_EXECUTABLE=$<TARGET_FILE:gearvib>")
+  set(pytest ${GEARVIB_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider)
+  add_test(NAME Python.Lumped COMMAND ${pytest} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_lumped.py
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set(python_tests Python.Lumped)
+  if(GEARVIB_HAVE_FEM)
+    add_test(NAME Python.Fem COMMAND ${pytest} -m "not heavy" ${CMAKE_CURRENT_SOURCE_DIR}/python/test_fem.py
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    # compare on n = 2 and both n = 3 examples, from Python and from the program (minutes)
+    add_test(NAME PythonHeavy.Fem COMMAND ${pytest} -m heavy ${CMAKE_CURRENT_SOURCE_DIR}/python/test_fem.py
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    add_test(NAME Python.VerificationExample COMMAND ${pytest} ${PROJECT_SOURCE_DIR}/examples/verify_lumped_model.py
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    list(APPEND python_tests Python.Fem PythonHeavy.Fem Python.VerificationExample)
+  endif()
+  set_tests_properties(${python_tests} PROPERTIES ENVIRONMENT "${python_test_environment}" TIMEOUT 1800)
+  if(GEARVIB_HAVE_FEM)
+    set_tests_properties(PythonHeavy.Fem PROPERTIES COST 1000)  # started first: 5.5 min on 2 cores
+  endif()
+endif()

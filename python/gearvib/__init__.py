@@ -1,0 +1,149 @@
+"""gearvib: vibration of multi-mesh counter-shaft gear transmissions, from Python.
+
+The lumped model of Lim & Li and, when gearvib was built with it, the 3-D FE model and the
+comparison of the two, with the same options as the gearvib program::
+
+    import gearvib
+    scene = gearvib.read_scene("scenes/n3_trihelical.toml")
+    modes = gearvib.modes(scene)
+    modes.frequencies_hz[5]            # numpy view, no copy
+    run = gearvib.compare(gearvib.read_scene("scenes/n1_spur_pair.toml"))
+    assert run.passed, run.summary
+
+Bad input raises gearvib.InputError (a ValueError) whose text is the line the program prints
+after "gearvib: error: "; a failed solve raises gearvib.SolveError (a RuntimeError); an
+inaccurate one warns (RuntimeWarning). Importing gearvib loads the lumped model only: deal.II and
+Gmsh load on the first call of fem() or compare().
+"""
+import json as _json
+import os as _os
+
+# One BLAS thread unless the user says otherwise, as the gearvib program runs the FE model
+# (CHOLMOD's small supernodal kernels ran faster so on 2 cores; docs/benchmarks.md). OpenBLAS
+# reads it when it loads, so it counts only if numpy was not imported before gearvib.
+_os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from ._lumped import (InputError, Modes, Response, Scene, SolveError, Sweep,  # noqa: E402
+                      modes, parse_scene, read_scene, response, sweep)
+
+__version__ = "0.1.0"
+__all__ = ["InputError", "SolveError", "Scene", "Modes", "Response", "Sweep", "Fem", "Comparison",
+           "read_scene", "parse_scene", "modes", "response", "sweep", "fem", "compare", "has_fem"]
+
+
+def _dict(self):
+    """The result as the program's JSON, parsed."""
+    return _json.loads(self.to_json())
+
+
+Modes.to_dict = _dict
+
+
+def _fem_module():
+    try:
+        from . import _fem
+    except ImportError as e:  # built without deal.II
+        raise ImportError("gearvib was built without its FE model (deal.II, Gmsh): run "
+                          "scripts/install-deps.sh and rebuild") from e
+    return _fem
+
+
+def has_fem():
+    """Whether this gearvib has the FE model (fem(), compare())."""
+    try:
+        _fem_module()
+        return True
+    except ImportError:
+        return False
+
+
+class Fem:
+    """The FE model's modes, as `gearvib fem` computes them.
+
+    frequencies_hz, eigenvalues, fitted_shapes (each body's fitted rigid motion per mode, rows
+    as labels), body_rigidity, labels, group_names, body_mass, n_rigid, n_dofs, mesh, status,
+    message are the solution's; data is the JSON of `gearvib fem --json` as a dict.
+    """
+
+    def __init__(self, run):
+        self._run = run
+        self.data = _json.loads(run.to_json())
+
+    def __getattr__(self, name):
+        return getattr(self._run, name)
+
+    def to_json(self):
+        return self._run.to_json()
+
+    def write_vtu(self, path):
+        """The mode shapes as VTU (ParaView), as `gearvib fem --vtu`."""
+        self._run.write_vtu(str(path))
+
+    def __repr__(self):
+        return "<gearvib.Fem %d modes, %d coordinates, %s>" % (len(self.frequencies_hz), self.n_dofs, self.status)
+
+
+class Comparison:
+    """The lumped model against the FE model, as `gearvib compare` correlates them.
+
+    passed and summary give the verdict; pairs (one dict per lumped mode in the band: lumped_mode,
+    fe_mode, lumped_hz, fe_hz, delta, mac, weighted_mac, pass, reason, causes, delta_stiffness,
+    delta_remainder), unpaired_fe, not_checked, outside_band, assumptions, stiffness, calibrated,
+    cause_ranking and warnings are the keys of `gearvib compare --json`; data holds all of it.
+    """
+
+    def __init__(self, run):
+        self._run = run
+        self.data = _json.loads(run.to_json())
+
+    passed = property(lambda self: self._run.passed)
+    summary = property(lambda self: self._run.summary)
+    verdict = property(lambda self: "PASS" if self._run.passed else "FAIL")
+    lumped_frequencies_hz = property(lambda self: self._run.lumped_frequencies_hz)
+    fe_frequencies_hz = property(lambda self: self._run.fe_frequencies_hz)
+
+    def __getattr__(self, name):
+        data = self.__dict__.get("data", {})
+        if name in data:
+            return data[name]
+        raise AttributeError(name)
+
+    def pair(self, lumped_mode):
+        """The pair of lumped mode `lumped_mode` (1-based, rigid-body modes counted, as the report numbers it)."""
+        for p in self.data["pairs"]:
+            if p["lumped_mode"] == lumped_mode:
+                return p
+        raise KeyError("lumped mode %d is not in the band's pairs" % lumped_mode)
+
+    def to_json(self):
+        return self._run.to_json()
+
+    def table(self):
+        return self._run.table()
+
+    def write_report(self, folder):
+        """report.html, report.md, JSON, CSV and SVG into `folder`, as `gearvib compare --report`."""
+        self._run.write_report(str(folder))
+
+    def __repr__(self):
+        return "<gearvib.Comparison %s: %s>" % (self.verdict, self.summary)
+
+
+def fem(scene, *, mesh=None, modes=None, order=None, element_size=None, coupling=None, shaft_ends=None,
+        geometry=None, shift=None, eigensolver="block", block_size=8, progress=None):
+    """The FE model's modes (`gearvib fem`): the keywords are its flags. progress(line) receives
+    one line per stage; the run releases the GIL, and Ctrl-C or an exception in progress stops it."""
+    return Fem(_fem_module().fem(scene, mesh=None if mesh is None else str(mesh), modes=modes, order=order,
+                                 element_size=element_size, coupling=coupling, shaft_ends=shaft_ends,
+                                 geometry=geometry, shift=shift, eigensolver=eigensolver, block_size=block_size,
+                                 progress=progress))
+
+
+def compare(scene, *, mac_floor=0.9, tolerance=0.03, band=None, mesh=None, modes=None, order=None,
+            element_size=None, coupling=None, shaft_ends=None, geometry=None, progress=None):
+    """The lumped model against the FE model (`gearvib compare`): the keywords are its flags
+    (band is --band in Hz, modes the cap --modes). A FAIL verdict is a result, not an exception."""
+    return Comparison(_fem_module().compare(scene, mac_floor=mac_floor, tolerance=tolerance, band=band,
+                                            mesh=None if mesh is None else str(mesh), modes=modes, order=order,
+                                            element_size=element_size, coupling=coupling,
+                                            shaft_ends=shaft_ends, geometry=geometry, progress=progress))

@@ -1,0 +1,219 @@
+"""The Python module's lumped model against the gearvib program: the same numbers to the last
+digit, the same errors, and views instead of copies."""
+import csv
+import json
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+import gearvib
+from conftest import ROOT, SCENES
+
+N1 = ROOT / "scenes" / "n1_spur_pair.toml"
+N3 = ROOT / "scenes" / "n3_trihelical.toml"
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], np.array([[float(v) for v in row] for row in rows[1:]])
+
+
+@pytest.mark.parametrize("scene", SCENES, ids=[s.stem for s in SCENES])
+def test_modes_equal_the_programs_json_to_the_last_digit(scene, run, tmp_path):
+    out = tmp_path / "modes.json"
+    status, _, err = run("modes", scene, "--json", out, "-q")
+    assert status == 0, err
+    cli = json.loads(out.read_text())
+    m = gearvib.modes(gearvib.read_scene(str(scene)))
+    assert m.to_dict() == cli
+    # the arrays themselves, not only their JSON: every value bit for bit
+    assert m.frequencies_hz.tolist() == cli["frequencies_hz"]
+    assert m.labels == cli["coordinates"]
+    assert m.n_rigid == cli["rigid_body_modes"]
+    assert m.status == cli["status"]
+    assert m.shapes.T.tolist() == cli["shapes"]
+    assert [c["dominant"] for c in m.classification] == [c["dominant"] for c in cli["modes"]]
+
+
+def test_the_issues_one_liner_prints_the_sixth_frequency():
+    # python3 -c "import gearvib; print(gearvib.modes(gearvib.read_scene('scenes/n3_trihelical.toml')).frequencies_hz[5])"
+    r = subprocess.run([sys.executable, "-c", "import gearvib; print(gearvib.modes(gearvib.read_scene("
+                        "'scenes/n3_trihelical.toml')).frequencies_hz[5])"], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith("83.75"), r.stdout
+
+
+def test_arrays_are_views_of_the_result_not_copies():
+    m = gearvib.modes(gearvib.read_scene(str(N3)))
+    for a in (m.frequencies_hz, m.shapes, m.eigenvalues):
+        assert not a.flags["OWNDATA"] and a.base is not None
+        assert not a.flags["WRITEABLE"]
+    # two reads are the same memory
+    assert m.shapes.__array_interface__["data"][0] == m.shapes.__array_interface__["data"][0]
+    assert m.shapes.shape == (len(m.labels), len(m))
+    assert m.full_shapes.shape == (len(m.full_labels), len(m))
+
+
+def test_keys_set_by_path_as_the_programs_set_flag(run, tmp_path):
+    out = tmp_path / "r.csv"
+    args = ["--from", 200, "--to", 4000, "--points", 300, "--axis", "excitation", "--unit-error", "--damping", 0.03]
+    status, _, err = run("response", N3, *args, "--set", "mesh[2].transmission_error.phase=90", "--set", "rotation=-1",
+                         "--output", "force:1", "--output", "force:3", "--csv", out, "-q")
+    assert status == 0, err
+    header, table = read_csv(out)
+    scene = gearvib.read_scene(str(N3))
+    scene.set("mesh[2].transmission_error.phase", 90).set("rotation", -1)
+    r = gearvib.response(scene, from_hz=200, to_hz=4000, points=300, axis="excitation", unit_error=True, damping=0.03,
+                         outputs=["force:1", "force:3"])
+    assert r.x_hz.tolist() == table[:, 0].tolist()
+    assert r.magnitude.tolist() == table[:, 1:].T.tolist()
+    assert r.outputs == ["force:1", "force:3"]
+    # the change took: the unchanged scene answers otherwise
+    r0 = gearvib.response(gearvib.read_scene(str(N3)), from_hz=200, to_hz=4000, points=300, axis="excitation",
+                          unit_error=True, damping=0.03, outputs=["force:1", "force:3"])
+    assert np.max(np.abs(r0.magnitude - r.magnitude)) > 1e-3 * np.max(r.magnitude)
+    scene["mesh[1].stiffness"] = 1e8
+    assert gearvib.modes(scene).frequencies_hz[-1] < gearvib.modes(gearvib.read_scene(str(N3))).frequencies_hz[-1]
+
+
+def test_sweep_equals_the_programs_table(run, tmp_path):
+    out = tmp_path / "s.csv"
+    status, _, err = run("sweep", N3, "--set", "mesh[3].position_angle=0:180:30", "--measure", "frequencies",
+                         "--measure", "peak_force:1", "--band", "1000:2000", "--band-step", 10, "--unit-error",
+                         "--damping", 0.02, "--csv", out, "-q")
+    assert status == 0, err
+    header, table = read_csv(out)
+    seen = []
+    s = gearvib.sweep(gearvib.read_scene(str(N3)), {"mesh[3].position_angle": "0:180:30"}, ["frequencies", "peak_force:1"],
+                      band=(1000, 2000), band_step=10, unit_error=True, damping=0.02,
+                      progress=lambda done, total: seen.append((done, total)))
+    assert s.columns == header
+    assert s.table.tolist() == table.tolist()
+    assert seen and seen[-1] == (7, 7)
+    # values as a sequence give the same table
+    s2 = gearvib.sweep(gearvib.read_scene(str(N3)), [("mesh[3].position_angle", np.arange(0.0, 181.0, 30.0))],
+                       ["frequencies", "peak_force:1"], band=(1000, 2000), band_step=10, unit_error=True, damping=0.02)
+    assert s2.table.tolist() == table.tolist()
+
+
+def test_an_exception_in_the_progress_callback_stops_the_sweep():
+    class Stop(Exception):
+        pass
+
+    def stop(done, total):
+        raise Stop()
+
+    with pytest.raises(Stop):
+        gearvib.sweep(gearvib.read_scene(str(N3)), {"mesh[3].position_angle": "0:360:0.5"}, ["frequencies"], progress=stop)
+
+
+HOSTILE = {
+    "malformed": "[material\nyoungs_modulus = 1\n",
+    "wrong_type": ("stiffness = 4.0e8", 'stiffness = "high"'),
+    "nan": ("density = 7850.0", "density = nan"),
+    "negative_size": ("face_width = 0.02", "face_width = -0.02"),
+    "unknown_key": ("[damping]", "[damping]\nmodal_ratios = 0.02"),
+    "duplicate_key": ("density = 7850.0", "density = 7850.0\ndensity = 7800.0"),
+    "empty": "",
+    "binary_junk": b"\x7fELF\x02\x01\x01\x00\x00\x00\x00",
+    "deep_nesting": "a = " + "[" * 50000 + "]" * 50000,
+    "many_meshes": None,  # built below
+}
+
+
+def hostile_text(name):
+    base = N1.read_text()
+    case = HOSTILE[name]
+    if name == "many_meshes":
+        return base + "[[mesh]]\n" * 20000
+    if isinstance(case, tuple):
+        assert case[0] in base
+        return base.replace(case[0], case[1], 1)
+    return case
+
+
+@pytest.mark.parametrize("name", sorted(HOSTILE))
+def test_hostile_scenes_raise_the_programs_message(name, run, tmp_path):
+    path = tmp_path / (name + ".toml")
+    text = hostile_text(name)
+    path.write_bytes(text if isinstance(text, bytes) else text.encode())
+    status, _, err = run("modes", path)
+    assert status == 2
+    line = err.strip()
+    assert line.startswith("gearvib: error: ")
+    with pytest.raises(gearvib.InputError) as e:
+        gearvib.modes(gearvib.read_scene(str(path)))
+    assert isinstance(e.value, ValueError)
+    assert "gearvib: error: " + str(e.value) == line
+
+
+def test_missing_file_and_directory(run, tmp_path):
+    for path in (tmp_path / "nope.toml", tmp_path):
+        status, _, err = run("modes", path)
+        assert status == 2
+        with pytest.raises(gearvib.InputError) as e:
+            gearvib.read_scene(str(path))
+        assert "gearvib: error: " + str(e.value) == err.strip()
+
+
+def test_bad_keys_and_options_name_what_is_wrong():
+    scene = gearvib.read_scene(str(N1))
+    with pytest.raises(gearvib.InputError, match=r"mesh\[5\]"):
+        scene.set("mesh[5].stiffness", 1e8)
+    with pytest.raises(gearvib.InputError, match="no_such_key"):
+        scene["no_such_key"] = 1.0
+    bad = scene.copy()
+    bad.set("mesh[1].stiffness", -1.0)  # checked when solved, with the file named
+    with pytest.raises(gearvib.InputError, match=r"n1_spur_pair.toml: mesh\[1\]\.stiffness = -1"):
+        gearvib.modes(bad)
+    gearvib.modes(scene)  # the copy left the scene alone
+    with pytest.raises(gearvib.InputError, match=r"modes = 0: must be >= 1"):
+        gearvib.response(scene, modes=0, damping=0.02)
+    with pytest.raises(gearvib.InputError, match=r"excite = 2"):
+        gearvib.response(scene, excite=2, damping=0.02)
+    with pytest.raises(gearvib.InputError, match=r"axis = 'sideways': must be one of mesh, excitation"):
+        gearvib.response(scene, axis="sideways", damping=0.02)
+    with pytest.raises(gearvib.InputError, match=r"from_hz 50 to_hz 10: need 0 < from < to"):
+        gearvib.response(scene, from_hz=50, to_hz=10, damping=0.02)
+    with pytest.raises(gearvib.InputError, match=r"damping"):
+        gearvib.response(scene, damping=1.5)
+    with pytest.raises(gearvib.InputError, match=r"shaft_model = 'wobbly'"):
+        gearvib.modes(scene, shaft_model="wobbly")
+    with pytest.raises(gearvib.InputError, match=r"sets\[mesh\[1\].stiffness\]"):
+        gearvib.sweep(scene, {"mesh[1].stiffness": "1:0:x"}, ["frequencies"])
+    with pytest.raises(gearvib.InputError):
+        gearvib.sweep(scene, {"mesh[1].stiffness": "1e8:2e8:5e7"}, ["no_such_measure"])
+    with pytest.raises(TypeError):  # Python's own check of the call, before gearvib's
+        gearvib.modes("scenes/n1_spur_pair.toml")
+
+
+def test_the_response_errors_match_the_programs(run):
+    status, _, err = run("response", N1, "--excite", 2, "--damping", 0.02)
+    assert status == 2
+    with pytest.raises(gearvib.InputError) as e:
+        gearvib.response(gearvib.read_scene(str(N1)), excite=2, damping=0.02)
+    # the same sentence; the flag is called by its keyword
+    assert err.strip() == "gearvib: error: " + str(e.value).replace("excite", "--excite", 1)
+
+
+def test_importing_and_solving_the_lumped_model_never_loads_deal_ii():
+    code = ("import gearvib; gearvib.modes(gearvib.read_scene('scenes/n1_spur_pair.toml'));"
+            "maps = open('/proc/self/maps').read(); print('deal_II' in maps, 'gmsh' in maps)")
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["False", "False"]
+
+
+def test_an_inaccurate_solve_warns_and_a_rigid_scene_is_still_answered():
+    # a mesh 1e9 times stiffer than the bearings: the double solve stays accurate or says why
+    scene = gearvib.read_scene(str(N1))
+    scene.set("mesh[1].stiffness", 4e17)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        m = gearvib.modes(scene)
+    assert m.status in ("success", "inaccurate")
+    assert (m.status == "inaccurate") == any(issubclass(w.category, RuntimeWarning) for w in caught)
