@@ -36,4 +36,4 @@ print("check-install: gearvib from", gearvib.__file__, "f6 =", f)
 assert abs(f - 83.75) < 0.01, f
 PY
 fi
-echo "check-install: the consumer project and the installed module pass"
+echo "check-install: passed"

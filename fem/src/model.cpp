@@ -4,10 +4,11 @@
 #include <sys/resource.h>
 
 #include <algorithm>
-#include <numeric>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <map>
+#include <numeric>
 #include <sstream>
 
 #include <Eigen/CholmodSupport>
@@ -576,38 +577,71 @@ void ModalSolver::assemble() {
 void ModalSolver::reduce(const dealii::SparseMatrix<double>& k_global, const dealii::SparseMatrix<double>& m_global) {
   // Row r of the deal.II matrix becomes column r of the Eigen one, written straight into its
   // compressed arrays (the pattern is symmetric and the values are symmetrized below).
-  // reduced_ numbers the solved coordinates in order, so the columns come out in order too.
+  // reduced_ numbers the solved coordinates in order, so the columns come out in order too;
+  // deal.II keeps the diagonal first in each row and the rest ascending.
   const auto to_eigen = [&](const dealii::SparseMatrix<double>& a, SpMat& out) {
-    std::vector<int> outer{0}, inner;
-    std::vector<double> values;
-    std::vector<std::pair<int, double>> entries;
-    outer.reserve(static_cast<std::size_t>(n_) + 1);
-    inner.reserve(a.n_nonzero_elements());
-    values.reserve(a.n_nonzero_elements());
+    out.resize(n_, n_);
+    out.resizeNonZeros(static_cast<Eigen::Index>(a.n_nonzero_elements()));
+    int* outer = out.outerIndexPtr();
+    int* inner = out.innerIndexPtr();
+    double* values = out.valuePtr();
+    int count = 0, column = 0;
+    outer[0] = 0;
     for (global_dof_index row = 0; row < n_total_; ++row) {
       if (reduced_[row] < 0) continue;
-      entries.clear();
+      const int begin = count;
       for (auto it = a.begin(row); it != a.end(row); ++it) {
         const int c = reduced_[it->column()];
-        if (c >= 0 && it->value() != 0.0) entries.emplace_back(c, it->value());
+        if (c < 0 || it->value() == 0.0) continue;
+        // insertion into the ascending run: only the leading diagonal entry moves
+        int at = count++;
+        while (at > begin && inner[at - 1] > c) inner[at] = inner[at - 1], values[at] = values[at - 1], --at;
+        inner[at] = c, values[at] = it->value();
       }
-      std::sort(entries.begin(), entries.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-      for (const auto& [c, v] : entries) inner.push_back(c), values.push_back(v);
-      outer.push_back(static_cast<int>(inner.size()));
+      outer[++column] = count;
     }
-    out = Eigen::Map<const SpMat>(n_, n_, static_cast<Eigen::Index>(inner.size()), outer.data(), inner.data(), values.data());
+    out.data().resize(count);
   };
-  to_eigen(k_global, K_);
-  to_eigen(m_global, M_);
   // The condensation through the constraints leaves K and M symmetric only to rounding; CHOLMOD
   // reads one triangle and the products both, so they would solve pencils that differ by
   // u |K| (seen as eigenvalue errors 10-1000 times the residual bounds on stiff contrasts).
+  // In place and in one pass when the pattern is symmetric: entry (i, j) below the diagonal of
+  // column j meets its mirror (j, i) as column i's next entry above its diagonal, as j ascends.
   const auto symmetrize = [](SpMat& a) {
+    const Eigen::Index n = a.outerSize();
+    const int* outer = a.outerIndexPtr();
+    const int* inner = a.innerIndexPtr();
+    double* values = a.valuePtr();
+    std::vector<int> cursor(outer, outer + n);
+    bool symmetric = true;
+    for (Eigen::Index j = 0; j < n && symmetric; ++j)
+      for (int p = outer[j]; p < outer[j + 1]; ++p) {
+        const int i = inner[p];
+        if (i <= j) continue;
+        int& q = cursor[static_cast<std::size_t>(i)];
+        if (q >= outer[i + 1] || inner[q] != j) {
+          symmetric = false;
+          break;
+        }
+        values[p] = values[q] = 0.5 * (values[p] + values[q]);
+        ++q;
+      }
+    for (Eigen::Index i = 0; i < n && symmetric; ++i)
+      symmetric = cursor[static_cast<std::size_t>(i)] == outer[i + 1] || inner[cursor[static_cast<std::size_t>(i)]] >= i;
+    if (symmetric) return;
+    // an entry without its mirror (an exact zero dropped on one side): the general way
+    // (the values averaged so far are symmetric pairs already, which it leaves as they are)
     const SpMat t = a.transpose();
     a = 0.5 * (a + t);
   };
+  // K and M side by side: each pass reads its own matrix and writes its own arrays.
+  auto mass = std::async(std::launch::async, [&] {
+    to_eigen(m_global, M_);
+    symmetrize(M_);
+  });
+  to_eigen(k_global, K_);
   symmetrize(K_);
-  symmetrize(M_);
+  mass.get();
 }
 
 /// −(0.2 · 2π f_estimate)²: well below the first flexible mode, far enough from the rigid ones.
@@ -1099,21 +1133,28 @@ void ModalSolver::bound_errors(const Factor& factor) {
   constexpr int kGroup = 4;
   const auto products = [&](int first, int last) {
     std::vector<Long> kx(static_cast<std::size_t>(kGroup * n_)), mx(static_cast<std::size_t>(kGroup * n_));
+    // the group's modes interleaved, so that one row's kGroup entries share a cache line
+    std::vector<double> x4(static_cast<std::size_t>(kGroup * n_));
     for (int j0 = first * kGroup; j0 < std::min(last * kGroup, n_modes); j0 += kGroup) {
       const int w = std::min(kGroup, n_modes - j0);
+      for (int i = 0; i < n_; ++i)
+        for (int t = 0; t < kGroup; ++t) x4[static_cast<std::size_t>(kGroup * i + t)] = t < w ? phi_(i, j0 + t) : 0.0;
       double abs_k[kGroup] = {}, abs_m[kGroup] = {};
       const auto product = [&](const SpMat& a, std::vector<Long>& y, double* abs) {
         std::fill(y.begin(), y.end(), Long(0));
-        for (int k = 0; k < a.outerSize(); ++k)
+        for (int k = 0; k < a.outerSize(); ++k) {
+          const double* xk = &x4[static_cast<std::size_t>(kGroup * k)];
           for (SpMat::InnerIterator it(a, k); it; ++it) {
             const auto row = static_cast<std::size_t>(it.row());
-            const Long v = static_cast<Long>(it.value());
-            for (int t = 0; t < w; ++t) {
-              const double xk = phi_(k, j0 + t);
-              y[kGroup * row + static_cast<std::size_t>(t)] += v * static_cast<Long>(xk);
-              abs[t] += std::abs(it.value() * xk * phi_(it.row(), j0 + t));
+            const double v = it.value();
+            const double* xr = &x4[kGroup * row];
+            Long* yr = &y[kGroup * row];
+            for (int t = 0; t < kGroup; ++t) {
+              yr[t] += static_cast<Long>(v) * static_cast<Long>(xk[t]);
+              abs[t] += std::abs(v * xk[t] * xr[t]);
             }
           }
+        }
       };
       product(K_, kx, abs_k);
       product(M_, mx, abs_m);
@@ -1275,42 +1316,68 @@ void ModalSolver::fit_rigid_motions() {
   using namespace dealii;
   const auto& fe = fields_->fe;
   const QGaussSimplex<3> quadrature = fields_->quadrature();
-  FEValues<3> values(fields_->mapping(), fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
   const unsigned dofs = fe.n_dofs_per_cell();
   const int n_groups = static_cast<int>(mesh_.groups.size());
   std::vector<int> reference_of_group(static_cast<std::size_t>(n_groups), -1);
   for (std::size_t r = 0; r < problem_.references.size(); ++r)
     reference_of_group[static_cast<std::size_t>(problem_.references[r].group)] = static_cast<int>(r);
   const std::size_t n_ref = problem_.references.size();
-  std::vector<Eigen::Matrix<double, 6, 6>> a(n_ref, Eigen::Matrix<double, 6, 6>::Zero());
-  std::vector<Eigen::MatrixXd> b(n_ref, Eigen::MatrixXd::Zero(6, count_));
-  Eigen::MatrixXd energy = Eigen::MatrixXd::Zero(n_groups, count_);
-  Eigen::MatrixXd p_cell(6, dofs), u_cell(dofs, count_), shape(3, dofs);
-  std::vector<global_dof_index> local(dofs);
-  for (const auto& cell : fields_->dof_handler.active_cell_iterators()) {
-    const int group = static_cast<int>(cell->material_id());
-    const int r = reference_of_group[static_cast<std::size_t>(group)];
-    const double rho = problem_.materials[static_cast<std::size_t>(group)].density;
-    values.reinit(cell);
-    cell->get_dof_indices(local);
-    for (unsigned i = 0; i < dofs; ++i)
-      for (int j = 0; j < count_; ++j) u_cell(i, j) = fields_->modes[static_cast<std::size_t>(j)][local[i]];
-    p_cell.setZero();
-    for (unsigned q = 0; q < quadrature.size(); ++q) {
-      const double w = rho * values.JxW(q);
-      shape.setZero();
-      for (unsigned i = 0; i < dofs; ++i) shape(local_component_[i], i) = values.shape_value(i, q);
-      energy.row(group) += w * (shape * u_cell).colwise().squaredNorm();
-      if (r < 0) continue;
-      const Point<3>& x = values.quadrature_point(q);
-      const ReferenceNode& ref = problem_.references[static_cast<std::size_t>(r)];
-      const Eigen::Vector3d d(x[0] - ref.centre.x(), x[1] - ref.centre.y(), x[2] - ref.centre.z());
-      const Eigen::Matrix<double, 3, 6> g = rigid_motion(d);
-      a[static_cast<std::size_t>(r)].noalias() += w * g.transpose() * g;
-      p_cell.noalias() += w * g.transpose() * shape;
+  // The sums of one run of cells.
+  struct Sums {
+    std::vector<Eigen::Matrix<double, 6, 6>> a;
+    std::vector<Eigen::MatrixXd> b;
+    Eigen::MatrixXd energy;
+  };
+  std::vector<DoFHandler<3>::active_cell_iterator> cells;
+  cells.reserve(fields_->dof_handler.get_triangulation().n_active_cells());
+  for (const auto& cell : fields_->dof_handler.active_cell_iterators()) cells.push_back(cell);
+  const auto sum_cells = [&](std::size_t begin, std::size_t end) {
+    Sums out{std::vector<Eigen::Matrix<double, 6, 6>>(n_ref, Eigen::Matrix<double, 6, 6>::Zero()),
+             std::vector<Eigen::MatrixXd>(n_ref, Eigen::MatrixXd::Zero(6, count_)), Eigen::MatrixXd::Zero(n_groups, count_)};
+    FEValues<3> values(fields_->mapping(), fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+    // Each shape function has one component, so u(x_q) = Σ_i N_i(x_q) u_i e_comp(i) is summed
+    // row by row (no 3 × dofs shape matrix and no general product per point).
+    using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    RowMatrix u_cell(dofs, count_), u_q(3, count_);
+    Eigen::MatrixXd p_cell(6, dofs);
+    std::vector<global_dof_index> local(dofs);
+    for (std::size_t c = begin; c < end; ++c) {
+      const auto& cell = cells[c];
+      const int group = static_cast<int>(cell->material_id());
+      const int r = reference_of_group[static_cast<std::size_t>(group)];
+      const double rho = problem_.materials[static_cast<std::size_t>(group)].density;
+      values.reinit(cell);
+      cell->get_dof_indices(local);
+      for (unsigned i = 0; i < dofs; ++i)
+        for (int j = 0; j < count_; ++j) u_cell(i, j) = fields_->modes[static_cast<std::size_t>(j)][local[i]];
+      p_cell.setZero();
+      for (unsigned q = 0; q < quadrature.size(); ++q) {
+        const double w = rho * values.JxW(q);
+        u_q.setZero();
+        for (unsigned i = 0; i < dofs; ++i) u_q.row(local_component_[i]) += values.shape_value(i, q) * u_cell.row(i);
+        out.energy.row(group) += w * u_q.colwise().squaredNorm();
+        if (r < 0) continue;
+        const Point<3>& x = values.quadrature_point(q);
+        const ReferenceNode& ref = problem_.references[static_cast<std::size_t>(r)];
+        const Eigen::Vector3d d(x[0] - ref.centre.x(), x[1] - ref.centre.y(), x[2] - ref.centre.z());
+        const Eigen::Matrix<double, 3, 6> g = rigid_motion(d);
+        out.a[static_cast<std::size_t>(r)].noalias() += w * g.transpose() * g;
+        for (unsigned i = 0; i < dofs; ++i) p_cell.col(i) += (w * values.shape_value(i, q)) * g.row(local_component_[i]).transpose();
+      }
+      if (r >= 0) out.b[static_cast<std::size_t>(r)].noalias() += p_cell * u_cell;
     }
-    if (r >= 0) b[static_cast<std::size_t>(r)].noalias() += p_cell * u_cell;
-  }
+    return out;
+  };
+  // Two fixed halves, summed in order: the same sums on every run and any number of cores.
+  const std::size_t half = cells.size() / 2;
+  auto second = std::async(std::launch::async, sum_cells, half, cells.size());
+  Sums sums = sum_cells(0, half);
+  const Sums rest = second.get();
+  for (std::size_t r = 0; r < n_ref; ++r) sums.a[r] += rest.a[r], sums.b[r] += rest.b[r];
+  sums.energy += rest.energy;
+  const std::vector<Eigen::Matrix<double, 6, 6>>& a = sums.a;
+  const std::vector<Eigen::MatrixXd>& b = sums.b;
+  const Eigen::MatrixXd& energy = sums.energy;
   s_.group_energy = energy;
   for (const ReferenceNode& ref : problem_.references) s_.reference_group.push_back(ref.group);
   s_.body_rigidity = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n_ref), count_);
