@@ -348,10 +348,15 @@ PYBIND11_MODULE(_lumped, m) {
          std::optional<double> damping, std::optional<int> frequencies, std::optional<int> threads, const py::object& progress) {
         const lumped::Scene& scene = checked(s);
         lumped::SweepOptions o;
+        const std::string sets_rule = "sets: must be {PATH: VALUES} or [(PATH, VALUES), ...], VALUES 'FROM:TO:STEP' or numbers";
+        if (py::isinstance<py::str>(sets) || !(py::isinstance<py::dict>(sets) || py::isinstance<py::sequence>(sets)))
+          throw io::InputError(sets_rule);
         const py::object items = py::isinstance<py::dict>(sets) ? sets.attr("items")() : sets;
         for (const py::handle item : items) {
-          const auto pair = item.cast<py::tuple>();
-          if (pair.size() != 2) throw io::InputError("sets: each entry must be (PATH, VALUES)");
+          if (!py::isinstance<py::sequence>(item) || py::isinstance<py::str>(item) || py::len(item) != 2 ||
+              !py::isinstance<py::str>(item.cast<py::sequence>()[0]))
+            throw io::InputError(sets_rule);
+          const auto pair = item.cast<py::sequence>();
           const auto path = pair[0].cast<std::string>();
           o.parameters.push_back({path, sweep_values(path, pair[1])});
         }

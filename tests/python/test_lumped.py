@@ -187,6 +187,9 @@ def test_bad_keys_and_options_name_what_is_wrong():
         gearvib.sweep(scene, {"mesh[1].stiffness": "1:0:x"}, ["frequencies"])
     with pytest.raises(gearvib.InputError):
         gearvib.sweep(scene, {"mesh[1].stiffness": "1e8:2e8:5e7"}, ["no_such_measure"])
+    for sets in ("mesh[1].stiffness=1:2:1", [("mesh[1].stiffness",)], 5, [(1, "1:2:1")]):
+        with pytest.raises(gearvib.InputError, match="sets: must be"):
+            gearvib.sweep(scene, sets, ["frequencies"])
     with pytest.raises(TypeError):  # Python's own check of the call, before gearvib's
         gearvib.modes("scenes/n1_spur_pair.toml")
 
