@@ -1,9 +1,7 @@
 #include "fem_commands.hpp"
 
-#include <chrono>
 #include <cstdio>
 #include <iostream>
-#include <sstream>
 
 #include "../gearvib/commands.hpp"
 #include "gearvib/fem/generate_mesh.hpp"
