@@ -91,8 +91,9 @@ def test_the_fe_run_releases_the_gil():
         done.set()
         counter.join()
     during = [t for t in ticks if t0 < t < t1]
-    # the counter kept running at its pace through the solve, not only before and after it
-    assert len(during) > 0.5 * (t1 - t0) / 0.01 * 0.5, (len(during), t1 - t0)
+    # the counter kept running through the solve (with the GIL held it would not tick at all);
+    # a tenth of its free pace leaves room for a loaded machine
+    assert len(during) > max(5, 0.1 * (t1 - t0) / 0.01), (len(during), t1 - t0)
 
 
 def test_an_exception_in_progress_stops_the_fe_run():
