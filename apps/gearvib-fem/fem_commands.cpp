@@ -63,19 +63,16 @@ int run_fem(const FemOptions& o) {
     const fem::Layout layout = fem::make_layout(scene, o.scene);
     fem::write_mesh(layout, fem::scene_mesh_options(scene, layout), o.write_mesh);
   }
-  const fem::MeshedScene meshed = fem::mesh_scene(scene, o.scene, progress);
-  for (const auto& w : meshed.warnings) std::cerr << "gearvib: warning: " << o.scene << ": " << w << "\n";
-  const fem::Problem& problem = meshed.problem;
-  const std::string& mesh_name = meshed.mesh_name;
-
   fem::SolveOptions so;
   so.modes = scene.fem.modes;
   so.shift = o.shift;
   if (o.eigensolver == "lanczos") so.eigensolver = fem::SolveOptions::Eigensolver::lanczos;
   if (o.block_size > 0) so.block_size = o.block_size;
   so.progress = progress;
-  fem::Solution solution = fem::solve(problem, so);
-  solution.costs.insert(solution.costs.begin(), fem::StageCost{"mesh", meshed.mesh_seconds, meshed.mesh_peak_mb});
+  const fem::SceneSolution run = fem::solve_scene(
+      scene, o.scene, so, [&](const std::string& w) { std::cerr << "gearvib: warning: " << o.scene << ": " << w << "\n"; });
+  const fem::Solution& solution = run.solution;
+  const std::string& mesh_name = run.mesh_name;
   if (solution.status == gearvib::Status::failed) {
     std::cerr << "gearvib: error: " << o.scene << ": the FE modal solve failed: " << solution.message << "\n";
     return kExitFailure;

@@ -125,6 +125,18 @@ MeshedScene mesh_scene(const lumped::Scene& scene, const std::string& scene_sour
   return out;
 }
 
+SceneSolution solve_scene(const lumped::Scene& scene, const std::string& scene_source, const SolveOptions& options,
+                          const std::function<void(const std::string&)>& warn) {
+  MeshedScene meshed = mesh_scene(scene, scene_source, options.progress);
+  if (warn)
+    for (const auto& w : meshed.warnings) warn(w);
+  SceneSolution out;
+  out.solution = solve(meshed.problem, options);
+  out.solution.costs.insert(out.solution.costs.begin(), StageCost{"mesh", meshed.mesh_seconds, meshed.mesh_peak_mb});
+  out.mesh_name = std::move(meshed.mesh_name);
+  return out;
+}
+
 MeshOptions scene_mesh_options(const lumped::Scene& scene, const Layout& layout) {
   MeshOptions options;
   options.element_size = scene.fem.element_size.value_or(layout.default_element_size());

@@ -4,12 +4,14 @@
 // take the GIL, and warnings.
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <pybind11/pybind11.h>
 
 #include "gearvib/core/error.hpp"
 #include "gearvib/core/status.hpp"
 #include "gearvib/lumped/scene.hpp"
+#include "gearvib/lumped/system.hpp"
 
 namespace gearvib::python {
 
@@ -20,6 +22,24 @@ struct PyScene {
   lumped::Scene scene;
   std::string path;
 };
+
+/// `value` when it is one of `allowed`, else io::InputError "`keyword` = 'value': must be one of …".
+inline std::string one_of(const std::string& keyword, const std::string& value, const std::vector<std::string>& allowed) {
+  std::string list;
+  for (const auto& a : allowed) {
+    if (a == value) return value;
+    list += (list.empty() ? "" : ", ") + a;
+  }
+  throw io::InputError(keyword + " = '" + value + "': must be one of " + list);
+}
+
+/// The labels of `coordinates`, in order (the rows of a shape matrix).
+inline std::vector<std::string> labels(const std::vector<lumped::Coordinate>& coordinates) {
+  std::vector<std::string> out;
+  out.reserve(coordinates.size());
+  for (const auto& c : coordinates) out.push_back(c.label);
+  return out;
+}
 
 /// Translates io::InputError into `input_error` (gearvib.InputError, a ValueError) with the
 /// message the programs print after "gearvib: error: ", in this module.

@@ -75,12 +75,6 @@ fem::FemOverrides overrides(std::optional<std::string> mesh, std::optional<int> 
   return o;
 }
 
-std::vector<std::string> labels(const std::vector<lumped::Coordinate>& coordinates) {
-  std::vector<std::string> out;
-  for (const auto& c : coordinates) out.push_back(c.label);
-  return out;
-}
-
 }  // namespace
 }  // namespace gearvib::python
 
@@ -125,8 +119,7 @@ PYBIND11_MODULE(_fem, m) {
          std::optional<std::string> geometry, std::optional<double> shift, const std::string& eigensolver, int block_size,
          const py::object& progress) {
         const lumped::Scene scene = with_overrides(s, overrides(mesh, modes, order, element_size, coupling, shaft_ends, geometry));
-        if (eigensolver != "block" && eigensolver != "lanczos")
-          throw io::InputError("eigensolver = '" + eigensolver + "': must be one of block, lanczos");
+        one_of("eigensolver", eigensolver, {"block", "lanczos"});
         if (block_size < 1 || block_size > 64) throw io::InputError("block_size = " + std::to_string(block_size) + ": must lie in 1..64");
         if (shift && !(*shift < 0.0))
           throw io::InputError("shift = " + io::format_number(*shift) + ": must be < 0 rad^2/s^2 (the shift lies below the rigid-body modes)");
@@ -137,17 +130,15 @@ PYBIND11_MODULE(_fem, m) {
         {
           py::gil_scoped_release release;
           try {
-            fem::MeshedScene meshed = fem::mesh_scene(scene, s.path, say);
-            for (const auto& w : meshed.warnings) say("warning: " + w);
             fem::SolveOptions so;
             so.modes = scene.fem.modes;
             so.shift = shift.value_or(0.0);
             if (eigensolver == "lanczos") so.eigensolver = fem::SolveOptions::Eigensolver::lanczos;
             so.block_size = block_size;
             so.progress = say;
-            r->solution = fem::solve(meshed.problem, so);
-            r->solution.costs.insert(r->solution.costs.begin(), fem::StageCost{"mesh", meshed.mesh_seconds, meshed.mesh_peak_mb});
-            r->mesh_name = meshed.mesh_name;
+            fem::SceneSolution run = fem::solve_scene(scene, s.path, so, [&](const std::string& w) { say("warning: " + w); });
+            r->solution = std::move(run.solution);
+            r->mesh_name = std::move(run.mesh_name);
           } catch (const io::InputError& e) {
             throw io::InputError(io::with_flag(e, keyword_of()), e.key_path());
           }

@@ -55,24 +55,22 @@ const lumped::Scene& checked(const PyScene& s) {
 
 template <typename Enum>
 Enum enum_option(const std::string& keyword, const std::string& value) {
-  if (const auto e = lumped::from_string<Enum>(value)) return *e;
-  std::string list;
-  for (const auto& n : lumped::names<Enum>()) list += (list.empty() ? "" : ", ") + n;
-  throw io::InputError(keyword + " = '" + value + "': must be one of " + list);
-}
-
-std::string one_of(const std::string& keyword, const std::string& value, const std::vector<std::string>& allowed) {
-  for (const auto& a : allowed)
-    if (a == value) return value;
-  std::string list;
-  for (const auto& n : allowed) list += (list.empty() ? "" : ", ") + n;
-  throw io::InputError(keyword + " = '" + value + "': must be one of " + list);
+  return *lumped::from_string<Enum>(one_of(keyword, value, lumped::names<Enum>()));
 }
 
 /// A 1-based count or index keyword: nothing when None, else ≥ 1 (the programs' rule).
 std::optional<int> at_least_one(const std::string& keyword, const std::optional<int>& value, const std::string& meaning) {
   if (value && *value < 1) throw io::InputError(keyword + " = " + std::to_string(*value) + ": must be >= 1 (" + meaning + ")");
   return value;
+}
+
+/// Sets the numeric key at `path` of the scene (scene_key()), or io::InputError naming the file.
+void set_key(PyScene& s, const std::string& path, double value) {
+  try {
+    lumped::scene_key(s.scene, path).set(s.scene, value);
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError(s.path + ": " + e.what(), path);
+  }
 }
 
 /// The chain of `gearvib modes`: model, dense solve, Table-1 classification.
@@ -119,13 +117,6 @@ py::dict classification(const lumped::ModeClass& c) {
   return d;
 }
 
-std::vector<std::string> labels(const std::vector<lumped::Coordinate>& coordinates) {
-  std::vector<std::string> out;
-  out.reserve(coordinates.size());
-  for (const auto& c : coordinates) out.push_back(c.label);
-  return out;
-}
-
 /// `values` of a sweep parameter: "FROM:TO:STEP" (as --set) or a sequence of numbers.
 std::vector<double> sweep_values(const std::string& path, const py::handle& values) {
   if (py::isinstance<py::str>(values)) {
@@ -166,24 +157,13 @@ PYBIND11_MODULE(_lumped, m) {
       .def(
           "set",
           [](PyScene& s, const std::string& path, double value) -> PyScene& {
-            try {
-              lumped::scene_key(s.scene, path).set(s.scene, value);
-            } catch (const std::invalid_argument& e) {
-              throw io::InputError(s.path + ": " + e.what(), path);
-            }
+            set_key(s, path, value);
             return s;
           },
           py::arg("path"), py::arg("value"), py::return_value_policy::reference_internal,
           "Sets the numeric key at `path` (as `--set PATH=VALUE`: mesh[2].transmission_error.phase, rotation, "
           "countershaft[1].diameter, ...); returns the scene. The scene is checked when it is next solved.")
-      .def("__setitem__",
-           [](PyScene& s, const std::string& path, double value) {
-             try {
-               lumped::scene_key(s.scene, path).set(s.scene, value);
-             } catch (const std::invalid_argument& e) {
-               throw io::InputError(s.path + ": " + e.what(), path);
-             }
-           })
+      .def("__setitem__", &set_key)
       .def("copy", [](const PyScene& s) { return PyScene(s); })
       .def("__copy__", [](const PyScene& s) { return PyScene(s); })
       .def("__deepcopy__", [](const PyScene& s, py::dict) { return PyScene(s); })

@@ -285,6 +285,17 @@ void check_problem(const Problem& problem);
 /// message, not an exception.
 Solution solve(const Problem& problem, const SolveOptions& options);
 
+/// A scene's FE modes and where its mesh came from (mesh_description()).
+struct SceneSolution {
+  Solution solution;
+  std::string mesh_name;
+};
+/// mesh_scene() and solve(): the run of `gearvib fem` and of the Python module's fem(), with
+/// the mesh stage first in the solution's costs and `options.progress` for both. `warn` receives
+/// each of MeshedScene::warnings once the mesh is made, before the solve.
+SceneSolution solve_scene(const lumped::Scene& scene, const std::string& scene_source, const SolveOptions& options,
+                          const std::function<void(const std::string&)>& warn);
+
 /// Mass, centroid and inertia tensor about `about` of the cells of group g (exact for
 /// straight-sided tetrahedra; on a curved mesh by cell_quadrature(), exact for its cells).
 struct MassProperties {
