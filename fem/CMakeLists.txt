@@ -35,6 +35,7 @@ add_library(gearvib_fem
   src/generate_mesh.cpp
   src/problem.cpp
   src/model.cpp
+  src/slepc_eigensolver.cpp
   src/write_fem.cpp)
 add_library(gearvib::fem ALIAS gearvib_fem)
 set_target_properties(gearvib_fem PROPERTIES EXPORT_NAME fem)

@@ -45,7 +45,7 @@ endif()
 if(GEARVIB_HAVE_FEM)
   gearvib_add_test(fem_tests OWN_MAIN
     SOURCES fem/fem_test_main.cpp fem/fem_test_support.cpp fem/beam_test.cpp fem/springs_test.cpp fem/mesh_file_test.cpp
-            fem/curved_test.cpp
+            fem/curved_test.cpp fem/slepc_test.cpp
             fem/condensation_test.cpp
             fem/fem_cli_test.cpp
     LIBS gearvib::fem)

@@ -36,8 +36,10 @@ void add_fem_command(CLI::App& app, FemOptions& o) {
   add_fem_overrides(cmd, o.fe);
   cmd->add_option("--shift", o.shift, "Lanczos shift sigma, rad^2/s^2, < 0 (default -(0.2*2*pi*f1)^2, f1 from the lumped model)")
       ->check(number_rule("must be < 0 rad^2/s^2 (the shift lies below the rigid-body modes)", [](double v) { return v < 0.0; }));
-  cmd->add_option("--eigensolver", o.eigensolver, "block (block Lanczos, the default) or lanczos (Spectra's single-vector Lanczos)")
-      ->check(CLI::IsMember({"block", "lanczos"}));
+  cmd->add_option("--eigensolver", o.eigensolver,
+                  "block (block Lanczos on CHOLMOD, the default), lanczos (Spectra's single-vector Lanczos on CHOLMOD) "
+                  "or slepc (SLEPc Krylov-Schur on MUMPS)")
+      ->check(CLI::IsMember(fem::eigensolver_names()));
   cmd->add_option("--block-size", o.block_size, "right-hand sides per solve of the block Lanczos (default 8)")->check(CLI::Range(1, 64));
   cmd->add_option("--json", o.json, "write frequencies, fitted shapes, health and cost as JSON");
   cmd->add_option("--vtu", o.vtu, "write the mode shapes as VTU (ParaView)");
@@ -66,7 +68,7 @@ int run_fem(const FemOptions& o) {
   fem::SolveOptions so;
   so.modes = scene.fem.modes;
   so.shift = o.shift;
-  if (o.eigensolver == "lanczos") so.eigensolver = fem::SolveOptions::Eigensolver::lanczos;
+  if (!o.eigensolver.empty()) so.eigensolver = fem::eigensolver_from_name(o.eigensolver);
   if (o.block_size > 0) so.block_size = o.block_size;
   so.progress = progress;
   const fem::SceneSolution run = fem::solve_scene(

@@ -38,6 +38,7 @@
 #include "gearvib/core/format.hpp"
 #include "block_lanczos.hpp"
 #include "mode_fields.hpp"
+#include "slepc_eigensolver.hpp"
 
 namespace gearvib::fem {
 
@@ -212,7 +213,11 @@ class ModalSolver {
   template <typename Factor>
   void bound_errors(const Factor& factor);
   void make_rigid_deflation(Eigen::MatrixXd& rigid) const;
+  int plan_iteration(Eigen::MatrixXd& rigid, Eigen::MatrixXd& m_rigid);
+  void prepend_rigid(const Eigen::MatrixXd& rigid);
+  void not_factored(const std::string& why);
   bool solve_lanczos();
+  bool solve_slepc();
   void select_modes();
   void check_accuracy();
   void reconstruct_fields();
@@ -992,29 +997,9 @@ void ModalSolver::make_rigid_deflation(Eigen::MatrixXd& rigid) const {
   rigid = l.triangularView<Eigen::Lower>().solve(rigid.transpose()).transpose();  // R L⁻ᵀ
 }
 
-/// CHOLMOD factor of K − σM, then Spectra's shift-invert Lanczos on (K − σM)⁻¹M; free elastic
-/// bodies have their rigid-body modes deflated from the operator and reported exactly.
-bool ModalSolver::solve_lanczos() {
-  Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower> factor;
-  {
-    SpMat shifted = K_ - s_.shift * M_;
-    factor.compute(shifted);
-  }
-  if (factor.info() != Eigen::Success) {
-    s_.message = "K - sigma M (sigma = " + io::format_number(s_.shift) +
-                 " rad^2/s^2) could not be factored: it is not positive definite (a negative stiffness, or a shift so "
-                 "close to the rigid-body eigenvalue 0 that K - sigma M is singular to working precision; the default "
-                 "shift here is " + io::format("%.4g", default_shift()) + " rad^2/s^2)";
-    stages_.done("factorization", "failed");
-    return false;
-  }
-  stages_.done("factorization", "CHOLMOD supernodal LLT of K - sigma M, sigma = " + io::format_number(s_.shift));
-  if (options_.condense) {
-    condense(factor);
-    calibrate(factor);
-  }
-
-  Eigen::MatrixXd rigid, m_rigid;
+/// The rigid-body modes to deflate (free elastic bodies only: `rigid` M-orthonormal, m_rigid =
+/// M rigid; empty otherwise) and the modes to iterate for, nev_; returns the basis size.
+int ModalSolver::plan_iteration(Eigen::MatrixXd& rigid, Eigen::MatrixXd& m_rigid) {
   const bool deflate = options_.deflate_rigid_bodies && problem_.references.empty() && !problem_.clamped && n_extra_ == 0 &&
                        s_.n_constrained == 0;
   if (deflate) {
@@ -1031,6 +1016,53 @@ bool ModalSolver::solve_lanczos() {
   nev_ = std::min(nev_, ncv - 1);
   s_.n_requested = nev_;
   s_.n_asked = options_.modes;
+  return ncv;
+}
+
+/// The deflated rigid-body modes (λ = 0) go before the iterated ones.
+void ModalSolver::prepend_rigid(const Eigen::MatrixXd& rigid) {
+  const auto n_deflated = rigid.cols();
+  if (n_deflated == 0) return;
+  Eigen::VectorXd all_lambda(n_deflated + lambda_.size());
+  all_lambda << Eigen::VectorXd::Zero(n_deflated), lambda_;
+  Eigen::MatrixXd all_phi(n_, n_deflated + phi_.cols());
+  all_phi << rigid, phi_;
+  lambda_ = all_lambda;
+  phi_ = all_phi;
+  nev_ += static_cast<int>(n_deflated);
+}
+
+void ModalSolver::not_factored(const std::string& why) {
+  s_.message = "K - sigma M (sigma = " + io::format_number(s_.shift) + " rad^2/s^2) could not be factored" +
+               (why.empty() ? std::string() : " (" + why + ")") +
+               ": it is not positive definite (a negative stiffness, or a shift so "
+               "close to the rigid-body eigenvalue 0 that K - sigma M is singular to working precision; the default "
+               "shift here is " + io::format("%.4g", default_shift()) + " rad^2/s^2)";
+  stages_.done("factorization", "failed");
+}
+
+/// CHOLMOD factor of K − σM, then Spectra's shift-invert Lanczos on (K − σM)⁻¹M; free elastic
+/// bodies have their rigid-body modes deflated from the operator and reported exactly.
+bool ModalSolver::solve_lanczos() {
+  if (options_.eigensolver == SolveOptions::Eigensolver::slepc) return solve_slepc();
+  Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower> factor;
+  {
+    SpMat shifted = K_ - s_.shift * M_;
+    factor.compute(shifted);
+  }
+  if (factor.info() != Eigen::Success) {
+    not_factored("");
+    return false;
+  }
+  stages_.done("factorization", "CHOLMOD supernodal LLT of K - sigma M, sigma = " + io::format_number(s_.shift));
+  if (options_.condense) {
+    condense(factor);
+    calibrate(factor);
+  }
+
+  Eigen::MatrixXd rigid, m_rigid;
+  const int ncv = plan_iteration(rigid, m_rigid);
+  const bool deflate = rigid.cols() > 0;
   std::string detail;
   const auto spectra = [&]() {
     s_.solver = "Spectra 1.0.1 shift-invert Lanczos + CHOLMOD supernodal Cholesky";
@@ -1093,17 +1125,45 @@ bool ModalSolver::solve_lanczos() {
     stages_.done("lanczos", "failed");
     return false;
   }
-  if (n_deflated > 0) {
-    Eigen::VectorXd all_lambda(n_deflated + lambda_.size());
-    all_lambda << Eigen::VectorXd::Zero(n_deflated), lambda_;
-    Eigen::MatrixXd all_phi(n_, n_deflated + phi_.cols());
-    all_phi << rigid, phi_;
-    lambda_ = all_lambda;
-    phi_ = all_phi;
-    nev_ += n_deflated;
-  }
+  prepend_rigid(rigid);
   stages_.done("lanczos", std::to_string(nev_) + " modes, " + detail);
   bound_errors(factor);
+  return true;
+}
+
+/// SLEPc Krylov–Schur on the MUMPS Cholesky factor of K − σM, the same pencil, shift, deflation
+/// and tolerance as the other iterations; the bounds use the same factor.
+bool ModalSolver::solve_slepc() {
+  s_.solver = SlepcShiftInvert::description();
+  Eigen::MatrixXd rigid, m_rigid;
+  const int ncv = plan_iteration(rigid, m_rigid);
+  SlepcShiftInvert slepc(K_, M_, s_.shift);
+  std::string why;
+  if (!slepc.factor(why)) {
+    not_factored(why);
+    return false;
+  }
+  stages_.done("factorization", "MUMPS Cholesky of K - sigma M (PETSc), sigma = " + io::format_number(s_.shift));
+  if (options_.condense) {
+    condense(slepc);
+    calibrate(slepc);
+  }
+  const SlepcResult r = slepc.eigenpairs(nev_, ncv, kLanczosTolerance, rigid.cols() > 0 ? &rigid : nullptr);
+  s_.n_converged = std::min(r.n_converged, nev_);
+  s_.n_operator_applications = r.n_solves;
+  if (!r.converged) {
+    s_.message = "SLEPc's Krylov-Schur converged " + std::to_string(r.n_converged) + " of " + std::to_string(nev_) +
+                 " modes in " + std::to_string(r.n_restarts) + " restarts (" + r.reason + ")";
+    stages_.done("lanczos", "failed");
+    return false;
+  }
+  lambda_ = r.lambda;
+  phi_ = r.vectors;
+  for (Eigen::Index j = 0; j < phi_.cols(); ++j) phi_.col(j) /= std::sqrt(phi_.col(j).dot(M_ * phi_.col(j)));
+  prepend_rigid(rigid);
+  stages_.done("lanczos", std::to_string(nev_) + " modes, SLEPc Krylov-Schur: " + std::to_string(r.n_solves) + " solves, " +
+                              std::to_string(r.n_restarts) + " restarts");
+  bound_errors(slepc);
   return true;
 }
 
@@ -1424,6 +1484,14 @@ void SolveOptions::validate() const {
   io::require(min_digits >= 0.0 && min_digits <= 16.0, "SolveOptions", "min_digits", io::format_number(min_digits),
               "must lie in [0, 16]");
   io::require(block_size >= 1 && block_size <= 64, "SolveOptions", "block_size", std::to_string(block_size), "must lie in 1...64");
+}
+
+SolveOptions::Eigensolver eigensolver_from_name(const std::string& name, const std::string& key) {
+  const auto& names = eigensolver_names();
+  const auto at = std::find(names.begin(), names.end(), name);
+  if (at == names.end())
+    throw io::InputError(key + " " + name + ": must be block, lanczos or slepc", key);
+  return static_cast<SolveOptions::Eigensolver>(at - names.begin());
 }
 
 void check_problem(const Problem& p) {

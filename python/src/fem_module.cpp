@@ -119,7 +119,7 @@ PYBIND11_MODULE(_fem, m) {
          std::optional<std::string> geometry, std::optional<double> shift, const std::string& eigensolver, int block_size,
          const py::object& progress) {
         const lumped::Scene scene = with_overrides(s, overrides(mesh, modes, order, element_size, coupling, shaft_ends, geometry));
-        one_of("eigensolver", eigensolver, {"block", "lanczos"});
+        one_of("eigensolver", eigensolver, fem::eigensolver_names());
         if (block_size < 1 || block_size > 64) throw io::InputError("block_size = " + std::to_string(block_size) + ": must lie in 1..64");
         if (shift && !(*shift < 0.0))
           throw io::InputError("shift = " + io::format_number(*shift) + ": must be < 0 rad^2/s^2 (the shift lies below the rigid-body modes)");
@@ -133,7 +133,7 @@ PYBIND11_MODULE(_fem, m) {
             fem::SolveOptions so;
             so.modes = scene.fem.modes;
             so.shift = shift.value_or(0.0);
-            if (eigensolver == "lanczos") so.eigensolver = fem::SolveOptions::Eigensolver::lanczos;
+            so.eigensolver = fem::eigensolver_from_name(eigensolver, "eigensolver");
             so.block_size = block_size;
             so.progress = say;
             fem::SceneSolution run = fem::solve_scene(scene, s.path, so, [&](const std::string& w) { say("warning: " + w); });

@@ -41,6 +41,17 @@ def test_fem_equals_the_programs_json(run, tmp_path):
     assert vtu.read_text().startswith("<?xml")
 
 
+def test_fem_with_slepc_equals_the_programs_json(run, tmp_path):
+    # SLEPc starts PETSc and MPI inside the interpreter on first use; the same modes as the program
+    out = tmp_path / "fem.json"
+    status, _, err = run("fem", N1, "--order", 1, "--eigensolver", "slepc", "--json", out, "-q")
+    assert status == 0, err
+    cli = json.loads(out.read_text())
+    assert "SLEPc" in cli["solver"]
+    f = gearvib.fem(gearvib.read_scene(str(N1)), order=1, eigensolver="slepc")
+    assert without_volatile(f.data) == without_volatile(cli)
+
+
 def compare_both(run, tmp_path, scene, *args, **keywords):
     out = tmp_path / "correlation.json"
     status, _, err = run("compare", scene, "--json", out, "-q", *args)

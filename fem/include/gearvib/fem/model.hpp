@@ -163,15 +163,26 @@ struct SolveOptions {
   /// Also condense the structure's stiffness onto the extra coordinates (Solution::condensed_stiffness).
   bool condense = false;
   /// The iterative eigensolver on the one factor of K − σM: `block` (thick-restart block
-  /// Lanczos, `block_size` right-hand sides per solve; the default, docs/benchmarks.md measures
-  /// it) or `lanczos` (Spectra's single-vector Lanczos, the earlier path).
-  enum class Eigensolver { block, lanczos } eigensolver = Eigensolver::block;
+  /// Lanczos on a CHOLMOD factor, `block_size` right-hand sides per solve; the default,
+  /// docs/benchmarks.md measures it), `lanczos` (Spectra's single-vector Lanczos on the CHOLMOD
+  /// factor, the earlier path) or `slepc` (SLEPc's Krylov–Schur on a MUMPS Cholesky factor, one
+  /// process; it starts PETSc and MPI on first use).
+  enum class Eigensolver { block, lanczos, slepc } eigensolver = Eigensolver::block;
   int block_size = 8;
   /// Receives one line per stage and Lanczos progress (nothing when empty).
   std::function<void(const std::string&)> progress;
   /// Throws io::InputError naming the field (`SolveOptions::modes`, …) when one is out of range.
   void validate() const;
 };
+
+/// The names of SolveOptions::Eigensolver as the programs and the Python module spell them.
+inline const std::vector<std::string>& eigensolver_names() {
+  static const std::vector<std::string> names{"block", "lanczos", "slepc"};
+  return names;
+}
+/// SolveOptions::Eigensolver by its name (eigensolver_names()); throws io::InputError naming
+/// `key` and the value otherwise.
+SolveOptions::Eigensolver eigensolver_from_name(const std::string& name, const std::string& key = "--eigensolver");
 
 /// Seconds and peak resident memory of each stage.
 struct StageCost {

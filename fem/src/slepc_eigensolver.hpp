@@ -1,0 +1,53 @@
+#pragma once
+// SLEPc Krylov–Schur with a MUMPS Cholesky factor of K − σM, on one process (private header).
+// PETSc, SLEPc and MPI are started on the first use, so that a run with the other eigensolvers
+// never initializes them.
+#include <memory>
+#include <string>
+
+#include <Eigen/Dense>
+#include <Eigen/SparseCore>
+
+namespace gearvib::fem {
+
+/// The converged modes of SlepcShiftInvert::eigenpairs(), ascending.
+struct SlepcResult {
+  Eigen::VectorXd lambda;   ///< rad²/s²
+  Eigen::MatrixXd vectors;  ///< M-orthonormal columns
+  int n_converged = 0;      ///< pairs SLEPc converged (it may converge more than asked)
+  int n_restarts = 0;       ///< Krylov–Schur restarts (EPSGetIterationNumber)
+  int n_solves = 0;         ///< applications of the factor during the iteration
+  bool converged = false;
+  std::string reason;       ///< why not, when not
+};
+
+/// K x = λ M x by SLEPc's Krylov–Schur (EPS_GHEP, EPS_TARGET_MAGNITUDE at σ) with shift-invert:
+/// the spectral transformation's KSP is preonly + Cholesky with MUMPS, set on the objects
+/// themselves, not through the options database (deal.II 9.4's wrappers would force an absolute
+/// convergence test on θ = 1/(λ − σ), FEM_NOTES; this calls EPSSolve with a relative one).
+/// K and M: symmetric, both triangles stored.
+class SlepcShiftInvert {
+ public:
+  SlepcShiftInvert(const Eigen::SparseMatrix<double>& K, const Eigen::SparseMatrix<double>& M, double sigma);
+  ~SlepcShiftInvert();
+  SlepcShiftInvert(const SlepcShiftInvert&) = delete;
+  SlepcShiftInvert& operator=(const SlepcShiftInvert&) = delete;
+
+  /// Factors K − σM. False, with `error` set, when PETSc or MUMPS fails or when the factor's
+  /// inertia shows K − σM is not positive definite (σ above an eigenvalue, or a negative stiffness).
+  bool factor(std::string& error);
+  /// The `nev` eigenvalues nearest σ above it (ncv basis vectors; relative convergence test at
+  /// `tolerance` on θ). With `rigid` (M-orthonormal exact eigenvectors of λ = 0), those are
+  /// deflated from the iteration (EPSSetDeflationSpace) and not returned.
+  SlepcResult eigenpairs(int nev, int ncv, double tolerance, const Eigen::MatrixXd* rigid);
+  /// (K − σM)⁻¹ b with the factor (KSPMatSolve: MUMPS solves the block at once).
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const;
+  /// "SLEPc 3.18.2 Krylov-Schur + MUMPS Cholesky (PETSc 3.18.5)".
+  static std::string description();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gearvib::fem
