@@ -62,7 +62,7 @@ if(GEARVIB_HAVE_FEM)
   gearvib_add_test(studies_tests OWN_MAIN
     SOURCES fem/fem_test_main.cpp fem/fem_test_support.cpp studies/studies_test.cpp studies/calibration_test.cpp
     LIBS gearvib::studies)
-  target_include_directories(fem_tests SYSTEM PRIVATE ${GEARVIB_DEAL_II_INCLUDE_DIRS})
+  target_include_directories(fem_tests SYSTEM PRIVATE ${GEARVIB_DEAL_II_INCLUDE_DIRS} ${GMSH_INCLUDE_DIR})
   target_include_directories(studies_tests SYSTEM PRIVATE ${GEARVIB_DEAL_II_INCLUDE_DIRS})
 endif()
 

@@ -7,6 +7,9 @@
 #include <fstream>
 #include <string>
 
+#include <unistd.h>
+
+#include <gmsh.h>
 #include <gtest/gtest.h>
 
 #include "fem_test_support.hpp"
@@ -126,6 +129,95 @@ TEST(CurvedMeshHeavy, CurvedCellsTakeTheFacetingErrorOutOfABendingFrequency) {
   EXPECT_LT(step_curved, 0.02 * step_straight);
   // both approach one limit: the straight run's gap to the curved one is its faceting error
   EXPECT_LT(std::abs(straight[1].second / curved[1].second - 1.0), 1.5 * step_straight + 1e-4);
+}
+
+/// The lowest torsional frequency of a free elastic sphere of radius a (Lamb 1882): the toroidal
+/// modes of degree l satisfy (l − 1) j_l(ka) = ka j_{l+1}(ka), k = ω / c_s; l = 2 gives the
+/// lowest mode of the sphere (ka = 2.5011, five-fold), by bisection on spherical Bessel functions.
+double sphere_torsion_hz(double a, const lumped::Material& m) {
+  const auto j = [](int n, double x) {
+    double j0 = std::sin(x) / x, j1 = std::sin(x) / (x * x) - std::cos(x) / x;
+    for (int k = 1; k < n; ++k) {
+      const double next = (2 * k + 1) / x * j1 - j0;
+      j0 = j1, j1 = next;
+    }
+    return n == 0 ? j0 : j1;
+  };
+  const auto f = [&](double x) { return j(2, x) - x * j(3, x); };
+  double lo = 2.0, hi = 3.0;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (f(lo) * f(mid) <= 0.0 ? hi : lo) = mid;
+  }
+  const double c_s = std::sqrt(m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio)) / m.density);
+  return 0.5 * (lo + hi) * c_s / (2.0 * M_PI * a);
+}
+
+/// A ball of radius a meshed by Gmsh at uniform size h in curved tet10 (group "body").
+fem::MeshData sphere_mesh(double a, double h) {
+  const std::string path = (std::filesystem::temp_directory_path() / ("gearvib_sphere_" + std::to_string(::getpid()) + ".msh")).string();
+  gmsh::initialize(0, nullptr, /*readConfigFiles=*/false);
+  gmsh::option::setNumber("General.Terminal", 0);
+  gmsh::model::add("sphere");
+  const int ball = gmsh::model::occ::addSphere(0.0, 0.0, 0.0, a);
+  gmsh::model::occ::synchronize();
+  gmsh::model::addPhysicalGroup(3, {ball}, 1);
+  gmsh::model::setPhysicalName(3, 1, "body");
+  gmsh::option::setNumber("Mesh.MeshSizeMin", h);
+  gmsh::option::setNumber("Mesh.MeshSizeMax", h);
+  gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
+  gmsh::option::setNumber("Mesh.MshFileVersion", 4.1);
+  gmsh::model::mesh::generate(3);
+  gmsh::model::mesh::setOrder(2);
+  gmsh::write(path);
+  gmsh::finalize();
+  fem::MeshData mesh = io::read_msh(path);
+  std::filesystem::remove(path);
+  return mesh;
+}
+
+// Heavy (six FE solves up to 21k coordinates): the sanitizer job leaves it to the Release run.
+TEST(CurvedMeshHeavy, CurvedCellsRaiseTheP2OrderFrom2To4OnTheTorsionOfAFreeSphere) {
+  // Lamb's torsional mode of a free steel ball (a = 50 mm): the mean eigenvalue of its five-fold
+  // cluster against the closed form, on one mesh per size solved twice, with its mid-edge
+  // nodes (curved) and without them (straight-sided P2 on the same vertices).
+  const double a = 0.05, exact = sphere_torsion_hz(a, steel());
+  EXPECT_NEAR(exact, 25292.92, 0.01);  // ka = 2.501133, c_s = 3176.9 m/s
+  std::vector<double> sizes, curved, straight;
+  for (const double h : {0.017, 0.0125, 0.0085}) {
+    fem::MeshData mesh = sphere_mesh(a, h);
+    ASSERT_TRUE(mesh.curved());
+    sizes.push_back(fem::representative_size(mesh));
+    for (const bool is_curved : {true, false}) {
+      fem::MeshData m = mesh;
+      if (!is_curved) m.mid_edge.clear();
+      fem::SolveOptions o;
+      o.modes = 12;  // the torsional and spheroidal quintets whole, and beyond
+      const fem::Solution s = fem::solve(test::free_problem(std::move(m), 2, 20000.0), o);
+      ASSERT_EQ(s.status, Status::success) << s.message;
+      ASSERT_EQ(s.n_rigid, 6);
+      ASSERT_GE(s.n_modes(), 12);
+      const Eigen::VectorXd f = s.frequencies_hz.segment(6, 6);
+      // the five torsional modes together, the spheroidal quintet 5.8 % above them
+      EXPECT_LT(f(4) / f(0) - 1.0, 0.01) << "h = " << h;
+      EXPECT_GT(f(5) / f(4) - 1.0, 0.03) << "h = " << h;
+      const double mean = std::sqrt(f.head(5).array().square().mean());
+      (is_curved ? curved : straight).push_back(mean / exact - 1.0);
+    }
+    std::printf("sphere torsion: h %.4f m, error curved %.3e, straight %.3e\n", sizes.back(), curved.back(), straight.back());
+  }
+  for (std::size_t i = 1; i < sizes.size(); ++i) {
+    const double step = std::log(sizes[i - 1] / sizes[i]);
+    const double p_curved = std::log(curved[i - 1] / curved[i]) / step;
+    const double p_straight = std::log(straight[i - 1] / straight[i]) / step;
+    std::printf("sphere torsion: observed order curved %.2f, straight %.2f\n", p_curved, p_straight);
+    EXPECT_GE(p_curved, 3.0);
+    EXPECT_GT(p_straight, 1.5);
+    EXPECT_LT(p_straight, 2.5);
+  }
+  EXPECT_GT(curved.back(), 0.0);  // both from above: a conforming model is too stiff
+  EXPECT_LT(curved.back(), 2e-4);
+  EXPECT_GT(straight.back(), 20.0 * curved.back());
 }
 
 /// A single tetrahedron as MSH 4.1 text: Tet10 when `mid` has 6 points (in Gmsh's node order 4–9).
