@@ -7,6 +7,8 @@ packages=(g++ cmake make pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-j
           # the Gmsh C++ API and program, Spectra's Lanczos; CalculiX is the independent FE code
           # of the FE benchmark and checks.
           libdeal.ii-dev libgmsh-dev gmsh libspectra-dev libsuitesparse-dev calculix-ccx
+          # mpirun for MPI runs of the FE programs (deal.II's MPI is OpenMPI 4.1)
+          openmpi-bin
           # An optimized BLAS for CHOLMOD: the n = 2 FE benchmark runs 2x faster than with netlib.
           libopenblas0-pthread
           # The Python module (python/): pybind11, Debian's python3 with its headers, numpy for

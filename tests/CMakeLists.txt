@@ -49,7 +49,10 @@ if(GEARVIB_HAVE_FEM)
             fem/condensation_test.cpp
             fem/fem_cli_test.cpp
     LIBS gearvib::fem)
-  target_compile_definitions(fem_tests PRIVATE GEARVIB_EXECUTABLE="$<TARGET_FILE:gearvib>")
+  # mpirun for the MPI runs (FemMpi.*): scripts/install-deps.sh installs OpenMPI's
+  find_program(GEARVIB_MPIEXEC NAMES mpirun mpiexec)
+  target_compile_definitions(fem_tests PRIVATE GEARVIB_EXECUTABLE="$<TARGET_FILE:gearvib>"
+                             GEARVIB_MPIEXEC="${GEARVIB_MPIEXEC}")
   add_dependencies(fem_tests gearvib gearvib-fem)
   # The FE stability suite (issue 14): its reference solves are dense long double.
   gearvib_add_test(fem_stability_tests OWN_MAIN

@@ -7,6 +7,7 @@
 #include "gearvib/fem/generate_mesh.hpp"
 #include "gearvib/fem/layout.hpp"
 #include "gearvib/fem/model.hpp"
+#include "gearvib/fem/mpi.hpp"
 #include "gearvib/fem/read_msh.hpp"
 #include "gearvib/fem/write_fem.hpp"
 #include "gearvib/lumped/gear_train.hpp"
@@ -69,6 +70,9 @@ int run_fem(const FemOptions& o) {
   so.modes = scene.fem.modes;
   so.shift = o.shift;
   if (!o.eigensolver.empty()) so.eigensolver = fem::eigensolver_from_name(o.eigensolver);
+  if (fem::mpi_ranks() > 1 && !o.eigensolver.empty() && so.eigensolver != fem::SolveOptions::Eigensolver::slepc)
+    throw io::InputError("--eigensolver " + o.eigensolver + ": under mpirun (" + std::to_string(fem::mpi_ranks()) +
+                         " ranks) the solve is SLEPc's, the one that runs on every rank: leave the option out or give slepc");
   if (o.block_size > 0) so.block_size = o.block_size;
   so.progress = progress;
   const fem::SceneSolution run = fem::solve_scene(

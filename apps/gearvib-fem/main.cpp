@@ -8,9 +8,12 @@
 #include "compare_command.hpp"
 #include "convergence_command.hpp"
 #include "fem_commands.hpp"
+#include "gearvib/fem/mpi.hpp"
 #include "gearvib/lumped/read_scene.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"gearvib-fem: the 3-D FE model of gearvib (run it as 'gearvib fem' or 'gearvib mesh')"};
   app.name("gearvib");
   app.require_subcommand(1);
@@ -31,4 +34,14 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("convergence")) return gearvib::app::run_convergence(convergence_options);
     return gearvib::app::kExitFailure;
   });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Under mpirun the ranks other than 0 serve rank 0's distributed solves and exit with its status.
+  if (gearvib::fem::start_mpi_if_launched() != 0) return gearvib::fem::serve_mpi_workers();
+  const int status = run(argc, argv);
+  gearvib::fem::stop_mpi_workers(status);
+  return status;
 }

@@ -39,6 +39,7 @@
 #include "block_lanczos.hpp"
 #include "mode_fields.hpp"
 #include "slepc_eigensolver.hpp"
+#include "gearvib/fem/mpi.hpp"
 
 namespace gearvib::fem {
 
@@ -183,7 +184,9 @@ class ModalSolver {
     if (options_.keep_matrices) s_.stiffness = K_, s_.mass = M_;
     const int wanted = std::max(problem_.expected_rigid, 0) + options_.modes;
     const bool dense = n_ <= kDenseLimit || (2 * wanted >= n_ && n_ <= kDenseAllModesLimit);
-    if (!(dense ? solve_dense() : solve_lanczos())) return s_;
+    // under mpirun every iterative solve is SLEPc's: it is the one that runs on all ranks
+    const bool slepc = options_.eigensolver == SolveOptions::Eigensolver::slepc || mpi_ranks() > 1;
+    if (!(dense ? solve_dense() : slepc ? solve_slepc() : solve_lanczos())) return s_;
     select_modes();
     check_accuracy();
     reconstruct_fields();
@@ -1044,7 +1047,6 @@ void ModalSolver::not_factored(const std::string& why) {
 /// CHOLMOD factor of K − σM, then Spectra's shift-invert Lanczos on (K − σM)⁻¹M; free elastic
 /// bodies have their rigid-body modes deflated from the operator and reported exactly.
 bool ModalSolver::solve_lanczos() {
-  if (options_.eigensolver == SolveOptions::Eigensolver::slepc) return solve_slepc();
   Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower> factor;
   {
     SpMat shifted = K_ - s_.shift * M_;
@@ -1135,35 +1137,45 @@ bool ModalSolver::solve_lanczos() {
 /// and tolerance as the other iterations; the bounds use the same factor.
 bool ModalSolver::solve_slepc() {
   s_.solver = SlepcShiftInvert::description();
+  s_.ranks = mpi_ranks();
   Eigen::MatrixXd rigid, m_rigid;
   const int ncv = plan_iteration(rigid, m_rigid);
-  SlepcShiftInvert slepc(K_, M_, s_.shift);
-  std::string why;
-  if (!slepc.factor(why)) {
-    not_factored(why);
-    return false;
-  }
-  stages_.done("factorization", "MUMPS Cholesky of K - sigma M (PETSc), sigma = " + io::format_number(s_.shift));
-  if (options_.condense) {
-    condense(slepc);
-    calibrate(slepc);
-  }
-  const SlepcResult r = slepc.eigenpairs(nev_, ncv, kLanczosTolerance, rigid.cols() > 0 ? &rigid : nullptr);
-  s_.n_converged = std::min(r.n_converged, nev_);
-  s_.n_operator_applications = r.n_solves;
-  if (!r.converged) {
-    s_.message = "SLEPc's Krylov-Schur converged " + std::to_string(r.n_converged) + " of " + std::to_string(nev_) +
-                 " modes in " + std::to_string(r.n_restarts) + " restarts (" + r.reason + ")";
+  try {
+    SlepcShiftInvert slepc(K_, M_, s_.shift);
+    std::string why;
+    if (!slepc.factor(why)) {
+      not_factored(why);
+      return false;
+    }
+    s_.factor_entries = slepc.factor_entries();
+    stages_.done("factorization", "MUMPS Cholesky of K - sigma M (PETSc), sigma = " + io::format_number(s_.shift) + ", " +
+                                      io::format("%.4g", s_.factor_entries) + " entries in the factor");
+    if (options_.condense) {
+      condense(slepc);
+      calibrate(slepc);
+    }
+    const SlepcResult r = slepc.eigenpairs(nev_, ncv, kLanczosTolerance, rigid.cols() > 0 ? &rigid : nullptr);
+    s_.n_converged = std::min(r.n_converged, nev_);
+    s_.n_operator_applications = r.n_solves;
+    if (!r.converged) {
+      s_.message = "SLEPc's Krylov-Schur converged " + std::to_string(r.n_converged) + " of " + std::to_string(nev_) +
+                   " modes in " + std::to_string(r.n_restarts) + " restarts (" + r.reason + ")";
+      stages_.done("lanczos", "failed");
+      return false;
+    }
+    lambda_ = r.lambda;
+    phi_ = r.vectors;
+    // M-normalized by SLEPc already (its B inner product); again in this code's own products
+    for (Eigen::Index j = 0; j < phi_.cols(); ++j) phi_.col(j) /= std::sqrt(phi_.col(j).dot(M_ * phi_.col(j)));
+    prepend_rigid(rigid);
+    stages_.done("lanczos", std::to_string(nev_) + " modes, SLEPc Krylov-Schur: " + std::to_string(r.n_solves) + " solves, " +
+                                std::to_string(r.n_restarts) + " restarts");
+    bound_errors(slepc);
+  } catch (const std::runtime_error& e) {  // a PETSc or SLEPc call failed: a status, as the others
+    s_.message = std::string("the SLEPc solve failed: ") + e.what();
     stages_.done("lanczos", "failed");
     return false;
   }
-  lambda_ = r.lambda;
-  phi_ = r.vectors;
-  for (Eigen::Index j = 0; j < phi_.cols(); ++j) phi_.col(j) /= std::sqrt(phi_.col(j).dot(M_ * phi_.col(j)));
-  prepend_rigid(rigid);
-  stages_.done("lanczos", std::to_string(nev_) + " modes, SLEPc Krylov-Schur: " + std::to_string(r.n_solves) + " solves, " +
-                              std::to_string(r.n_restarts) + " restarts");
-  bound_errors(slepc);
   return true;
 }
 

@@ -1,7 +1,7 @@
 #pragma once
-// SLEPc Krylov–Schur with a MUMPS Cholesky factor of K − σM, on one process (private header).
-// PETSc, SLEPc and MPI are started on the first use, so that a run with the other eigensolvers
-// never initializes them.
+// SLEPc Krylov–Schur with a MUMPS Cholesky factor of K − σM (private header): on one process,
+// or under mpirun with MUMPS on every rank (gearvib/fem/mpi.hpp). PETSc, SLEPc and MPI are
+// started on the first use, so that a run with the other eigensolvers never initializes them.
 #include <memory>
 #include <string>
 
@@ -40,13 +40,16 @@ class SlepcShiftInvert {
   /// `tolerance` on θ). With `rigid` (M-orthonormal exact eigenvectors of λ = 0), those are
   /// deflated from the iteration (EPSSetDeflationSpace) and not returned.
   SlepcResult eigenpairs(int nev, int ncv, double tolerance, const Eigen::MatrixXd* rigid);
+  /// Entries of the MUMPS factor over all ranks (its fill; INFOG(29)), after factor().
+  double factor_entries() const;
   /// (K − σM)⁻¹ b with the factor (KSPMatSolve: MUMPS solves the block at once).
   Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const;
-  /// "SLEPc 3.18.2 Krylov-Schur + MUMPS Cholesky (PETSc 3.18.5)".
+  /// "SLEPc 3.18.2 Krylov-Schur + MUMPS Cholesky (PETSc 3.18.5)", and "on K MPI ranks".
   static std::string description();
 
+  struct Impl;  // the PETSc objects and collective calls, shared with serve_mpi_workers()
+
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -36,6 +36,8 @@ std::string fem_json(const FemReport& report) {
   j["constrained_dofs"] = s.n_constrained;
   j["dofs"] = s.n_dofs;
   j["solver"] = s.solver;
+  j["ranks"] = s.ranks;
+  if (s.factor_entries > 0.0) j["factor_entries"] = s.factor_entries;
   j["shift_rad2_per_s2"] = s.shift;
   j["flexible_modes_asked"] = s.n_asked;
   j["modes_requested"] = s.n_requested;

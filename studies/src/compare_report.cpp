@@ -479,7 +479,7 @@ std::string correlation_json(const Comparison& run) {
   j["fe"] = {{"element_order", run.fe.order}, {"cells", run.fe.n_cells}, {"dofs", run.fe.n_dofs}, {"fe_dofs", run.fe.n_fe_dofs},
              {"mesh", run.mesh_name}, {"geometry", run.fe.curved ? "curved" : "straight"}, {"coupling_surface", lumped::to_string(run.scene.fem.coupling_surface)},
              {"shaft_ends", lumped::to_string(run.scene.fem.shaft_ends)},
-             {"solver", run.fe.solver}, {"shift_rad2_per_s2", run.fe.shift}, {"rigid_body_modes", run.fe.n_rigid},
+             {"solver", run.fe.solver}, {"ranks", run.fe.ranks}, {"shift_rad2_per_s2", run.fe.shift}, {"rigid_body_modes", run.fe.n_rigid},
              {"max_residual", run.fe.max_residual}, {"modes_used", run.fe_modes_used},
              {"max_residual_of_modes_used", run.fe_modes_used > 0 && run.fe_modes_used <= run.fe.residuals.size()
                                                 ? run.fe.residuals.head(run.fe_modes_used).maxCoeff() : run.fe.max_residual},

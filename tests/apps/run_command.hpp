@@ -12,8 +12,9 @@ struct CommandResult {
   std::string output;  // stdout and stderr together
 };
 
-inline CommandResult run_gearvib(const std::string& arguments) {
-  const std::string command = std::string(GEARVIB_EXECUTABLE) + " " + arguments + " 2>&1";
+/// Runs a shell command line (stderr joined to stdout).
+inline CommandResult run_command(const std::string& line) {
+  const std::string command = line + " 2>&1";
   CommandResult r;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return r;
@@ -23,6 +24,10 @@ inline CommandResult run_gearvib(const std::string& arguments) {
   const int status = pclose(pipe);
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+inline CommandResult run_gearvib(const std::string& arguments) {
+  return run_command(std::string(GEARVIB_EXECUTABLE) + " " + arguments);
 }
 
 }  // namespace gearvib::test

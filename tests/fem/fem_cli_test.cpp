@@ -470,3 +470,84 @@ TEST_F(FemCli, HostileMeshFilesExitTwoWithOneLineNamingTheFile) {
 
 }  // namespace
 }  // namespace gearvib::test
+
+namespace gearvib::test {
+namespace {
+
+/// MPI runs of the FE programs (gearvib/fem/mpi.hpp), through mpirun.
+class FemMpi : public FemCli {};
+
+/// `mpirun -np K` before a command (OpenMPI's; it must be allowed to run as root on CI). The
+/// MPI variables of this process are dropped first: after an in-process SLEPc test this process
+/// is an MPI singleton, and mpirun refuses to start inside one.
+std::string mpirun(int ranks) {
+  return std::string("for v in $(env | sed -n 's/^\\(OMPI_[^=]*\\|PMIX_[^=]*\\|OPAL_[^=]*\\)=.*/\\1/p'); do unset $v; done; "
+                     "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 120 ") +
+         GEARVIB_MPIEXEC + " --oversubscribe -np " + std::to_string(ranks) + " ";
+}
+
+/// Frequencies to 1e-8 relative and fitted shapes to MAC > 0.999999 (issue 16's "identical").
+void expect_identical(const nlohmann::json& one, const nlohmann::json& two) {
+  ASSERT_EQ(one["frequencies_hz"].size(), two["frequencies_hz"].size());
+  ASSERT_EQ(one["rigid_body_modes"], two["rigid_body_modes"]);
+  const std::size_t rigid = one["rigid_body_modes"].get<std::size_t>();
+  for (std::size_t j = rigid; j < one["frequencies_hz"].size(); ++j) {
+    const double a = one["frequencies_hz"][j].get<double>(), b = two["frequencies_hz"][j].get<double>();
+    EXPECT_NEAR(b, a, 1e-8 * a) << "mode " << j + 1;
+    const auto u = one["fitted_shapes"][j].get<std::vector<double>>(), v = two["fitted_shapes"][j].get<std::vector<double>>();
+    double uv = 0.0, uu = 0.0, vv = 0.0;
+    for (std::size_t i = 0; i < u.size(); ++i) uv += u[i] * v[i], uu += u[i] * u[i], vv += v[i] * v[i];
+    if (uu > 0.0) {  // free bodies have no fitted coordinates
+      EXPECT_GT(uv * uv / (uu * vv), 0.999999) << "mode " << j + 1;
+    }
+  }
+}
+
+TEST_F(FemMpi, TwoRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFreeBodies) {
+  ASSERT_FALSE(std::string(GEARVIB_MPIEXEC).empty()) << "no mpirun: scripts/install-deps.sh installs openmpi-bin";
+  const std::string n1 = kScenes + "n1_spur_pair.toml";
+  auto r = run_gearvib("mesh " + n1 + " -o " + path("n1.msh"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string free = write("free.toml", "[material]\nyoungs_modulus = 2.06e11\npoisson_ratio = 0.3\ndensity = 7850.0\n"
+                                              "[fem]\nmodes = 12\n");
+  // the scene (its bodies on reference nodes, rigid modes found), and the same mesh as a user's
+  // mesh of two free bodies (12 rigid modes deflated, distributed as vectors over the ranks)
+  for (const std::string& run : {n1 + " --mesh " + path("n1.msh"), free + " --mesh " + path("n1.msh")}) {
+    r = run_gearvib("fem " + run + " -q --eigensolver block --json " + path("block.json"));
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = run_gearvib("fem " + run + " -q --eigensolver slepc --json " + path("one.json"));
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = run_command(mpirun(2) + GEARVIB_EXECUTABLE + " fem " + run + " -q --json " + path("two.json"));
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(r.output, "") << "rank 0 writes the outputs, the other ranks nothing";
+    const auto block = nlohmann::json::parse(read(path("block.json")));
+    const auto one = nlohmann::json::parse(read(path("one.json")));
+    const auto two = nlohmann::json::parse(read(path("two.json")));
+    EXPECT_EQ(one["ranks"], 1);
+    EXPECT_EQ(two["ranks"], 2);
+    EXPECT_NE(two["solver"].get<std::string>().find("MUMPS Cholesky (PETSc 3.18.5) on 2 MPI ranks"), std::string::npos) << two["solver"];
+    EXPECT_EQ(two["status"], "success") << two["message"];
+    expect_identical(one, two);
+    expect_identical(block, two);
+  }
+}
+
+TEST_F(FemMpi, BadInputIsOneLineAndExit2FromEveryRank) {
+  ASSERT_FALSE(std::string(GEARVIB_MPIEXEC).empty()) << "no mpirun: scripts/install-deps.sh installs openmpi-bin";
+  const std::string n1 = kScenes + "n1_spur_pair.toml";
+  // each rank's exit status into a file of its own (sh then exits 0, so mpirun adds nothing)
+  const std::string status_file = path("status.") + "$OMPI_COMM_WORLD_RANK";
+  for (const std::string& arguments :
+       {"fem " + n1 + " --mesh " + path("missing.msh") + " -q", "fem " + n1 + " --eigensolver block -q",
+        "compare " + path("missing.toml") + " -q"}) {
+    for (int k = 0; k < 2; ++k) fs::remove(path("status." + std::to_string(k)));
+    const auto r = run_command(mpirun(2) + "sh -c '" + GEARVIB_EXECUTABLE + " " + arguments + "; echo $? > " + status_file + "'");
+    EXPECT_EQ(r.status, 0) << arguments << ": " << r.output << " (124: a rank hung)";
+    for (int k = 0; k < 2; ++k) EXPECT_EQ(read(path("status." + std::to_string(k))), "2\n") << arguments << ", rank " << k;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << arguments << ": " << r.output;
+    EXPECT_EQ(r.output.rfind("gearvib: error: ", 0), 0u) << arguments << ": " << r.output;
+  }
+}
+
+}  // namespace
+}  // namespace gearvib::test

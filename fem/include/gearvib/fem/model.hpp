@@ -208,6 +208,8 @@ struct Solution {
   /// added, so that a cluster at the top is not cut); `n_converged` of those converged.
   int n_asked = 0, n_requested = 0, n_converged = 0, n_operator_applications = 0;
   std::string solver = "Spectra 1.0.1 shift-invert Lanczos + CHOLMOD supernodal Cholesky";
+  int ranks = 1;           ///< MPI ranks that factored and solved (gearvib/fem/mpi.hpp)
+  double factor_entries = 0.0;  ///< entries of the factor of K − σM (its fill; MUMPS only, else 0)
   Eigen::VectorXd eigenvalues;     ///< rad²/s², ascending: rigid-body modes, then flexible
   Eigen::VectorXd frequencies_hz;  ///< 0 for rigid-body modes
   int n_rigid = 0;
