@@ -12,6 +12,8 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DGEARVIB_BUILD_BENCHMARKS=OFF
   -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
   >build-asan-configure.log 2>&1 || { cat build-asan-configure.log; exit 1; }
 cmake --build build-asan -j"$(nproc)"
+# OpenMPI's plugins stay loaded at exit, so that LeakSanitizer can name their frames (lsan.supp)
+OMPI_MCA_mca_base_component_disable_dlclose=1 \
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   LSAN_OPTIONS=suppressions="$PWD/scripts/lsan.supp":print_suppressions=0 \
   ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^(FeStabilityHeavy|CurvedMeshHeavy)\.'

@@ -45,7 +45,7 @@ endif()
 if(GEARVIB_HAVE_FEM)
   gearvib_add_test(fem_tests OWN_MAIN
     SOURCES fem/fem_test_main.cpp fem/fem_test_support.cpp fem/beam_test.cpp fem/springs_test.cpp fem/mesh_file_test.cpp
-            fem/curved_test.cpp fem/slepc_test.cpp
+            fem/curved_test.cpp
             fem/condensation_test.cpp
             fem/fem_cli_test.cpp
     LIBS gearvib::fem)
@@ -54,6 +54,14 @@ if(GEARVIB_HAVE_FEM)
   target_compile_definitions(fem_tests PRIVATE GEARVIB_EXECUTABLE="$<TARGET_FILE:gearvib>"
                              GEARVIB_MPIEXEC="${GEARVIB_MPIEXEC}")
   add_dependencies(fem_tests gearvib gearvib-fem)
+  # The SLEPc eigensolver in this process: it starts MPI, whose runtime keeps allocations past
+  # MPI_Finalize that scripts/lsan.supp names by library; the fast unwinder stops inside them
+  # unnamed, so these tests unwind fully in the sanitizer job (ASAN_OPTIONS is ignored otherwise).
+  gearvib_add_test(fem_slepc_tests OWN_MAIN
+    SOURCES fem/fem_test_main.cpp fem/fem_test_support.cpp fem/slepc_test.cpp
+    LIBS gearvib::fem
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:fast_unwind_on_malloc=0")
+  target_include_directories(fem_slepc_tests SYSTEM PRIVATE ${GEARVIB_DEAL_II_INCLUDE_DIRS})
   # The FE stability suite (issue 14): its reference solves are dense long double.
   gearvib_add_test(fem_stability_tests OWN_MAIN
     SOURCES fem/fem_test_main.cpp fem/fem_test_support.cpp fem/stability_test.cpp

@@ -477,13 +477,19 @@ namespace {
 /// MPI runs of the FE programs (gearvib/fem/mpi.hpp), through mpirun.
 class FemMpi : public FemCli {};
 
+/// For the sanitizer build: OpenMPI's runtime keeps allocations past MPI_Finalize, which
+/// scripts/lsan.supp suppresses by its libraries' names; the fast unwinder stops inside them
+/// without naming them, so the processes that start MPI unwind fully (ignored without ASan).
+std::string mpi_leak_stacks() { return "env ASAN_OPTIONS=\"${ASAN_OPTIONS}:fast_unwind_on_malloc=0\" "; }
+
 /// `mpirun -np K` before a command (OpenMPI's; it must be allowed to run as root on CI). The
 /// MPI variables of this process are dropped first: after an in-process SLEPc test this process
-/// is an MPI singleton, and mpirun refuses to start inside one.
+/// is an MPI singleton, and mpirun refuses to start inside one. OpenMPI's component settings
+/// (OMPI_MCA_mca_base_*, which the sanitizer job sets) are kept.
 std::string mpirun(int ranks) {
-  return std::string("for v in $(env | sed -n 's/^\\(OMPI_[^=]*\\|PMIX_[^=]*\\|OPAL_[^=]*\\)=.*/\\1/p'); do unset $v; done; "
+  return std::string("for v in $(env | grep -v '^OMPI_MCA_mca_base_' | sed -n 's/^\\(OMPI_[^=]*\\|PMIX_[^=]*\\|OPAL_[^=]*\\)=.*/\\1/p'); do unset $v; done; "
                      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 120 ") +
-         GEARVIB_MPIEXEC + " --oversubscribe -np " + std::to_string(ranks) + " ";
+         GEARVIB_MPIEXEC + " --oversubscribe -np " + std::to_string(ranks) + " " + mpi_leak_stacks();
 }
 
 /// Frequencies to 1e-8 relative and fitted shapes to MAC > 0.999999 (issue 16's "identical").
@@ -515,7 +521,7 @@ TEST_F(FemMpi, TwoRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFreeBodies)
   for (const std::string& run : {n1 + " --mesh " + path("n1.msh"), free + " --mesh " + path("n1.msh")}) {
     r = run_gearvib("fem " + run + " -q --eigensolver block --json " + path("block.json"));
     ASSERT_EQ(r.status, 0) << r.output;
-    r = run_gearvib("fem " + run + " -q --eigensolver slepc --json " + path("one.json"));
+    r = run_command(mpi_leak_stacks() + GEARVIB_EXECUTABLE + " fem " + run + " -q --eigensolver slepc --json " + path("one.json"));
     ASSERT_EQ(r.status, 0) << r.output;
     r = run_command(mpirun(2) + GEARVIB_EXECUTABLE + " fem " + run + " -q --json " + path("two.json"));
     ASSERT_EQ(r.status, 0) << r.output;

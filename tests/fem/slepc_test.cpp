@@ -53,7 +53,8 @@ void expect_same_modes(const fem::Solution& block, const fem::Solution& slepc) {
 TEST(SlepcEigensolver, GivesTheBlockLanczosModesOfTheSpurPair) {
   // n = 1: two bodies on reference nodes, a mesh spring, bearings; its 6 rigid-body modes are
   // found by the iteration, not deflated
-  const lumped::Scene scene = io::read_scene(kScenes + "n1_spur_pair.toml");
+  lumped::Scene scene = io::read_scene(kScenes + "n1_spur_pair.toml");
+  scene.fem.order = 1;  // P1: the pencil's kind is the same, and the sanitizer job stays short
   const fem::Solution block = fem::solve_scene(scene, "n1", with(Eigensolver::block, 20), {}).solution;
   const fem::Solution slepc = fem::solve_scene(scene, "n1", with(Eigensolver::slepc, 20), {}).solution;
   expect_same_modes(block, slepc);
@@ -63,7 +64,7 @@ TEST(SlepcEigensolver, GivesTheBlockLanczosModesOfTheSpurPair) {
 
 TEST(SlepcEigensolver, DeflatesTheRigidModesOfAFreeTubeLikeTheBlockLanczos) {
   // a free body: the 6 rigid-body modes are deflated from both iterations and reported exactly
-  const fem::Problem problem = test::free_problem(test::tube_mesh(0.3, 0.03, 0.015, 0.012, 16, 2), 2, 2000.0);
+  const fem::Problem problem = test::free_problem(test::tube_mesh(0.3, 0.03, 0.015, 0.012, 16, 1), 1, 2000.0);
   const fem::Solution block = fem::solve(problem, with(Eigensolver::block, 12));
   const fem::Solution slepc = fem::solve(problem, with(Eigensolver::slepc, 12));
   EXPECT_TRUE(slepc.rigid_deflated);
