@@ -67,6 +67,8 @@ def main():
     ap.add_argument("--scene", default=os.path.join(ROOT, "scenes", "n2_dual_mesh.toml"))
     ap.add_argument("--sizes", default="0.02,0.014,0.0105")
     ap.add_argument("--modes", type=int, default=30)
+    # 1: the ungraded meshes the published figures used (before [fem] corner_refinement = 0.5).
+    ap.add_argument("--corner-refinement", default="1")
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench_fem"))
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
@@ -79,8 +81,9 @@ def main():
     for h in [float(x) for x in a.sizes.split(",")]:
         tag = "h%g" % h
         msh, inp = os.path.join(a.out, tag + ".msh"), os.path.join(a.out, tag + ".inp")
-        run([GEARVIB, "mesh", a.scene, "-o", msh, "--element-size", str(h)])
-        run([GEARVIB, "mesh", a.scene, "-o", inp, "--element-size", str(h), "--order", "2", "--straight"])
+        run([GEARVIB, "mesh", a.scene, "-o", msh, "--element-size", str(h), "--corner-refinement", a.corner_refinement])
+        run([GEARVIB, "mesh", a.scene, "-o", inp, "--element-size", str(h), "--order", "2", "--straight",
+             "--corner-refinement", a.corner_refinement])
         # -- gearvib on the free bodies
         free_json = os.path.join(a.out, tag + "_free.json")
         g_seconds, g_mb, _ = run([GEARVIB, "fem", steel, "--mesh", msh, "--order", "2", "--modes", str(a.modes),
@@ -104,7 +107,7 @@ def main():
         # -- gearvib on the whole scene
         scene_json = os.path.join(a.out, tag + "_scene.json")
         s_seconds, s_mb, _ = run([GEARVIB, "fem", a.scene, "--element-size", str(h), "--modes", str(a.modes),
-                                  "-q", "--json", scene_json])
+                                  "--corner-refinement", a.corner_refinement, "-q", "--json", scene_json])
         scene = json.load(open(scene_json))
         for st in scene["stages"]:
             stages.append({"h_m": h, "fe_dofs": scene["fe_dofs"], "dofs": scene["dofs"], "stage": st["stage"],

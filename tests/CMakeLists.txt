@@ -48,7 +48,7 @@ if(GEARVIB_HAVE_FEM)
             fem/curved_test.cpp
             fem/condensation_test.cpp
             fem/fem_cli_test.cpp
-    LIBS gearvib::fem)
+    LIBS gearvib::fem gearvib::compare)
   # mpirun for the MPI runs (FemMpi.*): scripts/install-deps.sh installs OpenMPI's
   find_program(GEARVIB_MPIEXEC NAMES mpirun mpiexec)
   target_compile_definitions(fem_tests PRIVATE GEARVIB_EXECUTABLE="$<TARGET_FILE:gearvib>"
@@ -59,7 +59,7 @@ if(GEARVIB_HAVE_FEM)
   # unnamed, so these tests unwind fully in the sanitizer job (ASAN_OPTIONS is ignored otherwise).
   gearvib_add_test(fem_slepc_tests OWN_MAIN
     SOURCES fem/fem_test_main.cpp fem/fem_test_support.cpp fem/slepc_test.cpp
-    LIBS gearvib::fem
+    LIBS gearvib::fem gearvib::compare
     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:fast_unwind_on_malloc=0")
   target_include_directories(fem_slepc_tests SYSTEM PRIVATE ${GEARVIB_DEAL_II_INCLUDE_DIRS})
   # The FE stability suite (issue 14): its reference solves are dense long double.

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "../gearvib/commands.hpp"
+#include "fem_commands.hpp"
 #include "gearvib/core/output.hpp"
 #include "gearvib/lumped/read_scene.hpp"
 #include "gearvib/studies/convergence.hpp"
@@ -21,12 +22,14 @@ void add_convergence_command(CLI::App& app, ConvergenceOptions& o) {
   cmd->add_option("--out", o.out, "folder for convergence.csv, .json, .md and .svg (default convergence)");
   cmd->add_option("--geometry", o.geometry, "P2 cells curved on the true surfaces or straight-sided ([fem] geometry, default curved)")
       ->check(CLI::IsMember(lumped::names<lumped::Geometry>()));
+  add_corner_refinement_option(cmd, o.corner_refinement);
   cmd->add_flag("-q,--quiet", o.quiet, "no progress");
 }
 
 int run_convergence(const ConvergenceOptions& o) {
   lumped::Scene scene = io::read_scene(o.scene);
   if (const auto geometry = lumped::from_string<lumped::Geometry>(o.geometry)) scene.fem.geometry = *geometry;
+  if (o.corner_refinement > 0) scene.fem.corner_refinement = o.corner_refinement;
   const std::vector<std::string> inputs{o.scene};
   studies::ConvergenceOptions co;
   co.sizes = o.sizes;

@@ -15,6 +15,7 @@ struct ConvergenceOptions {
   std::vector<int> orders{1, 2};
   int modes = 6;                    ///< first flexible modes whose error is measured
   std::string geometry;             ///< overrides [fem] geometry when given
+  double corner_refinement = 0.0;   ///< overrides [fem] corner_refinement when > 0
   bool quiet = false;
 };
 void add_convergence_command(CLI::App& app, ConvergenceOptions& options);

@@ -28,6 +28,14 @@ void add_fem_overrides(CLI::App* cmd, FemOverrides& o) {
       ->check(CLI::IsMember(lumped::names<lumped::CouplingSurface>()));
   cmd->add_option("--geometry", o.geometry, "P2 cells curved on the true surfaces or straight-sided ([fem] geometry, default curved)")
       ->check(CLI::IsMember(lumped::names<lumped::Geometry>()));
+  add_corner_refinement_option(cmd, o.corner_refinement);
+}
+
+void add_corner_refinement_option(CLI::App* cmd, double& value) {
+  cmd->add_option("--corner-refinement", value,
+                  "element size at the shaft-disc corners of a generated mesh, as a fraction of the element size "
+                  "([fem] corner_refinement, default 0.5; 1 grades nothing)")
+      ->check(number_rule("must lie in (0, 1]", [](double v) { return v > 0.0 && v <= 1.0; }));
 }
 
 void add_fem_command(CLI::App& app, FemOptions& o) {
@@ -111,6 +119,7 @@ void add_mesh_command(CLI::App& app, MeshCommandOptions& o) {
   cmd->add_option("--curvature-elements", o.curvature_elements,
                   "elements per full circle on curved faces ([fem] curvature_elements)")
       ->check(CLI::Range(6, 360));
+  add_corner_refinement_option(cmd, o.corner_refinement);
   cmd->add_flag("-v,--verbose", o.verbose, "show Gmsh's log");
 }
 
@@ -121,6 +130,7 @@ int run_mesh(const MeshCommandOptions& o) {
   fem::MeshOptions mo = fem::scene_mesh_options(scene, layout);
   if (o.element_size > 0) mo.element_size = o.element_size;
   if (o.curvature_elements > 0) mo.curvature_elements = o.curvature_elements;
+  if (o.corner_refinement > 0) mo.corner_refinement = o.corner_refinement;
   mo.order = o.order;
   mo.straight_edges = o.straight;
   mo.verbose = o.verbose;

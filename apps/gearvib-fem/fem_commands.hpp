@@ -15,8 +15,11 @@ namespace gearvib::app {
 /// The FE flags that fem, compare and convergence share (fem::FemOverrides); each, when given,
 /// overrides the scene's [fem] key.
 using fem::FemOverrides;
-/// Registers --mesh, --modes, --order, --element-size, --shaft-ends, --coupling, --geometry on `cmd`.
+/// Registers --mesh, --modes, --order, --element-size, --shaft-ends, --coupling, --geometry,
+/// --corner-refinement on `cmd`.
 void add_fem_overrides(CLI::App* cmd, FemOverrides& o);
+/// Registers --corner-refinement ([fem] corner_refinement) on `cmd`, into `value` (0: not given).
+void add_corner_refinement_option(CLI::App* cmd, double& value);
 using fem::apply_fem_overrides;
 /// Options of `gearvib fem`.
 struct FemOptions {
@@ -37,6 +40,7 @@ struct MeshCommandOptions {
   int order = 1;
   double element_size = 0.0;
   int curvature_elements = 0;
+  double corner_refinement = 0.0;
   bool straight = false, verbose = false;
 };
 void add_mesh_command(CLI::App& app, MeshCommandOptions& options);

@@ -1,6 +1,7 @@
 #include "gearvib/fem/generate_mesh.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -71,6 +72,58 @@ int add_cylinder(const Cylinder& c, int* core = nullptr) {
   return out.front().second;
 }
 
+/// The tags of the circles of the current model where a counter-shaft meets its discs: every
+/// circle of a shaft's radius about that shaft's axis (the joint's corners on the disc faces,
+/// the shaft's end inside each bore, the open bore's rim). OpenCASCADE's bounding boxes are
+/// loose by its tolerances, hence the 1e-4 of the radius.
+std::vector<int> shaft_corner_circles(const Layout& layout) {
+  gmsh::vectorpair curves;
+  gmsh::model::getEntities(curves, 1);
+  std::vector<int> picked;
+  for (const auto& [dim, tag] : curves) {
+    std::string type;
+    gmsh::model::getType(dim, tag, type);
+    if (type != "Circle") continue;
+    double x0, y0, z0, x1, y1, z1;
+    gmsh::model::getBoundingBox(dim, tag, x0, y0, z0, x1, y1, z1);
+    const double radius = 0.25 * ((y1 - y0) + (z1 - z0));
+    for (const Cylinder& s : layout.shafts) {
+      const double tolerance = 1e-4 * s.outer_radius;
+      if (std::abs(radius - s.outer_radius) < tolerance && std::abs(0.5 * (y0 + y1) - s.start.y()) < tolerance &&
+          std::abs(0.5 * (z0 + z1) - s.start.z()) < tolerance) {
+        picked.push_back(tag);
+        break;
+      }
+    }
+  }
+  return picked;
+}
+
+/// MeshOptions::corner_refinement: a background size field, corner_refinement x h at the
+/// shaft-corner circles, growing linearly (slope 1/2) to h.
+void grade_corners(const Layout& layout, const MeshOptions& options) {
+  if (!(options.corner_refinement < 1.0)) return;
+  const std::vector<int> circles = shaft_corner_circles(layout);
+  if (circles.empty()) return;
+  namespace field = gmsh::model::mesh::field;
+  const double h = options.element_size, small = options.corner_refinement * h;
+  constexpr double kGrowth = 0.5;  // size per distance
+  double longest = 0.0;
+  for (const Cylinder& s : layout.shafts) longest = std::max(longest, 2.0 * M_PI * s.outer_radius);
+  const int distance = field::add("Distance");
+  field::setNumbers(distance, "CurvesList", std::vector<double>(circles.begin(), circles.end()));
+  // Sample points at a quarter of the small size, so the distance is exact to a few percent of it.
+  field::setNumber(distance, "NumPointsPerCurve", std::clamp(std::ceil(4.0 * longest / small), 50.0, 1e5));
+  const int threshold = field::add("Threshold");
+  field::setNumber(threshold, "InField", distance);
+  field::setNumber(threshold, "LcMin", small);
+  field::setNumber(threshold, "LcMax", h);
+  field::setNumber(threshold, "DistMin", small);
+  field::setNumber(threshold, "DistMax", small + (h - small) / kGrowth);
+  field::setAsBackgroundMesh(threshold);
+  gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
+}
+
 /// Builds the geometry and the mesh in the current Gmsh model; physical volume k+1 is group k
 /// of `names` (bodies, then shafts).
 void build(const Layout& layout, const MeshOptions& options, std::vector<std::string>& names) {
@@ -113,6 +166,7 @@ void build(const Layout& layout, const MeshOptions& options, std::vector<std::st
   gmsh::option::setNumber("Mesh.MeshSizeMin", 0.0);
   gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", options.curvature_elements);
   gmsh::option::setNumber("Mesh.ElementOrder", 1);
+  grade_corners(layout, options);
   // 2-D Delaunay rather than the default frontal-Delaunay: Gmsh 4.8's frontal mesher frees
   // memory it did not allocate on the n = 2 geometry (AddressSanitizer, intersectCurveSurface).
   gmsh::option::setNumber("Mesh.Algorithm", 5);
@@ -128,6 +182,8 @@ void check_options(const MeshOptions& options) {
     throw io::InputError("element size " + io::format_number(options.element_size) + ": must be greater than 0 m");
   if (options.order != 1 && options.order != 2)
     throw io::InputError("mesh order " + std::to_string(options.order) + ": must be 1 or 2");
+  if (!(options.corner_refinement > 0.0 && options.corner_refinement <= 1.0))
+    throw io::InputError("corner refinement " + io::format_number(options.corner_refinement) + ": must lie in (0, 1]");
 }
 
 template <typename F>

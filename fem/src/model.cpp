@@ -1501,8 +1501,11 @@ void SolveOptions::validate() const {
 SolveOptions::Eigensolver eigensolver_from_name(const std::string& name, const std::string& key) {
   const auto& names = eigensolver_names();
   const auto at = std::find(names.begin(), names.end(), name);
-  if (at == names.end())
-    throw io::InputError(key + " " + name + ": must be block, lanczos or slepc", key);
+  if (at == names.end()) {
+    std::string list;  // "block, lanczos or slepc"
+    for (std::size_t k = 0; k < names.size(); ++k) list += (k == 0 ? "" : k + 1 == names.size() ? " or " : ", ") + names[k];
+    throw io::InputError(key + " " + name + ": must be " + list, key);
+  }
   return static_cast<SolveOptions::Eigensolver>(at - names.begin());
 }
 

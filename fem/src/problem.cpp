@@ -89,10 +89,13 @@ void apply_fem_overrides(const FemOverrides& o, lumped::Scene& scene) {
   io::require(o.order == 0 || o.order == 1 || o.order == 2, "FemOverrides", "order", std::to_string(o.order), "must be 1 or 2");
   io::require(std::isfinite(o.element_size) && o.element_size >= 0.0, "FemOverrides", "element_size",
               io::format_number(o.element_size), "must be > 0 m");
+  io::require(o.corner_refinement == 0.0 || (o.corner_refinement > 0.0 && o.corner_refinement <= 1.0), "FemOverrides",
+              "corner_refinement", io::format_number(o.corner_refinement), "must lie in (0, 1]");
   if (!o.mesh.empty()) scene.fem.mesh_file = o.mesh;
   if (o.modes > 0) scene.fem.modes = o.modes;
   if (o.order > 0) scene.fem.order = o.order;
   if (o.element_size > 0.0) scene.fem.element_size = o.element_size;
+  if (o.corner_refinement > 0.0) scene.fem.corner_refinement = o.corner_refinement;
   if (!o.shaft_ends.empty()) scene.fem.shaft_ends = named<lumped::ShaftEnds>("shaft_ends", o.shaft_ends);
   if (!o.coupling.empty()) scene.fem.coupling_surface = named<lumped::CouplingSurface>("coupling", o.coupling);
   if (!o.geometry.empty()) scene.fem.geometry = named<lumped::Geometry>("geometry", o.geometry);
@@ -141,6 +144,7 @@ MeshOptions scene_mesh_options(const lumped::Scene& scene, const Layout& layout)
   MeshOptions options;
   options.element_size = scene.fem.element_size.value_or(layout.default_element_size());
   options.curvature_elements = scene.fem.curvature_elements;
+  options.corner_refinement = scene.fem.corner_refinement;
   options.order = curved_geometry(scene) ? 2 : 1;
   return options;
 }
@@ -151,9 +155,13 @@ bool curved_geometry(const lumped::Scene& scene) {
 
 std::string mesh_description(const lumped::Scene& scene, const std::string& scene_source) {
   if (scene.fem.mesh_file) return *scene.fem.mesh_file;
-  const double h = scene_mesh_options(scene, make_layout(scene, scene_source)).element_size;
-  return "generated from " + scene_source + ", element size " + io::format("%.4g", h) + " m" +
-         (scene.fem.element_size ? "" : " (default)");
+  const Layout layout = make_layout(scene, scene_source);
+  const MeshOptions options = scene_mesh_options(scene, layout);
+  return "generated from " + scene_source + ", element size " + io::format("%.4g", options.element_size) + " m" +
+         (scene.fem.element_size ? "" : " (default)") +
+         (options.corner_refinement < 1.0 && !layout.shafts.empty()
+              ? ", " + io::format("%.3g", options.corner_refinement) + " of it at the shaft-disc corners"
+              : "");
 }
 
 MeshCost estimate_mesh_cost(const Layout& layout, double element_size, int order) {

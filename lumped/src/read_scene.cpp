@@ -80,7 +80,7 @@ class SceneReader {
   /// `[fem]`; a relative mesh_file is resolved against the folder of the scene file.
   lumped::FemSettings fem(const toml::table& t) {
     allow(t, "fem", {"order", "element_size", "curvature_elements", "modes", "coupling_surface", "mesh_tie",
-                     "patch_pitches", "hub_radius", "shaft_ends", "geometry", "mesh_file"});
+                     "patch_pitches", "hub_radius", "shaft_ends", "geometry", "corner_refinement", "mesh_file"});
     lumped::FemSettings f;
     f.order = optional_integer(t, "order", "fem").value_or(f.order);
     f.element_size = optional_number(t, "element_size", "fem");
@@ -92,6 +92,7 @@ class SceneReader {
     f.hub_radius = optional_number(t, "hub_radius", "fem");
     f.shaft_ends = optional_choice<lumped::ShaftEnds>(t, "shaft_ends", "fem").value_or(f.shaft_ends);
     f.geometry = optional_choice<lumped::Geometry>(t, "geometry", "fem").value_or(f.geometry);
+    f.corner_refinement = optional_number(t, "corner_refinement", "fem").value_or(f.corner_refinement);
     if (auto file = optional_string(t, "mesh_file", "fem")) {
       std::filesystem::path path(*file);
       if (!file->empty() && path.is_relative())

@@ -123,6 +123,9 @@ static void check_fem(Checker& c, const FemSettings& f) {
   if (f.mesh_file && f.mesh_file->empty()) c.fail("fem.mesh_file", "fem.mesh_file = \"\": must name a file");
   c.positive("fem.patch_pitches", f.patch_pitches, " base pitches");
   if (f.hub_radius) c.positive("fem.hub_radius", *f.hub_radius, " m");
+  if (!(f.corner_refinement > 0.0 && f.corner_refinement <= 1.0))
+    c.fail_value("fem.corner_refinement", f.corner_refinement,
+                 "must lie in (0, 1]: the element size at the shaft-disc corners as a fraction of fem.element_size (1 grades nothing)");
 }
 
 std::optional<ValidationIssue> first_validation_issue(const Scene& scene) {

@@ -130,20 +130,22 @@ class Comparison:
 
 
 def fem(scene, *, mesh=None, modes=None, order=None, element_size=None, coupling=None, shaft_ends=None,
-        geometry=None, shift=None, eigensolver="block", block_size=8, progress=None):
+        geometry=None, corner_refinement=None, shift=None, eigensolver="block", block_size=8, progress=None):
     """The FE model's modes (`gearvib fem`): the keywords are its flags. progress(line) receives
     one line per stage; the run releases the GIL, and Ctrl-C or an exception in progress stops it."""
     return Fem(_fem_module().fem(scene, mesh=None if mesh is None else str(mesh), modes=modes, order=order,
                                  element_size=element_size, coupling=coupling, shaft_ends=shaft_ends,
-                                 geometry=geometry, shift=shift, eigensolver=eigensolver, block_size=block_size,
+                                 geometry=geometry, corner_refinement=corner_refinement, shift=shift,
+                                 eigensolver=eigensolver, block_size=block_size,
                                  progress=progress))
 
 
 def compare(scene, *, mac_floor=0.9, tolerance=0.03, band=None, mesh=None, modes=None, order=None,
-            element_size=None, coupling=None, shaft_ends=None, geometry=None, progress=None):
+            element_size=None, coupling=None, shaft_ends=None, geometry=None, corner_refinement=None, progress=None):
     """The lumped model against the FE model (`gearvib compare`): the keywords are its flags
     (band is --band in Hz, modes the cap --modes). A FAIL verdict is a result, not an exception."""
     return Comparison(_fem_module().compare(scene, mac_floor=mac_floor, tolerance=tolerance, band=band,
                                             mesh=None if mesh is None else str(mesh), modes=modes, order=order,
                                             element_size=element_size, coupling=coupling,
-                                            shaft_ends=shaft_ends, geometry=geometry, progress=progress))
+                                            shaft_ends=shaft_ends, geometry=geometry,
+                                            corner_refinement=corner_refinement, progress=progress))

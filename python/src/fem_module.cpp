@@ -39,6 +39,7 @@ const std::map<std::string, std::string>& keyword_of() {
       {"FemOverrides::modes", "modes"},         {"FemOverrides::order", "order"},
       {"FemOverrides::element_size", "element_size"}, {"FemOverrides::shaft_ends", "shaft_ends"},
       {"FemOverrides::coupling", "coupling"},   {"FemOverrides::geometry", "geometry"},
+      {"FemOverrides::corner_refinement", "corner_refinement"},
       {"SolveOptions::shift", "shift"},         {"SolveOptions::block_size", "block_size"},
       {"SolveOptions::modes", "modes"},         {"CorrelationOptions::mac_floor", "mac_floor"},
       {"CorrelationOptions::tolerance", "tolerance"}, {"CorrelationOptions::band_max_hz", "band"}};
@@ -60,7 +61,8 @@ lumped::Scene with_overrides(const PyScene& s, const fem::FemOverrides& o) {
 
 fem::FemOverrides overrides(std::optional<std::string> mesh, std::optional<int> modes, std::optional<int> order,
                             std::optional<double> element_size, std::optional<std::string> coupling,
-                            std::optional<std::string> shaft_ends, std::optional<std::string> geometry) {
+                            std::optional<std::string> shaft_ends, std::optional<std::string> geometry,
+                            std::optional<double> corner_refinement) {
   fem::FemOverrides o;
   o.mesh = mesh.value_or("");
   if (modes && *modes < 1) throw io::InputError("modes = " + std::to_string(*modes) + ": must lie in 1..2000");
@@ -72,6 +74,9 @@ fem::FemOverrides overrides(std::optional<std::string> mesh, std::optional<int> 
   o.coupling = coupling.value_or("");
   o.shaft_ends = shaft_ends.value_or("");
   o.geometry = geometry.value_or("");
+  if (corner_refinement && !(*corner_refinement > 0.0))  // 0 would mean "keep" to apply_fem_overrides
+    throw io::InputError("corner_refinement = " + io::format_number(*corner_refinement) + ": must lie in (0, 1]");
+  o.corner_refinement = corner_refinement.value_or(0.0);
   return o;
 }
 
@@ -116,9 +121,10 @@ PYBIND11_MODULE(_fem, m) {
       "fem",
       [](const PyScene& s, std::optional<std::string> mesh, std::optional<int> modes, std::optional<int> order,
          std::optional<double> element_size, std::optional<std::string> coupling, std::optional<std::string> shaft_ends,
-         std::optional<std::string> geometry, std::optional<double> shift, const std::string& eigensolver, int block_size,
-         const py::object& progress) {
-        const lumped::Scene scene = with_overrides(s, overrides(mesh, modes, order, element_size, coupling, shaft_ends, geometry));
+         std::optional<std::string> geometry, std::optional<double> corner_refinement, std::optional<double> shift,
+         const std::string& eigensolver, int block_size, const py::object& progress) {
+        const lumped::Scene scene =
+            with_overrides(s, overrides(mesh, modes, order, element_size, coupling, shaft_ends, geometry, corner_refinement));
         one_of("eigensolver", eigensolver, fem::eigensolver_names());
         if (block_size < 1 || block_size > 64) throw io::InputError("block_size = " + std::to_string(block_size) + ": must lie in 1..64");
         if (shift && !(*shift < 0.0))
@@ -150,7 +156,8 @@ PYBIND11_MODULE(_fem, m) {
       },
       py::arg("scene"), py::kw_only(), py::arg("mesh") = py::none(), py::arg("modes") = py::none(), py::arg("order") = py::none(),
       py::arg("element_size") = py::none(), py::arg("coupling") = py::none(), py::arg("shaft_ends") = py::none(),
-      py::arg("geometry") = py::none(), py::arg("shift") = py::none(), py::arg("eigensolver") = "block", py::arg("block_size") = 8,
+      py::arg("geometry") = py::none(), py::arg("corner_refinement") = py::none(), py::arg("shift") = py::none(),
+      py::arg("eigensolver") = "block", py::arg("block_size") = 8,
       py::arg("progress") = py::none());
 
   py::class_<studies::Comparison>(m, "Comparison", "The lumped model against the FE model (gearvib compare)")
@@ -177,9 +184,10 @@ PYBIND11_MODULE(_fem, m) {
       "compare",
       [](const PyScene& s, double mac_floor, double tolerance, std::optional<double> band, std::optional<std::string> mesh,
          std::optional<int> modes, std::optional<int> order, std::optional<double> element_size, std::optional<std::string> coupling,
-         std::optional<std::string> shaft_ends, std::optional<std::string> geometry, const py::object& progress) {
+         std::optional<std::string> shaft_ends, std::optional<std::string> geometry, std::optional<double> corner_refinement,
+         const py::object& progress) {
         const lumped::Scene scene = with_overrides(s, overrides(std::move(mesh), std::nullopt, order, element_size, coupling,
-                                                                shaft_ends, geometry));
+                                                                shaft_ends, geometry, corner_refinement));
         if (modes && *modes < 1) throw io::InputError("modes = " + std::to_string(*modes) + ": must lie in 1..2000");
         studies::ComparisonOptions co;
         co.correlation.mac_floor = mac_floor;
@@ -206,5 +214,5 @@ PYBIND11_MODULE(_fem, m) {
       py::arg("scene"), py::kw_only(), py::arg("mac_floor") = 0.9, py::arg("tolerance") = 0.03, py::arg("band") = py::none(),
       py::arg("mesh") = py::none(), py::arg("modes") = py::none(), py::arg("order") = py::none(),
       py::arg("element_size") = py::none(), py::arg("coupling") = py::none(), py::arg("shaft_ends") = py::none(),
-      py::arg("geometry") = py::none(), py::arg("progress") = py::none());
+      py::arg("geometry") = py::none(), py::arg("corner_refinement") = py::none(), py::arg("progress") = py::none());
 }

@@ -296,6 +296,8 @@ Convergence scene_convergence(const lumped::Scene& scene, const std::string& sce
   ladder.lumped = std::move(lumped);
   ladder.geometry = scene.fem.geometry == lumped::Geometry::curved ? "P2 cells curved (isoparametric, on the true round faces), P1 cells straight-sided"
                                                                    : "straight-sided cells (every round face a polygon)";
+  if (scene.fem.corner_refinement < 1.0 && !layout.shafts.empty())
+    ladder.geometry += io::format("; cells of %.3g x h at the shaft-disc corners, growing to h", scene.fem.corner_refinement);
   ladder.problem = [&](int order, double h) {
     lumped::Scene s = scene;
     s.fem.order = order;

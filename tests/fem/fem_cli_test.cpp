@@ -14,6 +14,7 @@
 
 #include "../apps/run_command.hpp"
 #include "fem_test_support.hpp"
+#include "gearvib/compare/mac.hpp"
 #include "gearvib/core/format.hpp"
 #include "gearvib/fem/mesh_data.hpp"
 #include "gearvib/fem/read_msh.hpp"
@@ -500,11 +501,11 @@ void expect_identical(const nlohmann::json& one, const nlohmann::json& two) {
   for (std::size_t j = rigid; j < one["frequencies_hz"].size(); ++j) {
     const double a = one["frequencies_hz"][j].get<double>(), b = two["frequencies_hz"][j].get<double>();
     EXPECT_NEAR(b, a, 1e-8 * a) << "mode " << j + 1;
-    const auto u = one["fitted_shapes"][j].get<std::vector<double>>(), v = two["fitted_shapes"][j].get<std::vector<double>>();
-    double uv = 0.0, uu = 0.0, vv = 0.0;
-    for (std::size_t i = 0; i < u.size(); ++i) uv += u[i] * v[i], uu += u[i] * u[i], vv += v[i] * v[i];
-    if (uu > 0.0) {  // free bodies have no fitted coordinates
-      EXPECT_GT(uv * uv / (uu * vv), 0.999999) << "mode " << j + 1;
+    auto u = one["fitted_shapes"][j].get<std::vector<double>>(), v = two["fitted_shapes"][j].get<std::vector<double>>();
+    ASSERT_EQ(u.size(), v.size());
+    if (!u.empty()) {  // free bodies have no fitted coordinates
+      const Eigen::Map<Eigen::VectorXd> a(u.data(), static_cast<Eigen::Index>(u.size())), b(v.data(), static_cast<Eigen::Index>(v.size()));
+      EXPECT_GT(compare::mac(a, b)(0, 0), 0.999999) << "mode " << j + 1;
     }
   }
 }

@@ -1,6 +1,8 @@
 // Mesh files: our reader's checks (header, groups, element types, orientation), a round trip
 // through Gmsh, and the groups a scene needs. Every message names the file.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -241,6 +243,80 @@ TEST(MeshFile, TheCostEstimateIsALowerBoundOfTheGeneratedMesh) {
     ADD_FAILURE() << "a 10 micrometre mesh was accepted";
   } catch (const io::InputError& e) {
     EXPECT_EQ(std::string(e.what()).rfind("pair.toml: element size 1e-05 m", 0), 0u) << e.what();
+  }
+}
+
+/// The corner nodes of `layout` in `mesh` (at a shaft's radius about its axis, on a face or the
+/// mid-plane of one of its discs) and the mean edge length of the cells that touch them.
+std::pair<int, double> corner_nodes_and_edge(const fem::MeshData& mesh, const fem::Layout& layout) {
+  const auto on_corner = [&](const Eigen::Vector3d& x) {
+    for (std::size_t i = 0; i < layout.shafts.size(); ++i) {
+      const fem::Cylinder& s = layout.shafts[i];
+      if (std::abs(std::hypot(x.y() - s.start.y(), x.z() - s.start.z()) - s.outer_radius) > 1e-6) continue;
+      for (const std::size_t b : {2 * i + 1, 2 * i + 2}) {
+        const fem::Cylinder& disc = layout.bodies[b];
+        for (const double face : {disc.start.x(), disc.start.x() + 0.5 * disc.length, disc.start.x() + disc.length})
+          if (std::abs(x.x() - face) < 1e-6) return true;
+      }
+    }
+    return false;
+  };
+  int nodes = 0;
+  for (const auto& x : mesh.nodes) nodes += on_corner(x) ? 1 : 0;
+  double sum = 0.0;
+  int edges = 0;
+  for (const auto& cell : mesh.cells) {
+    bool touches = false;
+    for (const int v : cell) touches = touches || on_corner(mesh.nodes[static_cast<std::size_t>(v)]);
+    if (!touches) continue;
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b, ++edges)
+        sum += (mesh.nodes[static_cast<std::size_t>(cell[a])] - mesh.nodes[static_cast<std::size_t>(cell[b])]).norm();
+  }
+  return {nodes, edges > 0 ? sum / edges : 0.0};
+}
+
+TEST(MeshFile, CornerRefinementGradesTheShaftDiscCornersAndNothingElse) {
+  const std::string n2 = std::string(GEARVIB_SOURCE_DIR) + "/scenes/n2_dual_mesh.toml";
+  const fem::Layout layout = fem::make_layout(io::read_scene(n2), n2);
+  ASSERT_EQ(layout.shafts.size(), 1u);
+  fem::MeshOptions options;
+  options.element_size = 0.02;
+  options.corner_refinement = 1.0;
+  const fem::MeshData plain = fem::generate_mesh(layout, options);
+  options.corner_refinement = 0.25;
+  const fem::MeshData graded = fem::generate_mesh(layout, options);
+  const auto [plain_nodes, plain_edge] = corner_nodes_and_edge(plain, layout);
+  const auto [graded_nodes, graded_edge] = corner_nodes_and_edge(graded, layout);
+  // Six corner circles of r = 40 mm: without grading the curvature sizing's 24 nodes on each
+  // (10.5 mm apart); graded, 0.25 h = 5 mm apart, and the cells there that small.
+  EXPECT_EQ(plain_nodes, 6 * 24);
+  EXPECT_GE(graded_nodes, 6 * 45);
+  EXPECT_LE(graded_nodes, 6 * 60);
+  EXPECT_GT(plain_edge, 0.5 * options.element_size);
+  EXPECT_LT(graded_edge, 1.5 * 0.25 * options.element_size);
+  // Small cells only near the corners: the mesh grows by a few times, not by (1 / 0.25)^3 = 64.
+  EXPECT_LT(graded.n_cells(), 3 * plain.n_cells());
+  EXPECT_GT(graded.n_cells(), plain.n_cells());
+
+  // A scene without counter-shafts has no corner: its mesh is the same node for node.
+  const lumped::Scene pair = io::parse_scene(kPair, "pair.toml");
+  const fem::Layout pair_layout = fem::make_layout(pair, "pair.toml");
+  options.element_size = 0.01;
+  options.corner_refinement = 1.0;
+  const fem::MeshData a = fem::generate_mesh(pair_layout, options);
+  options.corner_refinement = 0.25;
+  const fem::MeshData b = fem::generate_mesh(pair_layout, options);
+  ASSERT_EQ(a.n_nodes(), b.n_nodes());
+  ASSERT_EQ(a.n_cells(), b.n_cells());
+  for (int k = 0; k < a.n_nodes(); ++k) EXPECT_EQ(a.nodes[static_cast<std::size_t>(k)], b.nodes[static_cast<std::size_t>(k)]);
+
+  options.corner_refinement = 0.0;
+  try {
+    fem::generate_mesh(pair_layout, options);
+    ADD_FAILURE() << "a corner refinement of 0 was accepted";
+  } catch (const io::InputError& e) {
+    EXPECT_STREQ(e.what(), "corner refinement 0: must lie in (0, 1]");
   }
 }
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "fem_test_support.hpp"
+#include "gearvib/compare/mac.hpp"
 #include "gearvib/core/error.hpp"
 #include "gearvib/fem/model.hpp"
 #include "gearvib/lumped/read_scene.hpp"
@@ -24,12 +25,6 @@ fem::SolveOptions with(Eigensolver e, int modes) {
   return o;
 }
 
-/// |aᵀ M b|² / (aᵀ M a · bᵀ M b) for two fitted shapes, M the identity (the fitted coordinates).
-double mac(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  const double ab = a.dot(b);
-  return ab * ab / (a.squaredNorm() * b.squaredNorm());
-}
-
 /// Frequencies to 1e-8 relative, fitted shapes to MAC > 0.999999 (issue 16's "identical"), the
 /// SLEPc solve healthy by its own checks and bounds, and where its solver is named.
 void expect_same_modes(const fem::Solution& block, const fem::Solution& slepc) {
@@ -43,7 +38,7 @@ void expect_same_modes(const fem::Solution& block, const fem::Solution& slepc) {
   for (int j = block.n_rigid; j < n; ++j) {
     EXPECT_NEAR(slepc.frequencies_hz(j), block.frequencies_hz(j), 1e-8 * block.frequencies_hz(j)) << "mode " << j + 1;
     if (block.fitted.rows() > 0) {
-      EXPECT_GT(mac(slepc.fitted.col(j), block.fitted.col(j)), 0.999999) << "mode " << j + 1;
+      EXPECT_GT(compare::mac(slepc.fitted.col(j), block.fitted.col(j))(0, 0), 0.999999) << "mode " << j + 1;
     }
   }
   EXPECT_GE(slepc.min_digits, 6.0);

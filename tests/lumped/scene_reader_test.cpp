@@ -193,11 +193,17 @@ INSTANTIATE_TEST_SUITE_P(
                  "scene.toml:3: fem.modes = 0: must lie in 1...2000"},
         BadScene{"title = \"test\"", "title = \"test\"\n[fem]\ncurvature_elements = 3",
                  "scene.toml:3: fem.curvature_elements = 3: must lie in 6...360"},
+        BadScene{"title = \"test\"", "title = \"test\"\n[fem]\ncorner_refinement = 0.0",
+                 "scene.toml:3: fem.corner_refinement = 0: must lie in (0, 1]: the element size at the shaft-disc corners "
+                 "as a fraction of fem.element_size (1 grades nothing)"},
+        BadScene{"title = \"test\"", "title = \"test\"\n[fem]\ncorner_refinement = 1.5",
+                 "scene.toml:3: fem.corner_refinement = 1.5: must lie in (0, 1]: the element size at the shaft-disc corners "
+                 "as a fraction of fem.element_size (1 grades nothing)"},
         BadScene{"title = \"test\"", "title = \"test\"\n[fem]\ncoupling_surface = \"hub\"",
                  "scene.toml:3: fem.coupling_surface = \"hub\": must be \"split\" or \"rim\" or \"bore\" or \"body\""},
         BadScene{"title = \"test\"", "title = \"test\"\n[fem]\nelement_sise = 0.01",
                  "scene.toml:3: fem.element_sise: unknown key (did you mean 'element_size'?); fem "
-                 "takes: order element_size curvature_elements modes coupling_surface mesh_tie patch_pitches hub_radius shaft_ends geometry mesh_file"},
+                 "takes: order element_size curvature_elements modes coupling_surface mesh_tie patch_pitches hub_radius shaft_ends geometry corner_refinement mesh_file"},
         BadScene{"stiffness = 4.0e8\n  [mesh.pinion]", "stiffness = 4.0e8\n  [mesh.pinion\n",
                  "scene.toml:16: not valid TOML: Error while parsing table header: expected ']', saw '\\n'"}));
 

@@ -133,6 +133,8 @@ def test_fe_errors_are_the_programs(run, tmp_path):
                               ({"geometry": "wavy"}, "geometry = 'wavy': must be one of curved, straight"),
                               ({"coupling": "glue"}, "coupling = 'glue'"),
                               ({"element_size": -1.0}, "element_size = -1: must be > 0 m"),
+                              ({"corner_refinement": 1.5}, r"corner_refinement = 1.5: must lie in \(0, 1\]"),
+                              ({"corner_refinement": 0.0}, r"corner_refinement = 0: must lie in \(0, 1\]"),
                               ({"shift": 5.0}, "shift = 5: must be < 0"),
                               ({"eigensolver": "qr"}, "eigensolver = 'qr'")]:
         with pytest.raises(gearvib.InputError, match=pattern):

@@ -20,6 +20,14 @@ struct MeshOptions {
   /// With order 2: mid-edge nodes at the edges' midpoints instead (Mesh.SecondOrderLinear, the
   /// straight-sided geometry of a P2 model on a tet4 mesh; what the CalculiX benchmark uses).
   bool straight_edges = false;
+  /// The element size at the circles where a counter-shaft meets its discs, as a fraction of
+  /// element_size, in (0, 1] (1: no grading). The shaft-disc joint is a re-entrant corner of the
+  /// solid; its stress singularity makes the bending and tilt frequencies converge about as
+  /// that size, not as h^2 to h^4. Below 1 the cells grow linearly from this size at the
+  /// circles to element_size (half a size per unit of distance), and sizes no longer extend
+  /// from the boundary curves into faces and volumes (Mesh.MeshSizeExtendFromBoundary = 0),
+  /// so that the small size stays at the corners.
+  double corner_refinement = 1.0;
   bool verbose = false;         ///< let Gmsh print its log
 };
 

@@ -109,6 +109,7 @@ struct FemOverrides {
   std::string mesh;           ///< a mesh file ("" keep)
   int modes = 0, order = 0;   ///< flexible modes 1..2000, order 1 or 2 (0 keep)
   double element_size = 0.0;  ///< m, > 0 (0 keep)
+  double corner_refinement = 0.0;  ///< in (0, 1] (0 keep)
   std::string coupling, shaft_ends, geometry;  ///< their scene names ("" keep)
 };
 /// The scene with the overrides applied. Throws io::InputError naming the field

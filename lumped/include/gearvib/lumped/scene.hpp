@@ -120,6 +120,10 @@ struct FemSettings {
   std::optional<double> hub_radius;
   ShaftEnds shaft_ends = ShaftEnds::midplane;
   Geometry geometry = Geometry::curved;   ///< with order 2 (P1 cells stay straight)
+  /// Generated meshes: the element size at the circles where a counter-shaft meets its discs
+  /// (re-entrant corners of the solid, whose stress singularity caps the convergence), as a
+  /// fraction of the element size, in (0, 1]; 1 grades nothing.
+  double corner_refinement = 0.5;
   std::optional<std::string> mesh_file;   ///< an existing mesh, resolved against the scene's folder
 };
 struct Calibration;  // calibration.hpp
