@@ -1325,10 +1325,11 @@ void ModalSolver::select_modes() {
 /// Residuals and M-orthogonality against the options' tolerances.
 void ModalSolver::check_accuracy() {
   const double k_norm = one_norm(K_), m_norm = one_norm(M_);
+  // K Φ and M Φ in one pass over each matrix, not two products per mode
+  const Eigen::MatrixXd kphi = K_ * phi_, mphi = M_ * phi_;
   s_.residuals.resize(count_);
   for (int j = 0; j < count_; ++j) {
-    const Eigen::VectorXd r = K_ * phi_.col(j) - lambda_(j) * (M_ * phi_.col(j));
-    const double eta = r.norm() / ((k_norm + std::abs(lambda_(j)) * m_norm) * phi_.col(j).norm());
+    const double eta = (kphi.col(j) - lambda_(j) * mphi.col(j)).norm() / ((k_norm + std::abs(lambda_(j)) * m_norm) * phi_.col(j).norm());
     s_.residuals(j) = eta;
     s_.max_residual = std::max(s_.max_residual, eta);
   }
@@ -1343,7 +1344,6 @@ void ModalSolver::check_accuracy() {
     s_.min_digits = std::min(s_.min_digits, s_.digits(j));
   }
   if (std::string w = digits_warning(s_, count_, options_.min_digits); !w.empty()) warnings_.push_back(std::move(w));
-  const Eigen::MatrixXd mphi = M_ * phi_;
   s_.orthogonality = (phi_.transpose() * mphi - Eigen::MatrixXd::Identity(count_, count_)).cwiseAbs().maxCoeff();
   if (s_.max_residual > options_.residual_tolerance)
     warnings_.push_back("max relative residual " + io::format_number(s_.max_residual) + " above " +
