@@ -261,13 +261,14 @@ std::pair<int, double> corner_nodes_and_edge(const fem::MeshData& mesh, const fe
     }
     return false;
   };
+  std::vector<bool> corner(mesh.nodes.size());
   int nodes = 0;
-  for (const auto& x : mesh.nodes) nodes += on_corner(x) ? 1 : 0;
+  for (std::size_t k = 0; k < mesh.nodes.size(); ++k) nodes += (corner[k] = on_corner(mesh.nodes[k])) ? 1 : 0;
   double sum = 0.0;
   int edges = 0;
   for (const auto& cell : mesh.cells) {
     bool touches = false;
-    for (const int v : cell) touches = touches || on_corner(mesh.nodes[static_cast<std::size_t>(v)]);
+    for (const int v : cell) touches = touches || corner[static_cast<std::size_t>(v)];
     if (!touches) continue;
     for (int a = 0; a < 4; ++a)
       for (int b = a + 1; b < 4; ++b, ++edges)
