@@ -245,6 +245,8 @@ class ModalSolver {
   Eigen::VectorXd lambda_;
   Eigen::MatrixXd phi_;
   Eigen::VectorXd bound_;                   ///< bound on |λ − λ_exact| of each computed mode
+  Eigen::VectorXd rayleigh_;                ///< Rayleigh quotient ρ of each computed mode (long double, rounded)
+  Eigen::MatrixXd residual_, m_phi_;        ///< K φ − ρ M φ and M φ of each mode, from bound_errors() for check_accuracy()
   int nev_ = 0, count_ = 0;
   std::vector<std::string> warnings_;
   Eigen::MatrixXd extra_values_;            ///< extra coordinates × modes
@@ -1196,7 +1198,7 @@ void ModalSolver::bound_errors(const Factor& factor) {
   using Long = long double;
   const int n_modes = static_cast<int>(lambda_.size());
   Eigen::VectorXd rho(n_modes), x_m_x(n_modes), rounding(n_modes);
-  Eigen::MatrixXd r(n_, n_modes);
+  Eigen::MatrixXd r(n_, n_modes), m_phi(n_, n_modes);
   Eigen::Index row_nnz = 1;
   for (int k = 0; k < K_.outerSize(); ++k) row_nnz = std::max<Eigen::Index>(row_nnz, K_.col(k).nonZeros());
   const double u = static_cast<double>(std::numeric_limits<Long>::epsilon()) / 2.0;
@@ -1239,8 +1241,11 @@ void ModalSolver::bound_errors(const Factor& factor) {
           xmx += static_cast<Long>(x(i)) * mx[static_cast<std::size_t>(kGroup * i + t)];
         }
         const Long q = xkx / xmx;
-        for (int i = 0; i < n_; ++i)
-          r(i, j) = static_cast<double>(kx[static_cast<std::size_t>(kGroup * i + t)] - q * mx[static_cast<std::size_t>(kGroup * i + t)]);
+        for (int i = 0; i < n_; ++i) {
+          const Long m_x = mx[static_cast<std::size_t>(kGroup * i + t)];
+          r(i, j) = static_cast<double>(kx[static_cast<std::size_t>(kGroup * i + t)] - q * m_x);
+          m_phi(i, j) = static_cast<double>(m_x);
+        }
         rho(j) = static_cast<double>(q);
         x_m_x(j) = static_cast<double>(xmx);
         rounding(j) = u * std::sqrt(static_cast<double>(row_nnz)) * (abs_k[t] + std::abs(rho(j)) * abs_m[t]) / x_m_x(j);
@@ -1275,13 +1280,31 @@ void ModalSolver::bound_errors(const Factor& factor) {
   std::vector<int> order(static_cast<std::size_t>(n_modes));
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return rho(a) < rho(b); });
+  // r and M φ go on to check_accuracy() in the same order: the residuals and M-orthogonality
+  // need no second pass over K and M.
+  const Eigen::VectorXd lambda = lambda_;
+  const auto take_rho = [&](int j, int from) {
+    lambda_(j) = lambda(from) == 0.0 ? 0.0 : rho(from);  // deflated rigid-body modes stay exactly 0
+    rayleigh_(j) = rho(from);
+  };
+  rayleigh_.resize(n_modes);
+  if (std::is_sorted(order.begin(), order.end())) {  // the usual case: nothing to move
+    for (int j = 0; j < n_modes; ++j) take_rho(j, j);
+    residual_ = std::move(r);
+    m_phi_ = std::move(m_phi);
+    return;
+  }
   const Eigen::MatrixXd phi = phi_;
   const Eigen::VectorXd bound = bound_;
+  residual_.resize(n_, n_modes);
+  m_phi_.resize(n_, n_modes);
   for (int j = 0; j < n_modes; ++j) {
     const int from = order[static_cast<std::size_t>(j)];
-    lambda_(j) = lambda_(from) == 0.0 ? 0.0 : rho(from);  // deflated rigid-body modes stay exactly 0
+    take_rho(j, from);
     phi_.col(j) = phi.col(from);
     bound_(j) = bound(from);
+    residual_.col(j) = r.col(from);
+    m_phi_.col(j) = m_phi.col(from);
   }
 }
 
@@ -1325,11 +1348,13 @@ void ModalSolver::select_modes() {
 /// Residuals and M-orthogonality against the options' tolerances.
 void ModalSolver::check_accuracy() {
   const double k_norm = one_norm(K_), m_norm = one_norm(M_);
-  // K Φ and M Φ in one pass over each matrix, not two products per mode
-  const Eigen::MatrixXd kphi = K_ * phi_, mphi = M_ * phi_;
+  // K φ − λ M φ from bound_errors()' residual K φ − ρ M φ (its products in long double): the
+  // reported λ is ρ, except for the deflated rigid-body modes, reported as exactly 0
+  const auto mphi = m_phi_.leftCols(count_);
   s_.residuals.resize(count_);
   for (int j = 0; j < count_; ++j) {
-    const double eta = (kphi.col(j) - lambda_(j) * mphi.col(j)).norm() / ((k_norm + std::abs(lambda_(j)) * m_norm) * phi_.col(j).norm());
+    const double eta = (residual_.col(j) + (rayleigh_(j) - lambda_(j)) * mphi.col(j)).norm() /
+                       ((k_norm + std::abs(lambda_(j)) * m_norm) * phi_.col(j).norm());
     s_.residuals(j) = eta;
     s_.max_residual = std::max(s_.max_residual, eta);
   }
@@ -1345,6 +1370,8 @@ void ModalSolver::check_accuracy() {
   }
   if (std::string w = digits_warning(s_, count_, options_.min_digits); !w.empty()) warnings_.push_back(std::move(w));
   s_.orthogonality = (phi_.transpose() * mphi - Eigen::MatrixXd::Identity(count_, count_)).cwiseAbs().maxCoeff();
+  residual_.resize(0, 0);
+  m_phi_.resize(0, 0);
   if (s_.max_residual > options_.residual_tolerance)
     warnings_.push_back("max relative residual " + io::format_number(s_.max_residual) + " above " +
                         io::format_number(options_.residual_tolerance));
