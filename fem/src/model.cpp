@@ -1214,20 +1214,22 @@ void ModalSolver::bound_errors(const Factor& factor) {
       for (int i = 0; i < n_; ++i)
         for (int t = 0; t < kGroup; ++t) x4[static_cast<std::size_t>(kGroup * i + t)] = t < w ? phi_(i, j0 + t) : 0.0;
       double abs_k[kGroup] = {}, abs_m[kGroup] = {};
+      // K and M are symmetric bit for bit (reduce()), so row k of the product is column k's
+      // entries against x, summed in a register in the same ascending order a scatter into y
+      // would sum them: the same long doubles, without a load and store of y per entry.
       const auto product = [&](const SpMat& a, std::vector<Long>& y, double* abs) {
-        std::fill(y.begin(), y.end(), Long(0));
         for (int k = 0; k < a.outerSize(); ++k) {
           const double* xk = &x4[static_cast<std::size_t>(kGroup * k)];
+          Long sum[kGroup] = {};
           for (SpMat::InnerIterator it(a, k); it; ++it) {
-            const auto row = static_cast<std::size_t>(it.row());
             const double v = it.value();
-            const double* xr = &x4[kGroup * row];
-            Long* yr = &y[kGroup * row];
+            const double* xr = &x4[kGroup * static_cast<std::size_t>(it.row())];
             for (int t = 0; t < kGroup; ++t) {
-              yr[t] += static_cast<Long>(v) * static_cast<Long>(xk[t]);
+              sum[t] += static_cast<Long>(v) * static_cast<Long>(xr[t]);
               abs[t] += std::abs(v * xk[t] * xr[t]);
             }
           }
+          for (int t = 0; t < kGroup; ++t) y[static_cast<std::size_t>(kGroup * k + t)] = sum[t];
         }
       };
       product(K_, kx, abs_k);

@@ -1,0 +1,160 @@
+#!/usr/bin/env python3
+"""The MPI benchmark of docs/scale.md: `mpirun -np 2 gearvib fem` against one process on the same
+mesh, and whether the two give the same modes.
+
+For each element size h it
+  1. meshes the scene once with `gearvib mesh --order 2` (curved P2; the scene's [fem] keys);
+  2. runs `gearvib fem --mesh` PAIRS times each, alternated: one process with SLEPc + MUMPS
+     (`--eigensolver slepc`), then `mpirun -np 2` (MUMPS factors and solves on both ranks);
+  3. runs the serial default (block Lanczos on CHOLMOD) once;
+  4. compares the two-rank modes with the one-rank SLEPc ones and with the block Lanczos ones:
+     the largest relative difference of the flexible frequencies, and the smallest MAC of the
+     fitted shapes, reported as 1 − MAC (each two-rank mode against the span of the other run's
+     modes within 1e-6 of its frequency, so that a repeated pair counts as the plane it spans).
+Wall time and peak memory of each rank come from /usr/bin/time; stage times from rank 0's JSON.
+It writes OUT (CSV: one row per run) and prints a Markdown table.
+
+usage: bench/fem_mpi.py [--scene S] [--sizes 0.02,0.007] [--modes 30] [--pairs 2] [--out CSV]
+"""
+import argparse
+import csv
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+GEARVIB = os.path.join(ROOT, "build", "apps", "gearvib", "gearvib")
+STAGES = {"assembly": "assembly_s", "factorization": "factorization_s", "lanczos": "eigensolve_s", "fit": "fit_and_bounds_s"}
+
+
+def machine():
+    """'AMD EPYC (family 26, AVX-512)' from /proc/cpuinfo, else the platform's name."""
+    try:
+        info = dict(line.split(":", 1) for line in open("/proc/cpuinfo").read().split("\n\n")[0].splitlines() if ":" in line)
+        info = {k.strip(): v.strip() for k, v in info.items()}
+        simd = "AVX-512" if "avx512f" in info.get("flags", "").split() else "AVX2" if "avx2" in info.get("flags", "").split() else "no AVX2"
+        return "%s (family %s, %s)" % (info.get("model name", "?"), info.get("cpu family", "?"), simd)
+    except OSError:
+        return platform.machine()
+
+
+def run(cmd, log, env=None):
+    with open(log, "w") as out:
+        p = subprocess.run(cmd, stdout=out, stderr=subprocess.STDOUT, env=env)
+    if p.returncode != 0:
+        sys.exit("failed (%d): %s\n%s" % (p.returncode, " ".join(cmd), open(log).read()[-2000:]))
+
+
+def timed(ranks, args, work, tag):
+    """Runs gearvib fem ARGS on RANKS processes; returns (json, [wall s], [peak MB]) per rank."""
+    js = os.path.join(work, tag + ".json")
+    fem = [GEARVIB, "fem"] + args + ["-q", "--json", js]
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    if ranks == 1:
+        cmd = ["/usr/bin/time", "-f", "%e %M", "-o", os.path.join(work, tag + ".t0")] + fem
+    else:
+        inner = " ".join(["/usr/bin/time", "-f", "'%e %M'", "-o", os.path.join(work, tag + ".t$OMPI_COMM_WORLD_RANK")] +
+                         ["'%s'" % a for a in fem])
+        cmd = ["mpirun", "-np", str(ranks), "sh", "-c", inner]
+    run(cmd, os.path.join(work, tag + ".log"), env)
+    walls, peaks = [], []
+    for r in range(ranks):
+        wall, kb = open(os.path.join(work, "%s.t%d" % (tag, r))).read().split()[-2:]
+        walls.append(float(wall))
+        peaks.append(float(kb) / 1024.0)
+    return json.load(open(js)), walls, peaks
+
+
+def flexible(result):
+    """Frequencies and fitted shapes (coordinates × modes) of the flexible modes."""
+    n_rigid = result["rigid_body_modes"]
+    f = np.array(result["frequencies_hz"][n_rigid:])
+    x = np.array(result["fitted_shapes"][n_rigid:]).T
+    return f, x
+
+
+def agreement(a, b):
+    """(max |Δf|/f, min subspace MAC) of run b's flexible modes against run a's."""
+    fa, xa = flexible(a)
+    fb, xb = flexible(b)
+    n = min(len(fa), len(fb))
+    df = float(np.max(np.abs(fb[:n] - fa[:n]) / fa[:n]))
+    worst = 1.0
+    for j in range(n):
+        near = [i for i in range(len(fa)) if abs(fa[i] - fb[j]) <= 1e-6 * fb[j]] or [j]
+        q, _ = np.linalg.qr(xa[:, near])
+        v = xb[:, j]
+        worst = min(worst, float(np.linalg.norm(q.T @ v) ** 2 / (v @ v)))
+    return df, worst
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scene", default=os.path.join(ROOT, "scenes", "n2_dual_mesh.toml"))
+    ap.add_argument("--sizes", default="0.02,0.007")
+    ap.add_argument("--modes", type=int, default=30)
+    ap.add_argument("--pairs", type=int, default=2)
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "benchmarks", "fem_mpi.csv"))
+    o = ap.parse_args()
+    if not os.path.exists(GEARVIB):
+        sys.exit("build gearvib first (bash scripts/build.sh): " + GEARVIB + " is missing")
+    rows = []
+    work = tempfile.mkdtemp(prefix="gearvib-mpi-")
+    for h in [float(s) for s in o.sizes.split(",")]:
+        mesh = os.path.join(work, "h%g.msh" % h)
+        run([GEARVIB, "mesh", o.scene, "--element-size", str(h), "--order", "2", "-o", mesh], os.path.join(work, "mesh.log"))
+        base = [o.scene, "--mesh", mesh, "--modes", str(o.modes)]
+        results = {}
+        for pair in range(1, o.pairs + 1):
+            for ranks in (1, 2):
+                tag = "h%g_np%d_%d" % (h, ranks, pair)
+                print("bench/fem_mpi.py: h = %g m, %d rank(s), run %d" % (h, ranks, pair), flush=True)
+                res, walls, peaks = timed(ranks, base + (["--eigensolver", "slepc"] if ranks == 1 else []), work, tag)
+                results[(ranks, pair)] = res
+                row = {"h_mm": round(1e3 * h, 3), "ranks": ranks, "run": pair, "coordinates": res["dofs"],
+                       "factor_entries": res.get("factor_entries", ""), "wall_s": round(max(walls), 2),
+                       "rank0_peak_mb": round(peaks[0]), "rank1_peak_mb": round(peaks[1]) if ranks > 1 else ""}
+                for st in res["stages"]:
+                    if st["stage"] in STAGES:
+                        row[STAGES[st["stage"]]] = round(st["seconds"], 2)
+                rows.append(row)
+        print("bench/fem_mpi.py: h = %g m, block Lanczos (the serial default)" % h, flush=True)
+        block, _, _ = timed(1, base, work, "h%g_block" % h)
+        df1, mac1 = agreement(results[(1, 1)], results[(2, 1)])
+        df2, mac2 = agreement(block, results[(2, 1)])
+        for row in rows:
+            if row["h_mm"] == round(1e3 * h, 3) and row["ranks"] == 2 and row["run"] == 1:
+                row.update({"df_vs_one_rank": "%.2g" % df1, "one_minus_mac_vs_one_rank": "%.2g" % (1 - mac1),
+                            "df_vs_block": "%.2g" % df2, "one_minus_mac_vs_block": "%.2g" % (1 - mac2)})
+    fields = ["h_mm", "ranks", "run", "coordinates", "factor_entries", "assembly_s", "factorization_s", "eigensolve_s",
+              "fit_and_bounds_s", "wall_s", "rank0_peak_mb", "rank1_peak_mb", "df_vs_one_rank",
+              "one_minus_mac_vs_one_rank", "df_vs_block", "one_minus_mac_vs_block"]
+    with open(o.out, "w", newline="") as f:
+        f.write("# bench/fem_mpi.py --scene %s --sizes %s --modes %d --pairs %d; %s, %d cores; stage seconds from rank 0's "
+                "JSON, wall and peak memory per rank from /usr/bin/time\n"
+                % (os.path.relpath(o.scene, ROOT), o.sizes, o.modes, o.pairs, machine(), os.cpu_count()))
+        w = csv.DictWriter(f, fieldnames=fields, restval="")
+        w.writeheader()
+        w.writerows(rows)
+    print("| h (mm) | coordinates | one rank (s) | two ranks (s) | speed-up | peak MB rank 0 / 1 (one rank) | "
+          "two vs one: max Δf/f, 1 − MAC | two vs block: max Δf/f, 1 − MAC |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    for h in sorted({r["h_mm"] for r in rows}, reverse=True):
+        one = [r for r in rows if r["h_mm"] == h and r["ranks"] == 1]
+        two = [r for r in rows if r["h_mm"] == h and r["ranks"] == 2]
+        first = two[0]
+        print("| %g | %d | %s | %s | %s | %d / %d (%d) | %s, %s | %s, %s |" % (
+            h, one[0]["coordinates"], ", ".join("%.1f" % r["wall_s"] for r in one), ", ".join("%.1f" % r["wall_s"] for r in two),
+            ", ".join("%.2f×" % (a["wall_s"] / b["wall_s"]) for a, b in zip(one, two)), first["rank0_peak_mb"],
+            first["rank1_peak_mb"], one[0]["rank0_peak_mb"], first["df_vs_one_rank"], first["one_minus_mac_vs_one_rank"],
+            first["df_vs_block"], first["one_minus_mac_vs_block"]))
+    print("wrote " + o.out)
+
+
+if __name__ == "__main__":
+    main()
