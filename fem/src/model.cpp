@@ -245,8 +245,7 @@ class ModalSolver {
   Eigen::VectorXd lambda_;
   Eigen::MatrixXd phi_;
   Eigen::VectorXd bound_;                   ///< bound on |λ − λ_exact| of each computed mode
-  Eigen::VectorXd rayleigh_;                ///< Rayleigh quotient ρ of each computed mode (long double, rounded)
-  Eigen::MatrixXd residual_, m_phi_;        ///< K φ − ρ M φ and M φ of each mode, from bound_errors() for check_accuracy()
+  Eigen::MatrixXd residual_, m_phi_;        ///< K φ − λ M φ and M φ of each mode, from bound_errors() for check_accuracy()
   int nev_ = 0, count_ = 0;
   std::vector<std::string> warnings_;
   Eigen::MatrixXd extra_values_;            ///< extra coordinates × modes
@@ -1279,34 +1278,24 @@ void ModalSolver::bound_errors(const Factor& factor) {
   }
   // Report the Rayleigh quotients: their error is quadratic in the vector's, where the Ritz
   // values' follows the Lanczos tolerance (1e-12…1e-11 relative on the examples).
-  std::vector<int> order(static_cast<std::size_t>(n_modes));
+  Eigen::PermutationMatrix<Eigen::Dynamic> by_rho(n_modes);  // column j of the sorted set is column order(j)
+  Eigen::VectorXi& order = by_rho.indices();
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return rho(a) < rho(b); });
-  // r and M φ go on to check_accuracy() in the same order: the residuals and M-orthogonality
-  // need no second pass over K and M.
+  // Permuted in place; r and M φ go on to check_accuracy() in the same order, so that the
+  // residuals and M-orthogonality need no second pass over K and M.
   const Eigen::VectorXd lambda = lambda_;
-  const auto take_rho = [&](int j, int from) {
-    lambda_(j) = lambda(from) == 0.0 ? 0.0 : rho(from);  // deflated rigid-body modes stay exactly 0
-    rayleigh_(j) = rho(from);
-  };
-  rayleigh_.resize(n_modes);
-  if (std::is_sorted(order.begin(), order.end())) {  // the usual case: nothing to move
-    for (int j = 0; j < n_modes; ++j) take_rho(j, j);
-    residual_ = std::move(r);
-    m_phi_ = std::move(m_phi);
-    return;
-  }
-  const Eigen::MatrixXd phi = phi_;
-  const Eigen::VectorXd bound = bound_;
-  residual_.resize(n_, n_modes);
-  m_phi_.resize(n_, n_modes);
+  phi_ = phi_ * by_rho;
+  bound_ = by_rho.transpose() * bound_;
+  residual_ = std::move(r);
+  residual_ = residual_ * by_rho;
+  m_phi_ = std::move(m_phi);
+  m_phi_ = m_phi_ * by_rho;
   for (int j = 0; j < n_modes; ++j) {
-    const int from = order[static_cast<std::size_t>(j)];
-    take_rho(j, from);
-    phi_.col(j) = phi.col(from);
-    bound_(j) = bound(from);
-    residual_.col(j) = r.col(from);
-    m_phi_.col(j) = m_phi.col(from);
+    const int from = order(j);
+    const bool rigid = lambda(from) == 0.0;  // a deflated rigid-body mode stays exactly 0
+    lambda_(j) = rigid ? 0.0 : rho(from);
+    if (rigid) residual_.col(j) += rho(from) * m_phi_.col(j);  // its residual is then K φ = r + ρ M φ
   }
 }
 
@@ -1350,13 +1339,11 @@ void ModalSolver::select_modes() {
 /// Residuals and M-orthogonality against the options' tolerances.
 void ModalSolver::check_accuracy() {
   const double k_norm = one_norm(K_), m_norm = one_norm(M_);
-  // K φ − λ M φ from bound_errors()' residual K φ − ρ M φ (its products in long double): the
-  // reported λ is ρ, except for the deflated rigid-body modes, reported as exactly 0
+  // K φ − λ M φ and M φ from bound_errors() (its products in long double)
   const auto mphi = m_phi_.leftCols(count_);
   s_.residuals.resize(count_);
   for (int j = 0; j < count_; ++j) {
-    const double eta = (residual_.col(j) + (rayleigh_(j) - lambda_(j)) * mphi.col(j)).norm() /
-                       ((k_norm + std::abs(lambda_(j)) * m_norm) * phi_.col(j).norm());
+    const double eta = residual_.col(j).norm() / ((k_norm + std::abs(lambda_(j)) * m_norm) * phi_.col(j).norm());
     s_.residuals(j) = eta;
     s_.max_residual = std::max(s_.max_residual, eta);
   }
