@@ -1,11 +1,14 @@
 // SLEPc Krylov–Schur + MUMPS Cholesky, on one process or on the ranks of an MPI run (see
 // slepc_eigensolver.hpp).
 //
-// Under MPI, rank 0 runs the program (mesh, assembly, outputs) and holds K, M and the Krylov
-// vectors; every rank takes part in MUMPS's factorization and solves, which MUMPS distributes
-// over all of them whatever rank holds the matrix. The other ranks wait in serve_mpi_workers()
-// for rank 0's commands: each operation below is one broadcast command followed by the same
-// PETSc calls on every rank (Impl's members), with empty local data on the workers.
+// Under MPI, rank 0 runs the program (mesh, assembly, outputs) and holds the whole K and M. The
+// PETSc copies of K and M, and every Krylov vector, are split over the ranks by contiguous,
+// rank-ascending blocks of rows (Rows; the reference coordinates, numbered last, fall on the
+// last rank): rank 0 scatters each rank's rows when the solver is built, the deflation vectors
+// and right-hand sides before they are used, and gathers the eigenvectors and solutions. So
+// SLEPc's orthogonalization and products with M run on every rank, as MUMPS's factorization and
+// solves do. The other ranks wait in serve_mpi_workers() for rank 0's commands: each operation
+// below is one broadcast command followed by the same PETSc calls on every rank (Impl's members).
 #include "slepc_eigensolver.hpp"
 
 #include "gearvib/fem/mpi.hpp"
@@ -91,32 +94,102 @@ void broadcast(Message m) {
 
 }  // namespace
 
+/// Rank r's block of rows of an n-row matrix or vector on `ranks` ranks: rows [first(r),
+/// first(r + 1)), the same split on every rank (PETSc's own for PETSC_DECIDE).
+struct Rows {
+  PetscInt n = 0;
+  int ranks = 1, rank = 0;
+  PetscInt first(int r) const { return static_cast<PetscInt>((static_cast<long long>(n) * r) / ranks); }
+  PetscInt begin() const { return first(rank); }
+  PetscInt local() const { return first(rank + 1) - first(rank); }
+  /// counts and displacements of every rank's block, for MPI_Scatterv and MPI_Gatherv
+  std::vector<int> counts() const {
+    std::vector<int> c(static_cast<std::size_t>(ranks));
+    for (int r = 0; r < ranks; ++r) c[static_cast<std::size_t>(r)] = static_cast<int>(first(r + 1) - first(r));
+    return c;
+  }
+  std::vector<int> displacements() const {
+    std::vector<int> d(static_cast<std::size_t>(ranks));
+    for (int r = 0; r < ranks; ++r) d[static_cast<std::size_t>(r)] = static_cast<int>(first(r));
+    return d;
+  }
+  /// This rank's rows of `full` (rank 0's whole vector; null on the others) into `mine`.
+  void scatter(const double* full, double* mine) const {
+    if (ranks == 1) {
+      std::copy(full, full + n, mine);
+      return;
+    }
+    const std::vector<int> c = counts(), d = displacements();
+    MPI_Scatterv(full, c.data(), d.data(), MPI_DOUBLE, mine, static_cast<int>(local()), MPI_DOUBLE, 0, PETSC_COMM_WORLD);
+  }
+  /// Every rank's rows into rank 0's whole vector `full` (null on the others).
+  void gather(const double* mine, double* full) const {
+    if (ranks == 1) {
+      std::copy(mine, mine + n, full);
+      return;
+    }
+    const std::vector<int> c = counts(), d = displacements();
+    MPI_Gatherv(mine, static_cast<int>(local()), MPI_DOUBLE, full, c.data(), d.data(), MPI_DOUBLE, 0, PETSC_COMM_WORLD);
+  }
+};
+
 /// The PETSc objects and the collective operations, the same on every rank.
 struct SlepcShiftInvert::Impl {
   Mat K = nullptr, M = nullptr;
   EPS eps = nullptr;
   KSP ksp = nullptr;
-  PetscInt n = 0;       ///< global size
-  PetscInt local = 0;   ///< rows held here: all of them on rank 0, none on a worker
+  Rows rows;            ///< the rows held here
   double factor_entries = 0.0;
   std::vector<Vec> deflation;
 
-  /// An AIJ copy of a compressed, symmetric Eigen matrix (its columns are the rows); `a` is null
-  /// on a worker.
+  /// An MPI AIJ matrix of this rank's rows of a compressed, symmetric Eigen matrix (its columns
+  /// are the rows), which rank 0 holds whole (`a` is null on the other ranks): rank 0 sends each
+  /// rank its rows' pointers, column indices and values, and keeps its own in place.
   Mat matrix(const Eigen::SparseMatrix<double>* a) const {
     static_assert(sizeof(PetscInt) == sizeof(int), "PetscInt is the Eigen storage index");
+    const PetscInt local = rows.local();
+    std::vector<int> pointers, columns;
+    std::vector<double> values;
+    const int* p = a ? a->outerIndexPtr() : nullptr;
+    const int* c = a ? a->innerIndexPtr() : nullptr;
+    const double* v = a ? a->valuePtr() : nullptr;
+    if (rows.ranks > 1) {
+      // rank r's entries are [outer[first(r)], outer[first(r + 1)]) of rank 0's arrays
+      std::vector<int> row_counts = rows.counts(), row_starts = rows.displacements(), entries, entry_starts;
+      if (rows.rank == 0)
+        for (int r = 0; r < rows.ranks; ++r) {
+          entry_starts.push_back(p[rows.first(r)]);
+          entries.push_back(p[rows.first(r + 1)] - p[rows.first(r)]);
+        }
+      int mine = 0;
+      MPI_Scatter(entries.data(), 1, MPI_INT, &mine, 1, MPI_INT, 0, PETSC_COMM_WORLD);
+      if (rows.rank != 0) {
+        pointers.resize(static_cast<std::size_t>(local) + 1);
+        columns.resize(static_cast<std::size_t>(mine));
+        values.resize(static_cast<std::size_t>(mine));
+      }
+      // rank 0 keeps its rows where they are: its block starts at row 0 and entry 0
+      const auto receive = [&](auto* into) { return rows.rank == 0 ? MPI_IN_PLACE : static_cast<void*>(into); };
+      MPI_Scatterv(p, row_counts.data(), row_starts.data(), MPI_INT, receive(pointers.data()), static_cast<int>(local), MPI_INT, 0,
+                   PETSC_COMM_WORLD);
+      MPI_Scatterv(c, entries.data(), entry_starts.data(), MPI_INT, receive(columns.data()), mine, MPI_INT, 0, PETSC_COMM_WORLD);
+      MPI_Scatterv(v, entries.data(), entry_starts.data(), MPI_DOUBLE, receive(values.data()), mine, MPI_DOUBLE, 0,
+                   PETSC_COMM_WORLD);
+      if (rows.rank != 0) {
+        const int shift = pointers.front();
+        for (std::size_t i = 0; i + 1 < pointers.size(); ++i) pointers[i] -= shift;
+        pointers.back() = mine;
+        p = pointers.data(), c = columns.data(), v = values.data();
+      }
+    }
     Mat m = nullptr;
     GEARVIB_PETSC(MatCreate(communicator(), &m));
-    GEARVIB_PETSC(MatSetSizes(m, local, local, n, n));
+    GEARVIB_PETSC(MatSetSizes(m, local, local, rows.n, rows.n));
     GEARVIB_PETSC(MatSetType(m, MATAIJ));
-    const int empty_rows[1] = {0};
-    const int* rows = a ? a->outerIndexPtr() : empty_rows;
-    const int* columns = a ? a->innerIndexPtr() : nullptr;
-    const double* values = a ? a->valuePtr() : nullptr;
-    if (g_ranks > 1) {
-      GEARVIB_PETSC(MatMPIAIJSetPreallocationCSR(m, rows, columns, values));
+    if (rows.ranks > 1) {
+      GEARVIB_PETSC(MatMPIAIJSetPreallocationCSR(m, p, c, v));
     } else {
-      GEARVIB_PETSC(MatSeqAIJSetPreallocationCSR(m, rows, columns, values));
+      GEARVIB_PETSC(MatSeqAIJSetPreallocationCSR(m, p, c, v));
     }
     GEARVIB_PETSC(MatSetOption(m, MAT_SYMMETRIC, PETSC_TRUE));
     GEARVIB_PETSC(MatSetOption(m, MAT_SYMMETRY_ETERNAL, PETSC_TRUE));
@@ -124,8 +197,9 @@ struct SlepcShiftInvert::Impl {
   }
 
   void construct(PetscInt size, double sigma, const Eigen::SparseMatrix<double>* k, const Eigen::SparseMatrix<double>* m) {
-    n = size;
-    local = k ? size : 0;
+    rows.n = size;
+    rows.ranks = g_ranks;
+    if (g_ranks > 1) MPI_Comm_rank(PETSC_COMM_WORLD, &rows.rank);
     K = matrix(k);
     M = matrix(m);
     GEARVIB_PETSC(EPSCreate(communicator(), &eps));
@@ -179,12 +253,10 @@ struct SlepcShiftInvert::Impl {
     for (int j = 0; j < n_rigid; ++j) {
       Vec v = nullptr;
       GEARVIB_PETSC(MatCreateVecs(K, &v, nullptr));
-      if (rigid) {
-        PetscScalar* x = nullptr;
-        GEARVIB_PETSC(VecGetArray(v, &x));
-        Eigen::Map<Eigen::VectorXd>(x, local) = rigid->col(j);
-        GEARVIB_PETSC(VecRestoreArray(v, &x));
-      }
+      PetscScalar* x = nullptr;
+      GEARVIB_PETSC(VecGetArray(v, &x));
+      rows.scatter(rigid ? rigid->col(j).data() : nullptr, x);
+      GEARVIB_PETSC(VecRestoreArray(v, &x));
       deflation.push_back(v);
     }
     if (n_rigid > 0) GEARVIB_PETSC(EPSSetDeflationSpace(eps, n_rigid, deflation.data()));
@@ -207,7 +279,7 @@ struct SlepcShiftInvert::Impl {
     if (!out.converged) out.reason = EPSConvergedReasons[why];
     const int count = std::min<int>(nev, static_cast<int>(converged));
     out.lambda.resize(count);
-    out.vectors.resize(local, count);
+    out.vectors.resize(rows.rank == 0 ? rows.n : 0, count);  // gathered on rank 0
     Vec xr = nullptr;
     GEARVIB_PETSC(MatCreateVecs(K, &xr, nullptr));
     // EPS_TARGET_MAGNITUDE sorts by |λ − σ|: ascending λ, all above σ
@@ -217,22 +289,27 @@ struct SlepcShiftInvert::Impl {
       out.lambda(j) = kr;
       const PetscScalar* x = nullptr;
       GEARVIB_PETSC(VecGetArrayRead(xr, &x));
-      out.vectors.col(j) = Eigen::Map<const Eigen::VectorXd>(x, local);
+      rows.gather(x, rows.rank == 0 ? out.vectors.col(j).data() : nullptr);
       GEARVIB_PETSC(VecRestoreArrayRead(xr, &x));
     }
     VecDestroy(&xr);
     return out;
   }
 
-  /// (K − σM)⁻¹ b for `columns` right-hand sides held in b (rank 0) into x.
-  void solve(PetscInt columns, double* b, double* x) const {
+  /// (K − σM)⁻¹ b for `columns` right-hand sides held in b (rank 0; null on the others) into x
+  /// (rank 0), both n × columns, column-major.
+  void solve(PetscInt columns, const double* b, double* x) const {
+    const PetscInt local = rows.local();
+    std::vector<double> b_mine(static_cast<std::size_t>(local * columns)), x_mine(b_mine.size());
+    for (PetscInt j = 0; j < columns; ++j) rows.scatter(b ? b + j * rows.n : nullptr, b_mine.data() + j * local);
     Mat B = nullptr, X = nullptr;
-    GEARVIB_PETSC(MatCreateDense(communicator(), local, PETSC_DECIDE, n, columns, b, &B));
-    GEARVIB_PETSC(MatCreateDense(communicator(), local, PETSC_DECIDE, n, columns, x, &X));
+    GEARVIB_PETSC(MatCreateDense(communicator(), local, PETSC_DECIDE, rows.n, columns, b_mine.data(), &B));
+    GEARVIB_PETSC(MatCreateDense(communicator(), local, PETSC_DECIDE, rows.n, columns, x_mine.data(), &X));
     const PetscErrorCode code = KSPMatSolve(ksp, B, X);
     MatDestroy(&B);
     MatDestroy(&X);
     if (code != 0) fail(code, "KSPMatSolve");
+    for (PetscInt j = 0; j < columns; ++j) rows.gather(x_mine.data() + j * local, x ? x + j * rows.n : nullptr);
   }
 
   ~Impl() {
@@ -271,9 +348,8 @@ SlepcResult SlepcShiftInvert::eigenpairs(int nev, int ncv, double tolerance, con
 Eigen::MatrixXd SlepcShiftInvert::solve(const Eigen::MatrixXd& b) const {
   Eigen::MatrixXd x(b.rows(), b.cols());
   if (b.cols() == 0) return x;
-  Eigen::MatrixXd in = b;  // PETSc's dense matrix wraps the array, not a const one
   broadcast({{kSolve, static_cast<double>(b.cols())}});
-  impl_->solve(static_cast<PetscInt>(b.cols()), in.data(), x.data());
+  impl_->solve(static_cast<PetscInt>(b.cols()), b.data(), x.data());
   return x;
 }
 
