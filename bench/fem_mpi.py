@@ -4,10 +4,12 @@ mesh, and whether the two give the same modes.
 
 For each element size h it
   1. meshes the scene once with `gearvib mesh --order 2` (curved P2; the scene's [fem] keys);
-  2. runs `gearvib fem --mesh` PAIRS times each, alternated: one process with SLEPc + MUMPS
-     (`--eigensolver slepc`), then `mpirun -np 2` (MUMPS factors and solves on both ranks);
-  3. runs the serial default (block Lanczos on CHOLMOD) once;
-  4. compares the two-rank modes with the one-rank SLEPc ones and with the block Lanczos ones:
+  2. runs `gearvib fem --mesh --eigensolver slepc` PAIRS times each, alternated: one process
+     (SLEPc + MUMPS), then `mpirun -np 2` (K, M and the Krylov vectors split over both ranks,
+     MUMPS factoring and solving on both; the default under mpirun);
+  3. runs the block Lanczos once on one process (on CHOLMOD: the serial default) and once on two
+     ranks (on MUMPS's factor, its basis on rank 0);
+  4. compares the two-rank SLEPc modes with the one-rank SLEPc ones and with the block Lanczos ones:
      the largest relative difference of the flexible frequencies, and the smallest MAC of the
      fitted shapes, reported as 1 − MAC (each two-rank mode against the span of the other run's
      modes within 1e-6 of its frequency, so that a repeated pair counts as the plane it spans).
@@ -110,28 +112,27 @@ def main():
         run([GEARVIB, "mesh", o.scene, "--element-size", str(h), "--order", "2", "-o", mesh], os.path.join(work, "mesh.log"))
         base = [o.scene, "--mesh", mesh, "--modes", str(o.modes)]
         results = {}
-        for pair in range(1, o.pairs + 1):
-            for ranks in (1, 2):
-                tag = "h%g_np%d_%d" % (h, ranks, pair)
-                print("bench/fem_mpi.py: h = %g m, %d rank(s), run %d" % (h, ranks, pair), flush=True)
-                res, walls, peaks = timed(ranks, base + (["--eigensolver", "slepc"] if ranks == 1 else []), work, tag)
-                results[(ranks, pair)] = res
-                row = {"h_mm": round(1e3 * h, 3), "ranks": ranks, "run": pair, "coordinates": res["dofs"],
-                       "factor_entries": res.get("factor_entries", ""), "wall_s": round(max(walls), 2),
-                       "rank0_peak_mb": round(peaks[0]), "rank1_peak_mb": round(peaks[1]) if ranks > 1 else ""}
-                for st in res["stages"]:
-                    if st["stage"] in STAGES:
-                        row[STAGES[st["stage"]]] = round(st["seconds"], 2)
-                rows.append(row)
-        print("bench/fem_mpi.py: h = %g m, block Lanczos (the serial default)" % h, flush=True)
-        block, _, _ = timed(1, base, work, "h%g_block" % h)
-        df1, mac1 = agreement(results[(1, 1)], results[(2, 1)])
-        df2, mac2 = agreement(block, results[(2, 1)])
+        runs = [("slepc", ranks, pair) for pair in range(1, o.pairs + 1) for ranks in (1, 2)] + [("block", 1, 1), ("block", 2, 1)]
+        for solver, ranks, pair in runs:
+            tag = "h%g_%s_np%d_%d" % (h, solver, ranks, pair)
+            print("bench/fem_mpi.py: h = %g m, %s, %d rank(s), run %d" % (h, solver, ranks, pair), flush=True)
+            res, walls, peaks = timed(ranks, base + ["--eigensolver", solver], work, tag)
+            results[(solver, ranks, pair)] = res
+            row = {"h_mm": round(1e3 * h, 3), "eigensolver": solver, "ranks": ranks, "run": pair, "coordinates": res["dofs"],
+                   "factor_entries": res.get("factor_entries", ""), "wall_s": round(max(walls), 2),
+                   "rank0_peak_mb": round(peaks[0]), "rank1_peak_mb": round(peaks[1]) if ranks > 1 else ""}
+            for st in res["stages"]:
+                if st["stage"] in STAGES:
+                    row[STAGES[st["stage"]]] = round(st["seconds"], 2)
+            rows.append(row)
+        two = results[("slepc", 2, 1)]
+        df1, mac1 = agreement(results[("slepc", 1, 1)], two)
+        df2, mac2 = agreement(results[("block", 1, 1)], two)
         for row in rows:
-            if row["h_mm"] == round(1e3 * h, 3) and row["ranks"] == 2 and row["run"] == 1:
+            if row["h_mm"] == round(1e3 * h, 3) and row["eigensolver"] == "slepc" and row["ranks"] == 2 and row["run"] == 1:
                 row.update({"df_vs_one_rank": "%.2g" % df1, "one_minus_mac_vs_one_rank": "%.2g" % (1 - mac1),
                             "df_vs_block": "%.2g" % df2, "one_minus_mac_vs_block": "%.2g" % (1 - mac2)})
-    fields = ["h_mm", "ranks", "run", "coordinates", "factor_entries", "assembly_s", "factorization_s", "eigensolve_s",
+    fields = ["h_mm", "eigensolver", "ranks", "run", "coordinates", "factor_entries", "assembly_s", "factorization_s", "eigensolve_s",
               "fit_and_bounds_s", "wall_s", "rank0_peak_mb", "rank1_peak_mb", "df_vs_one_rank",
               "one_minus_mac_vs_one_rank", "df_vs_block", "one_minus_mac_vs_block"]
     with open(o.out, "w", newline="") as f:
@@ -141,18 +142,18 @@ def main():
         w = csv.DictWriter(f, fieldnames=fields, restval="")
         w.writeheader()
         w.writerows(rows)
-    print("| h (mm) | coordinates | one rank (s) | two ranks (s) | speed-up | peak MB rank 0 / 1 (one rank) | "
-          "two vs one: max Δf/f, 1 − MAC | two vs block: max Δf/f, 1 − MAC |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| h (mm) | coordinates | SLEPc, one rank (s) | SLEPc, two ranks (s) | speed-up | peak MB rank 0 / 1 (one rank) | "
+          "block Lanczos, one rank / two ranks (s) | two vs one: max Δf/f, 1 − MAC | two vs block: max Δf/f, 1 − MAC |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for h in sorted({r["h_mm"] for r in rows}, reverse=True):
-        one = [r for r in rows if r["h_mm"] == h and r["ranks"] == 1]
-        two = [r for r in rows if r["h_mm"] == h and r["ranks"] == 2]
+        pick = lambda solver, ranks: [r for r in rows if r["h_mm"] == h and r["eigensolver"] == solver and r["ranks"] == ranks]
+        one, two = pick("slepc", 1), pick("slepc", 2)
         first = two[0]
-        print("| %g | %d | %s | %s | %s | %d / %d (%d) | %s, %s | %s, %s |" % (
+        print("| %g | %d | %s | %s | %s | %d / %d (%d) | %.1f / %.1f | %s, %s | %s, %s |" % (
             h, one[0]["coordinates"], ", ".join("%.1f" % r["wall_s"] for r in one), ", ".join("%.1f" % r["wall_s"] for r in two),
             ", ".join("%.2f×" % (a["wall_s"] / b["wall_s"]) for a, b in zip(one, two)), first["rank0_peak_mb"],
-            first["rank1_peak_mb"], one[0]["rank0_peak_mb"], first["df_vs_one_rank"], first["one_minus_mac_vs_one_rank"],
-            first["df_vs_block"], first["one_minus_mac_vs_block"]))
+            first["rank1_peak_mb"], one[0]["rank0_peak_mb"], pick("block", 1)[0]["wall_s"], pick("block", 2)[0]["wall_s"],
+            first["df_vs_one_rank"], first["one_minus_mac_vs_one_rank"], first["df_vs_block"], first["one_minus_mac_vs_block"]))
     print("wrote " + o.out)
 
 

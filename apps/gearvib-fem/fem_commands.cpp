@@ -46,8 +46,8 @@ void add_fem_command(CLI::App& app, FemOptions& o) {
   cmd->add_option("--shift", o.shift, "Lanczos shift sigma, rad^2/s^2, < 0 (default -(0.2*2*pi*f1)^2, f1 from the lumped model)")
       ->check(number_rule("must be < 0 rad^2/s^2 (the shift lies below the rigid-body modes)", [](double v) { return v < 0.0; }));
   cmd->add_option("--eigensolver", o.eigensolver,
-                  "block (block Lanczos on CHOLMOD, the default), lanczos (Spectra's single-vector Lanczos on CHOLMOD) "
-                  "or slepc (SLEPc Krylov-Schur on MUMPS)")
+                  "block (block Lanczos, the default on one process), lanczos (Spectra's single-vector Lanczos), both on "
+                  "CHOLMOD's factor (MUMPS's under mpirun), or slepc (SLEPc Krylov-Schur on MUMPS, the default under mpirun)")
       ->check(CLI::IsMember(fem::eigensolver_names()));
   cmd->add_option("--block-size", o.block_size, "right-hand sides per solve of the block Lanczos (default 8)")->check(CLI::Range(1, 64));
   cmd->add_option("--json", o.json, "write frequencies, fitted shapes, health and cost as JSON");
@@ -78,9 +78,6 @@ int run_fem(const FemOptions& o) {
   so.modes = scene.fem.modes;
   so.shift = o.shift;
   if (!o.eigensolver.empty()) so.eigensolver = fem::eigensolver_from_name(o.eigensolver);
-  if (fem::mpi_ranks() > 1 && !o.eigensolver.empty() && so.eigensolver != fem::SolveOptions::Eigensolver::slepc)
-    throw io::InputError("--eigensolver " + o.eigensolver + ": under mpirun (" + std::to_string(fem::mpi_ranks()) +
-                         " ranks) the solve is SLEPc's, the one that runs on every rank: leave the option out or give slepc");
   if (o.block_size > 0) so.block_size = o.block_size;
   so.progress = progress;
   const fem::SceneSolution run = fem::solve_scene(

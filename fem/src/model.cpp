@@ -82,13 +82,13 @@ class Stages {
   std::chrono::steady_clock::time_point t0_;
 };
 
-/// y = (K − σM)⁻¹ x with the factor computed once outside (Spectra's shift-invert op).
-class CholmodShiftInvert {
+/// y = (K − σM)⁻¹ x with the factor computed once outside (Spectra's shift-invert op), CHOLMOD's
+/// or MUMPS's (SlepcShiftInvert).
+template <typename Factor>
+class ShiftInvert {
  public:
   using Scalar = double;
-  CholmodShiftInvert(const Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower>& factor, Eigen::Index n,
-                     const Stages& stages)
-      : factor_(factor), n_(n), stages_(stages) {}
+  ShiftInvert(const Factor& factor, Eigen::Index n, const Stages& stages) : factor_(factor), n_(n), stages_(stages) {}
   Eigen::Index rows() const { return n_; }
   Eigen::Index cols() const { return n_; }
   void set_shift(const Scalar&) {}
@@ -104,7 +104,7 @@ class CholmodShiftInvert {
   int count() const { return count_; }
 
  private:
-  const Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower>& factor_;
+  const Factor& factor_;
   Eigen::Index n_;
   const Stages& stages_;
   const Eigen::MatrixXd* r_ = nullptr;
@@ -167,7 +167,11 @@ Eigen::Matrix<double, 3, 6> rigid_motion(const Eigen::Vector3d& d) {
 class ModalSolver {
  public:
   ModalSolver(const Problem& problem, const SolveOptions& options)
-      : problem_(problem), options_(options), mesh_(problem.mesh), stages_(s_, options.progress) {}
+      : problem_(problem),
+        options_(options),
+        eigensolver_(options.eigensolver.value_or(mpi_ranks() > 1 ? SolveOptions::Eigensolver::slepc : SolveOptions::Eigensolver::block)),
+        mesh_(problem.mesh),
+        stages_(s_, options.progress) {}
 
   Solution run() {
     stages_.start();
@@ -184,9 +188,10 @@ class ModalSolver {
     if (options_.keep_matrices) s_.stiffness = K_, s_.mass = M_;
     const int wanted = std::max(problem_.expected_rigid, 0) + options_.modes;
     const bool dense = n_ <= kDenseLimit || (2 * wanted >= n_ && n_ <= kDenseAllModesLimit);
-    // under mpirun every iterative solve is SLEPc's: it is the one that runs on all ranks
-    const bool slepc = options_.eigensolver == SolveOptions::Eigensolver::slepc || mpi_ranks() > 1;
-    if (!(dense ? solve_dense() : slepc ? solve_slepc() : solve_lanczos())) return s_;
+    // SLEPc's Krylov-Schur needs MUMPS's factor, and under mpirun every factor is MUMPS's: it is
+    // the one that factors and solves on all ranks
+    const bool mumps = eigensolver_ == SolveOptions::Eigensolver::slepc || mpi_ranks() > 1;
+    if (!(dense ? solve_dense() : mumps ? solve_mumps() : solve_cholmod())) return s_;
     select_modes();
     check_accuracy();
     reconstruct_fields();
@@ -219,8 +224,11 @@ class ModalSolver {
   int plan_iteration(Eigen::MatrixXd& rigid, Eigen::MatrixXd& m_rigid);
   void prepend_rigid(const Eigen::MatrixXd& rigid);
   void not_factored(const std::string& why);
-  bool solve_lanczos();
-  bool solve_slepc();
+  bool solve_cholmod();
+  bool solve_mumps();
+  template <typename Factor>
+  bool iterate(const Factor& factor, const std::string& factor_name, const Eigen::MatrixXd& rigid, const Eigen::MatrixXd& m_rigid,
+               int ncv);
   void select_modes();
   void check_accuracy();
   void reconstruct_fields();
@@ -229,6 +237,7 @@ class ModalSolver {
 
   const Problem& problem_;
   const SolveOptions& options_;
+  const SolveOptions::Eigensolver eigensolver_;  ///< options_.eigensolver, or the default of this run
   const MeshData& mesh_;
   Solution s_;
   Stages stages_;
@@ -1045,9 +1054,8 @@ void ModalSolver::not_factored(const std::string& why) {
   stages_.done("factorization", "failed");
 }
 
-/// CHOLMOD factor of K − σM, then Spectra's shift-invert Lanczos on (K − σM)⁻¹M; free elastic
-/// bodies have their rigid-body modes deflated from the operator and reported exactly.
-bool ModalSolver::solve_lanczos() {
+/// CHOLMOD factor of K − σM (one process), then the block or single-vector Lanczos (iterate()).
+bool ModalSolver::solve_cholmod() {
   Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower> factor;
   {
     SpMat shifted = K_ - s_.shift * M_;
@@ -1062,17 +1070,75 @@ bool ModalSolver::solve_lanczos() {
     condense(factor);
     calibrate(factor);
   }
-
   Eigen::MatrixXd rigid, m_rigid;
   const int ncv = plan_iteration(rigid, m_rigid);
+  return iterate(factor, "CHOLMOD supernodal Cholesky", rigid, m_rigid, ncv);
+}
+
+/// MUMPS's Cholesky factor of K − σM through PETSc, on every rank of an MPI run, then SLEPc's
+/// Krylov–Schur (`--eigensolver slepc`) or the block or single-vector Lanczos of one process
+/// (iterate()), whose solves MUMPS then shares out over the ranks. The same pencil, shift,
+/// deflation and tolerance as on CHOLMOD's factor; the bounds use the same factor.
+bool ModalSolver::solve_mumps() {
+  s_.ranks = mpi_ranks();
+  Eigen::MatrixXd rigid, m_rigid;
+  const int ncv = plan_iteration(rigid, m_rigid);
+  try {
+    SlepcShiftInvert slepc(K_, M_, s_.shift);
+    std::string why;
+    if (!slepc.factor(why)) {
+      not_factored(why);
+      return false;
+    }
+    s_.factor_entries = slepc.factor_entries();
+    stages_.done("factorization", SlepcShiftInvert::factor_description() + " of K - sigma M, sigma = " + io::format_number(s_.shift) +
+                                      ", " + io::format("%.4g", s_.factor_entries) + " entries in the factor");
+    if (options_.condense) {
+      condense(slepc);
+      calibrate(slepc);
+    }
+    if (eigensolver_ != SolveOptions::Eigensolver::slepc)
+      return iterate(slepc, SlepcShiftInvert::factor_description(), rigid, m_rigid, ncv);
+    s_.solver = SlepcShiftInvert::description();
+    const SlepcResult r = slepc.eigenpairs(nev_, ncv, kLanczosTolerance, rigid.cols() > 0 ? &rigid : nullptr);
+    s_.n_converged = std::min(r.n_converged, nev_);
+    s_.n_operator_applications = r.n_solves;
+    if (!r.converged) {
+      s_.message = "SLEPc's Krylov-Schur converged " + std::to_string(r.n_converged) + " of " + std::to_string(nev_) +
+                   " modes in " + std::to_string(r.n_restarts) + " restarts (" + r.reason + ")";
+      stages_.done("lanczos", "failed");
+      return false;
+    }
+    lambda_ = r.lambda;
+    phi_ = r.vectors;
+    // M-normalized by SLEPc already (its B inner product); again in this code's own products
+    for (Eigen::Index j = 0; j < phi_.cols(); ++j) phi_.col(j) /= std::sqrt(phi_.col(j).dot(M_ * phi_.col(j)));
+    prepend_rigid(rigid);
+    stages_.done("lanczos", std::to_string(nev_) + " modes, SLEPc Krylov-Schur: " + std::to_string(r.n_solves) + " solves, " +
+                                std::to_string(r.n_restarts) + " restarts");
+    bound_errors(slepc);
+  } catch (const std::runtime_error& e) {  // a PETSc, MUMPS or SLEPc call failed: a status, as the others
+    s_.message = std::string("the PETSc solve failed: ") + e.what();
+    stages_.done("lanczos", "failed");
+    return false;
+  }
+  return true;
+}
+
+/// The thick-restart block Lanczos (`--eigensolver block`) or Spectra's shift-invert Lanczos on
+/// (K − σM)⁻¹M with `factor`; free elastic bodies have their rigid-body modes (`rigid`, from
+/// plan_iteration()) deflated from the operator and reported exactly. Then the bounds.
+template <typename Factor>
+bool ModalSolver::iterate(const Factor& factor, const std::string& factor_name, const Eigen::MatrixXd& rigid,
+                          const Eigen::MatrixXd& m_rigid, int ncv) {
   const bool deflate = rigid.cols() > 0;
   std::string detail;
   const auto spectra = [&]() {
-    s_.solver = "Spectra 1.0.1 shift-invert Lanczos + CHOLMOD supernodal Cholesky";
-    CholmodShiftInvert op(factor, n_, stages_);
+    s_.solver = "Spectra 1.0.1 shift-invert Lanczos + " + factor_name;
+    ShiftInvert<Factor> op(factor, n_, stages_);
     if (deflate) op.deflate(&rigid, &m_rigid);
     Spectra::SparseSymMatProd<double> mass_op(M_);
-    Spectra::SymGEigsShiftSolver<CholmodShiftInvert, Spectra::SparseSymMatProd<double>, Spectra::GEigsMode::ShiftInvert> eigs(
+    Spectra::SymGEigsShiftSolver<ShiftInvert<Factor>, Spectra::SparseSymMatProd<double>, Spectra::GEigsMode::ShiftInvert> eigs(
         op, mass_op, nev_, ncv, s_.shift);
     eigs.init();
     s_.n_converged =
@@ -1089,8 +1155,8 @@ bool ModalSolver::solve_lanczos() {
     return true;
   };
   bool solved = false;
-  if (options_.eigensolver == SolveOptions::Eigensolver::block) {
-    s_.solver = "thick-restart block Lanczos (" + std::to_string(options_.block_size) + " right-hand sides per solve) + CHOLMOD supernodal Cholesky";
+  if (eigensolver_ == SolveOptions::Eigensolver::block) {
+    s_.solver = "thick-restart block Lanczos (" + std::to_string(options_.block_size) + " right-hand sides per solve) + " + factor_name;
     BlockLanczosOptions bo;
     bo.nev = nev_;
     bo.block = options_.block_size;
@@ -1131,52 +1197,6 @@ bool ModalSolver::solve_lanczos() {
   prepend_rigid(rigid);
   stages_.done("lanczos", std::to_string(nev_) + " modes, " + detail);
   bound_errors(factor);
-  return true;
-}
-
-/// SLEPc Krylov–Schur on the MUMPS Cholesky factor of K − σM, the same pencil, shift, deflation
-/// and tolerance as the other iterations; the bounds use the same factor.
-bool ModalSolver::solve_slepc() {
-  s_.solver = SlepcShiftInvert::description();
-  s_.ranks = mpi_ranks();
-  Eigen::MatrixXd rigid, m_rigid;
-  const int ncv = plan_iteration(rigid, m_rigid);
-  try {
-    SlepcShiftInvert slepc(K_, M_, s_.shift);
-    std::string why;
-    if (!slepc.factor(why)) {
-      not_factored(why);
-      return false;
-    }
-    s_.factor_entries = slepc.factor_entries();
-    stages_.done("factorization", "MUMPS Cholesky of K - sigma M (PETSc), sigma = " + io::format_number(s_.shift) + ", " +
-                                      io::format("%.4g", s_.factor_entries) + " entries in the factor");
-    if (options_.condense) {
-      condense(slepc);
-      calibrate(slepc);
-    }
-    const SlepcResult r = slepc.eigenpairs(nev_, ncv, kLanczosTolerance, rigid.cols() > 0 ? &rigid : nullptr);
-    s_.n_converged = std::min(r.n_converged, nev_);
-    s_.n_operator_applications = r.n_solves;
-    if (!r.converged) {
-      s_.message = "SLEPc's Krylov-Schur converged " + std::to_string(r.n_converged) + " of " + std::to_string(nev_) +
-                   " modes in " + std::to_string(r.n_restarts) + " restarts (" + r.reason + ")";
-      stages_.done("lanczos", "failed");
-      return false;
-    }
-    lambda_ = r.lambda;
-    phi_ = r.vectors;
-    // M-normalized by SLEPc already (its B inner product); again in this code's own products
-    for (Eigen::Index j = 0; j < phi_.cols(); ++j) phi_.col(j) /= std::sqrt(phi_.col(j).dot(M_ * phi_.col(j)));
-    prepend_rigid(rigid);
-    stages_.done("lanczos", std::to_string(nev_) + " modes, SLEPc Krylov-Schur: " + std::to_string(r.n_solves) + " solves, " +
-                                std::to_string(r.n_restarts) + " restarts");
-    bound_errors(slepc);
-  } catch (const std::runtime_error& e) {  // a PETSc or SLEPc call failed: a status, as the others
-    s_.message = std::string("the SLEPc solve failed: ") + e.what();
-    stages_.done("lanczos", "failed");
-    return false;
-  }
   return true;
 }
 

@@ -359,8 +359,11 @@ int mpi_ranks() { return g_ranks; }
 
 std::string SlepcShiftInvert::description() {
   return "SLEPc " + std::to_string(SLEPC_VERSION_MAJOR) + "." + std::to_string(SLEPC_VERSION_MINOR) + "." +
-         std::to_string(SLEPC_VERSION_SUBMINOR) + " Krylov-Schur shift-invert + MUMPS Cholesky (PETSc " +
-         std::to_string(PETSC_VERSION_MAJOR) + "." + std::to_string(PETSC_VERSION_MINOR) + "." +
+         std::to_string(SLEPC_VERSION_SUBMINOR) + " Krylov-Schur shift-invert + " + factor_description();
+}
+
+std::string SlepcShiftInvert::factor_description() {
+  return "MUMPS Cholesky (PETSc " + std::to_string(PETSC_VERSION_MAJOR) + "." + std::to_string(PETSC_VERSION_MINOR) + "." +
          std::to_string(PETSC_VERSION_SUBMINOR) + ")" + (g_ranks > 1 ? " on " + std::to_string(g_ranks) + " MPI ranks" : "");
 }
 

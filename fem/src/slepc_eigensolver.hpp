@@ -44,8 +44,10 @@ class SlepcShiftInvert {
   double factor_entries() const;
   /// (K − σM)⁻¹ b with the factor (KSPMatSolve: MUMPS solves the block at once).
   Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const;
-  /// "SLEPc 3.18.2 Krylov-Schur + MUMPS Cholesky (PETSc 3.18.5)", and "on K MPI ranks".
+  /// "SLEPc 3.18.2 Krylov-Schur shift-invert + " and factor_description().
   static std::string description();
+  /// "MUMPS Cholesky (PETSc 3.18.5)", and " on K MPI ranks" under mpirun.
+  static std::string factor_description();
 
   struct Impl;  // the PETSc objects and collective calls, shared with serve_mpi_workers()
 

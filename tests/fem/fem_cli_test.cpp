@@ -524,18 +524,33 @@ TEST_F(FemMpi, TwoRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFreeBodies)
     ASSERT_EQ(r.status, 0) << r.output;
     r = run_command(mpi_leak_stacks() + GEARVIB_EXECUTABLE + " fem " + run + " -q --eigensolver slepc --json " + path("one.json"));
     ASSERT_EQ(r.status, 0) << r.output;
+    // two ranks: the default there, SLEPc's Krylov-Schur, and the block Lanczos on MUMPS's factor
     r = run_command(mpirun(2) + GEARVIB_EXECUTABLE + " fem " + run + " -q --json " + path("two.json"));
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_EQ(r.output, "") << "rank 0 writes the outputs, the other ranks nothing";
+    r = run_command(mpirun(2) + GEARVIB_EXECUTABLE + " fem " + run + " -q --eigensolver block --json " + path("two_block.json"));
+    ASSERT_EQ(r.status, 0) << r.output;
     const auto block = nlohmann::json::parse(read(path("block.json")));
     const auto one = nlohmann::json::parse(read(path("one.json")));
     const auto two = nlohmann::json::parse(read(path("two.json")));
+    const auto two_block = nlohmann::json::parse(read(path("two_block.json")));
     EXPECT_EQ(one["ranks"], 1);
     EXPECT_EQ(two["ranks"], 2);
-    EXPECT_NE(two["solver"].get<std::string>().find("MUMPS Cholesky (PETSc 3.18.5) on 2 MPI ranks"), std::string::npos) << two["solver"];
-    EXPECT_EQ(two["status"], "success") << two["message"];
-    expect_identical(one, two);
-    expect_identical(block, two);
+    EXPECT_EQ(two_block["ranks"], 2);
+    // the serial default's iteration (the block Lanczos, or Spectra's after it) on the other factor
+    std::string block_on_mumps = block["solver"].get<std::string>();
+    const std::string cholmod = "CHOLMOD supernodal Cholesky";
+    ASSERT_NE(block_on_mumps.find(cholmod), std::string::npos) << block_on_mumps;
+    block_on_mumps.replace(block_on_mumps.find(cholmod), cholmod.size(), "MUMPS Cholesky (PETSc 3.18.5) on 2 MPI ranks");
+    EXPECT_EQ(two_block["solver"], block_on_mumps);
+    EXPECT_NE(two["solver"].get<std::string>().find("Krylov-Schur shift-invert + MUMPS Cholesky (PETSc 3.18.5) on 2 MPI ranks"),
+              std::string::npos)
+        << two["solver"];
+    for (const auto* run_of_two : {&two, &two_block}) {
+      EXPECT_EQ((*run_of_two)["status"], "success") << (*run_of_two)["message"];
+      expect_identical(one, *run_of_two);
+      expect_identical(block, *run_of_two);
+    }
   }
 }
 
@@ -544,8 +559,10 @@ TEST_F(FemMpi, BadInputIsOneLineAndExit2FromEveryRank) {
   const std::string n1 = kScenes + "n1_spur_pair.toml";
   // each rank's exit status into a file of its own (sh then exits 0, so mpirun adds nothing)
   const std::string status_file = path("status.") + "$OMPI_COMM_WORLD_RANK";
+  const std::string bad_modes = write("bad_modes.toml", "[material]\nyoungs_modulus = 2.06e11\npoisson_ratio = 0.3\ndensity = 7850.0\n"
+                                                        "[fem]\nmodes = 0\n");
   for (const std::string& arguments :
-       {"fem " + n1 + " --mesh " + path("missing.msh") + " -q", "fem " + n1 + " --eigensolver block -q",
+       {"fem " + n1 + " --mesh " + path("missing.msh") + " -q", "fem " + bad_modes + " --mesh " + path("missing.msh") + " -q",
         "compare " + path("missing.toml") + " -q"}) {
     for (int k = 0; k < 2; ++k) fs::remove(path("status." + std::to_string(k)));
     const auto r = run_command(mpirun(2) + "sh -c '" + GEARVIB_EXECUTABLE + " " + arguments + "; echo $? > " + status_file + "'");

@@ -8,6 +8,7 @@
 #include <array>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -164,11 +165,14 @@ struct SolveOptions {
   /// Also condense the structure's stiffness onto the extra coordinates (Solution::condensed_stiffness).
   bool condense = false;
   /// The iterative eigensolver on the one factor of K − σM: `block` (thick-restart block
-  /// Lanczos on a CHOLMOD factor, `block_size` right-hand sides per solve; the default,
-  /// docs/benchmarks.md measures it), `lanczos` (Spectra's single-vector Lanczos on the CHOLMOD
-  /// factor, the earlier path) or `slepc` (SLEPc's Krylov–Schur on a MUMPS Cholesky factor, one
-  /// process; it starts PETSc and MPI on first use).
-  enum class Eigensolver { block, lanczos, slepc } eigensolver = Eigensolver::block;
+  /// Lanczos, `block_size` right-hand sides per solve; docs/benchmarks.md measures it),
+  /// `lanczos` (Spectra's single-vector Lanczos, the earlier path) or `slepc` (SLEPc's
+  /// Krylov–Schur on a MUMPS Cholesky factor; it starts PETSc and MPI on first use). The factor
+  /// is CHOLMOD's on one process and MUMPS's, over every rank, under mpirun (gearvib/fem/mpi.hpp).
+  /// Unset: `block` on one process, `slepc` under mpirun (whose Krylov vectors are split over
+  /// the ranks; the block Lanczos keeps its basis on rank 0, and ran slower there, docs/scale.md).
+  enum class Eigensolver { block, lanczos, slepc };
+  std::optional<Eigensolver> eigensolver;
   int block_size = 8;
   /// Receives one line per stage and Lanczos progress (nothing when empty).
   std::function<void(const std::string&)> progress;

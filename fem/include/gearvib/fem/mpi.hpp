@@ -1,8 +1,9 @@
 #pragma once
 // MPI runs of the FE programs: `mpirun -np K gearvib fem|compare|convergence …`. Rank 0 runs the
-// program (Gmsh, assembly, outputs); every rank takes part in the MUMPS factorization and solves
-// of the SLEPc eigensolver, the only solve that is distributed. Without mpirun nothing here
-// starts MPI.
+// program (Gmsh, assembly, the Lanczos iteration, outputs); every rank holds a block of the rows
+// of K and M and takes part in the MUMPS factorization of K − σM and in every solve with it,
+// whichever eigensolver drives them (and in SLEPc's vector operations when it is SLEPc's).
+// Without mpirun nothing here starts MPI.
 
 namespace gearvib::fem {
 
