@@ -82,6 +82,14 @@ class Stages {
   std::chrono::steady_clock::time_point t0_;
 };
 
+/// CHOLMOD's supernodal Cholesky factor, with the count of the values it stores.
+class CholmodFactor : public Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower> {
+ public:
+  /// Values stored in the supernodes of L (cholmod_factor::xsize: its dense blocks, zeros of
+  /// the supernodal amalgamation included, as MUMPS's INFOG(29) counts its fronts).
+  double stored_entries() const { return m_cholmodFactor ? static_cast<double>(m_cholmodFactor->xsize) : 0.0; }
+};
+
 /// y = (K − σM)⁻¹ x with the factor computed once outside (Spectra's shift-invert op), CHOLMOD's
 /// or MUMPS's (SlepcShiftInvert).
 template <typename Factor>
@@ -1056,7 +1064,7 @@ void ModalSolver::not_factored(const std::string& why) {
 
 /// CHOLMOD factor of K − σM (one process), then the block or single-vector Lanczos (iterate()).
 bool ModalSolver::solve_cholmod() {
-  Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower> factor;
+  CholmodFactor factor;
   {
     SpMat shifted = K_ - s_.shift * M_;
     factor.compute(shifted);
@@ -1065,7 +1073,9 @@ bool ModalSolver::solve_cholmod() {
     not_factored("");
     return false;
   }
-  stages_.done("factorization", "CHOLMOD supernodal LLT of K - sigma M, sigma = " + io::format_number(s_.shift));
+  s_.factor_entries = factor.stored_entries();
+  stages_.done("factorization", "CHOLMOD supernodal LLT of K - sigma M, sigma = " + io::format_number(s_.shift) + ", " +
+                                    io::format("%.4g", s_.factor_entries) + " entries in the factor");
   if (options_.condense) {
     condense(factor);
     calibrate(factor);

@@ -546,6 +546,11 @@ TEST_F(FemMpi, TwoRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFreeBodies)
     EXPECT_NE(two["solver"].get<std::string>().find("Krylov-Schur shift-invert + MUMPS Cholesky (PETSc 3.18.5) on 2 MPI ranks"),
               std::string::npos)
         << two["solver"];
+    // the fill of the two orderings of one matrix (CHOLMOD's METIS, MUMPS's PORD): the same order
+    const double cholmod_fill = block["factor_entries"].get<double>(), mumps_fill = two["factor_entries"].get<double>();
+    EXPECT_GT(cholmod_fill, 0.0);
+    EXPECT_GT(mumps_fill, 0.0);
+    EXPECT_LT(std::max(cholmod_fill, mumps_fill) / std::min(cholmod_fill, mumps_fill), 3.0) << cholmod_fill << " " << mumps_fill;
     for (const auto* run_of_two : {&two, &two_block}) {
       EXPECT_EQ((*run_of_two)["status"], "success") << (*run_of_two)["message"];
       expect_identical(one, *run_of_two);

@@ -214,7 +214,9 @@ struct Solution {
   int n_asked = 0, n_requested = 0, n_converged = 0, n_operator_applications = 0;
   std::string solver = "Spectra 1.0.1 shift-invert Lanczos + CHOLMOD supernodal Cholesky";
   int ranks = 1;           ///< MPI ranks that factored and solved (gearvib/fem/mpi.hpp)
-  double factor_entries = 0.0;  ///< entries of the factor of K − σM (its fill; MUMPS only, else 0)
+  /// Values stored in the factor of K − σM (its fill: MUMPS's INFOG(29) over all ranks, or
+  /// CHOLMOD's supernodes; 0 for the dense solve).
+  double factor_entries = 0.0;
   Eigen::VectorXd eigenvalues;     ///< rad²/s², ascending: rigid-body modes, then flexible
   Eigen::VectorXd frequencies_hz;  ///< 0 for rigid-body modes
   int n_rigid = 0;
