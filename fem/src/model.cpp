@@ -1096,8 +1096,14 @@ bool ModalSolver::solve_mumps() {
   try {
     SlepcShiftInvert slepc(K_, M_, s_.shift);
     std::string why;
-    if (!slepc.factor(why)) {
-      not_factored(why);
+    bool indefinite = true;
+    if (!slepc.factor(why, indefinite)) {
+      if (indefinite) {
+        not_factored(why);
+      } else {
+        s_.message = "K - sigma M could not be factored: " + why;
+        stages_.done("factorization", "failed");
+      }
       return false;
     }
     s_.factor_entries = slepc.factor_entries();

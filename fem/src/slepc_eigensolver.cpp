@@ -87,6 +87,20 @@ void exchange(Message& m, bool sleep_while_waiting) {
   }
 }
 
+/// What a negative INFOG(1) of MUMPS 5.5 means, for the codes a user can act on (its users'
+/// guide, section 8, has them all).
+std::string mumps_status(PetscInt status) {
+  switch (status) {
+    case -8: case -9: case -11: case -12: case -14: case -15: case -17: case -20:
+      return "a work array too small: raise ICNTL(14), -st_mat_mumps_icntl_14 in PETSC_OPTIONS";
+    case -13: return "memory could not be allocated";
+    case -19: return "the memory ICNTL(23) allows is too small";
+    case -38: return "a parallel analysis (ICNTL(28) = 2) asked for, and this MUMPS has neither PT-Scotch nor ParMETIS";
+    case -90: return "an out-of-core file error (ICNTL(22) = 1: check OOC_TMPDIR)";
+    default: return "see the MUMPS users' guide for the code";
+  }
+}
+
 /// Rank 0 tells the workers what comes next (nothing on one process).
 void broadcast(Message m) {
   if (g_ranks > 1) exchange(m, false);
@@ -224,7 +238,10 @@ struct SlepcShiftInvert::Impl {
   }
 
   /// EPSSetUp builds K − σM and factors it (STSetUp → KSPSetUp → PCSetUp); "" or why not.
-  std::string factor() {
+  /// `indefinite`: the failure says K − σM is not positive definite (a zero or negative pivot),
+  /// not that MUMPS itself stopped (memory, an option this MUMPS lacks, …).
+  std::string factor(bool& indefinite) {
+    indefinite = true;
     const PetscErrorCode code = EPSSetUp(eps);
     PC pc = nullptr;
     KSPGetPC(ksp, &pc);
@@ -233,7 +250,17 @@ struct SlepcShiftInvert::Impl {
     if (code != 0 || reason != PC_NOERROR) {
       const char* text = nullptr;
       PetscErrorMessage(code, &text, nullptr);
-      return "MUMPS could not factor it (" + std::string(code ? (text ? text : "PETSc error") : PCFailedReasons[reason]) + ")";
+      const std::string why = code ? (text ? text : "PETSc error") : PCFailedReasons[reason];
+      // MUMPS's own status, INFOG(1) < 0 when it stopped; −10: numerically singular
+      Mat F = nullptr;
+      PetscInt status = 0, detail = 0;
+      if (pc && PCFactorGetMatrix(pc, &F) == 0 && F && MatMumpsGetInfog(F, 1, &status) == 0) MatMumpsGetInfog(F, 2, &detail);
+      if (status < 0 && status != -10) {
+        indefinite = false;
+        return "MUMPS stopped with INFOG(1) = " + std::to_string(status) + ", INFOG(2) = " + std::to_string(detail) + " (" +
+               mumps_status(status) + "; " + why + ")";
+      }
+      return "MUMPS could not factor it (" + why + ")";
     }
     // MUMPS's count of negative pivots (INFOG(12), the same on every rank): the bounds read the
     // residuals in the (K − σM)⁻¹ norm, which needs K − σM positive definite, as CHOLMOD does.
@@ -333,9 +360,9 @@ SlepcShiftInvert::~SlepcShiftInvert() {
   impl_.reset();
 }
 
-bool SlepcShiftInvert::factor(std::string& error) {
+bool SlepcShiftInvert::factor(std::string& error, bool& indefinite) {
   broadcast({{kFactor}});
-  error = impl_->factor();
+  error = impl_->factor(indefinite);
   return error.empty();
 }
 
@@ -404,7 +431,11 @@ int serve_mpi_workers() {
           impl = std::make_unique<SlepcShiftInvert::Impl>();
           impl->construct(static_cast<PetscInt>(m[1]), m[2], nullptr, nullptr);
           break;
-        case kFactor: impl->factor(); break;
+        case kFactor: {
+          bool indefinite = true;
+          impl->factor(indefinite);
+          break;
+        }
         case kEigenpairs: impl->eigenpairs(static_cast<int>(m[1]), static_cast<int>(m[2]), m[3], static_cast<int>(m[4]), nullptr); break;
         case kSolve: impl->solve(static_cast<PetscInt>(m[1]), nullptr, nullptr); break;
         case kDestroy: impl.reset(); break;

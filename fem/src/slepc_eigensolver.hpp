@@ -34,8 +34,10 @@ class SlepcShiftInvert {
   SlepcShiftInvert& operator=(const SlepcShiftInvert&) = delete;
 
   /// Factors K − σM. False, with `error` set, when PETSc or MUMPS fails or when the factor's
-  /// inertia shows K − σM is not positive definite (σ above an eigenvalue, or a negative stiffness).
-  bool factor(std::string& error);
+  /// inertia shows K − σM is not positive definite (σ above an eigenvalue, or a negative stiffness);
+  /// `indefinite` then tells the second from MUMPS stopping for its own reasons (INFOG(1) < 0:
+  /// memory, an option this build lacks), which `error` names with its code.
+  bool factor(std::string& error, bool& indefinite);
   /// The `nev` eigenvalues nearest σ above it (ncv basis vectors; relative convergence test at
   /// `tolerance` on θ). With `rigid` (M-orthonormal exact eigenvectors of λ = 0), those are
   /// deflated from the iteration (EPSSetDeflationSpace) and not returned.

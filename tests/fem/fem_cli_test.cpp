@@ -578,5 +578,24 @@ TEST_F(FemMpi, BadInputIsOneLineAndExit2FromEveryRank) {
   }
 }
 
+/// MUMPS stopping for its own reasons is named by its code, and not blamed on the matrix: here
+/// its working memory limited to 1 MB per rank (ICNTL(23), set through PETSC_OPTIONS with the
+/// prefix of SLEPc's spectral transformation, as docs/scale.md says), on one process and on two.
+TEST_F(FemMpi, AMumpsFailureIsNamedByItsCodeNotAsAnIndefiniteMatrix) {
+  ASSERT_FALSE(std::string(GEARVIB_MPIEXEC).empty()) << "no mpirun: scripts/install-deps.sh installs openmpi-bin";
+  const std::string n1 = kScenes + "n1_spur_pair.toml";
+  auto r = run_gearvib("mesh " + n1 + " -o " + path("n1.msh"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string fem = std::string(GEARVIB_EXECUTABLE) + " fem " + n1 + " --mesh " + path("n1.msh") + " -q";
+  const std::string options = "export PETSC_OPTIONS='-st_mat_mumps_icntl_23 1'; ";
+  for (const std::string& command : {options + mpi_leak_stacks() + fem + " --eigensolver slepc", options + mpirun(2) + fem}) {
+    r = run_command(command);
+    EXPECT_NE(r.status, 0) << command;
+    EXPECT_NE(r.output.find("K - sigma M could not be factored: MUMPS stopped with INFOG(1) = -19"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("the memory ICNTL(23) allows is too small"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("positive definite"), std::string::npos) << r.output;
+  }
+}
+
 }  // namespace
 }  // namespace gearvib::test
