@@ -170,7 +170,7 @@ struct SolveOptions {
   /// Krylov–Schur on a MUMPS Cholesky factor; it starts PETSc and MPI on first use). The factor
   /// is CHOLMOD's on one process and MUMPS's, over every rank, under mpirun (gearvib/fem/mpi.hpp).
   /// Unset: `block` on one process, `slepc` under mpirun (whose Krylov vectors are split over
-  /// the ranks; the block Lanczos keeps its basis on rank 0, and ran slower there, docs/scale.md).
+  /// the ranks; the block Lanczos keeps its basis on rank 0; docs/scale.md times both).
   enum class Eigensolver { block, lanczos, slepc };
   std::optional<Eigensolver> eigensolver;
   int block_size = 8;
