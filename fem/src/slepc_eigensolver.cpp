@@ -114,7 +114,6 @@ struct Rows {
   PetscInt n = 0;
   int ranks = 1, rank = 0;
   PetscInt first(int r) const { return static_cast<PetscInt>((static_cast<long long>(n) * r) / ranks); }
-  PetscInt begin() const { return first(rank); }
   PetscInt local() const { return first(rank + 1) - first(rank); }
   /// counts and displacements of every rank's block, for MPI_Scatterv and MPI_Gatherv
   std::vector<int> counts() const {
@@ -326,17 +325,17 @@ struct SlepcShiftInvert::Impl {
   /// (K − σM)⁻¹ b for `columns` right-hand sides held in b (rank 0; null on the others) into x
   /// (rank 0), both n × columns, column-major.
   void solve(PetscInt columns, const double* b, double* x) const {
-    const PetscInt local = rows.local();
+    const auto local = static_cast<std::ptrdiff_t>(rows.local()), n = static_cast<std::ptrdiff_t>(rows.n);
     std::vector<double> b_mine(static_cast<std::size_t>(local * columns)), x_mine(b_mine.size());
-    for (PetscInt j = 0; j < columns; ++j) rows.scatter(b ? b + j * rows.n : nullptr, b_mine.data() + j * local);
+    for (std::ptrdiff_t j = 0; j < columns; ++j) rows.scatter(b ? b + j * n : nullptr, b_mine.data() + j * local);
     Mat B = nullptr, X = nullptr;
-    GEARVIB_PETSC(MatCreateDense(communicator(), local, PETSC_DECIDE, rows.n, columns, b_mine.data(), &B));
-    GEARVIB_PETSC(MatCreateDense(communicator(), local, PETSC_DECIDE, rows.n, columns, x_mine.data(), &X));
+    GEARVIB_PETSC(MatCreateDense(communicator(), rows.local(), PETSC_DECIDE, rows.n, columns, b_mine.data(), &B));
+    GEARVIB_PETSC(MatCreateDense(communicator(), rows.local(), PETSC_DECIDE, rows.n, columns, x_mine.data(), &X));
     const PetscErrorCode code = KSPMatSolve(ksp, B, X);
     MatDestroy(&B);
     MatDestroy(&X);
     if (code != 0) fail(code, "KSPMatSolve");
-    for (PetscInt j = 0; j < columns; ++j) rows.gather(x_mine.data() + j * local, x ? x + j * rows.n : nullptr);
+    for (std::ptrdiff_t j = 0; j < columns; ++j) rows.gather(x_mine.data() + j * local, x ? x + j * n : nullptr);
   }
 
   ~Impl() {

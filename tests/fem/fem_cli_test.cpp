@@ -510,7 +510,7 @@ void expect_identical(const nlohmann::json& one, const nlohmann::json& two) {
   }
 }
 
-TEST_F(FemMpi, TwoRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFreeBodies) {
+TEST_F(FemMpi, TwoAndThreeRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFreeBodies) {
   ASSERT_FALSE(std::string(GEARVIB_MPIEXEC).empty()) << "no mpirun: scripts/install-deps.sh installs openmpi-bin";
   const std::string n1 = kScenes + "n1_spur_pair.toml";
   auto r = run_gearvib("mesh " + n1 + " -o " + path("n1.msh"));
@@ -519,6 +519,7 @@ TEST_F(FemMpi, TwoRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFreeBodies)
                                               "[fem]\nmodes = 12\n");
   // the scene (its bodies on reference nodes, rigid modes found), and the same mesh as a user's
   // mesh of two free bodies (12 rigid modes deflated, distributed as vectors over the ranks)
+  bool unequal_blocks = false;
   for (const std::string& run : {n1 + " --mesh " + path("n1.msh"), free + " --mesh " + path("n1.msh")}) {
     r = run_gearvib("fem " + run + " -q --eigensolver block --json " + path("block.json"));
     ASSERT_EQ(r.status, 0) << r.output;
@@ -530,6 +531,13 @@ TEST_F(FemMpi, TwoRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFreeBodies)
     EXPECT_EQ(r.output, "") << "rank 0 writes the outputs, the other ranks nothing";
     r = run_command(mpirun(2) + GEARVIB_EXECUTABLE + " fem " + run + " -q --eigensolver block --json " + path("two_block.json"));
     ASSERT_EQ(r.status, 0) << r.output;
+    // three ranks: blocks of rows of unequal size where the solved coordinates are not a
+    // multiple of 3 (the scene's, with its reference coordinates; the free bodies' are)
+    r = run_command(mpirun(3) + GEARVIB_EXECUTABLE + " fem " + run + " -q --json " + path("three.json"));
+    ASSERT_EQ(r.status, 0) << r.output;
+    const auto three = nlohmann::json::parse(read(path("three.json")));
+    EXPECT_EQ(three["ranks"], 3);
+    unequal_blocks = unequal_blocks || three["dofs"].get<int>() % 3 != 0;
     const auto block = nlohmann::json::parse(read(path("block.json")));
     const auto one = nlohmann::json::parse(read(path("one.json")));
     const auto two = nlohmann::json::parse(read(path("two.json")));
@@ -551,12 +559,13 @@ TEST_F(FemMpi, TwoRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFreeBodies)
     EXPECT_GT(cholmod_fill, 0.0);
     EXPECT_GT(mumps_fill, 0.0);
     EXPECT_LT(std::max(cholmod_fill, mumps_fill) / std::min(cholmod_fill, mumps_fill), 3.0) << cholmod_fill << " " << mumps_fill;
-    for (const auto* run_of_two : {&two, &two_block}) {
-      EXPECT_EQ((*run_of_two)["status"], "success") << (*run_of_two)["message"];
-      expect_identical(one, *run_of_two);
-      expect_identical(block, *run_of_two);
+    for (const auto* ranks_run : {&two, &two_block, &three}) {
+      EXPECT_EQ((*ranks_run)["status"], "success") << (*ranks_run)["message"];
+      expect_identical(one, *ranks_run);
+      expect_identical(block, *ranks_run);
     }
   }
+  EXPECT_TRUE(unequal_blocks) << "no run split its rows unequally";
 }
 
 TEST_F(FemMpi, BadInputIsOneLineAndExit2FromEveryRank) {
