@@ -38,6 +38,7 @@
 #include "gearvib/core/format.hpp"
 #include "block_lanczos.hpp"
 #include "mode_fields.hpp"
+#include "residual_sums.hpp"
 #include "slepc_eigensolver.hpp"
 #include "gearvib/fem/mpi.hpp"
 
@@ -192,6 +193,7 @@ class ModalSolver {
                               " tied or clamped, " + io::with_commas(n_) + " solved");
     assemble();
     stages_.done("assembly", io::with_commas(K_.nonZeros()) + " non-zeros in K");
+    k_norm_ = one_norm(K_), m_norm_ = one_norm(M_);
     choose_shift();
     if (options_.keep_matrices) s_.stiffness = K_, s_.mass = M_;
     const int wanted = std::max(problem_.expected_rigid, 0) + options_.modes;
@@ -232,6 +234,8 @@ class ModalSolver {
   int plan_iteration(Eigen::MatrixXd& rigid, Eigen::MatrixXd& m_rigid);
   void prepend_rigid(const Eigen::MatrixXd& rigid);
   void not_factored(const std::string& why);
+  Eigen::MatrixXd stiffness_times(const Eigen::MatrixXd& x) const;
+  void release_matrices(const SlepcShiftInvert& ranks);
   bool solve_cholmod();
   bool solve_mumps();
   template <typename Factor>
@@ -258,11 +262,14 @@ class ModalSolver {
   std::vector<unsigned> component_;         ///< and of each global FE coordinate
   dealii::AffineConstraints<double> constraints_;
   std::vector<int> reduced_;                ///< solved index of each coordinate, −1 when constrained
-  SpMat K_, M_;
+  SpMat K_, M_;                             ///< on rank 0; under mpirun released once the ranks hold their rows (release_matrices())
+  double k_norm_ = 0.0, m_norm_ = 0.0;      ///< their 1-norms, for the residual check
+  const SlepcShiftInvert* distributed_ = nullptr;  ///< the ranks' copies of K and M, once K_ is released
   Eigen::VectorXd lambda_;
   Eigen::MatrixXd phi_;
   Eigen::VectorXd bound_;                   ///< bound on |λ − λ_exact| of each computed mode
-  Eigen::MatrixXd residual_, m_phi_;        ///< K φ − λ M φ and M φ of each mode, from bound_errors() for check_accuracy()
+  Eigen::VectorXd residual_norm_;           ///< |K φ − λ M φ| of each mode, from bound_errors() for check_accuracy()
+  Eigen::MatrixXd phi_m_phi_;               ///< Φᵀ M Φ, from bound_errors() for check_accuracy()
   int nev_ = 0, count_ = 0;
   std::vector<std::string> warnings_;
   Eigen::MatrixXd extra_values_;            ///< extra coordinates × modes
@@ -719,11 +726,12 @@ void ModalSolver::condense(const Factor& factor) {
   Eigen::MatrixXd e = Eigen::MatrixXd::Zero(n_, n_extra_);
   for (int a = 0; a < n_extra_; ++a) e(row[static_cast<std::size_t>(a)], a) = 1.0;
   const Eigen::MatrixXd x = factor.solve(e);
+  Eigen::MatrixXd k_ie = stiffness_times(e);  // the columns of K at the extra coordinates
   Eigen::MatrixXd f(n_extra_, n_extra_), k_ee(n_extra_, n_extra_);
   for (int a = 0; a < n_extra_; ++a)
     for (int b = 0; b < n_extra_; ++b) {
       f(a, b) = x(row[static_cast<std::size_t>(a)], b);
-      k_ee(a, b) = K_.coeff(row[static_cast<std::size_t>(a)], row[static_cast<std::size_t>(b)]);
+      k_ee(a, b) = k_ie(row[static_cast<std::size_t>(a)], b);
     }
   const Eigen::LDLT<Eigen::MatrixXd> f_factor(f);
   const auto solve_interior = [&](const Eigen::MatrixXd& b) {  // A_ii⁻¹ b, b with zero extra rows
@@ -734,13 +742,12 @@ void ModalSolver::condense(const Factor& factor) {
     zero_extra_rows(y);
     return y;
   };
-  Eigen::MatrixXd k_ie = K_ * e;  // the columns of K at the extra coordinates, interior rows
-  zero_extra_rows(k_ie);
+  zero_extra_rows(k_ie);  // their interior rows
   Eigen::MatrixXd y = solve_interior(k_ie);
   const double scale = std::max(k_ie.norm(), 1e-300);
   int rounds = 0;
   for (; rounds < 20; ++rounds) {
-    Eigen::MatrixXd residual = k_ie - K_ * y;
+    Eigen::MatrixXd residual = k_ie - stiffness_times(y);
     zero_extra_rows(residual);
     if (residual.norm() <= 1e-12 * scale) break;
     y += solve_interior(residual);
@@ -865,7 +872,7 @@ void ModalSolver::calibrate(const Factor& factor) {
     b_solved.push_back(b);
   }
   const auto k_nm = [&](const Eigen::MatrixXd& y) {
-    Eigen::MatrixXd out = K_ * y;
+    Eigen::MatrixXd out = stiffness_times(y);
     for (int i = 0; i < n_mesh; ++i) out -= problem_.mesh_stiffness[static_cast<std::size_t>(i)] * b_solved[static_cast<std::size_t>(i)] * (b_solved[static_cast<std::size_t>(i)].transpose() * y);
     return out;
   };
@@ -1027,7 +1034,7 @@ int ModalSolver::plan_iteration(Eigen::MatrixXd& rigid, Eigen::MatrixXd& m_rigid
     make_rigid_deflation(rigid);
     m_rigid = M_ * rigid;
     s_.rigid_deflated = true;
-    s_.rigid_residual = (K_ * rigid).norm() / (one_norm(K_) * rigid.norm());
+    s_.rigid_residual = (K_ * rigid).norm() / (k_norm_ * rigid.norm());
   }
   const int n_deflated = static_cast<int>(rigid.cols());
   const int margin = std::max(4, options_.modes / 5);
@@ -1095,6 +1102,11 @@ bool ModalSolver::solve_mumps() {
   const int ncv = plan_iteration(rigid, m_rigid);
   try {
     SlepcShiftInvert slepc(K_, M_, s_.shift);
+    release_matrices(slepc);
+    struct Forget {  // slepc's copies go with it
+      const SlepcShiftInvert*& ranks;
+      ~Forget() { ranks = nullptr; }
+    } forget{distributed_};
     std::string why;
     bool indefinite = true;
     if (!slepc.factor(why, indefinite)) {
@@ -1126,9 +1138,7 @@ bool ModalSolver::solve_mumps() {
       return false;
     }
     lambda_ = r.lambda;
-    phi_ = r.vectors;
-    // M-normalized by SLEPc already (its B inner product); again in this code's own products
-    for (Eigen::Index j = 0; j < phi_.cols(); ++j) phi_.col(j) /= std::sqrt(phi_.col(j).dot(M_ * phi_.col(j)));
+    phi_ = r.vectors;  // M-normalized, in a product of the PETSc copy of M
     prepend_rigid(rigid);
     stages_.done("lanczos", std::to_string(nev_) + " modes, SLEPc Krylov-Schur: " + std::to_string(r.n_solves) + " solves, " +
                                 std::to_string(r.n_restarts) + " restarts");
@@ -1139,6 +1149,21 @@ bool ModalSolver::solve_mumps() {
     return false;
   }
   return true;
+}
+
+/// Under mpirun, rank 0 drops its K, whose rows the ranks now hold, and its M too unless the
+/// eigensolver keeps its basis here (block, lanczos); their products go to the ranks from then on.
+void ModalSolver::release_matrices(const SlepcShiftInvert& ranks) {
+  if (mpi_ranks() <= 1) return;
+  distributed_ = &ranks;
+  SpMat().swap(K_);
+  if (eigensolver_ == SolveOptions::Eigensolver::slepc) SpMat().swap(M_);
+}
+
+/// K x: rank 0's K, or the ranks' rows once it is released.
+Eigen::MatrixXd ModalSolver::stiffness_times(const Eigen::MatrixXd& x) const {
+  if (distributed_) return distributed_->stiffness_times(x);
+  return K_ * x;
 }
 
 /// The thick-restart block Lanczos (`--eigensolver block`) or Spectra's shift-invert Lanczos on
@@ -1230,72 +1255,34 @@ bool ModalSolver::iterate(const Factor& factor, const std::string& factor_name, 
 /// (the probabilistic bound of Higham & Mary 2019).
 template <typename Factor>
 void ModalSolver::bound_errors(const Factor& factor) {
-  using Long = long double;
   const int n_modes = static_cast<int>(lambda_.size());
-  Eigen::VectorXd rho(n_modes), x_m_x(n_modes), rounding(n_modes);
-  Eigen::MatrixXd r(n_, n_modes), m_phi(n_, n_modes);
-  Eigen::Index row_nnz = 1;
-  for (int k = 0; k < K_.outerSize(); ++k) row_nnz = std::max<Eigen::Index>(row_nnz, K_.col(k).nonZeros());
-  const double u = static_cast<double>(std::numeric_limits<Long>::epsilon()) / 2.0;
-  // Four modes per pass over K and M (one read of the matrices for four products), the groups
-  // shared out among the threads.
-  constexpr int kGroup = 4;
-  const auto products = [&](int first, int last) {
-    std::vector<Long> kx(static_cast<std::size_t>(kGroup * n_)), mx(static_cast<std::size_t>(kGroup * n_));
-    // the group's modes interleaved, so that one row's kGroup entries share a cache line
-    std::vector<double> x4(static_cast<std::size_t>(kGroup * n_));
-    for (int j0 = first * kGroup; j0 < std::min(last * kGroup, n_modes); j0 += kGroup) {
-      const int w = std::min(kGroup, n_modes - j0);
-      for (int i = 0; i < n_; ++i)
-        for (int t = 0; t < kGroup; ++t) x4[static_cast<std::size_t>(kGroup * i + t)] = t < w ? phi_(i, j0 + t) : 0.0;
-      double abs_k[kGroup] = {}, abs_m[kGroup] = {};
-      // K and M are symmetric bit for bit (reduce()), so row k of the product is column k's
-      // entries against x, summed in a register in the same ascending order a scatter into y
-      // would sum them: the same long doubles, without a load and store of y per entry.
-      const auto product = [&](const SpMat& a, std::vector<Long>& y, double* abs) {
-        for (int k = 0; k < a.outerSize(); ++k) {
-          const double* xk = &x4[static_cast<std::size_t>(kGroup * k)];
-          Long sum[kGroup] = {};
-          for (SpMat::InnerIterator it(a, k); it; ++it) {
-            const double v = it.value();
-            const double* xr = &x4[kGroup * static_cast<std::size_t>(it.row())];
-            for (int t = 0; t < kGroup; ++t) {
-              sum[t] += static_cast<Long>(v) * static_cast<Long>(xr[t]);
-              abs[t] += std::abs(v * xk[t] * xr[t]);
-            }
-          }
-          for (int t = 0; t < kGroup; ++t) y[static_cast<std::size_t>(kGroup * k + t)] = sum[t];
-        }
-      };
-      product(K_, kx, abs_k);
-      product(M_, mx, abs_m);
-      for (int t = 0; t < w; ++t) {
-        const int j = j0 + t;
-        const auto x = phi_.col(j);
-        Long xkx = 0, xmx = 0;
-        for (int i = 0; i < n_; ++i) {
-          xkx += static_cast<Long>(x(i)) * kx[static_cast<std::size_t>(kGroup * i + t)];
-          xmx += static_cast<Long>(x(i)) * mx[static_cast<std::size_t>(kGroup * i + t)];
-        }
-        const Long q = xkx / xmx;
-        for (int i = 0; i < n_; ++i) {
-          const Long m_x = mx[static_cast<std::size_t>(kGroup * i + t)];
-          r(i, j) = static_cast<double>(kx[static_cast<std::size_t>(kGroup * i + t)] - q * m_x);
-          m_phi(i, j) = static_cast<double>(m_x);
-        }
-        rho(j) = static_cast<double>(q);
-        x_m_x(j) = static_cast<double>(xmx);
-        rounding(j) = u * std::sqrt(static_cast<double>(row_nnz)) * (abs_k[t] + std::abs(rho(j)) * abs_m[t]) / x_m_x(j);
-      }
+  ResidualSums sums;
+  bool summed = false;
+  if constexpr (std::is_same_v<Factor, SlepcShiftInvert>) {
+    if (mpi_ranks() > 1) {  // each rank over its rows of the PETSc copies of K and M
+      sums = factor.residual_sums(phi_);
+      summed = true;
     }
-  };
-  dealii::parallel::apply_to_subranges(0, (n_modes + kGroup - 1) / kGroup, products, 1);
-  const Eigen::MatrixXd z = factor.solve(r);
+  }
+  if (!summed) {
+    // K and M are symmetric bit for bit (reduce()), so row k is column k
+    const auto row = [&](int a, Eigen::Index k, const auto& visit) {
+      for (SpMat::InnerIterator it(a == 0 ? K_ : M_, k); it; ++it) visit(it.row(), it.value());
+    };
+    const auto on_threads = [](int groups, const auto& body) {
+      dealii::parallel::apply_to_subranges(0, groups, [&](int first, int last) { for (int g = first; g < last; ++g) body(g); }, 1);
+    };
+    const auto here = [](long double*, int) {};
+    const auto solve = [&](const Eigen::MatrixXd& r) -> Eigen::MatrixXd { return factor.solve(r); };
+    sums = residual_sums(phi_, 0, n_, row, on_threads, here, solve);
+  }
+  const Eigen::VectorXd& rho = sums.rho;
+  const double u = static_cast<double>(std::numeric_limits<long double>::epsilon()) / 2.0;
   Eigen::VectorXd mu(n_modes), eps(n_modes);
   for (int j = 0; j < n_modes; ++j) {
     const double nu = rho(j) - s_.shift;  // > 0: A is positive definite
     mu(j) = 1.0 / nu;
-    eps(j) = std::sqrt(std::max(r.col(j).dot(z.col(j)), 0.0)) / (nu * std::sqrt(std::max(nu * x_m_x(j), 1e-300)));
+    eps(j) = std::sqrt(std::max(sums.r_z(j), 0.0)) / (nu * std::sqrt(std::max(nu * sums.x_m_x(j), 1e-300)));
   }
   bound_.resize(n_modes);
   const auto to_lambda = [&](int j, double d_mu) {  // |Δν| for |Δμ| ≤ d_mu
@@ -1309,8 +1296,9 @@ void ModalSolver::bound_errors(const Factor& factor) {
     if (j == n_modes - 1 && n_modes < n_) gap = 0.0;
     double d_mu = eps(j);
     if (gap > eps(j)) d_mu = std::min(d_mu, eps(j) * eps(j) / gap);
-    // and the rounding of ρ to the double it is reported in
-    bound_(j) = to_lambda(j, d_mu) + rounding(j) + std::numeric_limits<double>::epsilon() * std::abs(rho(j));
+    // the rounding of the long-double sums, and of ρ to the double it is reported in
+    const double rounding = u * std::sqrt(sums.row_nnz) * (sums.abs_k(j) + std::abs(rho(j)) * sums.abs_m(j)) / sums.x_m_x(j);
+    bound_(j) = to_lambda(j, d_mu) + rounding + std::numeric_limits<double>::epsilon() * std::abs(rho(j));
   }
   // Report the Rayleigh quotients: their error is quadratic in the vector's, where the Ritz
   // values' follows the Lanczos tolerance (1e-12…1e-11 relative on the examples).
@@ -1318,20 +1306,18 @@ void ModalSolver::bound_errors(const Factor& factor) {
   Eigen::VectorXi& order = by_rho.indices();
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return rho(a) < rho(b); });
-  // Permuted in place; r and M φ go on to check_accuracy() in the same order, so that the
-  // residuals and M-orthogonality need no second pass over K and M.
+  // Permuted in place; the residual norms and Φᵀ M Φ go on to check_accuracy() in the same
+  // order, so that it needs no second pass over K and M.
   const Eigen::VectorXd lambda = lambda_;
   phi_ = phi_ * by_rho;
   bound_ = by_rho.transpose() * bound_;
-  residual_ = std::move(r);
-  residual_ = residual_ * by_rho;
-  m_phi_ = std::move(m_phi);
-  m_phi_ = m_phi_ * by_rho;
+  phi_m_phi_ = by_rho.transpose() * sums.phi_m_phi * by_rho;
+  residual_norm_.resize(n_modes);
   for (int j = 0; j < n_modes; ++j) {
     const int from = order(j);
     const bool rigid = lambda(from) == 0.0;  // a deflated rigid-body mode stays exactly 0
     lambda_(j) = rigid ? 0.0 : rho(from);
-    if (rigid) residual_.col(j) += rho(from) * m_phi_.col(j);  // its residual is then K φ = r + ρ M φ
+    residual_norm_(j) = std::sqrt(rigid ? sums.k_k(from) : sums.r_r(from));  // K φ − λ M φ with that λ
   }
 }
 
@@ -1374,12 +1360,11 @@ void ModalSolver::select_modes() {
 
 /// Residuals and M-orthogonality against the options' tolerances.
 void ModalSolver::check_accuracy() {
-  const double k_norm = one_norm(K_), m_norm = one_norm(M_);
-  // K φ − λ M φ and M φ from bound_errors() (its products in long double)
-  const auto mphi = m_phi_.leftCols(count_);
+  const double k_norm = k_norm_, m_norm = m_norm_;
+  // |K φ − λ M φ| and Φᵀ M Φ from bound_errors() (its products in long double)
   s_.residuals.resize(count_);
   for (int j = 0; j < count_; ++j) {
-    const double eta = residual_.col(j).norm() / ((k_norm + std::abs(lambda_(j)) * m_norm) * phi_.col(j).norm());
+    const double eta = residual_norm_(j) / ((k_norm + std::abs(lambda_(j)) * m_norm) * phi_.col(j).norm());
     s_.residuals(j) = eta;
     s_.max_residual = std::max(s_.max_residual, eta);
   }
@@ -1394,9 +1379,7 @@ void ModalSolver::check_accuracy() {
     s_.min_digits = std::min(s_.min_digits, s_.digits(j));
   }
   if (std::string w = digits_warning(s_, count_, options_.min_digits); !w.empty()) warnings_.push_back(std::move(w));
-  s_.orthogonality = (phi_.transpose() * mphi - Eigen::MatrixXd::Identity(count_, count_)).cwiseAbs().maxCoeff();
-  residual_.resize(0, 0);
-  m_phi_.resize(0, 0);
+  s_.orthogonality = (phi_m_phi_.topLeftCorner(count_, count_) - Eigen::MatrixXd::Identity(count_, count_)).cwiseAbs().maxCoeff();
   if (s_.max_residual > options_.residual_tolerance)
     warnings_.push_back("max relative residual " + io::format_number(s_.max_residual) + " above " +
                         io::format_number(options_.residual_tolerance));

@@ -1,13 +1,14 @@
 // SLEPc Krylov–Schur + MUMPS Cholesky, on one process or on the ranks of an MPI run (see
 // slepc_eigensolver.hpp).
 //
-// Under MPI, rank 0 runs the program (mesh, assembly, outputs) and holds the whole K and M. The
-// PETSc copies of K and M, and every Krylov vector, are split over the ranks by contiguous,
+// Under MPI, rank 0 runs the program (mesh, assembly, outputs) and assembles the whole K and M.
+// The PETSc copies of K and M, and every Krylov vector, are split over the ranks by contiguous,
 // rank-ascending blocks of rows (Rows; the reference coordinates, numbered last, fall on the
 // last rank): rank 0 scatters each rank's rows when the solver is built, the deflation vectors
 // and right-hand sides before they are used, and gathers the eigenvectors and solutions. So
 // SLEPc's orthogonalization and products with M run on every rank, as MUMPS's factorization and
-// solves do. The other ranks wait in serve_mpi_workers() for rank 0's commands: each operation
+// solves do, and so do the products of the accuracy bounds (residual_sums()) and of the
+// condensation (stiffness_times()): rank 0 then drops its own K and M (model.cpp). The other ranks wait in serve_mpi_workers() for rank 0's commands: each operation
 // below is one broadcast command followed by the same PETSc calls on every rank (Impl's members).
 #include "slepc_eigensolver.hpp"
 
@@ -18,6 +19,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <mutex>
 #include <stdexcept>
@@ -70,7 +72,7 @@ bool g_workers_stopped = false;
 
 MPI_Comm communicator() { return g_ranks > 1 ? PETSC_COMM_WORLD : PETSC_COMM_SELF; }
 
-enum Command : int { kConstruct = 1, kFactor, kEigenpairs, kSolve, kDestroy, kStop };
+enum Command : int { kConstruct = 1, kFactor, kEigenpairs, kSolve, kResidualSums, kStiffnessTimes, kDestroy, kStop };
 using Message = std::array<double, 6>;  // command, then its numbers (integers are exact in a double)
 
 /// The command broadcast from rank 0, non-blocking on every rank so that a waiting worker can
@@ -144,6 +146,61 @@ struct Rows {
     const std::vector<int> c = counts(), d = displacements();
     MPI_Gatherv(mine, static_cast<int>(local()), MPI_DOUBLE, full, c.data(), d.data(), MPI_DOUBLE, 0, PETSC_COMM_WORLD);
   }
+};
+
+/// This rank's rows of an MPI AIJ matrix, read in place: its diagonal block (columns of this
+/// rank, numbered from `first`) and its off-diagonal block (columns through PETSc's ascending
+/// `colmap`), merged so that each row's columns ascend as in the whole matrix.
+class LocalRows {
+ public:
+  LocalRows(Mat a, PetscInt first) : first_(first) {
+    PetscBool one_process = PETSC_FALSE;
+    GEARVIB_PETSC(PetscObjectTypeCompare(reinterpret_cast<PetscObject>(a), MATSEQAIJ, &one_process));
+    if (one_process) {
+      diagonal_ = a;  // all rows and columns: no off-diagonal block
+    } else {
+      GEARVIB_PETSC(MatMPIAIJGetSeqAIJ(a, &diagonal_, &off_, &colmap_));
+      open(off_, o_);
+    }
+    open(diagonal_, d_);
+  }
+  ~LocalRows() {
+    close(diagonal_, d_);
+    if (off_) close(off_, o_);
+  }
+  LocalRows(const LocalRows&) = delete;
+  LocalRows& operator=(const LocalRows&) = delete;
+  /// visit(column, value) for each entry of local row k, columns ascending.
+  template <typename Visit>
+  void visit(PetscInt k, const Visit& visit) const {
+    PetscInt o = off_ ? o_.i[k] : 0;
+    const PetscInt o_end = off_ ? o_.i[k + 1] : 0;
+    for (; o < o_end && colmap_[o_.j[o]] < first_; ++o) visit(colmap_[o_.j[o]], o_.v[o]);
+    for (PetscInt d = d_.i[k]; d < d_.i[k + 1]; ++d) visit(first_ + d_.j[d], d_.v[d]);
+    for (; o < o_end; ++o) visit(colmap_[o_.j[o]], o_.v[o]);
+  }
+
+ private:
+  struct Csr {
+    PetscInt n = 0;
+    const PetscInt *i = nullptr, *j = nullptr;
+    const PetscScalar* v = nullptr;
+  };
+  static void open(Mat block, Csr& c) {
+    PetscBool done = PETSC_FALSE;
+    GEARVIB_PETSC(MatGetRowIJ(block, 0, PETSC_FALSE, PETSC_FALSE, &c.n, &c.i, &c.j, &done));
+    if (!done) throw std::runtime_error("MatGetRowIJ: no compressed rows of a local block");
+    GEARVIB_PETSC(MatSeqAIJGetArrayRead(block, &c.v));
+  }
+  static void close(Mat block, Csr& c) {
+    PetscBool done = PETSC_FALSE;
+    MatSeqAIJRestoreArrayRead(block, &c.v);
+    MatRestoreRowIJ(block, 0, PETSC_FALSE, PETSC_FALSE, &c.n, &c.i, &c.j, &done);
+  }
+  PetscInt first_;
+  Mat diagonal_ = nullptr, off_ = nullptr;
+  const PetscInt* colmap_ = nullptr;
+  Csr d_, o_;
 };
 
 /// The PETSc objects and the collective operations, the same on every rank.
@@ -306,20 +363,38 @@ struct SlepcShiftInvert::Impl {
     const int count = std::min<int>(nev, static_cast<int>(converged));
     out.lambda.resize(count);
     out.vectors.resize(rows.rank == 0 ? rows.n : 0, count);  // gathered on rank 0
-    Vec xr = nullptr;
-    GEARVIB_PETSC(MatCreateVecs(K, &xr, nullptr));
+    Vec xr = nullptr, m_x = nullptr;
+    GEARVIB_PETSC(MatCreateVecs(K, &xr, &m_x));
     // EPS_TARGET_MAGNITUDE sorts by |λ − σ|: ascending λ, all above σ
     for (int j = 0; j < count; ++j) {
       PetscScalar kr = 0.0, ki = 0.0;
       GEARVIB_PETSC(EPSGetEigenpair(eps, j, &kr, &ki, xr, nullptr));
       out.lambda(j) = kr;
+      // M-normalized by SLEPc already (its B inner product); again in a product of its own
+      PetscScalar x_m_x = 0.0;
+      GEARVIB_PETSC(MatMult(M, xr, m_x));
+      GEARVIB_PETSC(VecDot(xr, m_x, &x_m_x));
+      GEARVIB_PETSC(VecScale(xr, 1.0 / std::sqrt(x_m_x)));
       const PetscScalar* x = nullptr;
       GEARVIB_PETSC(VecGetArrayRead(xr, &x));
       rows.gather(x, rows.rank == 0 ? out.vectors.col(j).data() : nullptr);
       GEARVIB_PETSC(VecRestoreArrayRead(xr, &x));
     }
     VecDestroy(&xr);
+    VecDestroy(&m_x);
     return out;
+  }
+
+  /// (K − σM)⁻¹ b for `columns` right-hand sides of this rank's rows: b and x are local ×
+  /// columns, column-major.
+  void solve_rows(PetscInt columns, double* b, double* x) const {
+    Mat B = nullptr, X = nullptr;
+    GEARVIB_PETSC(MatCreateDense(communicator(), rows.local(), PETSC_DECIDE, rows.n, columns, b, &B));
+    GEARVIB_PETSC(MatCreateDense(communicator(), rows.local(), PETSC_DECIDE, rows.n, columns, x, &X));
+    const PetscErrorCode code = KSPMatSolve(ksp, B, X);
+    MatDestroy(&B);
+    MatDestroy(&X);
+    if (code != 0) fail(code, "KSPMatSolve");
   }
 
   /// (K − σM)⁻¹ b for `columns` right-hand sides held in b (rank 0; null on the others) into x
@@ -328,14 +403,72 @@ struct SlepcShiftInvert::Impl {
     const auto local = static_cast<std::ptrdiff_t>(rows.local()), n = static_cast<std::ptrdiff_t>(rows.n);
     std::vector<double> b_mine(static_cast<std::size_t>(local * columns)), x_mine(b_mine.size());
     for (std::ptrdiff_t j = 0; j < columns; ++j) rows.scatter(b ? b + j * n : nullptr, b_mine.data() + j * local);
-    Mat B = nullptr, X = nullptr;
-    GEARVIB_PETSC(MatCreateDense(communicator(), rows.local(), PETSC_DECIDE, rows.n, columns, b_mine.data(), &B));
-    GEARVIB_PETSC(MatCreateDense(communicator(), rows.local(), PETSC_DECIDE, rows.n, columns, x_mine.data(), &X));
-    const PetscErrorCode code = KSPMatSolve(ksp, B, X);
-    MatDestroy(&B);
-    MatDestroy(&X);
-    if (code != 0) fail(code, "KSPMatSolve");
+    solve_rows(columns, b_mine.data(), x_mine.data());
     for (std::ptrdiff_t j = 0; j < columns; ++j) rows.gather(x_mine.data() + j * local, x ? x + j * n : nullptr);
+  }
+
+  /// The bounds' sums of `columns` modes (rank 0's `phi`, n × columns; null on the others),
+  /// each rank over its rows of K and M: rank 0 broadcasts the modes, each rank forms its rows
+  /// of r = Kφ − ρMφ and solves them, and the sums are added on rank 0.
+  ResidualSums residual_sums(PetscInt columns, const Eigen::MatrixXd* phi) const {
+    Eigen::MatrixXd received;
+    const Eigen::MatrixXd& modes = broadcast_columns(columns, phi, received);
+    const PetscInt first = rows.first(rows.rank);
+    const LocalRows local_rows[2] = {LocalRows(K, first), LocalRows(M, first)};
+    const auto row = [&](int a, Eigen::Index k, const auto& visit) { local_rows[a].visit(static_cast<PetscInt>(k - first), visit); };
+    const auto in_order = [](int groups, const auto& body) {  // a rank to a core: no threads
+      for (int g = 0; g < groups; ++g) body(g);
+    };
+    const auto add = [](long double* values, int count) {
+      MPI_Allreduce(MPI_IN_PLACE, values, count, MPI_LONG_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+    };
+    const auto solve_mine = [&](const Eigen::MatrixXd& r) {
+      Eigen::MatrixXd x(r.rows(), r.cols());
+      solve_rows(static_cast<PetscInt>(r.cols()), const_cast<double*>(r.data()), x.data());  // KSPMatSolve only reads B
+      return x;
+    };
+    ResidualSums s = gearvib::fem::residual_sums(modes, first, rows.local(), row, in_order, add, solve_mine);
+    // ρ and φᵀMφ are whole on every rank already; the other sums are added on rank 0
+    std::vector<double> partial;
+    for (const Eigen::VectorXd* v : {&s.abs_k, &s.abs_m, &s.r_r, &s.k_k, &s.r_z}) partial.insert(partial.end(), v->data(), v->data() + v->size());
+    partial.insert(partial.end(), s.phi_m_phi.data(), s.phi_m_phi.data() + s.phi_m_phi.size());
+    const bool root = rows.rank == 0;
+    MPI_Reduce(root ? MPI_IN_PLACE : partial.data(), partial.data(), static_cast<int>(partial.size()), MPI_DOUBLE, MPI_SUM, 0,
+               PETSC_COMM_WORLD);
+    MPI_Reduce(root ? MPI_IN_PLACE : &s.row_nnz, &s.row_nnz, 1, MPI_DOUBLE, MPI_MAX, 0, PETSC_COMM_WORLD);
+    const double* p = partial.data();
+    for (Eigen::VectorXd* v : {&s.abs_k, &s.abs_m, &s.r_r, &s.k_k, &s.r_z}) {
+      std::copy_n(p, v->size(), v->data());
+      p += v->size();
+    }
+    std::copy_n(p, s.phi_m_phi.size(), s.phi_m_phi.data());
+    return s;
+  }
+
+  /// Rank 0's `x` (n × columns) on every rank: rank 0's own, a copy received on the others.
+  const Eigen::MatrixXd& broadcast_columns(PetscInt columns, const Eigen::MatrixXd* x, Eigen::MatrixXd& received) const {
+    if (rows.rank != 0) received.resize(rows.n, columns);
+    double* data = rows.rank == 0 ? const_cast<double*>(x->data()) : received.data();  // the root only sends
+    for (PetscInt j = 0; j < columns; ++j)
+      MPI_Bcast(data + static_cast<std::ptrdiff_t>(j) * rows.n, static_cast<int>(rows.n), MPI_DOUBLE, 0, PETSC_COMM_WORLD);
+    return rows.rank == 0 ? *x : received;
+  }
+
+  /// K x for `columns` vectors x (rank 0's; null on the others): each rank sums its rows, rank
+  /// 0 gathers them into y (n × columns).
+  void stiffness_times(PetscInt columns, const Eigen::MatrixXd* x, double* y) const {
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    Eigen::MatrixXd received;
+    const RowMajor all = broadcast_columns(columns, x, received);  // a row's columns side by side
+    received.resize(0, 0);
+    const PetscInt first = rows.first(rows.rank), local = rows.local();
+    const LocalRows matrix(K, first);
+    RowMajor mine = RowMajor::Zero(local, columns);
+    for (PetscInt k = 0; k < local; ++k)
+      matrix.visit(k, [&](PetscInt column, double v) { mine.row(k) += v * all.row(column); });
+    const Eigen::MatrixXd by_columns = mine;
+    for (PetscInt j = 0; j < columns; ++j)
+      rows.gather(by_columns.col(j).data(), y ? y + static_cast<std::ptrdiff_t>(j) * rows.n : nullptr);
   }
 
   ~Impl() {
@@ -377,6 +510,19 @@ Eigen::MatrixXd SlepcShiftInvert::solve(const Eigen::MatrixXd& b) const {
   broadcast({{kSolve, static_cast<double>(b.cols())}});
   impl_->solve(static_cast<PetscInt>(b.cols()), b.data(), x.data());
   return x;
+}
+
+ResidualSums SlepcShiftInvert::residual_sums(const Eigen::MatrixXd& phi) const {
+  broadcast({{kResidualSums, static_cast<double>(phi.cols())}});
+  return impl_->residual_sums(static_cast<PetscInt>(phi.cols()), &phi);
+}
+
+Eigen::MatrixXd SlepcShiftInvert::stiffness_times(const Eigen::MatrixXd& x) const {
+  Eigen::MatrixXd y(x.rows(), x.cols());
+  if (x.cols() == 0) return y;
+  broadcast({{kStiffnessTimes, static_cast<double>(x.cols())}});
+  impl_->stiffness_times(static_cast<PetscInt>(x.cols()), &x, y.data());
+  return y;
 }
 
 double SlepcShiftInvert::factor_entries() const { return impl_->factor_entries; }
@@ -437,6 +583,8 @@ int serve_mpi_workers() {
         }
         case kEigenpairs: impl->eigenpairs(static_cast<int>(m[1]), static_cast<int>(m[2]), m[3], static_cast<int>(m[4]), nullptr); break;
         case kSolve: impl->solve(static_cast<PetscInt>(m[1]), nullptr, nullptr); break;
+        case kResidualSums: impl->residual_sums(static_cast<PetscInt>(m[1]), nullptr); break;
+        case kStiffnessTimes: impl->stiffness_times(static_cast<PetscInt>(m[1]), nullptr, nullptr); break;
         case kDestroy: impl.reset(); break;
         case kStop: return static_cast<int>(m[1]);
         default: return 1;

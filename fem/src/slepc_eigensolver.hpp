@@ -8,6 +8,8 @@
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
 
+#include "residual_sums.hpp"
+
 namespace gearvib::fem {
 
 /// The converged modes of SlepcShiftInvert::eigenpairs(), ascending.
@@ -46,6 +48,12 @@ class SlepcShiftInvert {
   double factor_entries() const;
   /// (K − σM)⁻¹ b with the factor (KSPMatSolve: MUMPS solves the block at once).
   Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const;
+  /// The accuracy bounds' sums of the modes `phi` (rank 0's), each rank over its rows of K and
+  /// M (residual_sums.hpp), added on rank 0.
+  ResidualSums residual_sums(const Eigen::MatrixXd& phi) const;
+  /// K x from the PETSc copy (each rank its rows), on rank 0: the products of a run whose rank
+  /// 0 no longer holds K.
+  Eigen::MatrixXd stiffness_times(const Eigen::MatrixXd& x) const;
   /// "SLEPc 3.18.2 Krylov-Schur shift-invert + " and factor_description().
   static std::string description();
   /// "MUMPS Cholesky (PETSc 3.18.5)", and " on K MPI ranks" under mpirun.

@@ -568,6 +568,44 @@ TEST_F(FemMpi, TwoAndThreeRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFre
   EXPECT_TRUE(unequal_blocks) << "no run split its rows unequally";
 }
 
+/// compare condenses the FE stiffness onto the lumped coordinates and calibrates the lumped model
+/// on it: under mpirun those products run on the ranks' rows of K, which rank 0 no longer holds.
+/// Its verdict, FE frequencies, stiffness table and calibrated model are those of one process
+/// (CHOLMOD and the block Lanczos there; MUMPS and Krylov-Schur on two ranks). The calibration's
+/// own refinement stops near 1e-7 (its `refinement_residual`), so its numbers are held to 1e-6.
+TEST_F(FemMpi, CompareOnTwoRanksGivesTheVerdictStiffnessAndCalibratedModelOfOne) {
+  ASSERT_FALSE(std::string(GEARVIB_MPIEXEC).empty()) << "no mpirun: scripts/install-deps.sh installs openmpi-bin";
+  const std::string compare = std::string(GEARVIB_EXECUTABLE) + " compare " + kScenes + "n1_spur_pair.toml -q --json ";
+  auto r = run_command(compare + path("one.json"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run_command(mpirun(2) + compare + path("two.json"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto one = nlohmann::json::parse(read(path("one.json"))), two = nlohmann::json::parse(read(path("two.json")));
+  EXPECT_EQ(one["fe"]["ranks"], 1);
+  EXPECT_EQ(two["fe"]["ranks"], 2);
+  EXPECT_EQ(one["summary"], two["summary"]);
+  EXPECT_EQ(one["calibrated"]["summary"], two["calibrated"]["summary"]);
+  const auto near = [](const nlohmann::json& a, const nlohmann::json& b, double tolerance, const std::string& what) {
+    const double x = a.get<double>(), y = b.get<double>();
+    EXPECT_NEAR(y, x, tolerance * std::abs(x)) << what;
+  };
+  ASSERT_EQ(one["pairs"].size(), two["pairs"].size());
+  for (std::size_t i = 0; i < one["pairs"].size(); ++i) near(one["pairs"][i]["fe_hz"], two["pairs"][i]["fe_hz"], 1e-8, "FE pair " + std::to_string(i));
+  ASSERT_EQ(one["stiffness"].size(), two["stiffness"].size());
+  int condensed = 0;
+  for (std::size_t i = 0; i < one["stiffness"].size(); ++i)
+    if (one["stiffness"][i]["fe"].is_number()) {
+      near(one["stiffness"][i]["fe"], two["stiffness"][i]["fe"], 1e-6, one["stiffness"][i]["component"].get<std::string>());
+      ++condensed;
+    }
+  EXPECT_GT(condensed, 0) << "no FE stiffness in the table";
+  near(one["calibrated"]["mesh_compliance_m_per_n"][0], two["calibrated"]["mesh_compliance_m_per_n"][0], 1e-6, "mesh compliance");
+  ASSERT_EQ(one["calibrated"]["pairs"].size(), two["calibrated"]["pairs"].size());
+  ASSERT_GT(one["calibrated"]["pairs"].size(), 0u);
+  for (std::size_t i = 0; i < one["calibrated"]["pairs"].size(); ++i)
+    near(one["calibrated"]["pairs"][i]["lumped_hz"], two["calibrated"]["pairs"][i]["lumped_hz"], 1e-6, "calibrated mode " + std::to_string(i));
+}
+
 TEST_F(FemMpi, BadInputIsOneLineAndExit2FromEveryRank) {
   ASSERT_FALSE(std::string(GEARVIB_MPIEXEC).empty()) << "no mpirun: scripts/install-deps.sh installs openmpi-bin";
   const std::string n1 = kScenes + "n1_spur_pair.toml";
