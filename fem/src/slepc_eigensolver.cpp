@@ -8,8 +8,9 @@
 // and right-hand sides before they are used, and gathers the eigenvectors and solutions. So
 // SLEPc's orthogonalization and products with M run on every rank, as MUMPS's factorization and
 // solves do, and so do the products of the accuracy bounds (residual_sums()) and of the
-// condensation (stiffness_times()): rank 0 then drops its own K and M (model.cpp). The other ranks wait in serve_mpi_workers() for rank 0's commands: each operation
-// below is one broadcast command followed by the same PETSc calls on every rank (Impl's members).
+// condensation (stiffness_times()): rank 0 then drops its own K and M (model.cpp). The other
+// ranks wait in serve_mpi_workers() for rank 0's commands: each operation below is one
+// broadcast command followed by the same PETSc calls on every rank (Impl's members).
 #include "slepc_eigensolver.hpp"
 
 #include "gearvib/fem/mpi.hpp"
