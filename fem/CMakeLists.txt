@@ -35,6 +35,7 @@ add_library(gearvib_fem
   src/generate_mesh.cpp
   src/problem.cpp
   src/model.cpp
+  src/row_assembly.cpp
   src/slepc_eigensolver.cpp
   src/write_fem.cpp)
 add_library(gearvib::fem ALIAS gearvib_fem)
@@ -54,5 +55,5 @@ target_link_libraries(gearvib_fem gearvib_lumped nlohmann_json::nlohmann_json ${
 # that the sanitizer job's FE tests take seconds per solve, not minutes; ASan and UBSan still
 # instrument it.
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")
-  set_source_files_properties(src/model.cpp PROPERTIES COMPILE_OPTIONS "-O2")
+  set_source_files_properties(src/model.cpp src/row_assembly.cpp PROPERTIES COMPILE_OPTIONS "-O2")
 endif()

@@ -19,7 +19,6 @@
 
 #include <deal.II/base/parallel.h>
 #include <deal.II/base/quadrature_lib.h>
-#include <deal.II/base/work_stream.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_simplex_p.h>
@@ -28,10 +27,7 @@
 #include <deal.II/fe/mapping_fe.h>
 #include <deal.II/grid/tria.h>
 #include <deal.II/lac/affine_constraints.h>
-#include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/full_matrix.h>
-#include <deal.II/lac/sparse_matrix.h>
-#include <deal.II/lac/sparsity_pattern.h>
 #include <deal.II/lac/vector.h>
 
 #include "gearvib/core/error.hpp"
@@ -39,6 +35,7 @@
 #include "block_lanczos.hpp"
 #include "mode_fields.hpp"
 #include "residual_sums.hpp"
+#include "row_assembly.hpp"
 #include "slepc_eigensolver.hpp"
 #include "gearvib/fem/mpi.hpp"
 
@@ -133,15 +130,6 @@ constexpr double kLanczosTolerance = 1e-10;
 /// Relative gap below which the next mode continues a cluster that the mode count would split.
 constexpr double kClusterGap = 1e-3;
 
-double one_norm(const SpMat& a) {
-  double best = 0.0;
-  for (int k = 0; k < a.outerSize(); ++k) {
-    double sum = 0.0;
-    for (SpMat::InnerIterator it(a, k); it; ++it) sum += std::abs(it.value());
-    best = std::max(best, sum);
-  }
-  return best;
-}
 
 using dealii::Point;
 
@@ -191,13 +179,21 @@ class ModalSolver {
     stages_.done("setup", io::with_commas(static_cast<long long>(n_fe_)) + " FE coordinates on " + io::with_commas(s_.n_cells) +
                               " cells (P" + std::to_string(problem_.order) + "), " + io::with_commas(s_.n_constrained) +
                               " tied or clamped, " + io::with_commas(n_) + " solved");
-    assemble();
-    stages_.done("assembly", io::with_commas(K_.nonZeros()) + " non-zeros in K");
-    k_norm_ = one_norm(K_), m_norm_ = one_norm(M_);
     choose_shift();
-    if (options_.keep_matrices) s_.stiffness = K_, s_.mass = M_;
+    assemble();
+    stages_.done("assembly", io::with_commas(k_entries_) + " non-zeros in K" +
+                                 (ranks_ ? ", on " + std::to_string(mpi_ranks()) + " MPI ranks" : std::string()));
+    if (options_.keep_matrices) {
+      s_.stiffness = ranks_ ? ranks_->gather(0) : K_;
+      s_.mass = ranks_ ? ranks_->gather(1) : M_;
+    }
     const int wanted = std::max(problem_.expected_rigid, 0) + options_.modes;
     const bool dense = n_ <= kDenseLimit || (2 * wanted >= n_ && n_ <= kDenseAllModesLimit);
+    if (dense && ranks_) {  // a few thousand coordinates: solved whole on rank 0
+      K_ = ranks_->gather(0), M_ = ranks_->gather(1);
+      distributed_ = nullptr;
+      ranks_.reset();
+    }
     // SLEPc's Krylov-Schur needs MUMPS's factor, and under mpirun every factor is MUMPS's: it is
     // the one that factors and solves on all ranks
     const bool mumps = eigensolver_ == SolveOptions::Eigensolver::slepc || mpi_ranks() > 1;
@@ -218,8 +214,11 @@ class ModalSolver {
   std::vector<global_dof_index> coupled_dofs(const ReferenceNode& ref) const;
   void tie_reference_nodes();
   void number_solved_coordinates();
+  CellMaps cell_maps() const;
+  void extra_entries(Entries& k, Entries& m) const;
   void assemble();
-  void reduce(const dealii::SparseMatrix<double>& k_global, const dealii::SparseMatrix<double>& m_global);
+  AssembledRows assemble_on_ranks(const CellMaps& maps, const std::vector<Solid>& solids, const Entries& extra_k,
+                                  const Entries& extra_m, int first, int count) const;
   double default_shift() const;
   void choose_shift();
   bool solve_dense();
@@ -235,7 +234,7 @@ class ModalSolver {
   void prepend_rigid(const Eigen::MatrixXd& rigid);
   void not_factored(const std::string& why);
   Eigen::MatrixXd stiffness_times(const Eigen::MatrixXd& x) const;
-  void release_matrices(const SlepcShiftInvert& ranks);
+  Eigen::MatrixXd mass_times(const Eigen::MatrixXd& x) const;
   bool solve_cholmod();
   bool solve_mumps();
   template <typename Factor>
@@ -262,9 +261,11 @@ class ModalSolver {
   std::vector<unsigned> component_;         ///< and of each global FE coordinate
   dealii::AffineConstraints<double> constraints_;
   std::vector<int> reduced_;                ///< solved index of each coordinate, −1 when constrained
-  SpMat K_, M_;                             ///< on rank 0; under mpirun released once the ranks hold their rows (release_matrices())
+  SpMat K_, M_;                             ///< one process; under mpirun only gathered for the solvers that need them whole
   double k_norm_ = 0.0, m_norm_ = 0.0;      ///< their 1-norms, for the residual check
-  const SlepcShiftInvert* distributed_ = nullptr;  ///< the ranks' copies of K and M, once K_ is released
+  long long k_entries_ = 0;                 ///< entries of K
+  std::unique_ptr<SlepcShiftInvert> ranks_;  ///< under mpirun: K and M as the ranks assembled them, until the solve ends
+  const SlepcShiftInvert* distributed_ = nullptr;  ///< ranks_, for the products on the ranks' rows
   Eigen::VectorXd lambda_;
   Eigen::MatrixXd phi_;
   Eigen::VectorXd bound_;                   ///< bound on |λ − λ_exact| of each computed mode
@@ -512,169 +513,162 @@ void ModalSolver::number_solved_coordinates() {
   s_.n_dofs = n_;
 }
 
-/// deal.II step-8 elasticity and consistent mass, cell matrices on all threads (WorkStream)
-/// summed by one copier, then the springs and inertias of the extra coordinates.
-void ModalSolver::assemble() {
-  using namespace dealii;
-  const auto& dof_handler = fields_->dof_handler;
-  const auto& fe = fields_->fe;
-  DynamicSparsityPattern dsp(n_total_);
-  std::vector<global_dof_index> local(fe.n_dofs_per_cell());
-  for (const auto& cell : dof_handler.active_cell_iterators()) {
+/// How the local coordinates of each cell (in the order of the active cells) enter the solved
+/// ones: tied coordinates through their RBE2 lines, clamped ones into none.
+CellMaps ModalSolver::cell_maps() const {
+  CellMaps maps;
+  maps.dofs = fields_->fe.n_dofs_per_cell();
+  const std::size_t entries = static_cast<std::size_t>(fields_->triangulation.n_active_cells()) * maps.dofs;
+  maps.start.reserve(entries + 1);
+  maps.index.reserve(entries);
+  maps.weight.reserve(entries);
+  std::vector<global_dof_index> local(maps.dofs);
+  for (const auto& cell : fields_->dof_handler.active_cell_iterators()) {
     cell->get_dof_indices(local);
-    constraints_.add_entries_local_to_global(local, dsp, /*keep_constrained_dofs=*/false);
-  }
-  for (int a = 0; a < n_extra_; ++a)
-    for (int b = 0; b < n_extra_; ++b)
-      if (a == b || problem_.extra_stiffness(a, b) != 0.0) dsp.add(n_fe_ + a, n_fe_ + b);
-  SparsityPattern pattern;
-  pattern.copy_from(dsp);
-  SparseMatrix<double> k_global(pattern), m_global(pattern);
-
-  const QGaussSimplex<3> quadrature = fields_->quadrature();
-  const unsigned dofs = fe.n_dofs_per_cell();
-  const std::vector<unsigned>& comp = local_component_;
-  struct Scratch {
-    Scratch(const Mapping<3>& mapping, const FiniteElement<3>& fe, const Quadrature<3>& q)
-        : values(mapping, fe, q, update_values | update_gradients | update_JxW_values) {}
-    Scratch(const Scratch& other)
-        : values(other.values.get_mapping(), other.values.get_fe(), other.values.get_quadrature(), other.values.get_update_flags()) {}
-    FEValues<3> values;
-  };
-  struct Copy {
-    FullMatrix<double> k, m;
-    std::vector<global_dof_index> dofs;
-    double mass = 0.0;     // ∫ρ dV of the cell
-    bool folded = false;   // det J ≤ 0 at a quadrature point
-    unsigned material = 0, cell = 0;
-  };
-  const auto worker = [&](const DoFHandler<3>::active_cell_iterator& cell, Scratch& scratch, Copy& copy) {
-    const lumped::Material& mat = problem_.materials[cell->material_id()];
-    const double mu = mat.youngs_modulus / (2.0 * (1.0 + mat.poisson_ratio));
-    const double lambda = mat.youngs_modulus * mat.poisson_ratio / ((1.0 + mat.poisson_ratio) * (1.0 - 2.0 * mat.poisson_ratio));
-    FEValues<3>& values = scratch.values;
-    values.reinit(cell);
-    copy.k.reinit(dofs, dofs);
-    copy.m.reinit(dofs, dofs);
-    copy.dofs.resize(dofs);
-    copy.mass = 0.0;
-    copy.folded = false;
-    copy.material = cell->material_id();
-    copy.cell = cell->active_cell_index();
-    for (unsigned q = 0; q < quadrature.size(); ++q) {
-      const double jxw = values.JxW(q);
-      copy.mass += mat.density * jxw;
-      if (!(jxw > 0.0)) copy.folded = true;
-      for (unsigned i = 0; i < dofs; ++i) {
-        const Tensor<1, 3> gi = values.shape_grad(i, q);
-        const double vi = values.shape_value(i, q);
-        for (unsigned j = i; j < dofs; ++j) {
-          const Tensor<1, 3> gj = values.shape_grad(j, q);
-          double k = gi[comp[i]] * gj[comp[j]] * lambda + gi[comp[j]] * gj[comp[i]] * mu;
-          if (comp[i] == comp[j]) {
-            k += (gi * gj) * mu;
-            copy.m(i, j) += mat.density * vi * values.shape_value(j, q) * jxw;
-          }
-          copy.k(i, j) += k * jxw;
+    for (const global_dof_index i : local) {
+      if (reduced_[i] >= 0) {
+        maps.index.push_back(reduced_[i]);
+        maps.weight.push_back(1.0);
+      } else if (const auto* line = constraints_.get_constraint_entries(i)) {
+        for (const auto& [column, weight] : *line) {
+          if (reduced_[column] < 0) throw std::logic_error("cell_maps: coordinate " + std::to_string(i) + " is tied to a constrained one");
+          maps.index.push_back(reduced_[column]);
+          maps.weight.push_back(weight);
         }
       }
+      maps.start.push_back(static_cast<int>(maps.index.size()));
     }
-    for (unsigned i = 0; i < dofs; ++i)
-      for (unsigned j = 0; j < i; ++j) copy.k(i, j) = copy.k(j, i), copy.m(i, j) = copy.m(j, i);
-    cell->get_dof_indices(copy.dofs);
-  };
-  s_.body_mass.assign(mesh_.groups.size(), 0.0);
-  long long folded = 0, first_folded = -1;
-  const auto copier = [&](const Copy& copy) {
-    s_.body_mass[copy.material] += copy.mass;
-    if (copy.folded && folded++ == 0) first_folded = copy.cell;
-    constraints_.distribute_local_to_global(copy.k, copy.dofs, k_global);
-    constraints_.distribute_local_to_global(copy.m, copy.dofs, m_global);
-  };
-  WorkStream::run(dof_handler.begin_active(), dof_handler.end(), worker, copier, Scratch(fields_->mapping(), fe, quadrature), Copy());
-  // check_mesh() tests det J on its own points; this is the solver's quadrature itself.
-  if (folded > 0)
-    throw io::InputError(mesh_.source + ": " + std::to_string(folded) + " cells have det J <= 0 at a quadrature point of the FE "
-                         "integration, the first is cell " + std::to_string(first_folded + 1) + " of physical volume '" +
-                         mesh_.groups[static_cast<std::size_t>(mesh_.cell_group[static_cast<std::size_t>(first_folded)])].name + "'");
-  for (int a = 0; a < n_extra_; ++a) {
-    for (int b = 0; b < n_extra_; ++b)
-      if (problem_.extra_stiffness(a, b) != 0.0) k_global.add(n_fe_ + a, n_fe_ + b, problem_.extra_stiffness(a, b));
-    if (problem_.extra_mass(a) != 0.0) m_global.add(n_fe_ + a, n_fe_ + a, problem_.extra_mass(a));
   }
-  reduce(k_global, m_global);
+  return maps;
 }
 
-/// K and M on the solved coordinates only (constrained rows keep a diagonal entry in deal.II's
-/// matrices that would be a spurious mode).
-void ModalSolver::reduce(const dealii::SparseMatrix<double>& k_global, const dealii::SparseMatrix<double>& m_global) {
-  // Row r of the deal.II matrix becomes column r of the Eigen one, written straight into its
-  // compressed arrays (the pattern is symmetric and the values are symmetrized below).
-  // reduced_ numbers the solved coordinates in order, so the columns come out in order too;
-  // deal.II keeps the diagonal first in each row and the rest ascending.
-  const auto to_eigen = [&](const dealii::SparseMatrix<double>& a, SpMat& out) {
-    out.resize(n_, n_);
-    out.resizeNonZeros(static_cast<Eigen::Index>(a.n_nonzero_elements()));
-    int* outer = out.outerIndexPtr();
-    int* inner = out.innerIndexPtr();
-    double* values = out.valuePtr();
-    int count = 0, column = 0;
-    outer[0] = 0;
-    for (global_dof_index row = 0; row < n_total_; ++row) {
-      if (reduced_[row] < 0) continue;
-      const int begin = count;
-      for (auto it = a.begin(row); it != a.end(row); ++it) {
-        const int c = reduced_[it->column()];
-        if (c < 0 || it->value() == 0.0) continue;
-        // insertion into the ascending run: only the leading diagonal entry moves
-        int at = count++;
-        while (at > begin && inner[at - 1] > c) inner[at] = inner[at - 1], values[at] = values[at - 1], --at;
-        inner[at] = c, values[at] = it->value();
+/// The springs and inertias of the extra coordinates, as solved entries (symmetric).
+void ModalSolver::extra_entries(Entries& k, Entries& m) const {
+  for (int a = 0; a < n_extra_; ++a) {
+    const int ra = reduced_[n_fe_ + a];
+    for (int b = 0; b < n_extra_; ++b)
+      if (problem_.extra_stiffness(a, b) != 0.0 || problem_.extra_stiffness(b, a) != 0.0) {
+        k.row.push_back(ra);
+        k.column.push_back(reduced_[n_fe_ + b]);
+        k.value.push_back(0.5 * (problem_.extra_stiffness(a, b) + problem_.extra_stiffness(b, a)));
       }
-      outer[++column] = count;
-    }
-    out.data().resize(count);
+    if (problem_.extra_mass(a) != 0.0) m.row.push_back(ra), m.column.push_back(ra), m.value.push_back(problem_.extra_mass(a));
+  }
+}
+
+/// K and M on the solved coordinates (row_assembly.hpp): on one process all rows from the
+/// triangulation, into K_ and M_; under mpirun each rank its own rows, from the cells rank 0
+/// sends it (assemble_on_ranks()), straight into the PETSc matrices of ranks_. No process then
+/// holds the whole K or M. Then the totals: the bodies' masses and the check of folded cells.
+void ModalSolver::assemble() {
+  const CellMaps maps = cell_maps();
+  Entries extra_k, extra_m;
+  extra_entries(extra_k, extra_m);
+  std::vector<Solid> solids;
+  for (const lumped::Material& m : problem_.materials) solids.push_back({m.youngs_modulus, m.poisson_ratio, m.density});
+  AssembledRows totals;
+  const auto keep_totals = [&](const AssembledRows& a) {
+    totals.body_mass = a.body_mass;
+    totals.folded = a.folded, totals.first_folded = a.first_folded;
+    totals.k_norm = a.k_norm, totals.m_norm = a.m_norm, totals.k_entries = a.k_entries;
   };
-  // The condensation through the constraints leaves K and M symmetric only to rounding; CHOLMOD
-  // reads one triangle and the products both, so they would solve pencils that differ by
-  // u |K| (seen as eigenvalue errors 10-1000 times the residual bounds on stiff contrasts).
-  // In place and in one pass when the pattern is symmetric: entry (i, j) below the diagonal of
-  // column j meets its mirror (j, i) as column i's next entry above its diagonal, as j ascends.
-  const auto symmetrize = [](SpMat& a) {
-    const Eigen::Index n = a.outerSize();
-    const int* outer = a.outerIndexPtr();
-    const int* inner = a.innerIndexPtr();
-    double* values = a.valuePtr();
-    std::vector<int> cursor(outer, outer + n);
-    bool symmetric = true;
-    for (Eigen::Index j = 0; j < n && symmetric; ++j)
-      for (int p = outer[j]; p < outer[j + 1]; ++p) {
-        const int i = inner[p];
-        if (i <= j) continue;
-        int& q = cursor[static_cast<std::size_t>(i)];
-        if (q >= outer[i + 1] || inner[q] != j) {
-          symmetric = false;
-          break;
+  if (mpi_ranks() > 1) {
+    ranks_ = std::make_unique<SlepcShiftInvert>(n_, s_.shift, [&](int first, int count) {
+      AssembledRows mine = assemble_on_ranks(maps, solids, extra_k, extra_m, first, count);
+      reduce_totals(mine);
+      keep_totals(mine);
+      return mine;
+    });
+    distributed_ = ranks_.get();
+  } else {
+    std::vector<dealii::DoFHandler<3>::active_cell_iterator> cells;
+    for (const auto& cell : fields_->dof_handler.active_cell_iterators()) cells.push_back(cell);
+    std::vector<int> index(cells.size());
+    std::iota(index.begin(), index.end(), 0);
+    AssembledRows a = assemble_rows(cells, std::vector<char>(cells.size(), 1), index, maps, fields_->mapping(), fields_->fe,
+                                    fields_->quadrature(), solids, n_, 0, n_, extra_k, extra_m);
+    keep_totals(a);
+    // symmetric: the compressed rows are the compressed columns
+    const auto to_matrix = [&](CompressedRows& rows, SpMat& out) {
+      out.resize(n_, n_);
+      out.resizeNonZeros(static_cast<Eigen::Index>(rows.columns.size()));
+      std::copy(rows.pointers.begin(), rows.pointers.end(), out.outerIndexPtr());
+      std::copy(rows.columns.begin(), rows.columns.end(), out.innerIndexPtr());
+      std::copy(rows.values.begin(), rows.values.end(), out.valuePtr());
+      rows = CompressedRows();
+    };
+    to_matrix(a.k, K_);
+    to_matrix(a.m, M_);
+  }
+  s_.body_mass = totals.body_mass;
+  k_norm_ = totals.k_norm, m_norm_ = totals.m_norm, k_entries_ = totals.k_entries;
+  // check_mesh() tests det J on its own points; this is the solver's quadrature itself.
+  if (totals.folded > 0)
+    throw io::InputError(mesh_.source + ": " + std::to_string(totals.folded) + " cells have det J <= 0 at a quadrature point of the FE "
+                         "integration, the first is cell " + std::to_string(totals.first_folded + 1) + " of physical volume '" +
+                         mesh_.groups[static_cast<std::size_t>(mesh_.cell_group[static_cast<std::size_t>(totals.first_folded)])].name + "'");
+}
+
+/// Rank 0's part of the assembly under mpirun: each rank gets, as a batch of separate cells, the
+/// cells that touch its rows (a cell on the boundary between two blocks goes to both, a tied cell
+/// also to the last rank, which holds the reference coordinates); each cell's mass counts on the
+/// first of its ranks. Rank 0 assembles its own batch as the others do theirs.
+AssembledRows ModalSolver::assemble_on_ranks(const CellMaps& maps, const std::vector<Solid>& solids, const Entries& extra_k,
+                                             const Entries& extra_m, int first, int count) const {
+  const int ranks = mpi_ranks();
+  const unsigned dofs = maps.dofs;
+  std::vector<int> firsts(static_cast<std::size_t>(ranks) + 1);
+  for (int r = 0; r <= ranks; ++r) firsts[static_cast<std::size_t>(r)] = first_row(n_, ranks, r);
+  const auto rank_of = [&](int row) { return static_cast<int>(std::upper_bound(firsts.begin(), firsts.end(), row) - firsts.begin()) - 1; };
+  std::vector<dealii::DoFHandler<3>::active_cell_iterator> cells;
+  for (const auto& cell : fields_->dof_handler.active_cell_iterators()) cells.push_back(cell);
+  std::vector<std::vector<std::pair<int, char>>> cells_of(static_cast<std::size_t>(ranks));  // (cell, counted here)
+  std::vector<int> touched;
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    touched.clear();
+    for (int e = maps.start[c * dofs]; e < maps.start[(c + 1) * dofs]; ++e) touched.push_back(rank_of(maps.index[static_cast<std::size_t>(e)]));
+    std::sort(touched.begin(), touched.end());
+    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+    if (touched.empty()) touched.push_back(0);  // clamped whole: no rows, but its mass counts
+    for (const int r : touched) cells_of[static_cast<std::size_t>(r)].emplace_back(static_cast<int>(c), r == touched.front());
+  }
+  const auto batch = [&](int r) {
+    CellBatch b;
+    b.order = problem_.order;
+    b.curved = fields_->curved != nullptr;
+    b.solids = solids;
+    b.maps.dofs = dofs;
+    std::vector<global_dof_index> local(dofs);
+    for (const auto& [c, counted] : cells_of[static_cast<std::size_t>(r)]) {
+      const auto& cell = cells[static_cast<std::size_t>(c)];
+      b.group.push_back(static_cast<int>(cell->material_id()));
+      b.cell_index.push_back(c);
+      b.counted.push_back(counted);
+      for (unsigned v = 0; v < 4; ++v)
+        for (unsigned d = 0; d < 3; ++d) b.corners.push_back(cell->vertex(v)[d]);
+      if (b.curved) {
+        cell->get_dof_indices(local);
+        for (const global_dof_index i : local) b.positions.push_back(fields_->positions[i]);
+      }
+      for (unsigned i = 0; i < dofs; ++i) {
+        const auto at = static_cast<std::size_t>(c) * dofs + i;
+        for (int e = maps.start[at]; e < maps.start[at + 1]; ++e) {
+          b.maps.index.push_back(maps.index[static_cast<std::size_t>(e)]);
+          b.maps.weight.push_back(maps.weight[static_cast<std::size_t>(e)]);
         }
-        values[p] = values[q] = 0.5 * (values[p] + values[q]);
-        ++q;
+        b.maps.start.push_back(static_cast<int>(b.maps.index.size()));
       }
-    for (Eigen::Index i = 0; i < n && symmetric; ++i)
-      symmetric = cursor[static_cast<std::size_t>(i)] == outer[i + 1] || inner[cursor[static_cast<std::size_t>(i)]] >= i;
-    if (symmetric) return;
-    // an entry without its mirror (an exact zero dropped on one side): the general way
-    // (the values averaged so far are symmetric pairs already, which it leaves as they are)
-    const SpMat t = a.transpose();
-    a = 0.5 * (a + t);
+    }
+    const auto rows_of_rank = [&](const Entries& all, Entries& into) {
+      for (std::size_t p = 0; p < all.row.size(); ++p)
+        if (rank_of(all.row[p]) == r) into.row.push_back(all.row[p]), into.column.push_back(all.column[p]), into.value.push_back(all.value[p]);
+    };
+    rows_of_rank(extra_k, b.extra_k);
+    rows_of_rank(extra_m, b.extra_m);
+    return b;
   };
-  // K and M side by side: each pass reads its own matrix and writes its own arrays.
-  auto mass = std::async(std::launch::async, [&] {
-    to_eigen(m_global, M_);
-    symmetrize(M_);
-  });
-  to_eigen(k_global, K_);
-  symmetrize(K_);
-  mass.get();
+  for (int r = 1; r < ranks; ++r) send_cells(batch(r), r);
+  return assemble_batch(batch(0), n_, first, count);
 }
 
 /// −(0.2 · 2π f_estimate)²: well below the first flexible mode, far enough from the rigid ones.
@@ -1020,7 +1014,7 @@ void ModalSolver::make_rigid_deflation(Eigen::MatrixXd& rigid) const {
     const double rot[3][3] = {{0.0, -d[2], d[1]}, {d[2], 0.0, -d[0]}, {-d[1], d[0], 0.0}};
     for (int a = 0; a < 3; ++a) rigid(row, 6 * p + 3 + a) = rot[a][k];
   }
-  const Eigen::MatrixXd gram = rigid.transpose() * (M_ * rigid);
+  const Eigen::MatrixXd gram = rigid.transpose() * mass_times(rigid);
   const Eigen::MatrixXd l = gram.llt().matrixL();
   rigid = l.triangularView<Eigen::Lower>().solve(rigid.transpose()).transpose();  // R L⁻ᵀ
 }
@@ -1032,9 +1026,9 @@ int ModalSolver::plan_iteration(Eigen::MatrixXd& rigid, Eigen::MatrixXd& m_rigid
                        s_.n_constrained == 0;
   if (deflate) {
     make_rigid_deflation(rigid);
-    m_rigid = M_ * rigid;
+    m_rigid = mass_times(rigid);
     s_.rigid_deflated = true;
-    s_.rigid_residual = (K_ * rigid).norm() / (k_norm_ * rigid.norm());
+    s_.rigid_residual = stiffness_times(rigid).norm() / (k_norm_ * rigid.norm());
   }
   const int n_deflated = static_cast<int>(rigid.cols());
   const int margin = std::max(4, options_.modes / 5);
@@ -1098,15 +1092,21 @@ bool ModalSolver::solve_cholmod() {
 /// deflation and tolerance as on CHOLMOD's factor; the bounds use the same factor.
 bool ModalSolver::solve_mumps() {
   s_.ranks = mpi_ranks();
-  Eigen::MatrixXd rigid, m_rigid;
-  const int ncv = plan_iteration(rigid, m_rigid);
+  struct Release {  // the ranks' K and M go when the solve ends, before the fit
+    ModalSolver& solver;
+    ~Release() {
+      solver.distributed_ = nullptr;
+      solver.ranks_.reset();
+    }
+  } release{*this};
   try {
-    SlepcShiftInvert slepc(K_, M_, s_.shift);
-    release_matrices(slepc);
-    struct Forget {  // slepc's copies go with it
-      const SlepcShiftInvert*& ranks;
-      ~Forget() { ranks = nullptr; }
-    } forget{distributed_};
+    Eigen::MatrixXd rigid, m_rigid;
+    const int ncv = plan_iteration(rigid, m_rigid);
+    // block, lanczos: their basis is on rank 0 and orthogonalized in M there
+    if (ranks_ && eigensolver_ != SolveOptions::Eigensolver::slepc) M_ = ranks_->gather(1);
+    std::unique_ptr<SlepcShiftInvert> one_process;
+    if (!ranks_) one_process = std::make_unique<SlepcShiftInvert>(K_, M_, s_.shift);
+    SlepcShiftInvert& slepc = ranks_ ? *ranks_ : *one_process;
     std::string why;
     bool indefinite = true;
     if (!slepc.factor(why, indefinite)) {
@@ -1151,19 +1151,16 @@ bool ModalSolver::solve_mumps() {
   return true;
 }
 
-/// Under mpirun, rank 0 drops its K, whose rows the ranks now hold, and its M too unless the
-/// eigensolver keeps its basis here (block, lanczos); their products go to the ranks from then on.
-void ModalSolver::release_matrices(const SlepcShiftInvert& ranks) {
-  if (mpi_ranks() <= 1) return;
-  distributed_ = &ranks;
-  SpMat().swap(K_);
-  if (eigensolver_ == SolveOptions::Eigensolver::slepc) SpMat().swap(M_);
-}
-
-/// K x: rank 0's K, or the ranks' rows once it is released.
+/// K x: rank 0's K on one process, the ranks' rows under mpirun.
 Eigen::MatrixXd ModalSolver::stiffness_times(const Eigen::MatrixXd& x) const {
   if (distributed_) return distributed_->stiffness_times(x);
   return K_ * x;
+}
+
+/// M x, the same way.
+Eigen::MatrixXd ModalSolver::mass_times(const Eigen::MatrixXd& x) const {
+  if (distributed_) return distributed_->mass_times(x);
+  return M_ * x;
 }
 
 /// The thick-restart block Lanczos (`--eigensolver block`) or Spectra's shift-invert Lanczos on

@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <array>
+#include <climits>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -73,7 +74,7 @@ bool g_workers_stopped = false;
 
 MPI_Comm communicator() { return g_ranks > 1 ? PETSC_COMM_WORLD : PETSC_COMM_SELF; }
 
-enum Command : int { kConstruct = 1, kFactor, kEigenpairs, kSolve, kResidualSums, kStiffnessTimes, kDestroy, kStop };
+enum Command : int { kConstruct = 1, kAssemble, kFactor, kEigenpairs, kSolve, kResidualSums, kTimes, kGather, kDestroy, kStop };
 using Message = std::array<double, 6>;  // command, then its numbers (integers are exact in a double)
 
 /// The command broadcast from rank 0, non-blocking on every rank so that a waiting worker can
@@ -116,7 +117,7 @@ void broadcast(Message m) {
 struct Rows {
   PetscInt n = 0;
   int ranks = 1, rank = 0;
-  PetscInt first(int r) const { return static_cast<PetscInt>((static_cast<long long>(n) * r) / ranks); }
+  PetscInt first(int r) const { return static_cast<PetscInt>(first_row(static_cast<int>(n), ranks, r)); }
   PetscInt local() const { return first(rank + 1) - first(rank); }
   /// counts and displacements of every rank's block, for MPI_Scatterv and MPI_Gatherv
   std::vector<int> counts() const {
@@ -253,7 +254,14 @@ struct SlepcShiftInvert::Impl {
         p = pointers.data(), c = columns.data(), v = values.data();
       }
     }
+    return create(p, c, v);
+  }
+
+  /// The AIJ matrix of this rank's rows in compressed form (copied; pointers from 0, global
+  /// columns ascending).
+  Mat create(const int* p, const int* c, const double* v) const {
     Mat m = nullptr;
+    const PetscInt local = rows.local();
     GEARVIB_PETSC(MatCreate(communicator(), &m));
     GEARVIB_PETSC(MatSetSizes(m, local, local, rows.n, rows.n));
     GEARVIB_PETSC(MatSetType(m, MATAIJ));
@@ -267,12 +275,35 @@ struct SlepcShiftInvert::Impl {
     return m;
   }
 
-  void construct(PetscInt size, double sigma, const Eigen::SparseMatrix<double>* k, const Eigen::SparseMatrix<double>* m) {
+  void split(PetscInt size) {
     rows.n = size;
     rows.ranks = g_ranks;
     if (g_ranks > 1) MPI_Comm_rank(PETSC_COMM_WORLD, &rows.rank);
+  }
+
+  /// K and M from rank 0's whole matrices (k and m null on the other ranks).
+  void construct(PetscInt size, double sigma, const Eigen::SparseMatrix<double>* k, const Eigen::SparseMatrix<double>* m) {
+    split(size);
     K = matrix(k);
     M = matrix(m);
+    operators(sigma);
+  }
+
+  /// K and M from the rows each rank assembles (`assemble(first, count)`).
+  void construct(PetscInt size, double sigma, const std::function<AssembledRows(int, int)>& assemble) {
+    split(size);
+    const int first = static_cast<int>(rows.first(rows.rank));
+    AssembledRows a = assemble(first, static_cast<int>(rows.local()));
+    if (a.k.first != first || a.k.rows() != rows.local() || a.m.rows() != rows.local())
+      throw std::logic_error("SlepcShiftInvert: the assembled rows are not this rank's");
+    K = create(a.k.pointers.data(), a.k.columns.data(), a.k.values.data());
+    a.k = CompressedRows();
+    M = create(a.m.pointers.data(), a.m.columns.data(), a.m.values.data());
+    a.m = CompressedRows();
+    operators(sigma);
+  }
+
+  void operators(double sigma) {
     GEARVIB_PETSC(EPSCreate(communicator(), &eps));
     GEARVIB_PETSC(EPSSetOperators(eps, K, M));
     GEARVIB_PETSC(EPSSetProblemType(eps, EPS_GHEP));
@@ -455,21 +486,59 @@ struct SlepcShiftInvert::Impl {
     return rows.rank == 0 ? *x : received;
   }
 
-  /// K x for `columns` vectors x (rank 0's; null on the others): each rank sums its rows, rank
-  /// 0 gathers them into y (n × columns).
-  void stiffness_times(PetscInt columns, const Eigen::MatrixXd* x, double* y) const {
+  /// K x (which = 0) or M x (1) for `columns` vectors x (rank 0's; null on the others): each
+  /// rank sums its rows, rank 0 gathers them into y (n × columns).
+  void times(int which, PetscInt columns, const Eigen::MatrixXd* x, double* y) const {
     using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     Eigen::MatrixXd received;
     const RowMajor all = broadcast_columns(columns, x, received);  // a row's columns side by side
     received.resize(0, 0);
     const PetscInt first = rows.first(rows.rank), local = rows.local();
-    const LocalRows matrix(K, first);
+    const LocalRows matrix(which == 0 ? K : M, first);
     RowMajor mine = RowMajor::Zero(local, columns);
     for (PetscInt k = 0; k < local; ++k)
       matrix.visit(k, [&](PetscInt column, double v) { mine.row(k) += v * all.row(column); });
     const Eigen::MatrixXd by_columns = mine;
     for (PetscInt j = 0; j < columns; ++j)
       rows.gather(by_columns.col(j).data(), y ? y + static_cast<std::ptrdiff_t>(j) * rows.n : nullptr);
+  }
+
+  /// K (which = 0) or M (1) whole into rank 0's `out` (null on the others), from every rank's
+  /// rows; symmetric, so its compressed rows are its compressed columns.
+  void gather(int which, Eigen::SparseMatrix<double>* out) const {
+    const PetscInt first = rows.first(rows.rank), local = rows.local();
+    const LocalRows matrix(which == 0 ? K : M, first);
+    std::vector<int> lengths(static_cast<std::size_t>(local)), columns;
+    std::vector<double> values;
+    for (PetscInt k = 0; k < local; ++k)
+      matrix.visit(k, [&](PetscInt column, double v) {
+        columns.push_back(static_cast<int>(column));
+        values.push_back(v);
+        ++lengths[static_cast<std::size_t>(k)];
+      });
+    const bool root = rows.rank == 0;
+    int mine = static_cast<int>(columns.size());
+    std::vector<int> entries(root ? static_cast<std::size_t>(rows.ranks) : 0), starts(entries.size());
+    MPI_Gather(&mine, 1, MPI_INT, entries.data(), 1, MPI_INT, 0, PETSC_COMM_WORLD);
+    long long total = 0;
+    for (std::size_t r = 0; r < entries.size(); ++r) starts[r] = static_cast<int>(total), total += entries[r];
+    if (total > INT_MAX) throw std::runtime_error("gather: more than 2^31 entries");
+    if (root) {
+      out->resize(static_cast<Eigen::Index>(rows.n), static_cast<Eigen::Index>(rows.n));
+      out->resizeNonZeros(static_cast<Eigen::Index>(total));
+    }
+    std::vector<int> all_lengths(root ? static_cast<std::size_t>(rows.n) : 0);
+    const std::vector<int> row_counts = rows.counts(), row_starts = rows.displacements();
+    MPI_Gatherv(lengths.data(), static_cast<int>(local), MPI_INT, all_lengths.data(), row_counts.data(), row_starts.data(), MPI_INT, 0,
+                PETSC_COMM_WORLD);
+    MPI_Gatherv(columns.data(), mine, MPI_INT, root ? out->innerIndexPtr() : nullptr, entries.data(), starts.data(), MPI_INT, 0,
+                PETSC_COMM_WORLD);
+    MPI_Gatherv(values.data(), mine, MPI_DOUBLE, root ? out->valuePtr() : nullptr, entries.data(), starts.data(), MPI_DOUBLE, 0,
+                PETSC_COMM_WORLD);
+    if (!root) return;
+    int* outer = out->outerIndexPtr();
+    outer[0] = 0;
+    for (PetscInt k = 0; k < rows.n; ++k) outer[k + 1] = outer[k] + all_lengths[static_cast<std::size_t>(k)];
   }
 
   ~Impl() {
@@ -486,6 +555,13 @@ SlepcShiftInvert::SlepcShiftInvert(const Eigen::SparseMatrix<double>& K, const E
   initialize();
   broadcast({{kConstruct, static_cast<double>(K.rows()), sigma}});
   impl_->construct(static_cast<PetscInt>(K.rows()), sigma, &K, &M);
+}
+
+SlepcShiftInvert::SlepcShiftInvert(int n, double sigma, const std::function<AssembledRows(int first, int count)>& assemble)
+    : impl_(std::make_unique<Impl>()) {
+  initialize();
+  broadcast({{kAssemble, static_cast<double>(n), sigma}});
+  impl_->construct(static_cast<PetscInt>(n), sigma, assemble);
 }
 
 SlepcShiftInvert::~SlepcShiftInvert() {
@@ -518,12 +594,23 @@ ResidualSums SlepcShiftInvert::residual_sums(const Eigen::MatrixXd& phi) const {
   return impl_->residual_sums(static_cast<PetscInt>(phi.cols()), &phi);
 }
 
-Eigen::MatrixXd SlepcShiftInvert::stiffness_times(const Eigen::MatrixXd& x) const {
+Eigen::MatrixXd SlepcShiftInvert::times(int which, const Eigen::MatrixXd& x) const {
   Eigen::MatrixXd y(x.rows(), x.cols());
   if (x.cols() == 0) return y;
-  broadcast({{kStiffnessTimes, static_cast<double>(x.cols())}});
-  impl_->stiffness_times(static_cast<PetscInt>(x.cols()), &x, y.data());
+  broadcast({{kTimes, static_cast<double>(which), static_cast<double>(x.cols())}});
+  impl_->times(which, static_cast<PetscInt>(x.cols()), &x, y.data());
   return y;
+}
+
+Eigen::MatrixXd SlepcShiftInvert::stiffness_times(const Eigen::MatrixXd& x) const { return times(0, x); }
+
+Eigen::MatrixXd SlepcShiftInvert::mass_times(const Eigen::MatrixXd& x) const { return times(1, x); }
+
+Eigen::SparseMatrix<double> SlepcShiftInvert::gather(int which) const {
+  Eigen::SparseMatrix<double> out;
+  broadcast({{kGather, static_cast<double>(which)}});
+  impl_->gather(which, &out);
+  return out;
 }
 
 double SlepcShiftInvert::factor_entries() const { return impl_->factor_entries; }
@@ -577,6 +664,14 @@ int serve_mpi_workers() {
           impl = std::make_unique<SlepcShiftInvert::Impl>();
           impl->construct(static_cast<PetscInt>(m[1]), m[2], nullptr, nullptr);
           break;
+        case kAssemble: {
+          impl = std::make_unique<SlepcShiftInvert::Impl>();
+          const int n = static_cast<int>(m[1]), ranks = g_ranks;
+          int rank = 0;
+          MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+          impl->construct(static_cast<PetscInt>(n), m[2], [&](int, int) { return receive_and_assemble(n, rank, ranks); });
+          break;
+        }
         case kFactor: {
           bool indefinite = true;
           impl->factor(indefinite);
@@ -585,7 +680,8 @@ int serve_mpi_workers() {
         case kEigenpairs: impl->eigenpairs(static_cast<int>(m[1]), static_cast<int>(m[2]), m[3], static_cast<int>(m[4]), nullptr); break;
         case kSolve: impl->solve(static_cast<PetscInt>(m[1]), nullptr, nullptr); break;
         case kResidualSums: impl->residual_sums(static_cast<PetscInt>(m[1]), nullptr); break;
-        case kStiffnessTimes: impl->stiffness_times(static_cast<PetscInt>(m[1]), nullptr, nullptr); break;
+        case kTimes: impl->times(static_cast<int>(m[1]), static_cast<PetscInt>(m[2]), nullptr, nullptr); break;
+        case kGather: impl->gather(static_cast<int>(m[1]), nullptr); break;
         case kDestroy: impl.reset(); break;
         case kStop: return static_cast<int>(m[1]);
         default: return 1;

@@ -2,12 +2,14 @@
 // SLEPc Krylov–Schur with a MUMPS Cholesky factor of K − σM (private header): on one process,
 // or under mpirun with MUMPS on every rank (gearvib/fem/mpi.hpp). PETSc, SLEPc and MPI are
 // started on the first use, so that a run with the other eigensolvers never initializes them.
+#include <functional>
 #include <memory>
 #include <string>
 
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
 
+#include "assembled_rows.hpp"
 #include "residual_sums.hpp"
 
 namespace gearvib::fem {
@@ -30,7 +32,12 @@ struct SlepcResult {
 /// K and M: symmetric, both triangles stored.
 class SlepcShiftInvert {
  public:
+  /// From rank 0's whole K and M, rows handed out to the ranks (one process: all of them).
   SlepcShiftInvert(const Eigen::SparseMatrix<double>& K, const Eigen::SparseMatrix<double>& M, double sigma);
+  /// Under mpirun: K and M of n coordinates assembled by the ranks, each its own rows. On rank 0
+  /// `assemble(first, count)` sends the other ranks their cells (receive_and_assemble() there)
+  /// and returns its own rows; the totals are the caller's to keep.
+  SlepcShiftInvert(int n, double sigma, const std::function<AssembledRows(int first, int count)>& assemble);
   ~SlepcShiftInvert();
   SlepcShiftInvert(const SlepcShiftInvert&) = delete;
   SlepcShiftInvert& operator=(const SlepcShiftInvert&) = delete;
@@ -54,6 +61,11 @@ class SlepcShiftInvert {
   /// K x from the PETSc copy (each rank its rows), on rank 0: the products of a run whose rank
   /// 0 no longer holds K.
   Eigen::MatrixXd stiffness_times(const Eigen::MatrixXd& x) const;
+  /// M x, the same way.
+  Eigen::MatrixXd mass_times(const Eigen::MatrixXd& x) const;
+  /// K (which = 0) or M (1) whole on rank 0, from the ranks' rows (an empty matrix elsewhere):
+  /// for the solvers that need it there (dense, block and single-vector Lanczos' M).
+  Eigen::SparseMatrix<double> gather(int which) const;
   /// "SLEPc 3.18.2 Krylov-Schur shift-invert + " and factor_description().
   static std::string description();
   /// "MUMPS Cholesky (PETSc 3.18.5)", and " on K MPI ranks" under mpirun.
@@ -62,6 +74,7 @@ class SlepcShiftInvert {
   struct Impl;  // the PETSc objects and collective calls, shared with serve_mpi_workers()
 
  private:
+  Eigen::MatrixXd times(int which, const Eigen::MatrixXd& x) const;
   std::unique_ptr<Impl> impl_;
 };
 

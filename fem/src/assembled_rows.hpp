@@ -1,0 +1,44 @@
+#pragma once
+// K and M of the solved coordinates as blocks of compressed rows, the form in which each process
+// assembles its own rows (row_assembly.hpp) and PETSc takes them (private header, no deal.II).
+#include <vector>
+
+namespace gearvib::fem {
+
+/// The first row of rank r's block of an n-row matrix on `ranks` ranks: contiguous and rank-
+/// ascending, PETSc's own split for PETSC_DECIDE. The reference coordinates, numbered last, fall
+/// on the last rank.
+inline int first_row(int n, int ranks, int r) { return static_cast<int>((static_cast<long long>(n) * r) / ranks); }
+
+/// Rows [first, first + pointers.size() − 1) of a matrix of the solved coordinates: each row's
+/// columns ascending, its entries in [pointers[k], pointers[k + 1]) (numbered from 0 in this block).
+struct CompressedRows {
+  int first = 0;
+  std::vector<int> pointers{0};
+  std::vector<int> columns;
+  std::vector<double> values;
+  int rows() const { return static_cast<int>(pointers.size()) - 1; }
+};
+
+/// What one process's assembly gives: its rows of K and M, exactly symmetric over all processes
+/// (entry (i, j) and (j, i) add the same numbers in the same order, wherever the two rows are),
+/// exact zeros left out; and the totals over the cells it counts (each cell counts on one process).
+struct AssembledRows {
+  CompressedRows k, m;
+  std::vector<double> body_mass;  ///< ∫ρ dV of each group
+  long long folded = 0;           ///< cells with det J ≤ 0 at a quadrature point
+  long long first_folded = -1;    ///< the lowest such cell (its index in the whole mesh), −1: none
+  double k_norm = 0.0, m_norm = 0.0;  ///< the largest row sum of |entries| (the 1-norm)
+  long long k_entries = 0;        ///< entries of K
+};
+
+/// On a rank r > 0 of an MPI run: receives its cells from rank 0 (send_cells() there), assembles
+/// rows [first_row(n, ranks, r), first_row(n, ranks, r + 1)) and adds the totals up on rank 0
+/// (reduce_totals()). Defined in row_assembly.cpp.
+AssembledRows receive_and_assemble(int n, int rank, int ranks);
+
+/// The totals of every rank's AssembledRows, on rank 0: masses and folded cells added, the lowest
+/// folded cell, the largest norms, the entries added. Collective.
+void reduce_totals(AssembledRows& mine);
+
+}  // namespace gearvib::fem

@@ -1,0 +1,71 @@
+#pragma once
+// The assembly of K and M on the solved coordinates, straight into compressed rows (private
+// header). One process assembles all rows from its triangulation; under mpirun every rank
+// assembles its own block of rows from the cells that touch it, which rank 0 sends it as a batch
+// of separate cells (their corners, curved positions, material and coordinate maps).
+#include <vector>
+
+#include <deal.II/base/quadrature.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/mapping.h>
+
+#include "assembled_rows.hpp"
+
+namespace gearvib::fem {
+
+/// How each cell-local coordinate of a list of cells enters the solved coordinates: local
+/// coordinate i of cell c has the entries [start[c dofs + i], start[c dofs + i + 1]) of `index`
+/// (solved coordinates) and `weight`. A free coordinate is its own solved one with weight 1, a
+/// tied one its reference node's with the RBE2 weights, a clamped one has none.
+struct CellMaps {
+  unsigned dofs = 0;  ///< per cell
+  std::vector<int> start{0};
+  std::vector<int> index;
+  std::vector<double> weight;
+  std::size_t cells() const { return dofs ? (start.size() - 1) / dofs : 0; }
+};
+
+/// An isotropic solid: Young's modulus (Pa), Poisson's ratio, density (kg/m³).
+struct Solid {
+  double youngs_modulus = 0.0, poisson_ratio = 0.0, density = 0.0;
+};
+
+/// Entries added after the cells (the springs and inertias of the extra coordinates): solved
+/// indices, a symmetric set (each (i, j) with its (j, i) and the same value).
+struct Entries {
+  std::vector<int> row, column;
+  std::vector<double> value;
+};
+
+/// Rows [first, first + count) of K (step-8 elasticity) and M (consistent mass) of the n solved
+/// coordinates from `cells` (the material id of each indexes `solids`), whose coordinates `maps`
+/// maps; cell matrices on all threads (WorkStream), added in the order of `cells`. The masses and
+/// folded cells of the totals count the cells with counted[c] (their index: cell_index[c]).
+AssembledRows assemble_rows(const std::vector<dealii::DoFHandler<3>::active_cell_iterator>& cells, const std::vector<char>& counted,
+                            const std::vector<int>& cell_index, const CellMaps& maps, const dealii::Mapping<3>& mapping,
+                            const dealii::FESystem<3>& fe, const dealii::Quadrature<3>& quadrature, const std::vector<Solid>& solids,
+                            int n, int first, int count, const Entries& extra_k, const Entries& extra_m);
+
+/// The cells one rank assembles, as separate cells: everything assemble_rows() needs of them.
+struct CellBatch {
+  int order = 1;
+  bool curved = false;
+  std::vector<Solid> solids;
+  std::vector<int> group, cell_index;
+  std::vector<char> counted;
+  std::vector<double> corners;    ///< 4 × 3 per cell
+  std::vector<double> positions;  ///< curved: the position of each cell-local coordinate's support point
+  CellMaps maps;
+  Entries extra_k, extra_m;
+};
+
+/// Rank 0's batch for rank `to` (> 0), sent point to point; its own it assembles in place.
+void send_cells(const CellBatch& batch, int to);
+/// Assembles rows [first, first + count) of n from a batch: its cells as a triangulation of
+/// separate cells with their own DoFs (the cell-local numbering is the mesh's: the same corners in
+/// the same order), then assemble_rows(). Every rank of an MPI run assembles this way, rank 0
+/// included, so that both triangles of K and M come out of the same arithmetic.
+AssembledRows assemble_batch(const CellBatch& batch, int n, int first, int count);
+
+}  // namespace gearvib::fem
