@@ -130,7 +130,6 @@ constexpr double kLanczosTolerance = 1e-10;
 /// Relative gap below which the next mode continues a cluster that the mode count would split.
 constexpr double kClusterGap = 1e-3;
 
-
 using dealii::Point;
 
 }  // namespace
@@ -181,8 +180,7 @@ class ModalSolver {
                               " tied or clamped, " + io::with_commas(n_) + " solved");
     choose_shift();
     assemble();
-    stages_.done("assembly", io::with_commas(k_entries_) + " non-zeros in K" +
-                                 (ranks_ ? ", on " + std::to_string(mpi_ranks()) + " MPI ranks" : std::string()));
+    stages_.done("assembly", io::with_commas(k_entries_) + " non-zeros in K" + assembly_detail_);
     if (options_.keep_matrices) {
       s_.stiffness = ranks_ ? ranks_->gather(0) : K_;
       s_.mass = ranks_ ? ranks_->gather(1) : M_;
@@ -218,7 +216,7 @@ class ModalSolver {
   void extra_entries(Entries& k, Entries& m) const;
   void assemble();
   AssembledRows assemble_on_ranks(const CellMaps& maps, const std::vector<Solid>& solids, const Entries& extra_k,
-                                  const Entries& extra_m, int first, int count) const;
+                                  const Entries& extra_m, int first, int count);
   double default_shift() const;
   void choose_shift();
   bool solve_dense();
@@ -264,6 +262,7 @@ class ModalSolver {
   SpMat K_, M_;                             ///< one process; under mpirun only gathered for the solvers that need them whole
   double k_norm_ = 0.0, m_norm_ = 0.0;      ///< their 1-norms, for the residual check
   long long k_entries_ = 0;                 ///< entries of K
+  std::string assembly_detail_;             ///< under mpirun: the cells each rank assembled
   std::unique_ptr<SlepcShiftInvert> ranks_;  ///< under mpirun: K and M as the ranks assembled them, until the solve ends
   const SlepcShiftInvert* distributed_ = nullptr;  ///< ranks_, for the products on the ranks' rows
   Eigen::VectorXd lambda_;
@@ -614,7 +613,7 @@ void ModalSolver::assemble() {
 /// also to the last rank, which holds the reference coordinates); each cell's mass counts on the
 /// first of its ranks. Rank 0 assembles its own batch as the others do theirs.
 AssembledRows ModalSolver::assemble_on_ranks(const CellMaps& maps, const std::vector<Solid>& solids, const Entries& extra_k,
-                                             const Entries& extra_m, int first, int count) const {
+                                             const Entries& extra_m, int first, int count) {
   const int ranks = mpi_ranks();
   const unsigned dofs = maps.dofs;
   std::vector<int> firsts(static_cast<std::size_t>(ranks) + 1);
@@ -624,6 +623,7 @@ AssembledRows ModalSolver::assemble_on_ranks(const CellMaps& maps, const std::ve
   for (const auto& cell : fields_->dof_handler.active_cell_iterators()) cells.push_back(cell);
   std::vector<std::vector<std::pair<int, char>>> cells_of(static_cast<std::size_t>(ranks));  // (cell, counted here)
   std::vector<int> touched;
+  long long shared = 0;
   for (std::size_t c = 0; c < cells.size(); ++c) {
     touched.clear();
     for (int e = maps.start[c * dofs]; e < maps.start[(c + 1) * dofs]; ++e) touched.push_back(rank_of(maps.index[static_cast<std::size_t>(e)]));
@@ -631,7 +631,11 @@ AssembledRows ModalSolver::assemble_on_ranks(const CellMaps& maps, const std::ve
     touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
     if (touched.empty()) touched.push_back(0);  // clamped whole: no rows, but its mass counts
     for (const int r : touched) cells_of[static_cast<std::size_t>(r)].emplace_back(static_cast<int>(c), r == touched.front());
+    shared += touched.size() > 1;
   }
+  assembly_detail_ = ", on " + std::to_string(ranks) + " MPI ranks: cells per rank";
+  for (const auto& list : cells_of) assembly_detail_ += " " + io::with_commas(static_cast<long long>(list.size()));
+  assembly_detail_ += " (" + io::with_commas(shared) + " of " + io::with_commas(static_cast<long long>(cells.size())) + " on two or more)";
   const auto batch = [&](int r) {
     CellBatch b;
     b.order = problem_.order;
@@ -1128,7 +1132,7 @@ bool ModalSolver::solve_mumps() {
     if (eigensolver_ != SolveOptions::Eigensolver::slepc)
       return iterate(slepc, SlepcShiftInvert::factor_description(), rigid, m_rigid, ncv);
     s_.solver = SlepcShiftInvert::description();
-    const SlepcResult r = slepc.eigenpairs(nev_, ncv, kLanczosTolerance, rigid.cols() > 0 ? &rigid : nullptr);
+    SlepcResult r = slepc.eigenpairs(nev_, ncv, kLanczosTolerance, rigid.cols() > 0 ? &rigid : nullptr);
     s_.n_converged = std::min(r.n_converged, nev_);
     s_.n_operator_applications = r.n_solves;
     if (!r.converged) {
@@ -1138,7 +1142,7 @@ bool ModalSolver::solve_mumps() {
       return false;
     }
     lambda_ = r.lambda;
-    phi_ = r.vectors;  // M-normalized, in a product of the PETSc copy of M
+    phi_ = std::move(r.vectors);  // M-normalized, in a product of the PETSc copy of M
     prepend_rigid(rigid);
     stages_.done("lanczos", std::to_string(nev_) + " modes, SLEPc Krylov-Schur: " + std::to_string(r.n_solves) + " solves, " +
                                 std::to_string(r.n_restarts) + " restarts");
@@ -1217,7 +1221,7 @@ bool ModalSolver::iterate(const Factor& factor, const std::string& factor_name, 
     const double spread = r.lambda.size() > 0 ? (r.lambda.maxCoeff() - s_.shift) / (r.lambda.minCoeff() - s_.shift) : 0.0;
     if (r.converged && spread <= 1e8) {
       lambda_ = r.lambda;
-      phi_ = r.vectors;
+      phi_ = std::move(r.vectors);
       solved = true;
     } else {
       detail += (r.converged ? ", eigenvalues 1/(lambda - sigma) spread " + io::format("%.2g", spread) : std::string(", not converged")) +
@@ -1262,7 +1266,7 @@ void ModalSolver::bound_errors(const Factor& factor) {
     }
   }
   if (!summed) {
-    // K and M are symmetric bit for bit (reduce()), so row k is column k
+    // K and M are symmetric bit for bit (row_assembly.cpp), so row k is column k
     const auto row = [&](int a, Eigen::Index k, const auto& visit) {
       for (SpMat::InnerIterator it(a == 0 ? K_ : M_, k); it; ++it) visit(it.row(), it.value());
     };

@@ -1,16 +1,17 @@
 // SLEPc Krylov–Schur + MUMPS Cholesky, on one process or on the ranks of an MPI run (see
 // slepc_eigensolver.hpp).
 //
-// Under MPI, rank 0 runs the program (mesh, assembly, outputs) and assembles the whole K and M.
-// The PETSc copies of K and M, and every Krylov vector, are split over the ranks by contiguous,
-// rank-ascending blocks of rows (Rows; the reference coordinates, numbered last, fall on the
-// last rank): rank 0 scatters each rank's rows when the solver is built, the deflation vectors
-// and right-hand sides before they are used, and gathers the eigenvectors and solutions. So
-// SLEPc's orthogonalization and products with M run on every rank, as MUMPS's factorization and
-// solves do, and so do the products of the accuracy bounds (residual_sums()) and of the
-// condensation (stiffness_times()): rank 0 then drops its own K and M (model.cpp). The other
-// ranks wait in serve_mpi_workers() for rank 0's commands: each operation below is one
-// broadcast command followed by the same PETSc calls on every rank (Impl's members).
+// Under MPI, rank 0 runs the program (mesh, constraints, fit, outputs), and every rank assembles
+// its own rows of K and M from the cells rank 0 sends it (row_assembly.hpp): no process holds
+// the whole of either. The PETSc matrices and every Krylov vector are split over the ranks by
+// contiguous, rank-ascending blocks of rows (Rows; the reference coordinates, numbered last,
+// fall on the last rank): rank 0 scatters the deflation vectors and right-hand sides before they
+// are used, and gathers the eigenvectors and solutions. So SLEPc's orthogonalization and products
+// with M run on every rank, as MUMPS's factorization and solves do, and so do the products of
+// the rigid-body deflation and the accuracy bounds (times(), residual_sums()) and of the
+// condensation. The other ranks wait in serve_mpi_workers() for rank 0's commands: each
+// operation below is one broadcast command followed by the same PETSc calls on every rank
+// (Impl's members).
 #include "slepc_eigensolver.hpp"
 
 #include "gearvib/fem/mpi.hpp"
@@ -74,7 +75,7 @@ bool g_workers_stopped = false;
 
 MPI_Comm communicator() { return g_ranks > 1 ? PETSC_COMM_WORLD : PETSC_COMM_SELF; }
 
-enum Command : int { kConstruct = 1, kAssemble, kFactor, kEigenpairs, kSolve, kResidualSums, kTimes, kGather, kDestroy, kStop };
+enum Command : int { kAssemble = 1, kFactor, kEigenpairs, kSolve, kResidualSums, kTimes, kGather, kDestroy, kStop };
 using Message = std::array<double, 6>;  // command, then its numbers (integers are exact in a double)
 
 /// The command broadcast from rank 0, non-blocking on every rank so that a waiting worker can
@@ -214,49 +215,6 @@ struct SlepcShiftInvert::Impl {
   double factor_entries = 0.0;
   std::vector<Vec> deflation;
 
-  /// An MPI AIJ matrix of this rank's rows of a compressed, symmetric Eigen matrix (its columns
-  /// are the rows), which rank 0 holds whole (`a` is null on the other ranks): rank 0 sends each
-  /// rank its rows' pointers, column indices and values, and keeps its own in place.
-  Mat matrix(const Eigen::SparseMatrix<double>* a) const {
-    static_assert(sizeof(PetscInt) == sizeof(int), "PetscInt is the Eigen storage index");
-    const PetscInt local = rows.local();
-    std::vector<int> pointers, columns;
-    std::vector<double> values;
-    const int* p = a ? a->outerIndexPtr() : nullptr;
-    const int* c = a ? a->innerIndexPtr() : nullptr;
-    const double* v = a ? a->valuePtr() : nullptr;
-    if (rows.ranks > 1) {
-      // rank r's entries are [outer[first(r)], outer[first(r + 1)]) of rank 0's arrays
-      std::vector<int> row_counts = rows.counts(), row_starts = rows.displacements(), entries, entry_starts;
-      if (rows.rank == 0)
-        for (int r = 0; r < rows.ranks; ++r) {
-          entry_starts.push_back(p[rows.first(r)]);
-          entries.push_back(p[rows.first(r + 1)] - p[rows.first(r)]);
-        }
-      int mine = 0;
-      MPI_Scatter(entries.data(), 1, MPI_INT, &mine, 1, MPI_INT, 0, PETSC_COMM_WORLD);
-      if (rows.rank != 0) {
-        pointers.resize(static_cast<std::size_t>(local) + 1);
-        columns.resize(static_cast<std::size_t>(mine));
-        values.resize(static_cast<std::size_t>(mine));
-      }
-      // rank 0 keeps its rows where they are: its block starts at row 0 and entry 0
-      const auto receive = [&](auto* into) { return rows.rank == 0 ? MPI_IN_PLACE : static_cast<void*>(into); };
-      MPI_Scatterv(p, row_counts.data(), row_starts.data(), MPI_INT, receive(pointers.data()), static_cast<int>(local), MPI_INT, 0,
-                   PETSC_COMM_WORLD);
-      MPI_Scatterv(c, entries.data(), entry_starts.data(), MPI_INT, receive(columns.data()), mine, MPI_INT, 0, PETSC_COMM_WORLD);
-      MPI_Scatterv(v, entries.data(), entry_starts.data(), MPI_DOUBLE, receive(values.data()), mine, MPI_DOUBLE, 0,
-                   PETSC_COMM_WORLD);
-      if (rows.rank != 0) {
-        const int shift = pointers.front();
-        for (std::size_t i = 0; i + 1 < pointers.size(); ++i) pointers[i] -= shift;
-        pointers.back() = mine;
-        p = pointers.data(), c = columns.data(), v = values.data();
-      }
-    }
-    return create(p, c, v);
-  }
-
   /// The AIJ matrix of this rank's rows in compressed form (copied; pointers from 0, global
   /// columns ascending).
   Mat create(const int* p, const int* c, const double* v) const {
@@ -281,11 +239,12 @@ struct SlepcShiftInvert::Impl {
     if (g_ranks > 1) MPI_Comm_rank(PETSC_COMM_WORLD, &rows.rank);
   }
 
-  /// K and M from rank 0's whole matrices (k and m null on the other ranks).
-  void construct(PetscInt size, double sigma, const Eigen::SparseMatrix<double>* k, const Eigen::SparseMatrix<double>* m) {
-    split(size);
-    K = matrix(k);
-    M = matrix(m);
+  /// K and M of one process, compressed and symmetric (their columns are their rows).
+  void construct(double sigma, const Eigen::SparseMatrix<double>& k, const Eigen::SparseMatrix<double>& m) {
+    static_assert(sizeof(PetscInt) == sizeof(int), "PetscInt is the Eigen storage index");
+    split(static_cast<PetscInt>(k.rows()));
+    K = create(k.outerIndexPtr(), k.innerIndexPtr(), k.valuePtr());
+    M = create(m.outerIndexPtr(), m.innerIndexPtr(), m.valuePtr());
     operators(sigma);
   }
 
@@ -553,8 +512,8 @@ SlepcShiftInvert::SlepcShiftInvert(const Eigen::SparseMatrix<double>& K, const E
     : impl_(std::make_unique<Impl>()) {
   if (!K.isCompressed() || !M.isCompressed()) throw std::logic_error("SlepcShiftInvert: compressed matrices expected");
   initialize();
-  broadcast({{kConstruct, static_cast<double>(K.rows()), sigma}});
-  impl_->construct(static_cast<PetscInt>(K.rows()), sigma, &K, &M);
+  if (g_ranks > 1) throw std::logic_error("SlepcShiftInvert: under mpirun the ranks assemble K and M");
+  impl_->construct(sigma, K, M);
 }
 
 SlepcShiftInvert::SlepcShiftInvert(int n, double sigma, const std::function<AssembledRows(int first, int count)>& assemble)
@@ -660,10 +619,6 @@ int serve_mpi_workers() {
     exchange(m, true);
     try {
       switch (static_cast<int>(m[0])) {
-        case kConstruct:
-          impl = std::make_unique<SlepcShiftInvert::Impl>();
-          impl->construct(static_cast<PetscInt>(m[1]), m[2], nullptr, nullptr);
-          break;
         case kAssemble: {
           impl = std::make_unique<SlepcShiftInvert::Impl>();
           const int n = static_cast<int>(m[1]), ranks = g_ranks;

@@ -32,7 +32,7 @@ struct SlepcResult {
 /// K and M: symmetric, both triangles stored.
 class SlepcShiftInvert {
  public:
-  /// From rank 0's whole K and M, rows handed out to the ranks (one process: all of them).
+  /// From K and M on one process.
   SlepcShiftInvert(const Eigen::SparseMatrix<double>& K, const Eigen::SparseMatrix<double>& M, double sigma);
   /// Under mpirun: K and M of n coordinates assembled by the ranks, each its own rows. On rank 0
   /// `assemble(first, count)` sends the other ranks their cells (receive_and_assemble() there)
@@ -58,8 +58,8 @@ class SlepcShiftInvert {
   /// The accuracy bounds' sums of the modes `phi` (rank 0's), each rank over its rows of K and
   /// M (residual_sums.hpp), added on rank 0.
   ResidualSums residual_sums(const Eigen::MatrixXd& phi) const;
-  /// K x from the PETSc copy (each rank its rows), on rank 0: the products of a run whose rank
-  /// 0 no longer holds K.
+  /// K x on rank 0, each rank over its rows of the PETSc matrix: the products of an MPI run,
+  /// whose rank 0 holds no K.
   Eigen::MatrixXd stiffness_times(const Eigen::MatrixXd& x) const;
   /// M x, the same way.
   Eigen::MatrixXd mass_times(const Eigen::MatrixXd& x) const;

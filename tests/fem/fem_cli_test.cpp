@@ -568,6 +568,29 @@ TEST_F(FemMpi, TwoAndThreeRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFre
   EXPECT_TRUE(unequal_blocks) << "no run split its rows unequally";
 }
 
+/// A model of a few thousand coordinates with most of its modes asked for is solved whole by the
+/// dense solver. Under mpirun the ranks assemble K and M and rank 0 gathers them for it: the
+/// same modes as one process, which assembles them itself.
+TEST_F(FemMpi, ASmallModelAssembledOnTheRanksIsGatheredWholeForTheDenseSolve) {
+  ASSERT_FALSE(std::string(GEARVIB_MPIEXEC).empty()) << "no mpirun: scripts/install-deps.sh installs openmpi-bin";
+  const std::string n1 = kScenes + "n1_spur_pair.toml";
+  auto r = run_gearvib("mesh " + n1 + " --element-size 0.03 -o " + path("coarse.msh"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string run = " fem " + n1 + " --mesh " + path("coarse.msh") + " --order 1 --modes 400 -q --json ";
+  r = run_command(mpi_leak_stacks() + GEARVIB_EXECUTABLE + run + path("one.json"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run_command(mpirun(2) + GEARVIB_EXECUTABLE + run + path("two.json"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto one = nlohmann::json::parse(read(path("one.json"))), two = nlohmann::json::parse(read(path("two.json")));
+  for (const auto* result : {&one, &two}) {
+    EXPECT_NE((*result)["solver"].get<std::string>().find("dense"), std::string::npos) << (*result)["solver"];
+    EXPECT_EQ((*result)["status"], "success") << (*result)["message"];
+  }
+  EXPECT_EQ(two["ranks"], 1) << "the dense solve runs on rank 0 alone";
+  EXPECT_EQ(one["dofs"], two["dofs"]);
+  expect_identical(one, two);
+}
+
 /// compare condenses the FE stiffness onto the lumped coordinates and calibrates the lumped model
 /// on it: under mpirun those products run on the ranks' rows of K, which rank 0 no longer holds.
 /// Its verdict, FE frequencies, stiffness table and calibrated model are those of one process
