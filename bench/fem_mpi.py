@@ -124,6 +124,8 @@ def main():
             for st in res["stages"]:
                 if st["stage"] in STAGES:
                     row[STAGES[st["stage"]]] = round(st["seconds"], 2)
+                if st["stage"] == "assembly":  # the highest rank 0 had reached by the end of assembly
+                    row["rank0_peak_after_assembly_mb"] = round(st["peak_rss_mb"])
             rows.append(row)
         two = results[("slepc", 2, 1)]
         df1, mac1 = agreement(results[("slepc", 1, 1)], two)
@@ -133,7 +135,7 @@ def main():
                 row.update({"df_vs_one_rank": "%.2g" % df1, "one_minus_mac_vs_one_rank": "%.2g" % (1 - mac1),
                             "df_vs_block": "%.2g" % df2, "one_minus_mac_vs_block": "%.2g" % (1 - mac2)})
     fields = ["h_mm", "eigensolver", "ranks", "run", "coordinates", "factor_entries", "assembly_s", "factorization_s", "eigensolve_s",
-              "fit_and_bounds_s", "wall_s", "rank0_peak_mb", "rank1_peak_mb", "df_vs_one_rank",
+              "fit_and_bounds_s", "wall_s", "rank0_peak_after_assembly_mb", "rank0_peak_mb", "rank1_peak_mb", "df_vs_one_rank",
               "one_minus_mac_vs_one_rank", "df_vs_block", "one_minus_mac_vs_block"]
     with open(o.out, "w", newline="") as f:
         f.write("# bench/fem_mpi.py --scene %s --sizes %s --modes %d --pairs %d; %s, %d cores; stage seconds from rank 0's "
