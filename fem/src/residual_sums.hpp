@@ -107,9 +107,10 @@ ResidualSums residual_sums(const Eigen::MatrixXd& phi, Eigen::Index first, Eigen
       s.abs_k(j) = abs_k[t], s.abs_m(j) = abs_m[t], s.r_r(j) = r_r, s.k_k(j) = k_k;
     }
   });
+  s.phi_m_phi = phi.middleRows(first, count).transpose() * m_phi;
+  m_phi.resize(0, 0);  // not held through the solve
   const Eigen::MatrixXd z = solve(r);
   for (int j = 0; j < n_modes; ++j) s.r_z(j) = r.col(j).dot(z.col(j));
-  s.phi_m_phi = phi.middleRows(first, count).transpose() * m_phi;
   return s;
 }
 

@@ -206,6 +206,12 @@ class LocalRows {
   Csr d_, o_;
 };
 
+/// Right-hand sides per MUMPS solve of the accuracy bounds (residual_sums()): MUMPS's solve
+/// phase takes work arrays in proportion to the right-hand sides on every rank. At 438k
+/// coordinates on two ranks the 41 modes' residuals at once raised rank 0 from 2.26 to
+/// 2.80–2.86 GB, 8 at a time to 2.34 GB, in the same time.
+constexpr PetscInt kBoundsSolveBlock = 8;
+
 /// The PETSc objects and the collective operations, the same on every rank.
 struct SlepcShiftInvert::Impl {
   Mat K = nullptr, M = nullptr;
@@ -377,15 +383,20 @@ struct SlepcShiftInvert::Impl {
   }
 
   /// (K − σM)⁻¹ b for `columns` right-hand sides of this rank's rows: b and x are local ×
-  /// columns, column-major.
-  void solve_rows(PetscInt columns, double* b, double* x) const {
-    Mat B = nullptr, X = nullptr;
-    GEARVIB_PETSC(MatCreateDense(communicator(), rows.local(), PETSC_DECIDE, rows.n, columns, b, &B));
-    GEARVIB_PETSC(MatCreateDense(communicator(), rows.local(), PETSC_DECIDE, rows.n, columns, x, &X));
-    const PetscErrorCode code = KSPMatSolve(ksp, B, X);
-    MatDestroy(&B);
-    MatDestroy(&X);
-    if (code != 0) fail(code, "KSPMatSolve");
+  /// columns, column-major; `block` of them per MUMPS solve (all by default).
+  void solve_rows(PetscInt columns, double* b, double* x, PetscInt block = 0) const {
+    const auto local = static_cast<std::ptrdiff_t>(rows.local());
+    if (block <= 0) block = std::max<PetscInt>(columns, 1);
+    for (PetscInt j = 0; j < columns; j += block) {
+      const PetscInt width = std::min(block, columns - j);
+      Mat B = nullptr, X = nullptr;
+      GEARVIB_PETSC(MatCreateDense(communicator(), rows.local(), PETSC_DECIDE, rows.n, width, b + j * local, &B));
+      GEARVIB_PETSC(MatCreateDense(communicator(), rows.local(), PETSC_DECIDE, rows.n, width, x + j * local, &X));
+      const PetscErrorCode code = KSPMatSolve(ksp, B, X);
+      MatDestroy(&B);
+      MatDestroy(&X);
+      if (code != 0) fail(code, "KSPMatSolve");
+    }
   }
 
   /// (K − σM)⁻¹ b for `columns` right-hand sides held in b (rank 0; null on the others) into x
@@ -415,7 +426,7 @@ struct SlepcShiftInvert::Impl {
     };
     const auto solve_mine = [&](const Eigen::MatrixXd& r) {
       Eigen::MatrixXd x(r.rows(), r.cols());
-      solve_rows(static_cast<PetscInt>(r.cols()), const_cast<double*>(r.data()), x.data());  // KSPMatSolve only reads B
+      solve_rows(static_cast<PetscInt>(r.cols()), const_cast<double*>(r.data()), x.data(), kBoundsSolveBlock);  // KSPMatSolve only reads B
       return x;
     };
     ResidualSums s = gearvib::fem::residual_sums(modes, first, rows.local(), row, in_order, add, solve_mine);
