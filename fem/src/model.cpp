@@ -671,7 +671,14 @@ AssembledRows ModalSolver::assemble_on_ranks(const CellMaps& maps, const std::ve
     rows_of_rank(extra_m, b.extra_m);
     return b;
   };
-  for (int r = 1; r < ranks; ++r) send_cells(batch(r), r);
+  for (int r = 1; r < ranks; ++r) {
+    try {
+      send_cells(batch(r), r);
+    } catch (const std::runtime_error&) {
+      for (int rest = r + 1; rest < ranks; ++rest) send_no_cells(rest);
+      throw;
+    }
+  }
   return assemble_batch(batch(0), n_, first, count);
 }
 

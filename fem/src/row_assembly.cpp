@@ -251,6 +251,11 @@ struct Reader {
 
 }  // namespace
 
+void send_no_cells(int to) {
+  long long none[2] = {-1, -1};
+  MPI_Send(none, 2, MPI_LONG_LONG, to, kSizesTag, PETSC_COMM_WORLD);
+}
+
 void send_cells(const CellBatch& b, int to) {
   const std::size_t cells = b.group.size();
   std::vector<int> ints = {b.order,
@@ -275,7 +280,10 @@ void send_cells(const CellBatch& b, int to) {
   append(reals, b.extra_k.value);
   append(reals, b.extra_m.value);
   long long sizes[2] = {static_cast<long long>(ints.size()), static_cast<long long>(reals.size())};
-  if (sizes[0] > INT_MAX || sizes[1] > INT_MAX) throw std::runtime_error("send_cells: a batch of more than 2^31 numbers: use more ranks");
+  if (sizes[0] > INT_MAX || sizes[1] > INT_MAX) {
+    send_no_cells(to);
+    throw std::runtime_error("the cells of rank " + std::to_string(to) + " are more than 2^31 numbers: use more ranks");
+  }
   MPI_Send(sizes, 2, MPI_LONG_LONG, to, kSizesTag, PETSC_COMM_WORLD);
   MPI_Send(ints.data(), static_cast<int>(ints.size()), MPI_INT, to, kIntsTag, PETSC_COMM_WORLD);
   MPI_Send(reals.data(), static_cast<int>(reals.size()), MPI_DOUBLE, to, kRealsTag, PETSC_COMM_WORLD);
@@ -323,6 +331,7 @@ AssembledRows assemble_batch(const CellBatch& b, int n, int first, int count) {
 AssembledRows receive_and_assemble(int n, int rank, int ranks) {
   long long sizes[2] = {0, 0};
   MPI_Recv(sizes, 2, MPI_LONG_LONG, 0, kSizesTag, PETSC_COMM_WORLD, MPI_STATUS_IGNORE);
+  if (sizes[0] < 0) throw std::runtime_error("rank 0 sent no cells");  // and reports why
   std::vector<int> ints(static_cast<std::size_t>(sizes[0]));
   std::vector<double> reals(static_cast<std::size_t>(sizes[1]));
   MPI_Recv(ints.data(), static_cast<int>(ints.size()), MPI_INT, 0, kIntsTag, PETSC_COMM_WORLD, MPI_STATUS_IGNORE);

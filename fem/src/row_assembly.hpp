@@ -61,7 +61,11 @@ struct CellBatch {
 };
 
 /// Rank 0's batch for rank `to` (> 0), sent point to point; its own it assembles in place.
+/// Throws std::runtime_error for a batch beyond MPI's counts, after telling rank `to`.
 void send_cells(const CellBatch& batch, int to);
+/// Tells rank `to` that no batch comes (its receive_and_assemble() throws): every rank still
+/// waiting for one must hear it, so that none hangs.
+void send_no_cells(int to);
 /// Assembles rows [first, first + count) of n from a batch: its cells as a triangulation of
 /// separate cells with their own DoFs (the cell-local numbering is the mesh's: the same corners in
 /// the same order), then assemble_rows(). Every rank of an MPI run assembles this way, rank 0

@@ -492,7 +492,8 @@ struct SlepcShiftInvert::Impl {
     MPI_Gather(&mine, 1, MPI_INT, entries.data(), 1, MPI_INT, 0, PETSC_COMM_WORLD);
     long long total = 0;
     for (std::size_t r = 0; r < entries.size(); ++r) starts[r] = static_cast<int>(total), total += entries[r];
-    if (total > INT_MAX) throw std::runtime_error("gather: more than 2^31 entries");
+    MPI_Bcast(&total, 1, MPI_LONG_LONG, 0, PETSC_COMM_WORLD);  // every rank stops, or none
+    if (total > INT_MAX) throw std::runtime_error("a matrix of more than 2^31 entries cannot be gathered on rank 0");
     if (root) {
       out->resize(static_cast<Eigen::Index>(rows.n), static_cast<Eigen::Index>(rows.n));
       out->resizeNonZeros(static_cast<Eigen::Index>(total));
