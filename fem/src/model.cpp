@@ -189,7 +189,6 @@ class ModalSolver {
     const bool dense = n_ <= kDenseLimit || (2 * wanted >= n_ && n_ <= kDenseAllModesLimit);
     if (dense && ranks_) {  // a few thousand coordinates: solved whole on rank 0
       K_ = ranks_->gather(0), M_ = ranks_->gather(1);
-      distributed_ = nullptr;
       ranks_.reset();
     }
     // SLEPc's Krylov-Schur needs MUMPS's factor, and under mpirun every factor is MUMPS's: it is
@@ -215,8 +214,9 @@ class ModalSolver {
   CellMaps cell_maps() const;
   void extra_entries(Entries& k, Entries& m) const;
   void assemble();
-  AssembledRows assemble_on_ranks(const CellMaps& maps, const std::vector<Solid>& solids, const Entries& extra_k,
-                                  const Entries& extra_m, int first, int count);
+  AssembledRows assemble_on_ranks(const std::vector<dealii::DoFHandler<3>::active_cell_iterator>& cells, const CellMaps& maps,
+                                  const std::vector<Solid>& solids, const Entries& extra_k, const Entries& extra_m, int first,
+                                  int count);
   double default_shift() const;
   void choose_shift();
   bool solve_dense();
@@ -264,7 +264,6 @@ class ModalSolver {
   long long k_entries_ = 0;                 ///< entries of K
   std::string assembly_detail_;             ///< under mpirun: the cells each rank assembled
   std::unique_ptr<SlepcShiftInvert> ranks_;  ///< under mpirun: K and M as the ranks assembled them, until the solve ends
-  const SlepcShiftInvert* distributed_ = nullptr;  ///< ranks_, for the products on the ranks' rows
   Eigen::VectorXd lambda_;
   Eigen::MatrixXd phi_;
   Eigen::VectorXd bound_;                   ///< bound on |λ − λ_exact| of each computed mode
@@ -565,6 +564,8 @@ void ModalSolver::assemble() {
   extra_entries(extra_k, extra_m);
   std::vector<Solid> solids;
   for (const lumped::Material& m : problem_.materials) solids.push_back({m.youngs_modulus, m.poisson_ratio, m.density});
+  std::vector<dealii::DoFHandler<3>::active_cell_iterator> cells;
+  for (const auto& cell : fields_->dof_handler.active_cell_iterators()) cells.push_back(cell);
   AssembledRows totals;
   const auto keep_totals = [&](const AssembledRows& a) {
     totals.body_mass = a.body_mass;
@@ -573,15 +574,12 @@ void ModalSolver::assemble() {
   };
   if (mpi_ranks() > 1) {
     ranks_ = std::make_unique<SlepcShiftInvert>(n_, s_.shift, [&](int first, int count) {
-      AssembledRows mine = assemble_on_ranks(maps, solids, extra_k, extra_m, first, count);
+      AssembledRows mine = assemble_on_ranks(cells, maps, solids, extra_k, extra_m, first, count);
       reduce_totals(mine);
       keep_totals(mine);
       return mine;
     });
-    distributed_ = ranks_.get();
   } else {
-    std::vector<dealii::DoFHandler<3>::active_cell_iterator> cells;
-    for (const auto& cell : fields_->dof_handler.active_cell_iterators()) cells.push_back(cell);
     std::vector<int> index(cells.size());
     std::iota(index.begin(), index.end(), 0);
     AssembledRows a = assemble_rows(cells, std::vector<char>(cells.size(), 1), index, maps, fields_->mapping(), fields_->fe,
@@ -612,15 +610,14 @@ void ModalSolver::assemble() {
 /// cells that touch its rows (a cell on the boundary between two blocks goes to both, a tied cell
 /// also to the last rank, which holds the reference coordinates); each cell's mass counts on the
 /// first of its ranks. Rank 0 assembles its own batch as the others do theirs.
-AssembledRows ModalSolver::assemble_on_ranks(const CellMaps& maps, const std::vector<Solid>& solids, const Entries& extra_k,
-                                             const Entries& extra_m, int first, int count) {
+AssembledRows ModalSolver::assemble_on_ranks(const std::vector<dealii::DoFHandler<3>::active_cell_iterator>& cells, const CellMaps& maps,
+                                             const std::vector<Solid>& solids, const Entries& extra_k, const Entries& extra_m,
+                                             int first, int count) {
   const int ranks = mpi_ranks();
   const unsigned dofs = maps.dofs;
   std::vector<int> firsts(static_cast<std::size_t>(ranks) + 1);
   for (int r = 0; r <= ranks; ++r) firsts[static_cast<std::size_t>(r)] = first_row(n_, ranks, r);
   const auto rank_of = [&](int row) { return static_cast<int>(std::upper_bound(firsts.begin(), firsts.end(), row) - firsts.begin()) - 1; };
-  std::vector<dealii::DoFHandler<3>::active_cell_iterator> cells;
-  for (const auto& cell : fields_->dof_handler.active_cell_iterators()) cells.push_back(cell);
   std::vector<std::vector<std::pair<int, char>>> cells_of(static_cast<std::size_t>(ranks));  // (cell, counted here)
   std::vector<int> touched;
   long long shared = 0;
@@ -1106,7 +1103,6 @@ bool ModalSolver::solve_mumps() {
   struct Release {  // the ranks' K and M go when the solve ends, before the fit
     ModalSolver& solver;
     ~Release() {
-      solver.distributed_ = nullptr;
       solver.ranks_.reset();
     }
   } release{*this};
@@ -1164,13 +1160,13 @@ bool ModalSolver::solve_mumps() {
 
 /// K x: rank 0's K on one process, the ranks' rows under mpirun.
 Eigen::MatrixXd ModalSolver::stiffness_times(const Eigen::MatrixXd& x) const {
-  if (distributed_) return distributed_->stiffness_times(x);
+  if (ranks_) return ranks_->stiffness_times(x);
   return K_ * x;
 }
 
 /// M x, the same way.
 Eigen::MatrixXd ModalSolver::mass_times(const Eigen::MatrixXd& x) const {
-  if (distributed_) return distributed_->mass_times(x);
+  if (ranks_) return ranks_->mass_times(x);
   return M_ * x;
 }
 
