@@ -13,7 +13,8 @@ For each element size h it
      the largest relative difference of the flexible frequencies, and the smallest MAC of the
      fitted shapes, reported as 1 − MAC (each two-rank mode against the span of the other run's
      modes within 1e-6 of its frequency, so that a repeated pair counts as the plane it spans).
-Wall time and peak memory of each rank come from /usr/bin/time; stage times from rank 0's JSON.
+Wall time and peak memory of each rank come from /usr/bin/time; stage times and the assembly's
+split (rows and cells per rank, cells integrated on two or more ranks) from rank 0's JSON.
 It writes OUT (CSV: one row per run) and prints a Markdown table.
 
 usage: bench/fem_mpi.py [--scene S] [--sizes 0.02,0.007] [--modes 30] [--pairs 2] [--out CSV]
@@ -120,7 +121,10 @@ def main():
             results[(solver, ranks, pair)] = res
             row = {"h_mm": round(1e3 * h, 3), "eigensolver": solver, "ranks": ranks, "run": pair, "coordinates": res["dofs"],
                    "factor_entries": res.get("factor_entries", ""), "wall_s": round(max(walls), 2),
-                   "rank0_peak_mb": round(peaks[0]), "rank1_peak_mb": round(peaks[1]) if ranks > 1 else ""}
+                   "rank0_peak_mb": round(peaks[0]), "rank1_peak_mb": round(peaks[1]) if ranks > 1 else "",
+                   "rows_per_rank": " ".join(str(x) for x in res.get("rows_per_rank", [])),
+                   "cells_per_rank": " ".join(str(x) for x in res.get("cells_per_rank", [])),
+                   "cells_on_two_or_more_ranks": res.get("cells_on_two_or_more_ranks", "")}
             for st in res["stages"]:
                 if st["stage"] in STAGES:
                     row[STAGES[st["stage"]]] = round(st["seconds"], 2)
@@ -136,7 +140,8 @@ def main():
                             "df_vs_block": "%.2g" % df2, "one_minus_mac_vs_block": "%.2g" % (1 - mac2)})
     fields = ["h_mm", "eigensolver", "ranks", "run", "coordinates", "factor_entries", "assembly_s", "factorization_s", "eigensolve_s",
               "fit_and_bounds_s", "wall_s", "rank0_peak_after_assembly_mb", "rank0_peak_mb", "rank1_peak_mb", "df_vs_one_rank",
-              "one_minus_mac_vs_one_rank", "df_vs_block", "one_minus_mac_vs_block"]
+              "one_minus_mac_vs_one_rank", "df_vs_block", "one_minus_mac_vs_block", "rows_per_rank", "cells_per_rank",
+              "cells_on_two_or_more_ranks"]
     with open(o.out, "w", newline="") as f:
         f.write("# bench/fem_mpi.py --scene %s --sizes %s --modes %d --pairs %d; %s, %d cores; stage seconds from rank 0's "
                 "JSON, wall and peak memory per rank from /usr/bin/time\n"

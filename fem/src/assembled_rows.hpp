@@ -5,10 +5,15 @@
 
 namespace gearvib::fem {
 
-/// The first row of rank r's block of an n-row matrix on `ranks` ranks: contiguous and rank-
-/// ascending, PETSc's own split for PETSC_DECIDE. The reference coordinates, numbered last, fall
-/// on the last rank.
-inline int first_row(int n, int ranks, int r) { return static_cast<int>((static_cast<long long>(n) * r) / ranks); }
+/// Rows [firsts[r], firsts[r + 1]) of an n-row matrix are rank r's: contiguous and rank-ascending,
+/// as PETSc needs; firsts has ranks + 1 entries, from 0 to n. Under mpirun the model's split
+/// follows its METIS subdomains (model.cpp, row_split()); this one, n r / ranks, is PETSc's own
+/// for PETSC_DECIDE, for a mesh too small to partition.
+inline std::vector<int> even_row_split(int n, int ranks) {
+  std::vector<int> firsts(static_cast<std::size_t>(ranks) + 1);
+  for (int r = 0; r <= ranks; ++r) firsts[static_cast<std::size_t>(r)] = static_cast<int>((static_cast<long long>(n) * r) / ranks);
+  return firsts;
+}
 
 /// Rows [first, first + pointers.size() − 1) of a matrix of the solved coordinates: each row's
 /// columns ascending, its entries in [pointers[k], pointers[k + 1]) (numbered from 0 in this block).
@@ -33,9 +38,9 @@ struct AssembledRows {
 };
 
 /// On a rank r > 0 of an MPI run: receives its cells from rank 0 (send_cells() there), assembles
-/// rows [first_row(n, ranks, r), first_row(n, ranks, r + 1)) and adds the totals up on rank 0
-/// (reduce_totals()). Defined in row_assembly.cpp.
-AssembledRows receive_and_assemble(int n, int rank, int ranks);
+/// its rows [first, first + count) of n and adds the totals up on rank 0 (reduce_totals()).
+/// Defined in row_assembly.cpp.
+AssembledRows receive_and_assemble(int n, int first, int count);
 
 /// The totals of every rank's AssembledRows, on rank 0: masses and folded cells added, the lowest
 /// folded cell, the largest norms, the entries added. Collective.

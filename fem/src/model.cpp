@@ -20,11 +20,13 @@
 #include <deal.II/base/parallel.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_renumbering.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping_fe.h>
+#include <deal.II/grid/grid_tools.h>
 #include <deal.II/grid/tria.h>
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/full_matrix.h>
@@ -207,10 +209,12 @@ class ModalSolver {
  private:
   void describe_problem();
   void make_grid();
+  void partition();
   void make_curved_mapping();
   std::vector<global_dof_index> coupled_dofs(const ReferenceNode& ref) const;
   void tie_reference_nodes();
   void number_solved_coordinates();
+  std::vector<int> row_split() const;
   CellMaps cell_maps() const;
   void extra_entries(Entries& k, Entries& m) const;
   void assemble();
@@ -259,6 +263,7 @@ class ModalSolver {
   std::vector<unsigned> component_;         ///< and of each global FE coordinate
   dealii::AffineConstraints<double> constraints_;
   std::vector<int> reduced_;                ///< solved index of each coordinate, −1 when constrained
+  std::vector<global_dof_index> subdomain_first_;  ///< under mpirun: the first FE coordinate of each METIS subdomain, then n_fe_
   SpMat K_, M_;                             ///< one process; under mpirun only gathered for the solvers that need them whole
   double k_norm_ = 0.0, m_norm_ = 0.0;      ///< their 1-norms, for the residual check
   long long k_entries_ = 0;                 ///< entries of K
@@ -313,6 +318,7 @@ void ModalSolver::make_grid() {
   dof_handler.distribute_dofs(fields_->fe);
   const auto& fe = fields_->fe;
   n_fe_ = dof_handler.n_dofs();
+  if (mpi_ranks() > 1) partition();
   if (s_.curved) make_curved_mapping();
   n_extra_ = static_cast<int>(problem_.extra.size());
   n_total_ = n_fe_ + static_cast<global_dof_index>(n_extra_);
@@ -327,6 +333,29 @@ void ModalSolver::make_grid() {
     cell->get_dof_indices(local);
     for (unsigned k = 0; k < local.size(); ++k) component_[local[k]] = local_component_[k];
   }
+}
+
+/// Under mpirun: METIS splits the cells into one subdomain per rank (by their faces, equal
+/// counts), and the FE coordinates are numbered subdomain by subdomain, so that rank r's block of
+/// rows (row_split()) is the coordinates of its subdomain and only the cells along the
+/// subdomains' interfaces touch two ranks' rows. A coordinate on an interface belongs to one of
+/// its subdomains (deal.II's DoFTools::get_subdomain_association). The whole mesh stays on rank 0.
+void ModalSolver::partition() {
+  using namespace dealii;
+  const auto ranks = static_cast<unsigned>(mpi_ranks());
+  if (fields_->triangulation.n_active_cells() < 2 * ranks) return;  // too few cells: the even split
+  GridTools::partition_triangulation(ranks, fields_->triangulation, SparsityTools::Partitioner::metis);
+  DoFRenumbering::subdomain_wise(fields_->dof_handler);
+  std::vector<types::subdomain_id> owner(n_fe_);
+  DoFTools::get_subdomain_association(fields_->dof_handler, owner);
+  subdomain_first_.assign(ranks + 1, n_fe_);
+  for (global_dof_index i = n_fe_; i-- > 0;) {
+    if (owner[i] >= ranks || (i + 1 < n_fe_ && owner[i] > owner[i + 1]))
+      throw std::logic_error("partition: the FE coordinates are not numbered subdomain by subdomain");
+    subdomain_first_[owner[i]] = i;
+  }
+  subdomain_first_[0] = 0;
+  for (unsigned r = ranks; r-- > 1;) subdomain_first_[r - 1] = std::min(subdomain_first_[r - 1], subdomain_first_[r]);
 }
 
 /// The isoparametric map of curved P2 cells: MappingFEField on the displacement's own P2 space,
@@ -511,6 +540,23 @@ void ModalSolver::number_solved_coordinates() {
   s_.n_dofs = n_;
 }
 
+/// Under mpirun: the first solved row of each rank, then n_ (assembled_rows.hpp). Rank r's rows
+/// are the solved coordinates of METIS subdomain r (partition()); the last rank's also the
+/// reference and extra coordinates, numbered after the FE ones.
+std::vector<int> ModalSolver::row_split() const {
+  const int ranks = mpi_ranks();
+  if (subdomain_first_.empty()) return even_row_split(n_, ranks);
+  std::vector<int> firsts(static_cast<std::size_t>(ranks) + 1, n_);
+  firsts[0] = 0;
+  int solved = 0;
+  global_dof_index i = 0;
+  for (int r = 1; r < ranks; ++r) {
+    for (; i < subdomain_first_[static_cast<std::size_t>(r)]; ++i) solved += reduced_[i] >= 0;
+    firsts[static_cast<std::size_t>(r)] = solved;
+  }
+  return firsts;
+}
+
 /// How the local coordinates of each cell (in the order of the active cells) enter the solved
 /// ones: tied coordinates through their RBE2 lines, clamped ones into none.
 CellMaps ModalSolver::cell_maps() const {
@@ -573,7 +619,7 @@ void ModalSolver::assemble() {
     totals.k_norm = a.k_norm, totals.m_norm = a.m_norm, totals.k_entries = a.k_entries;
   };
   if (mpi_ranks() > 1) {
-    ranks_ = std::make_unique<SlepcShiftInvert>(n_, s_.shift, [&](int first, int count) {
+    ranks_ = std::make_unique<SlepcShiftInvert>(row_split(), s_.shift, [&](int first, int count) {
       AssembledRows mine = assemble_on_ranks(cells, maps, solids, extra_k, extra_m, first, count);
       reduce_totals(mine);
       keep_totals(mine);
@@ -615,8 +661,7 @@ AssembledRows ModalSolver::assemble_on_ranks(const std::vector<dealii::DoFHandle
                                              int first, int count) {
   const int ranks = mpi_ranks();
   const unsigned dofs = maps.dofs;
-  std::vector<int> firsts(static_cast<std::size_t>(ranks) + 1);
-  for (int r = 0; r <= ranks; ++r) firsts[static_cast<std::size_t>(r)] = first_row(n_, ranks, r);
+  const std::vector<int> firsts = row_split();
   const auto rank_of = [&](int row) { return static_cast<int>(std::upper_bound(firsts.begin(), firsts.end(), row) - firsts.begin()) - 1; };
   std::vector<std::vector<std::pair<int, char>>> cells_of(static_cast<std::size_t>(ranks));  // (cell, counted here)
   std::vector<int> touched;
@@ -630,8 +675,19 @@ AssembledRows ModalSolver::assemble_on_ranks(const std::vector<dealii::DoFHandle
     for (const int r : touched) cells_of[static_cast<std::size_t>(r)].emplace_back(static_cast<int>(c), r == touched.front());
     shared += touched.size() > 1;
   }
-  assembly_detail_ = ", on " + std::to_string(ranks) + " MPI ranks: cells per rank";
-  for (const auto& list : cells_of) assembly_detail_ += " " + io::with_commas(static_cast<long long>(list.size()));
+  s_.rows_per_rank.clear(), s_.cells_per_rank.clear();
+  assembly_detail_ = ", on " + std::to_string(ranks) + " MPI ranks (" + (subdomain_first_.empty() ? "rows split evenly" : "METIS subdomains") +
+                     "): rows per rank";
+  for (int r = 0; r < ranks; ++r) {
+    s_.rows_per_rank.push_back(firsts[static_cast<std::size_t>(r) + 1] - firsts[static_cast<std::size_t>(r)]);
+    assembly_detail_ += " " + io::with_commas(s_.rows_per_rank.back());
+  }
+  assembly_detail_ += ", cells per rank";
+  for (const auto& list : cells_of) {
+    s_.cells_per_rank.push_back(static_cast<long long>(list.size()));
+    assembly_detail_ += " " + io::with_commas(s_.cells_per_rank.back());
+  }
+  s_.cells_on_several_ranks = shared;
   assembly_detail_ += " (" + io::with_commas(shared) + " of " + io::with_commas(static_cast<long long>(cells.size())) + " on two or more)";
   const auto batch = [&](int r) {
     CellBatch b;

@@ -293,6 +293,9 @@ AssembledRows assemble_batch(const CellBatch& b, int n, int first, int count) {
   using namespace dealii;
   ModeFields fields(b.order);
   const std::size_t cells = b.group.size();
+  if (cells == 0)  // rows of extra coordinates alone (deal.II has no empty triangulation)
+    return assemble_rows({}, b.counted, b.cell_index, b.maps, fields.mapping(), fields.fe, fields.quadrature(), b.solids, n, first, count,
+                         b.extra_k, b.extra_m);
   std::vector<Point<3>> vertices(4 * cells);
   std::vector<CellData<3>> data(cells, CellData<3>(4));
   for (std::size_t c = 0; c < cells; ++c) {
@@ -328,7 +331,7 @@ AssembledRows assemble_batch(const CellBatch& b, int n, int first, int count) {
                        b.extra_k, b.extra_m);
 }
 
-AssembledRows receive_and_assemble(int n, int rank, int ranks) {
+AssembledRows receive_and_assemble(int n, int first, int count) {
   long long sizes[2] = {0, 0};
   MPI_Recv(sizes, 2, MPI_LONG_LONG, 0, kSizesTag, PETSC_COMM_WORLD, MPI_STATUS_IGNORE);
   if (sizes[0] < 0) throw std::runtime_error("rank 0 sent no cells");  // and reports why
@@ -368,8 +371,7 @@ AssembledRows receive_and_assemble(int n, int rank, int ranks) {
     re.take(b.extra_k.value, extra_k);
     re.take(b.extra_m.value, extra_m);
     std::vector<double>().swap(reals);
-    const int first = first_row(n, ranks, rank);
-    out = assemble_batch(b, n, first, first_row(n, ranks, rank + 1) - first);
+    out = assemble_batch(b, n, first, count);
   }
   reduce_totals(out);
   return out;

@@ -114,11 +114,12 @@ void broadcast(Message m) {
 }  // namespace
 
 /// Rank r's block of rows of an n-row matrix or vector on `ranks` ranks: rows [first(r),
-/// first(r + 1)), the same split on every rank (PETSc's own for PETSC_DECIDE).
+/// first(r + 1)), the same split on every rank (assembled_rows.hpp).
 struct Rows {
   PetscInt n = 0;
   int ranks = 1, rank = 0;
-  PetscInt first(int r) const { return static_cast<PetscInt>(first_row(static_cast<int>(n), ranks, r)); }
+  std::vector<int> firsts{0, 0};
+  PetscInt first(int r) const { return static_cast<PetscInt>(firsts[static_cast<std::size_t>(r)]); }
   PetscInt local() const { return first(rank + 1) - first(rank); }
   /// counts and displacements of every rank's block, for MPI_Scatterv and MPI_Gatherv
   std::vector<int> counts() const {
@@ -239,24 +240,27 @@ struct SlepcShiftInvert::Impl {
     return m;
   }
 
-  void split(PetscInt size) {
-    rows.n = size;
+  void split(std::vector<int> firsts) {
     rows.ranks = g_ranks;
     if (g_ranks > 1) MPI_Comm_rank(PETSC_COMM_WORLD, &rows.rank);
+    if (firsts.size() != static_cast<std::size_t>(g_ranks) + 1 || firsts.front() != 0 || !std::is_sorted(firsts.begin(), firsts.end()))
+      throw std::logic_error("SlepcShiftInvert: a split of the rows that is not ascending over every rank");
+    rows.n = firsts.back();
+    rows.firsts = std::move(firsts);
   }
 
   /// K and M of one process, compressed and symmetric (their columns are their rows).
   void construct(double sigma, const Eigen::SparseMatrix<double>& k, const Eigen::SparseMatrix<double>& m) {
     static_assert(sizeof(PetscInt) == sizeof(int), "PetscInt is the Eigen storage index");
-    split(static_cast<PetscInt>(k.rows()));
+    split({0, static_cast<int>(k.rows())});
     K = create(k.outerIndexPtr(), k.innerIndexPtr(), k.valuePtr());
     M = create(m.outerIndexPtr(), m.innerIndexPtr(), m.valuePtr());
     operators(sigma);
   }
 
-  /// K and M from the rows each rank assembles (`assemble(first, count)`).
-  void construct(PetscInt size, double sigma, const std::function<AssembledRows(int, int)>& assemble) {
-    split(size);
+  /// K and M from the rows each rank assembles (`assemble(first, count)`), split by `firsts`.
+  void construct(std::vector<int> firsts, double sigma, const std::function<AssembledRows(int, int)>& assemble) {
+    split(std::move(firsts));
     const int first = static_cast<int>(rows.first(rows.rank));
     AssembledRows a = assemble(first, static_cast<int>(rows.local()));
     if (a.k.first != first || a.k.rows() != rows.local() || a.m.rows() != rows.local())
@@ -528,11 +532,13 @@ SlepcShiftInvert::SlepcShiftInvert(const Eigen::SparseMatrix<double>& K, const E
   impl_->construct(sigma, K, M);
 }
 
-SlepcShiftInvert::SlepcShiftInvert(int n, double sigma, const std::function<AssembledRows(int first, int count)>& assemble)
+SlepcShiftInvert::SlepcShiftInvert(std::vector<int> firsts, double sigma, const std::function<AssembledRows(int first, int count)>& assemble)
     : impl_(std::make_unique<Impl>()) {
   initialize();
-  broadcast({{kAssemble, static_cast<double>(n), sigma}});
-  impl_->construct(static_cast<PetscInt>(n), sigma, assemble);
+  if (firsts.size() != static_cast<std::size_t>(g_ranks) + 1) throw std::logic_error("SlepcShiftInvert: a split for another number of ranks");
+  broadcast({{kAssemble, sigma}});
+  MPI_Bcast(firsts.data(), g_ranks + 1, MPI_INT, 0, PETSC_COMM_WORLD);
+  impl_->construct(std::move(firsts), sigma, assemble);
 }
 
 SlepcShiftInvert::~SlepcShiftInvert() {
@@ -633,10 +639,10 @@ int serve_mpi_workers() {
       switch (static_cast<int>(m[0])) {
         case kAssemble: {
           impl = std::make_unique<SlepcShiftInvert::Impl>();
-          const int n = static_cast<int>(m[1]), ranks = g_ranks;
-          int rank = 0;
-          MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
-          impl->construct(static_cast<PetscInt>(n), m[2], [&](int, int) { return receive_and_assemble(n, rank, ranks); });
+          std::vector<int> firsts(static_cast<std::size_t>(g_ranks) + 1);
+          MPI_Bcast(firsts.data(), g_ranks + 1, MPI_INT, 0, PETSC_COMM_WORLD);
+          const int n = firsts.back();
+          impl->construct(std::move(firsts), m[1], [n](int first, int count) { return receive_and_assemble(n, first, count); });
           break;
         }
         case kFactor: {

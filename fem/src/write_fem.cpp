@@ -38,6 +38,11 @@ std::string fem_json(const FemReport& report) {
   j["solver"] = s.solver;
   j["ranks"] = s.ranks;
   if (s.factor_entries > 0.0) j["factor_entries"] = s.factor_entries;
+  if (!s.rows_per_rank.empty()) {
+    j["rows_per_rank"] = s.rows_per_rank;
+    j["cells_per_rank"] = s.cells_per_rank;
+    j["cells_on_two_or_more_ranks"] = s.cells_on_several_ranks;
+  }
   j["shift_rad2_per_s2"] = s.shift;
   j["flexible_modes_asked"] = s.n_asked;
   j["modes_requested"] = s.n_requested;

@@ -7,6 +7,7 @@
 #include <functional>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -520,6 +521,23 @@ TEST_F(FemMpi, TwoAndThreeRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFre
   // the scene (its bodies on reference nodes, rigid modes found), and the same mesh as a user's
   // mesh of two free bodies (12 rigid modes deflated, distributed as vectors over the ranks)
   bool unequal_blocks = false;
+  // The rows follow METIS subdomains (model.cpp, partition()): on this mesh a rank's rows stay
+  // within 10 % of an even share, and the cells integrated on two or more ranks were 242 and 425
+  // of 3,468 for the free bodies on 2 and 3 ranks, 820 for the scene on 2 (its tied cells also
+  // reach the last rank's reference rows). The split by rows of the serial numbering it replaced
+  // gave 1,768, 1,798 and 2,257.
+  const auto expect_split = [](const nlohmann::json& result, double most_shared) {
+    const auto rows = result["rows_per_rank"].get<std::vector<int>>();
+    const auto cells = result["cells_per_rank"].get<std::vector<long long>>();
+    ASSERT_EQ(rows.size(), result["ranks"].get<std::size_t>());
+    ASSERT_EQ(cells.size(), rows.size());
+    EXPECT_EQ(std::accumulate(rows.begin(), rows.end(), 0), result["dofs"].get<int>());
+    const double share = result["dofs"].get<double>() / static_cast<double>(rows.size());
+    for (const int r : rows) EXPECT_NEAR(r, share, 0.15 * share) << result["rows_per_rank"];
+    const auto shared = result["cells_on_two_or_more_ranks"].get<long long>();
+    EXPECT_GE(std::accumulate(cells.begin(), cells.end(), 0LL) - shared, result["cells"].get<long long>());
+    EXPECT_LT(static_cast<double>(shared), most_shared * result["cells"].get<double>()) << result["cells_per_rank"];
+  };
   for (const std::string& run : {n1 + " --mesh " + path("n1.msh"), free + " --mesh " + path("n1.msh")}) {
     r = run_gearvib("fem " + run + " -q --eigensolver block --json " + path("block.json"));
     ASSERT_EQ(r.status, 0) << r.output;
@@ -559,6 +577,9 @@ TEST_F(FemMpi, TwoAndThreeRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFre
     EXPECT_GT(cholmod_fill, 0.0);
     EXPECT_GT(mumps_fill, 0.0);
     EXPECT_LT(std::max(cholmod_fill, mumps_fill) / std::min(cholmod_fill, mumps_fill), 3.0) << cholmod_fill << " " << mumps_fill;
+    const bool scene = run.rfind(n1, 0) == 0;
+    expect_split(two, scene ? 0.35 : 0.2);
+    if (!scene) expect_split(three, 0.2);
     for (const auto* ranks_run : {&two, &two_block, &three}) {
       EXPECT_EQ((*ranks_run)["status"], "success") << (*ranks_run)["message"];
       expect_identical(one, *ranks_run);
@@ -589,6 +610,30 @@ TEST_F(FemMpi, ASmallModelAssembledOnTheRanksIsGatheredWholeForTheDenseSolve) {
   EXPECT_EQ(two["ranks"], 1) << "the dense solve runs on rank 0 alone";
   EXPECT_EQ(one["dofs"], two["dofs"]);
   expect_identical(one, two);
+}
+
+/// Gears tied whole to their reference nodes leave only the 14 reference and extra coordinates,
+/// all on the last rank: the other ranks own no rows and assemble no cells (an empty batch), and
+/// the run is that of one process.
+TEST_F(FemMpi, RanksWithoutRowsAssembleNoCellsAndTheModesAreThoseOfOne) {
+  ASSERT_FALSE(std::string(GEARVIB_MPIEXEC).empty()) << "no mpirun: scripts/install-deps.sh installs openmpi-bin";
+  const std::string n1 = kScenes + "n1_spur_pair.toml";
+  auto r = run_gearvib("mesh " + n1 + " --element-size 0.03 -o " + path("coarse.msh"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string scene = write("body.toml", read(n1) + "\n[fem]\ncoupling_surface = \"body\"\nmodes = 10\n");
+  const std::string run = " fem " + scene + " --mesh " + path("coarse.msh") + " -q --json ";
+  r = run_command(mpi_leak_stacks() + GEARVIB_EXECUTABLE + run + path("one.json"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run_command(mpirun(3) + GEARVIB_EXECUTABLE + run + path("three.json"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto one = nlohmann::json::parse(read(path("one.json"))), three = nlohmann::json::parse(read(path("three.json")));
+  EXPECT_EQ(three["status"], "success") << three["message"];
+  EXPECT_EQ(one["dofs"], 14);
+  EXPECT_EQ(three["rows_per_rank"], nlohmann::json::parse("[0, 0, 14]"));
+  EXPECT_EQ(three["cells_per_rank"][0], 0);
+  EXPECT_EQ(three["cells_per_rank"][1], 0);
+  EXPECT_EQ(three["cells_per_rank"][2], three["cells"]);
+  expect_identical(one, three);
 }
 
 /// compare condenses the FE stiffness onto the lumped coordinates and calibrates the lumped model
