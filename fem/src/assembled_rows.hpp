@@ -6,12 +6,13 @@
 namespace gearvib::fem {
 
 /// Rows [firsts[r], firsts[r + 1]) of an n-row matrix are rank r's: contiguous and rank-ascending,
-/// as PETSc needs; firsts has ranks + 1 entries, from 0 to n. Under mpirun the model's split
-/// follows its METIS subdomains (model.cpp, row_split()); this one, n r / ranks, is PETSc's own
-/// for PETSC_DECIDE, for a mesh too small to partition.
-inline std::vector<int> even_row_split(int n, int ranks) {
-  std::vector<int> firsts(static_cast<std::size_t>(ranks) + 1);
-  for (int r = 0; r <= ranks; ++r) firsts[static_cast<std::size_t>(r)] = static_cast<int>((static_cast<long long>(n) * r) / ranks);
+/// as PETSc needs; firsts has ranks + 1 entries, from 0 to n. The rows from `fe_rows` on (the
+/// reference and extra coordinates, numbered last) are all the last rank's. Under mpirun the
+/// model's split follows its METIS subdomains (model.cpp, row_split()); this one splits the FE
+/// rows evenly, for a mesh too small to partition.
+inline std::vector<int> even_row_split(int fe_rows, int n, int ranks) {
+  std::vector<int> firsts(static_cast<std::size_t>(ranks) + 1, n);
+  for (int r = 0; r < ranks; ++r) firsts[static_cast<std::size_t>(r)] = static_cast<int>((static_cast<long long>(fe_rows) * r) / ranks);
   return firsts;
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <future>
 #include <map>
@@ -545,7 +546,7 @@ void ModalSolver::number_solved_coordinates() {
 /// reference and extra coordinates, numbered after the FE ones.
 std::vector<int> ModalSolver::row_split() const {
   const int ranks = mpi_ranks();
-  if (subdomain_first_.empty()) return even_row_split(n_, ranks);
+  if (subdomain_first_.empty()) return even_row_split(n_ - n_extra_, n_, ranks);
   std::vector<int> firsts(static_cast<std::size_t>(ranks) + 1, n_);
   firsts[0] = 0;
   int solved = 0;
@@ -629,7 +630,7 @@ void ModalSolver::assemble() {
     std::vector<int> index(cells.size());
     std::iota(index.begin(), index.end(), 0);
     AssembledRows a = assemble_rows(cells, std::vector<char>(cells.size(), 1), index, maps, fields_->mapping(), fields_->fe,
-                                    fields_->quadrature(), solids, n_, 0, n_, extra_k, extra_m);
+                                    fields_->quadrature(), solids, n_, 0, n_, n_ - n_extra_, extra_k, extra_m);
     keep_totals(a);
     // symmetric: the compressed rows are the compressed columns
     const auto to_matrix = [&](CompressedRows& rows, SpMat& out) {
@@ -653,25 +654,35 @@ void ModalSolver::assemble() {
 }
 
 /// Rank 0's part of the assembly under mpirun: each rank gets, as a batch of separate cells, the
-/// cells that touch its rows (a cell on the boundary between two blocks goes to both, a tied cell
-/// also to the last rank, which holds the reference coordinates); each cell's mass counts on the
-/// first of its ranks. Rank 0 assembles its own batch as the others do theirs.
+/// cells that touch its FE rows (a cell on the interface between two subdomains goes to both);
+/// a cell whose coordinates are all tied, to the last rank, which holds the reference
+/// coordinates. The others' tied cells reach the reference rows through merge_reference_rows().
+/// Each cell counts (its mass, and its entries among the reference coordinates) on the first of
+/// its ranks. Rank 0 assembles its own batch as the others do theirs.
 AssembledRows ModalSolver::assemble_on_ranks(const std::vector<dealii::DoFHandler<3>::active_cell_iterator>& cells, const CellMaps& maps,
                                              const std::vector<Solid>& solids, const Entries& extra_k, const Entries& extra_m,
                                              int first, int count) {
   const int ranks = mpi_ranks();
   const unsigned dofs = maps.dofs;
   const std::vector<int> firsts = row_split();
+  const int reference_first = n_ - n_extra_;  // the reference and extra coordinates: the last rank's rows
   const auto rank_of = [&](int row) { return static_cast<int>(std::upper_bound(firsts.begin(), firsts.end(), row) - firsts.begin()) - 1; };
   std::vector<std::vector<std::pair<int, char>>> cells_of(static_cast<std::size_t>(ranks));  // (cell, counted here)
   std::vector<int> touched;
   long long shared = 0;
   for (std::size_t c = 0; c < cells.size(); ++c) {
     touched.clear();
-    for (int e = maps.start[c * dofs]; e < maps.start[(c + 1) * dofs]; ++e) touched.push_back(rank_of(maps.index[static_cast<std::size_t>(e)]));
+    bool tied = false;
+    for (int e = maps.start[c * dofs]; e < maps.start[(c + 1) * dofs]; ++e) {
+      const int i = maps.index[static_cast<std::size_t>(e)];
+      if (i < reference_first)
+        touched.push_back(rank_of(i));
+      else
+        tied = true;
+    }
     std::sort(touched.begin(), touched.end());
     touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
-    if (touched.empty()) touched.push_back(0);  // clamped whole: no rows, but its mass counts
+    if (touched.empty()) touched.push_back(tied ? ranks - 1 : 0);  // tied whole; or clamped whole: no rows, but its mass counts
     for (const int r : touched) cells_of[static_cast<std::size_t>(r)].emplace_back(static_cast<int>(c), r == touched.front());
     shared += touched.size() > 1;
   }
@@ -694,6 +705,7 @@ AssembledRows ModalSolver::assemble_on_ranks(const std::vector<dealii::DoFHandle
     b.order = problem_.order;
     b.curved = fields_->curved != nullptr;
     b.solids = solids;
+    b.reference_first = reference_first;
     b.maps.dofs = dofs;
     std::vector<global_dof_index> local(dofs);
     for (const auto& [c, counted] : cells_of[static_cast<std::size_t>(r)]) {
@@ -724,6 +736,20 @@ AssembledRows ModalSolver::assemble_on_ranks(const std::vector<dealii::DoFHandle
     rows_of_rank(extra_m, b.extra_m);
     return b;
   };
+  // Every batch within MPI's int counts, or none sent: a rank that got its cells would go on to
+  // the collective calls after them and wait there. A bound on send_cells()'s arrays (the extra
+  // entries are a few hundred).
+  for (int r = 1; r < ranks; ++r) {
+    const auto& list = cells_of[static_cast<std::size_t>(r)];
+    long long entries = 0;
+    for (const auto& cell : list) entries += maps.start[(cell.first + 1) * dofs] - maps.start[cell.first * dofs];
+    const auto n_cells = static_cast<long long>(list.size());
+    const long long ints = 3 * n_cells + n_cells * dofs + entries, reals = 12 * n_cells + (fields_->curved ? n_cells * dofs : 0) + entries;
+    if (std::max(ints, reals) + 2 * static_cast<long long>(extra_k.row.size() + extra_m.row.size() + solids.size()) + 64 > INT_MAX) {
+      for (int rest = 1; rest < ranks; ++rest) send_no_cells(rest);
+      throw std::runtime_error("the cells of rank " + std::to_string(r) + " are more than 2^31 numbers: use more ranks");
+    }
+  }
   for (int r = 1; r < ranks; ++r) {
     try {
       send_cells(batch(r), r);

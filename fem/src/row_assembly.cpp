@@ -2,7 +2,10 @@
 #include "row_assembly.hpp"
 
 #include <algorithm>
+#include <array>
 #include <climits>
+#include <map>
+#include <unordered_map>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -23,13 +26,17 @@ namespace gearvib::fem {
 AssembledRows assemble_rows(const std::vector<dealii::DoFHandler<3>::active_cell_iterator>& cells, const std::vector<char>& counted,
                             const std::vector<int>& cell_index, const CellMaps& maps, const dealii::Mapping<3>& mapping,
                             const dealii::FESystem<3>& fe, const dealii::Quadrature<3>& quadrature, const std::vector<Solid>& solids,
-                            int n, int first, int count, const Entries& extra_k, const Entries& extra_m) {
+                            int n, int first, int count, int reference_first, const Entries& extra_k, const Entries& extra_m,
+                            ReferenceEntries* reference) {
   using namespace dealii;
   const unsigned dofs = fe.n_dofs_per_cell();
   if (maps.dofs != dofs || maps.cells() != cells.size() || counted.size() != cells.size() || cell_index.size() != cells.size())
     throw std::logic_error("assemble_rows: the cell maps do not match the cells");
   const int last = first + count;
   const auto mine = [&](int i) { return i >= first && i < last; };
+  // the last rank's block among the reference coordinates, from this rank's counted cells
+  // (added in the order of `cells`), for merge_reference_rows()
+  std::unordered_map<long long, std::array<double, 2>> reference_block;
   // The solved coordinates of cell c, ascending.
   const auto solved = [&](std::size_t c, std::vector<int>& set) {
     set.assign(maps.index.begin() + maps.start[c * dofs], maps.index.begin() + maps.start[(c + 1) * dofs]);
@@ -181,12 +188,25 @@ AssembledRows assemble_rows(const std::vector<dealii::DoFHandler<3>::active_cell
       }
     }
     const std::size_t size = copy.set.size();
+    const bool counted_here = counted[copy.position] != 0;
     for (std::size_t a = 0; a < size; ++a) {
-      if (!mine(copy.set[a])) continue;
-      const int r = copy.set[a] - first;
+      const int i = copy.set[a];
+      const bool reference_row = i >= reference_first;
+      if (!mine(i)) {
+        if (reference_row && reference && counted_here)
+          for (std::size_t b = 0; b < size; ++b)
+            if (copy.set[b] >= reference_first) {
+              auto& sum = reference_block[static_cast<long long>(i) * n + copy.set[b]];
+              sum[0] += copy.k[a * size + b], sum[1] += copy.m[a * size + b];
+            }
+        continue;
+      }
+      const int r = i - first;
       std::size_t t = static_cast<std::size_t>(pointers[static_cast<std::size_t>(r)]);
       for (std::size_t b = 0; b < size; ++b) {
         while (columns[t] != copy.set[b]) ++t;  // the row holds every column of the cell, ascending
+        const int j = copy.set[b];
+        if (reference_row && (j >= reference_first ? !counted_here : !mine(j))) continue;  // assemble_rows()'s three parts
         k_values[t] += copy.k[a * size + b];
         m_values[t] += copy.m[a * size + b];
       }
@@ -223,12 +243,32 @@ AssembledRows assemble_rows(const std::vector<dealii::DoFHandler<3>::active_cell
   compress(m_values, out.m, out.m_norm);
   compress(k_values, out.k, out.k_norm);
   out.k_entries = static_cast<long long>(out.k.columns.size());
+  if (reference && last < n) {  // what the last rank takes from this one
+    for (auto [at, sum] : reference_block) {
+      const int i = static_cast<int>(at / n), j = static_cast<int>(at % n);
+      for (int w = 0; w < 2; ++w)
+        if (sum[w] != 0.0) {
+          Entries& e = w == 0 ? reference->k : reference->m;
+          e.row.push_back(i), e.column.push_back(j), e.value.push_back(sum[w]);
+        }
+    }
+    for (int w = 0; w < 2; ++w) {
+      const CompressedRows& rows = w == 0 ? out.k : out.m;
+      Entries& e = w == 0 ? reference->k : reference->m;
+      for (int r = 0; r < rows.rows(); ++r)
+        for (int t = rows.pointers[static_cast<std::size_t>(r)]; t < rows.pointers[static_cast<std::size_t>(r) + 1]; ++t)
+          if (rows.columns[static_cast<std::size_t>(t)] >= reference_first)
+            e.row.push_back(rows.columns[static_cast<std::size_t>(t)]), e.column.push_back(first + r),
+                e.value.push_back(rows.values[static_cast<std::size_t>(t)]);
+    }
+  }
   return out;
 }
 
 namespace {
 
 constexpr int kSizesTag = 31, kIntsTag = 32, kRealsTag = 33;
+constexpr int kReferenceSizesTag = 41, kReferenceIntsTag = 42, kReferenceRealsTag = 43;
 
 template <typename T>
 void append(std::vector<T>& to, const std::vector<T>& from) {
@@ -265,7 +305,8 @@ void send_cells(const CellBatch& b, int to) {
                            static_cast<int>(b.maps.dofs),
                            static_cast<int>(b.maps.index.size()),
                            static_cast<int>(b.extra_k.row.size()),
-                           static_cast<int>(b.extra_m.row.size())};
+                           static_cast<int>(b.extra_m.row.size()),
+                           b.reference_first};
   append(ints, b.group);
   append(ints, b.cell_index);
   for (const char c : b.counted) ints.push_back(c);
@@ -293,9 +334,13 @@ AssembledRows assemble_batch(const CellBatch& b, int n, int first, int count) {
   using namespace dealii;
   ModeFields fields(b.order);
   const std::size_t cells = b.group.size();
-  if (cells == 0)  // rows of extra coordinates alone (deal.II has no empty triangulation)
-    return assemble_rows({}, b.counted, b.cell_index, b.maps, fields.mapping(), fields.fe, fields.quadrature(), b.solids, n, first, count,
-                         b.extra_k, b.extra_m);
+  ReferenceEntries reference;
+  if (cells == 0) {  // rows of extra coordinates alone (deal.II has no empty triangulation)
+    AssembledRows out = assemble_rows({}, b.counted, b.cell_index, b.maps, fields.mapping(), fields.fe, fields.quadrature(), b.solids, n,
+                                      first, count, b.reference_first, b.extra_k, b.extra_m, &reference);
+    merge_reference_rows(out, reference, b.reference_first);
+    return out;
+  }
   std::vector<Point<3>> vertices(4 * cells);
   std::vector<CellData<3>> data(cells, CellData<3>(4));
   for (std::size_t c = 0; c < cells; ++c) {
@@ -327,8 +372,77 @@ AssembledRows assemble_batch(const CellBatch& b, int n, int first, int count) {
     }
     fields.curved = std::make_unique<MappingFEField<3, 3, Vector<double>>>(fields.dof_handler, fields.positions);
   }
-  return assemble_rows(list, b.counted, b.cell_index, b.maps, fields.mapping(), fields.fe, fields.quadrature(), b.solids, n, first, count,
-                       b.extra_k, b.extra_m);
+  AssembledRows out = assemble_rows(list, b.counted, b.cell_index, b.maps, fields.mapping(), fields.fe, fields.quadrature(), b.solids, n,
+                                    first, count, b.reference_first, b.extra_k, b.extra_m, &reference);
+  merge_reference_rows(out, reference, b.reference_first);
+  return out;
+}
+
+void merge_reference_rows(AssembledRows& mine, const ReferenceEntries& reference, int reference_first) {
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  MPI_Comm_size(PETSC_COMM_WORLD, &ranks);
+  const int last = ranks - 1;
+  if (rank != last) {
+    std::vector<int> ints = {static_cast<int>(reference.k.row.size()), static_cast<int>(reference.m.row.size())};
+    std::vector<double> reals;
+    for (const Entries* e : {&reference.k, &reference.m}) append(ints, e->row), append(ints, e->column), append(reals, e->value);
+    long long sizes[2] = {static_cast<long long>(ints.size()), static_cast<long long>(reals.size())};
+    if (sizes[0] > INT_MAX) throw std::logic_error("merge_reference_rows: more than 2^31 entries of the reference rows");
+    MPI_Send(sizes, 2, MPI_LONG_LONG, last, kReferenceSizesTag, PETSC_COMM_WORLD);
+    MPI_Send(ints.data(), static_cast<int>(ints.size()), MPI_INT, last, kReferenceIntsTag, PETSC_COMM_WORLD);
+    MPI_Send(reals.data(), static_cast<int>(reals.size()), MPI_DOUBLE, last, kReferenceRealsTag, PETSC_COMM_WORLD);
+    return;
+  }
+  // this rank's reference rows as maps of column to value, then each other rank's entries added
+  const int first = mine.k.first, rows = mine.k.rows(), tail = std::max(reference_first - first, 0);
+  std::vector<std::map<int, double>> k_rows(static_cast<std::size_t>(rows - tail)), m_rows(k_rows.size());
+  const auto open = [&](const CompressedRows& c, std::vector<std::map<int, double>>& into) {
+    for (int r = tail; r < rows; ++r)
+      for (int t = c.pointers[static_cast<std::size_t>(r)]; t < c.pointers[static_cast<std::size_t>(r) + 1]; ++t)
+        into[static_cast<std::size_t>(r - tail)][c.columns[static_cast<std::size_t>(t)]] = c.values[static_cast<std::size_t>(t)];
+  };
+  open(mine.k, k_rows);
+  open(mine.m, m_rows);
+  for (int from = 0; from < last; ++from) {
+    long long sizes[2] = {0, 0};
+    MPI_Recv(sizes, 2, MPI_LONG_LONG, from, kReferenceSizesTag, PETSC_COMM_WORLD, MPI_STATUS_IGNORE);
+    std::vector<int> ints(static_cast<std::size_t>(sizes[0]));
+    std::vector<double> reals(static_cast<std::size_t>(sizes[1]));
+    MPI_Recv(ints.data(), static_cast<int>(ints.size()), MPI_INT, from, kReferenceIntsTag, PETSC_COMM_WORLD, MPI_STATUS_IGNORE);
+    MPI_Recv(reals.data(), static_cast<int>(reals.size()), MPI_DOUBLE, from, kReferenceRealsTag, PETSC_COMM_WORLD, MPI_STATUS_IGNORE);
+    std::size_t i = 2, v = 0;
+    for (int w = 0; w < 2; ++w) {
+      auto& into = w == 0 ? k_rows : m_rows;
+      const auto count = static_cast<std::size_t>(ints[static_cast<std::size_t>(w)]);
+      for (std::size_t e = 0; e < count; ++e) {
+        const int row = ints[i + e], column = ints[i + count + e];
+        if (row < first + tail || row >= first + rows) throw std::logic_error("merge_reference_rows: an entry outside the reference rows");
+        into[static_cast<std::size_t>(row - first - tail)][column] += reals[v + e];
+      }
+      i += 2 * count, v += count;
+    }
+  }
+  // the rows rebuilt from `tail` on, without exact zeros; the norms and entries over all rows
+  const auto close = [&](CompressedRows& c, const std::vector<std::map<int, double>>& from, double& norm) {
+    const auto kept = static_cast<std::size_t>(c.pointers[static_cast<std::size_t>(tail)]);
+    c.columns.resize(kept), c.values.resize(kept), c.pointers.resize(static_cast<std::size_t>(tail) + 1);
+    for (const auto& row : from) {
+      for (const auto& [column, value] : row)
+        if (value != 0.0) c.columns.push_back(column), c.values.push_back(value);
+      c.pointers.push_back(static_cast<int>(c.columns.size()));
+    }
+    norm = 0.0;
+    for (int r = 0; r < rows; ++r) {
+      double sum = 0.0;
+      for (int t = c.pointers[static_cast<std::size_t>(r)]; t < c.pointers[static_cast<std::size_t>(r) + 1]; ++t)
+        sum += std::abs(c.values[static_cast<std::size_t>(t)]);
+      norm = std::max(norm, sum);
+    }
+  };
+  close(mine.k, k_rows, mine.k_norm);
+  close(mine.m, m_rows, mine.m_norm);
+  mine.k_entries = static_cast<long long>(mine.k.columns.size());
 }
 
 AssembledRows receive_and_assemble(int n, int first, int count) {
@@ -350,6 +464,7 @@ AssembledRows receive_and_assemble(int n, int first, int count) {
     b.maps.dofs = static_cast<unsigned>(in.next());
     const auto entries = static_cast<std::size_t>(in.next()), extra_k = static_cast<std::size_t>(in.next()),
                extra_m = static_cast<std::size_t>(in.next());
+    b.reference_first = in.next();
     in.take(b.group, cells);
     in.take(b.cell_index, cells);
     in.take(b.counted, cells);

@@ -42,10 +42,23 @@ struct Entries {
 /// coordinates from `cells` (the material id of each indexes `solids`), whose coordinates `maps`
 /// maps; cell matrices on all threads (WorkStream), added in the order of `cells`. The masses and
 /// folded cells of the totals count the cells with counted[c] (their index: cell_index[c]).
+///
+/// The coordinates from `reference_first` on (reference and extra, numbered last) are the last
+/// rank's rows, whose entries come in three parts, so that no rank integrates a tied cell only
+/// for them: in this rank's FE columns, from every cell (as those columns' own rows have them);
+/// among the reference coordinates, from the counted cells only; in other ranks' FE columns,
+/// none (merge_reference_rows() brings them). A rank without those rows puts into `reference`
+/// what the last rank takes from it: its counted cells' entries among the reference coordinates,
+/// and its rows' entries in the reference columns, transposed. On one process every cell is
+/// counted and every column is this rank's: all entries, as one sum.
+struct ReferenceEntries {
+  Entries k, m;
+};
 AssembledRows assemble_rows(const std::vector<dealii::DoFHandler<3>::active_cell_iterator>& cells, const std::vector<char>& counted,
                             const std::vector<int>& cell_index, const CellMaps& maps, const dealii::Mapping<3>& mapping,
                             const dealii::FESystem<3>& fe, const dealii::Quadrature<3>& quadrature, const std::vector<Solid>& solids,
-                            int n, int first, int count, const Entries& extra_k, const Entries& extra_m);
+                            int n, int first, int count, int reference_first, const Entries& extra_k, const Entries& extra_m,
+                            ReferenceEntries* reference = nullptr);
 
 /// The cells one rank assembles, as separate cells: everything assemble_rows() needs of them.
 struct CellBatch {
@@ -56,6 +69,7 @@ struct CellBatch {
   std::vector<char> counted;
   std::vector<double> corners;    ///< 4 × 3 per cell
   std::vector<double> positions;  ///< curved: the position of each cell-local coordinate's support point
+  int reference_first = 0;        ///< the first reference or extra coordinate (assemble_rows())
   CellMaps maps;
   Entries extra_k, extra_m;
 };
@@ -68,8 +82,14 @@ void send_cells(const CellBatch& batch, int to);
 void send_no_cells(int to);
 /// Assembles rows [first, first + count) of n from a batch: its cells as a triangulation of
 /// separate cells with their own DoFs (the cell-local numbering is the mesh's: the same corners in
-/// the same order), then assemble_rows(). Every rank of an MPI run assembles this way, rank 0
-/// included, so that both triangles of K and M come out of the same arithmetic.
+/// the same order), then assemble_rows() and merge_reference_rows(). Every rank of an MPI run
+/// assembles this way, rank 0 included, so that both triangles of K and M come out of the same
+/// arithmetic. Collective.
 AssembledRows assemble_batch(const CellBatch& batch, int n, int first, int count);
+/// The last rank's reference rows completed from the other ranks' ReferenceEntries, added in rank
+/// order; each other rank sends its own. Entry (R, j) of another rank's column j is that rank's
+/// (j, R), and the block among the reference coordinates adds each rank's part in rank order,
+/// each part symmetric: K and M stay symmetric bit for bit. Collective.
+void merge_reference_rows(AssembledRows& mine, const ReferenceEntries& reference, int reference_first);
 
 }  // namespace gearvib::fem

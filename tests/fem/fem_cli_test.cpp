@@ -522,10 +522,12 @@ TEST_F(FemMpi, TwoAndThreeRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFre
   // mesh of two free bodies (12 rigid modes deflated, distributed as vectors over the ranks)
   bool unequal_blocks = false;
   // The rows follow METIS subdomains (model.cpp, partition()): on this mesh a rank's rows stay
-  // within 10 % of an even share, and the cells integrated on two or more ranks were 242 and 425
-  // of 3,468 for the free bodies on 2 and 3 ranks, 820 for the scene on 2 (its tied cells also
-  // reach the last rank's reference rows). The split by rows of the serial numbering it replaced
-  // gave 1,768, 1,798 and 2,257.
+  // within 10 % of an even share. The cells integrated on two or more ranks were 242 and 425 of
+  // 3,468 for the free bodies on 2 and 3 ranks, 238 and 315 for the scene, whose tied cells
+  // reach the last rank's reference rows through merge_reference_rows(); the most cells on a
+  // rank were within 1.25 times the fewest. The split by rows of the serial numbering gave 1,768,
+  // 1,798, 2,257 and 2,398 cells on two or more ranks; METIS with every tied cell integrated
+  // again on the last rank gave 820 and 1,315 for the scene, and 2,594 cells against 1,694.
   const auto expect_split = [](const nlohmann::json& result, double most_shared) {
     const auto rows = result["rows_per_rank"].get<std::vector<int>>();
     const auto cells = result["cells_per_rank"].get<std::vector<long long>>();
@@ -537,6 +539,9 @@ TEST_F(FemMpi, TwoAndThreeRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFre
     const auto shared = result["cells_on_two_or_more_ranks"].get<long long>();
     EXPECT_GE(std::accumulate(cells.begin(), cells.end(), 0LL) - shared, result["cells"].get<long long>());
     EXPECT_LT(static_cast<double>(shared), most_shared * result["cells"].get<double>()) << result["cells_per_rank"];
+    EXPECT_LT(static_cast<double>(*std::max_element(cells.begin(), cells.end())),
+              1.35 * static_cast<double>(*std::min_element(cells.begin(), cells.end())))
+        << result["cells_per_rank"];
   };
   for (const std::string& run : {n1 + " --mesh " + path("n1.msh"), free + " --mesh " + path("n1.msh")}) {
     r = run_gearvib("fem " + run + " -q --eigensolver block --json " + path("block.json"));
@@ -577,9 +582,9 @@ TEST_F(FemMpi, TwoAndThreeRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFre
     EXPECT_GT(cholmod_fill, 0.0);
     EXPECT_GT(mumps_fill, 0.0);
     EXPECT_LT(std::max(cholmod_fill, mumps_fill) / std::min(cholmod_fill, mumps_fill), 3.0) << cholmod_fill << " " << mumps_fill;
-    const bool scene = run.rfind(n1, 0) == 0;
-    expect_split(two, scene ? 0.35 : 0.2);
-    if (!scene) expect_split(three, 0.2);
+    const double most_shared = run.rfind(n1, 0) == 0 ? 0.15 : 0.2;
+    expect_split(two, most_shared);
+    expect_split(three, most_shared);
     for (const auto* ranks_run : {&two, &two_block, &three}) {
       EXPECT_EQ((*ranks_run)["status"], "success") << (*ranks_run)["message"];
       expect_identical(one, *ranks_run);
