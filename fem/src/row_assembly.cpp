@@ -4,11 +4,11 @@
 #include <algorithm>
 #include <array>
 #include <climits>
-#include <map>
-#include <unordered_map>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 
 #include <petscsys.h>
 
@@ -22,6 +22,22 @@
 #include "mode_fields.hpp"
 
 namespace gearvib::fem {
+
+namespace {
+
+/// The largest sum of |entries| over the rows (the 1-norm of a symmetric matrix).
+double largest_row_sum(const CompressedRows& c) {
+  double norm = 0.0;
+  for (int r = 0; r < c.rows(); ++r) {
+    double sum = 0.0;
+    for (int t = c.pointers[static_cast<std::size_t>(r)]; t < c.pointers[static_cast<std::size_t>(r) + 1]; ++t)
+      sum += std::abs(c.values[static_cast<std::size_t>(t)]);
+    norm = std::max(norm, sum);
+  }
+  return norm;
+}
+
+}  // namespace
 
 AssembledRows assemble_rows(const std::vector<dealii::DoFHandler<3>::active_cell_iterator>& cells, const std::vector<char>& counted,
                             const std::vector<int>& cell_index, const CellMaps& maps, const dealii::Mapping<3>& mapping,
@@ -219,7 +235,7 @@ AssembledRows assemble_rows(const std::vector<dealii::DoFHandler<3>::active_cell
     if (mine(extra_m.row[p])) m_values[entry(extra_m.row[p] - first, extra_m.column[p])] += extra_m.value[p];
 
   // Each matrix without its exact zeros (M couples no two displacement components).
-  const auto compress = [&](std::vector<double>& values, CompressedRows& into, double& norm) {
+  const auto compress = [&](std::vector<double>& values, CompressedRows& into) {
     into.first = first;
     into.pointers.assign(static_cast<std::size_t>(count) + 1, 0);
     std::size_t kept = 0;
@@ -227,21 +243,20 @@ AssembledRows assemble_rows(const std::vector<dealii::DoFHandler<3>::active_cell
     into.columns.reserve(kept);
     into.values.reserve(kept);
     for (int r = 0; r < count; ++r) {
-      double sum = 0.0;
       for (int t = pointers[static_cast<std::size_t>(r)]; t < pointers[static_cast<std::size_t>(r) + 1]; ++t) {
         const double v = values[static_cast<std::size_t>(t)];
         if (v == 0.0) continue;
         into.columns.push_back(columns[static_cast<std::size_t>(t)]);
         into.values.push_back(v);
-        sum += std::abs(v);
       }
-      norm = std::max(norm, sum);
       into.pointers[static_cast<std::size_t>(r) + 1] = static_cast<int>(into.columns.size());
     }
     std::vector<double>().swap(values);
   };
-  compress(m_values, out.m, out.m_norm);
-  compress(k_values, out.k, out.k_norm);
+  compress(m_values, out.m);
+  compress(k_values, out.k);
+  out.m_norm = largest_row_sum(out.m);
+  out.k_norm = largest_row_sum(out.k);
   out.k_entries = static_cast<long long>(out.k.columns.size());
   if (reference && last < n) {  // what the last rank takes from this one
     for (auto [at, sum] : reference_block) {
@@ -330,17 +345,15 @@ void send_cells(const CellBatch& b, int to) {
   MPI_Send(reals.data(), static_cast<int>(reals.size()), MPI_DOUBLE, to, kRealsTag, PETSC_COMM_WORLD);
 }
 
-AssembledRows assemble_batch(const CellBatch& b, int n, int first, int count) {
+namespace {
+
+/// A batch's cells as a triangulation of separate cells in `fields`, in the batch's order; none
+/// for an empty batch (rows of extra coordinates alone: deal.II has no empty triangulation).
+std::vector<dealii::DoFHandler<3>::active_cell_iterator> separate_cells(const CellBatch& b, ModeFields& fields) {
   using namespace dealii;
-  ModeFields fields(b.order);
   const std::size_t cells = b.group.size();
-  ReferenceEntries reference;
-  if (cells == 0) {  // rows of extra coordinates alone (deal.II has no empty triangulation)
-    AssembledRows out = assemble_rows({}, b.counted, b.cell_index, b.maps, fields.mapping(), fields.fe, fields.quadrature(), b.solids, n,
-                                      first, count, b.reference_first, b.extra_k, b.extra_m, &reference);
-    merge_reference_rows(out, reference, b.reference_first);
-    return out;
-  }
+  std::vector<DoFHandler<3>::active_cell_iterator> list;
+  if (cells == 0) return list;
   std::vector<Point<3>> vertices(4 * cells);
   std::vector<CellData<3>> data(cells, CellData<3>(4));
   for (std::size_t c = 0; c < cells; ++c) {
@@ -355,7 +368,6 @@ AssembledRows assemble_batch(const CellBatch& b, int n, int first, int count) {
   fields.dof_handler.reinit(fields.triangulation);
   fields.dof_handler.distribute_dofs(fields.fe);
   const unsigned dofs = fields.fe.n_dofs_per_cell();
-  std::vector<DoFHandler<3>::active_cell_iterator> list;
   list.reserve(cells);
   for (const auto& cell : fields.dof_handler.active_cell_iterators()) {
     const auto c = static_cast<std::size_t>(cell->active_cell_index());
@@ -372,6 +384,15 @@ AssembledRows assemble_batch(const CellBatch& b, int n, int first, int count) {
     }
     fields.curved = std::make_unique<MappingFEField<3, 3, Vector<double>>>(fields.dof_handler, fields.positions);
   }
+  return list;
+}
+
+}  // namespace
+
+AssembledRows assemble_batch(const CellBatch& b, int n, int first, int count) {
+  ModeFields fields(b.order);
+  const auto list = separate_cells(b, fields);
+  ReferenceEntries reference;
   AssembledRows out = assemble_rows(list, b.counted, b.cell_index, b.maps, fields.mapping(), fields.fe, fields.quadrature(), b.solids, n,
                                     first, count, b.reference_first, b.extra_k, b.extra_m, &reference);
   merge_reference_rows(out, reference, b.reference_first);
@@ -424,7 +445,7 @@ void merge_reference_rows(AssembledRows& mine, const ReferenceEntries& reference
     }
   }
   // the rows rebuilt from `tail` on, without exact zeros; the norms and entries over all rows
-  const auto close = [&](CompressedRows& c, const std::vector<std::map<int, double>>& from, double& norm) {
+  const auto close = [&](CompressedRows& c, const std::vector<std::map<int, double>>& from) {
     const auto kept = static_cast<std::size_t>(c.pointers[static_cast<std::size_t>(tail)]);
     c.columns.resize(kept), c.values.resize(kept), c.pointers.resize(static_cast<std::size_t>(tail) + 1);
     for (const auto& row : from) {
@@ -432,16 +453,11 @@ void merge_reference_rows(AssembledRows& mine, const ReferenceEntries& reference
         if (value != 0.0) c.columns.push_back(column), c.values.push_back(value);
       c.pointers.push_back(static_cast<int>(c.columns.size()));
     }
-    norm = 0.0;
-    for (int r = 0; r < rows; ++r) {
-      double sum = 0.0;
-      for (int t = c.pointers[static_cast<std::size_t>(r)]; t < c.pointers[static_cast<std::size_t>(r) + 1]; ++t)
-        sum += std::abs(c.values[static_cast<std::size_t>(t)]);
-      norm = std::max(norm, sum);
-    }
   };
-  close(mine.k, k_rows, mine.k_norm);
-  close(mine.m, m_rows, mine.m_norm);
+  close(mine.k, k_rows);
+  close(mine.m, m_rows);
+  mine.k_norm = largest_row_sum(mine.k);
+  mine.m_norm = largest_row_sum(mine.m);
   mine.k_entries = static_cast<long long>(mine.k.columns.size());
 }
 

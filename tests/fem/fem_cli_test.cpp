@@ -476,9 +476,6 @@ TEST_F(FemCli, HostileMeshFilesExitTwoWithOneLineNamingTheFile) {
 namespace gearvib::test {
 namespace {
 
-/// MPI runs of the FE programs (gearvib/fem/mpi.hpp), through mpirun.
-class FemMpi : public FemCli {};
-
 /// For the sanitizer build: OpenMPI's runtime keeps allocations past MPI_Finalize, which
 /// scripts/lsan.supp suppresses by its libraries' names; the fast unwinder stops inside them
 /// without naming them, so the processes that start MPI unwind fully (ignored without ASan).
@@ -493,6 +490,26 @@ std::string mpirun(int ranks) {
                      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 120 ") +
          GEARVIB_MPIEXEC + " --oversubscribe -np " + std::to_string(ranks) + " " + mpi_leak_stacks();
 }
+
+/// MPI runs of the FE programs (gearvib/fem/mpi.hpp), through mpirun.
+class FemMpi : public FemCli {
+ protected:
+  /// n = 1 meshed coarsely (a few thousand coordinates): its path.
+  std::string coarse_n1_mesh() const {
+    const auto r = run_gearvib("mesh " + kScenes + "n1_spur_pair.toml --element-size 0.03 -o " + path("coarse.msh"));
+    EXPECT_EQ(r.status, 0) << r.output;
+    return path("coarse.msh");
+  }
+  /// `gearvib fem RUN -q` on one process and on `ranks` MPI ranks: their JSON results.
+  std::pair<nlohmann::json, nlohmann::json> one_and_on_ranks(const std::string& run, int ranks) const {
+    const std::string fem = std::string(GEARVIB_EXECUTABLE) + " fem " + run + " -q --json ";
+    auto r = run_command(mpi_leak_stacks() + fem + path("one.json"));
+    EXPECT_EQ(r.status, 0) << r.output;
+    r = run_command(mpirun(ranks) + fem + path("ranks.json"));
+    EXPECT_EQ(r.status, 0) << r.output;
+    return {nlohmann::json::parse(read(path("one.json"))), nlohmann::json::parse(read(path("ranks.json")))};
+  }
+};
 
 /// Frequencies to 1e-8 relative and fitted shapes to MAC > 0.999999 (issue 16's "identical").
 void expect_identical(const nlohmann::json& one, const nlohmann::json& two) {
@@ -599,15 +616,7 @@ TEST_F(FemMpi, TwoAndThreeRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFre
 /// same modes as one process, which assembles them itself.
 TEST_F(FemMpi, ASmallModelAssembledOnTheRanksIsGatheredWholeForTheDenseSolve) {
   ASSERT_FALSE(std::string(GEARVIB_MPIEXEC).empty()) << "no mpirun: scripts/install-deps.sh installs openmpi-bin";
-  const std::string n1 = kScenes + "n1_spur_pair.toml";
-  auto r = run_gearvib("mesh " + n1 + " --element-size 0.03 -o " + path("coarse.msh"));
-  ASSERT_EQ(r.status, 0) << r.output;
-  const std::string run = " fem " + n1 + " --mesh " + path("coarse.msh") + " --order 1 --modes 400 -q --json ";
-  r = run_command(mpi_leak_stacks() + GEARVIB_EXECUTABLE + run + path("one.json"));
-  ASSERT_EQ(r.status, 0) << r.output;
-  r = run_command(mpirun(2) + GEARVIB_EXECUTABLE + run + path("two.json"));
-  ASSERT_EQ(r.status, 0) << r.output;
-  const auto one = nlohmann::json::parse(read(path("one.json"))), two = nlohmann::json::parse(read(path("two.json")));
+  const auto [one, two] = one_and_on_ranks(kScenes + "n1_spur_pair.toml --mesh " + coarse_n1_mesh() + " --order 1 --modes 400", 2);
   for (const auto* result : {&one, &two}) {
     EXPECT_NE((*result)["solver"].get<std::string>().find("dense"), std::string::npos) << (*result)["solver"];
     EXPECT_EQ((*result)["status"], "success") << (*result)["message"];
@@ -622,16 +631,8 @@ TEST_F(FemMpi, ASmallModelAssembledOnTheRanksIsGatheredWholeForTheDenseSolve) {
 /// the run is that of one process.
 TEST_F(FemMpi, RanksWithoutRowsAssembleNoCellsAndTheModesAreThoseOfOne) {
   ASSERT_FALSE(std::string(GEARVIB_MPIEXEC).empty()) << "no mpirun: scripts/install-deps.sh installs openmpi-bin";
-  const std::string n1 = kScenes + "n1_spur_pair.toml";
-  auto r = run_gearvib("mesh " + n1 + " --element-size 0.03 -o " + path("coarse.msh"));
-  ASSERT_EQ(r.status, 0) << r.output;
-  const std::string scene = write("body.toml", read(n1) + "\n[fem]\ncoupling_surface = \"body\"\nmodes = 10\n");
-  const std::string run = " fem " + scene + " --mesh " + path("coarse.msh") + " -q --json ";
-  r = run_command(mpi_leak_stacks() + GEARVIB_EXECUTABLE + run + path("one.json"));
-  ASSERT_EQ(r.status, 0) << r.output;
-  r = run_command(mpirun(3) + GEARVIB_EXECUTABLE + run + path("three.json"));
-  ASSERT_EQ(r.status, 0) << r.output;
-  const auto one = nlohmann::json::parse(read(path("one.json"))), three = nlohmann::json::parse(read(path("three.json")));
+  const std::string scene = write("body.toml", read(kScenes + "n1_spur_pair.toml") + "\n[fem]\ncoupling_surface = \"body\"\nmodes = 10\n");
+  const auto [one, three] = one_and_on_ranks(scene + " --mesh " + coarse_n1_mesh(), 3);
   EXPECT_EQ(three["status"], "success") << three["message"];
   EXPECT_EQ(one["dofs"], 14);
   EXPECT_EQ(three["rows_per_rank"], nlohmann::json::parse("[0, 0, 14]"));

@@ -218,8 +218,8 @@ struct Solution {
   /// CHOLMOD's supernodes; 0 for the dense solve).
   double factor_entries = 0.0;
   /// Under mpirun, the assembly's split: each rank's solved rows, the cells it integrated, and
-  /// the cells integrated on two or more ranks (along the subdomains' interfaces, and the tied
-  /// cells, which also reach the last rank's reference coordinates). Empty on one process.
+  /// the cells integrated on two or more ranks (along the subdomains' interfaces). Empty on one
+  /// process.
   std::vector<int> rows_per_rank;
   std::vector<long long> cells_per_rank;
   long long cells_on_several_ranks = 0;
