@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.18)
 project(gearvib VERSION 0.1.0 LANGUAGES CXX)
 
-# C++17 project-wide: deal.II's setup forces it on its targets (../shared/STYLE.md).
+# C++17 project-wide: deal.II's setup forces it on its targets (docs/fem.md).
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)

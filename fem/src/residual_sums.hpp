@@ -13,7 +13,7 @@
 namespace gearvib::fem {
 
 /// What the eigenvalue bounds and the accuracy checks need of each computed mode φⱼ, with
-/// rⱼ = K φⱼ − ρⱼ M φⱼ formed in long double and rounded to double (issue 14's bounds).
+/// rⱼ = K φⱼ − ρⱼ M φⱼ formed in long double and rounded to double (docs/stability.md).
 struct ResidualSums {
   Eigen::VectorXd rho;        ///< Rayleigh quotients φᵀKφ / φᵀMφ (long-double sums)
   Eigen::VectorXd x_m_x;      ///< φᵀMφ

@@ -29,7 +29,7 @@ struct SlepcResult {
 /// K x = λ M x by SLEPc's Krylov–Schur (EPS_GHEP, EPS_TARGET_MAGNITUDE at σ) with shift-invert:
 /// the spectral transformation's KSP is preonly + Cholesky with MUMPS, set on the objects
 /// themselves, not through the options database (deal.II 9.4's wrappers would force an absolute
-/// convergence test on θ = 1/(λ − σ), FEM_NOTES; this calls EPSSolve with a relative one).
+/// convergence test on θ = 1/(λ − σ), docs/fem.md; this calls EPSSolve with a relative one).
 /// K and M: symmetric, both triangles stored.
 class SlepcShiftInvert {
  public:

@@ -279,7 +279,7 @@ class Assembler {
       const auto& nodes = shaft_nodes_[i];
       const double le = s.length / s.elements;
       // Each element gives half its mass to each end node, with the polar inertia of that half
-      // and its transverse inertia about its own centroid (../shared/MODEL.md).
+      // and its transverse inertia about its own centroid (docs/model.md).
       const double half = 0.5 * s.density * s.section.area * le;
       const double r2 = s.outer_radius * s.outer_radius + s.inner_radius * s.inner_radius;
       Eigen::VectorXd m(6);

@@ -148,7 +148,7 @@ PYBIND11_MODULE(_lumped, m) {
   translate_input_errors(input_error);
   solve_error_type = solve_error;
 
-  py::class_<PyScene>(m, "Scene", "A validated scene (../shared/SCENE.md), read by read_scene()")
+  py::class_<PyScene>(m, "Scene", "A validated scene (docs/scene.md), read by read_scene()")
       .def_property_readonly("path", [](const PyScene& s) { return s.path; }, "the file it came from")
       .def_property_readonly("title", [](const PyScene& s) { return s.scene.title; })
       .def_property_readonly("n_meshes", [](const PyScene& s) { return s.scene.n_meshes(); })

@@ -387,7 +387,7 @@ fem::MeshData with_copy_of(fem::MeshData mesh, const std::string& name, const Ei
 
 }  // namespace hostile
 
-// Hostile mesh files through the command line (issue 14): each gives exit 2 within 10 s and one
+// Hostile mesh files through the command line (docs/stability.md): each gives exit 2 within 10 s and one
 // line that names the file (and its line, where the reader finds it), or is read as documented.
 TEST_F(FemCli, HostileMeshFilesExitTwoWithOneLineNamingTheFile) {
   const std::string n1 = kScenes + "n1_spur_pair.toml", n2 = kScenes + "n2_dual_mesh.toml";
@@ -511,7 +511,7 @@ class FemMpi : public FemCli {
   }
 };
 
-/// Frequencies to 1e-8 relative and fitted shapes to MAC > 0.999999 (issue 16's "identical").
+/// Frequencies to 1e-8 relative and fitted shapes to MAC > 0.999999 (the "identical" of docs/scale.md).
 void expect_identical(const nlohmann::json& one, const nlohmann::json& two) {
   ASSERT_EQ(one["frequencies_hz"].size(), two["frequencies_hz"].size());
   ASSERT_EQ(one["rigid_body_modes"], two["rigid_body_modes"]);

@@ -1,5 +1,5 @@
 // main() of the FE test programs: a deal.II Assert that fails in a Debug build throws (and fails
-// its test) instead of aborting the whole test program (../shared/STYLE.md).
+// its test) instead of aborting the whole test program (docs/fem.md).
 #include <deal.II/base/exceptions.h>
 #include <gtest/gtest.h>
 

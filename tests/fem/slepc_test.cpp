@@ -25,7 +25,7 @@ fem::SolveOptions with(Eigensolver e, int modes) {
   return o;
 }
 
-/// Frequencies to 1e-8 relative, fitted shapes to MAC > 0.999999 (issue 16's "identical"), the
+/// Frequencies to 1e-8 relative, fitted shapes to MAC > 0.999999 (the "identical" of docs/scale.md), the
 /// SLEPc solve healthy by its own checks and bounds, and where its solver is named.
 void expect_same_modes(const fem::Solution& block, const fem::Solution& slepc) {
   ASSERT_EQ(block.status, Status::success) << block.message;

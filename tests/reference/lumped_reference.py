@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """A second, independent implementation of the lumped model (pure Python, no numpy), written
-from the paper's equations and ../shared/MODEL.md rather than from gearvib's code:
+from the paper's equations and the conventions of docs/model.md rather than from gearvib's code:
 
 - the mesh row from the paper's eq. (3b-c) term by term (gearvib builds it geometrically),
 - the explicit 12 x 8 matrix T_s,i of eq. (8) and dense products T^T K T, T^T M T,
@@ -107,7 +107,7 @@ def jacobi(a):
 
 
 def model(scene, want_all=False):
-    """Full M (diagonal, as a list), K and T of MODEL.md; returns (K_red, M_red)."""
+    """Full M (diagonal, as a list), K and T of docs/model.md; returns (K_red, M_red)."""
     mat = scene["material"]
     n = len(scene["mesh"])
     shafts = scene.get("countershaft", [])

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// The FE geometry of a scene as plain data: one annular disc per gear body and one cylinder
-/// per counter-shaft, at the positions of ../shared/MODEL.md, with the physical-group names
+/// per counter-shaft, at the positions of docs/model.md, with the physical-group names
 /// that mesh files must use. No Gmsh here (generate_mesh.hpp meshes it).
 #include <string>
 #include <vector>

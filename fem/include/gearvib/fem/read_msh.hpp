@@ -2,7 +2,7 @@
 /// \file
 /// Reading Gmsh mesh files. The reader is our own (not deal.II's GridIn): it checks the header
 /// (ASCII only), the physical names, element types and orientation, and names the file and
-/// line in every error (../shared/FEM_NOTES.md: GridIn checks the header only in debug builds).
+/// line in every error (deal.II's GridIn checks the header only in debug builds: docs/fem.md).
 #include <string>
 #include <string_view>
 

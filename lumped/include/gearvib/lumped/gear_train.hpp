@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// The physical model derived from a scene: body positions, masses, inertias, lines of action
-/// and shaft sections (../shared/MODEL.md). Constant input to assemble().
+/// and shaft sections (docs/model.md). Constant input to assemble().
 
 #include <memory>
 #include <string>

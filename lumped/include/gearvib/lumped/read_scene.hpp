@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Reading scene files (TOML, ../shared/SCENE.md) into validated Scene values.
+/// Reading scene files (TOML, docs/scene.md) into validated Scene values.
 
 #include <stdexcept>
 #include <string>

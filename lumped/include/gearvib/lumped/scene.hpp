@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// The scene: one transmission as the user wrote it (../shared/SCENE.md), a plain validated value.
+/// The scene: one transmission as the user wrote it (docs/scene.md), a plain validated value.
 
 #include <array>
 #include <memory>
