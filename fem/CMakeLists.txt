@@ -1,4 +1,4 @@
-# The 3-D finite-element model (deal.II + Gmsh + CHOLMOD + Spectra). Built only when deal.II is
+# The 3-D finite-element model (deal.II + Gmsh; CHOLMOD, Spectra, and MUMPS and SLEPc through PETSc). Built only when deal.II is
 # found, so that the lumped solver and compare build and test without it; check.sh and CI pass
 # GEARVIB_REQUIRE_FEM=ON so that a machine without it fails loudly instead of skipping.
 option(GEARVIB_REQUIRE_FEM "Stop when the FE model's dependencies are missing" OFF)
@@ -35,7 +35,16 @@ add_library(gearvib_fem
   src/generate_mesh.cpp
   src/problem.cpp
   src/model.cpp
+  src/dof_map.cpp
+  src/pencil.cpp
   src/row_assembly.cpp
+  src/mpi_messages.cpp
+  src/shifted_factor.cpp
+  src/eigensolve.cpp
+  src/spectra_lanczos.cpp
+  src/accuracy.cpp
+  src/condensation.cpp
+  src/body_fit.cpp
   src/slepc_eigensolver.cpp
   src/write_fem.cpp)
 add_library(gearvib::fem ALIAS gearvib_fem)
@@ -55,5 +64,7 @@ target_link_libraries(gearvib_fem gearvib_lumped nlohmann_json::nlohmann_json ${
 # that the sanitizer job's FE tests take seconds per solve, not minutes; ASan and UBSan still
 # instrument it.
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")
-  set_source_files_properties(src/model.cpp src/row_assembly.cpp PROPERTIES COMPILE_OPTIONS "-O2")
+  set_source_files_properties(src/model.cpp src/dof_map.cpp src/pencil.cpp src/row_assembly.cpp src/eigensolve.cpp
+                              src/spectra_lanczos.cpp src/accuracy.cpp src/condensation.cpp src/body_fit.cpp
+                              PROPERTIES COMPILE_OPTIONS "-O2")
 endif()

@@ -48,7 +48,10 @@ if(GEARVIB_HAVE_FEM)
             fem/curved_test.cpp
             fem/condensation_test.cpp
             fem/fem_cli_test.cpp
+            fem/mpi_messages_test.cpp
     LIBS gearvib::fem gearvib::compare)
+  # the private header of the MPI messages (fem/src/mpi_messages.hpp) for their unit test
+  target_include_directories(fem_tests PRIVATE ${PROJECT_SOURCE_DIR}/fem/src)
   # mpirun for the MPI runs (FemMpi.*): scripts/install-deps.sh installs OpenMPI's
   find_program(GEARVIB_MPIEXEC NAMES mpirun mpiexec)
   target_compile_definitions(fem_tests PRIVATE GEARVIB_EXECUTABLE="$<TARGET_FILE:gearvib>"
@@ -62,7 +65,7 @@ if(GEARVIB_HAVE_FEM)
     LIBS gearvib::fem gearvib::compare
     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:fast_unwind_on_malloc=0")
   target_include_directories(fem_slepc_tests SYSTEM PRIVATE ${GEARVIB_DEAL_II_INCLUDE_DIRS})
-  # The FE stability suite (issue 14): its reference solves are dense long double.
+  # The FE stability suite (docs/stability.md): its reference solves are dense long double.
   gearvib_add_test(fem_stability_tests OWN_MAIN
     SOURCES fem/fem_test_main.cpp fem/fem_test_support.cpp fem/stability_test.cpp
     LIBS gearvib::fem)

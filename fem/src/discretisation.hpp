@@ -1,5 +1,6 @@
 #pragma once
-// The deal.II state of a solved FE model, kept for writing its mode shapes (private header).
+// The discretisation of a solved FE model (private header): its triangulation, finite element,
+// DoFs and mapping, and the mode fields on them, kept for writing the mode shapes.
 #include <memory>
 #include <vector>
 
@@ -19,8 +20,8 @@ namespace gearvib::fem {
 
 /// Members in the order deal.II's subscriptions need: each object outlives those that point to
 /// it (the curved mapping points to the DoFs and the positions, the DoFs to the triangulation).
-struct ModeFields {
-  explicit ModeFields(int order)
+struct Discretisation {
+  explicit Discretisation(int order)
       : fe(dealii::FE_SimplexP<3>(static_cast<unsigned>(order)), 3),
         straight(dealii::FE_SimplexP<3>(1)) {}
   dealii::Triangulation<3> triangulation;

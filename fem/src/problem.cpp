@@ -330,9 +330,9 @@ Problem make_problem(const lumped::Scene& calibrated, MeshData mesh, const std::
     w.segment<6>(split ? n_lumped + 6 * (2 * i) : springs.body_offset[2 * i]) = train.meshes[i].coupling.head<6>();
     w.segment<6>(split ? n_lumped + 6 * (2 * i + 1) : springs.body_offset[2 * i + 1]) = train.meshes[i].coupling.tail<6>();
     p.extra_stiffness.noalias() += train.meshes[i].stiffness * w * w.transpose();
-    p.mesh_vectors.push_back(w);
-    p.mesh_stiffness.push_back(train.meshes[i].stiffness);
-    p.mesh_bodies.push_back({{2 * i, 2 * i + 1}});
+    p.gear_mesh_vectors.push_back(w);
+    p.gear_mesh_stiffness.push_back(train.meshes[i].stiffness);
+    p.gear_mesh_bodies.push_back({{2 * i, 2 * i + 1}});
   }
   for (int b = 0; b < n_bodies; ++b) {
     const Cylinder& disc = layout.bodies[b];
@@ -384,7 +384,7 @@ Problem make_problem(const lumped::Scene& calibrated, MeshData mesh, const std::
                                  " m) is wider than its rim (" + io::format("%.4g", 2.0 * M_PI * disc.outer_radius) + " m)",
                              "fem.patch_pitches");
     }
-    p.mesh_nodes.push_back(m);
+    p.teeth_nodes.push_back(m);
   }
   // The lumped model of the same scene (Timoshenko shafts) gives the rigid-body count of the
   // structure and the first flexible frequency for the shift.

@@ -16,7 +16,7 @@
 #include "gearvib/core/text.hpp"
 #include "gearvib/core/output.hpp"
 #include "gearvib/fem/layout.hpp"
-#include "mode_fields.hpp"
+#include "discretisation.hpp"
 
 namespace gearvib::io {
 
@@ -143,7 +143,7 @@ void write_vtu(const fem::Solution& solution, const std::string& path,
                const std::vector<std::string>& inputs) {
   namespace fs = std::filesystem;
   if (!solution.fields) throw InputError(path + ": no mode shapes to write (the solve failed)");
-  const fem::ModeFields& f = *solution.fields;
+  const fem::Discretisation& f = *solution.fields;
   dealii::DataOut<3> out;
   out.attach_dof_handler(f.dof_handler);
   const std::vector<dealii::DataComponentInterpretation::DataComponentInterpretation> vector_field(
@@ -179,7 +179,7 @@ void write_vtu(const fem::Solution& solution, const std::string& path,
 FemOutline fem_outline(const fem::Solution& solution, const lumped::GearTrain& train) {
   FemOutline out;
   if (!solution.fields) return out;
-  const fem::ModeFields& f = *solution.fields;
+  const fem::Discretisation& f = *solution.fields;
   const auto& vertices = f.triangulation.get_vertices();
   // per vertex its 3 displacement coordinates, per group its vertices
   std::vector<std::array<long long, 3>> vertex_dofs(vertices.size(), {{-1, -1, -1}});

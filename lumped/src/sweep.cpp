@@ -75,107 +75,176 @@ std::vector<double> parse_range(const std::string& text) {
   return values;
 }
 
-SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<void(long, long)>& progress) {
-  const auto start = Clock::now();
-  if (o.parameters.empty() || o.parameters.size() > 2)
-    throw io::InputError("SweepOptions::parameters: a sweep takes one or two parameters", "SweepOptions::parameters");
-  if (o.measures.empty())
-    throw io::InputError("SweepOptions::measures: a sweep needs at least one measure", "SweepOptions::measures");
+namespace {
+
+/// What every point of a sweep shares: the parameters' keys, the base model and its modes, the
+/// measures with the response outputs they read, the columns and the band.
+struct SweepPlan {
   std::vector<SceneKey> keys;
-  ChangeKind kind = ChangeKind::forcing;
-  for (const auto& p : o.parameters) {
-    if (p.values.empty()) throw std::invalid_argument(p.path + ": no values");
-    keys.push_back(scene_key(base, p.path));
-    kind = std::max(kind, keys.back().kind);
-  }
-
-  const Scene scene0 = o.unit_error ? with_unit_errors(base) : base;
-  const GearTrain train0 = make_gear_train(scene0);
-  const System system0 = assemble(train0);
-
-  // Measures and the response outputs they need.
+  ChangeKind kind = ChangeKind::forcing;  ///< the deepest change a parameter makes
+  Scene scene0;
+  GearTrain train0;
+  System system0;
+  ModalOptions modal_options;
+  ModalResult modes0;
   std::vector<Measure> measures;
   std::vector<Output> outputs;
-  bool need_response = false, track = false;
   std::vector<std::string> columns;
-  for (const auto& p : o.parameters) columns.push_back(p.path);
-  const int n = scene0.n_meshes();
-  std::vector<int> delta_of(n, -1);  // one δ output per mesh, shared by the measures
-  auto delta_output = [&](int mesh) {
-    if (delta_of[mesh] < 0) {
-      outputs.push_back(parse_output(system0, "delta:" + std::to_string(mesh + 1)));
-      delta_of[mesh] = static_cast<int>(outputs.size()) - 1;
-    }
-    return delta_of[mesh];
-  };
+  std::vector<int> delta_of;  ///< one δ output per mesh, shared by the measures (−1 none)
   int n_freq = 0;
-  ModalOptions modal_options;
-  modal_options.diagnostics = false;
-  modal_options.check_null_space = false;
-  const ModalResult modes0 = solve_modes(system0, modal_options);
+  bool need_response = false, track = false;
+  Eigen::VectorXd band;
+  double zeta = 0.0;
+  Eigen::MatrixXd base_stiffness;  ///< K without the meshes, when only the meshes change
+};
+
+/// The measures of `o` as SweepPlan::measures, outputs and columns.
+void plan_measures(const SweepOptions& o, SweepPlan& plan) {
+  const int n = plan.scene0.n_meshes();
+  plan.delta_of.assign(static_cast<std::size_t>(n), -1);
+  auto delta_output = [&](int mesh) {
+    if (plan.delta_of[mesh] < 0) {
+      plan.outputs.push_back(parse_output(plan.system0, "delta:" + std::to_string(mesh + 1)));
+      plan.delta_of[mesh] = static_cast<int>(plan.outputs.size()) - 1;
+    }
+    return plan.delta_of[mesh];
+  };
   for (const auto& spec : o.measures) {
     if (spec == "frequencies") {
-      const int flexible = modes0.n_modes() - modes0.n_rigid;
-      n_freq = o.n_frequencies > 0 ? std::min(o.n_frequencies, flexible) : flexible;
-      measures.push_back({Measure::frequencies});
-      for (int k = 0; k < n_freq; ++k) columns.push_back("f" + std::to_string(k + 1) + "_hz");
-      track = o.parameters.size() == 1;
+      const int flexible = plan.modes0.n_modes() - plan.modes0.n_rigid;
+      plan.n_freq = o.n_frequencies > 0 ? std::min(o.n_frequencies, flexible) : flexible;
+      plan.measures.push_back({Measure::frequencies});
+      for (int k = 0; k < plan.n_freq; ++k) plan.columns.push_back("f" + std::to_string(k + 1) + "_hz");
+      plan.track = o.parameters.size() == 1;
     } else if (spec.rfind("peak_force:", 0) == 0) {
       // F_m,i = k_m,i δ_i: the peak force comes from the same δ output as the power.
       const int mesh = mesh_number(spec.substr(11), n, spec);
-      measures.push_back({Measure::peak_force, delta_output(mesh), mesh});
-      columns.push_back("peak_force_" + std::to_string(mesh + 1) + "_n");
-      need_response = true;
+      plan.measures.push_back({Measure::peak_force, delta_output(mesh), mesh});
+      plan.columns.push_back("peak_force_" + std::to_string(mesh + 1) + "_n");
+      plan.need_response = true;
     } else if (spec.rfind("power:", 0) == 0) {
       const int mesh = mesh_number(spec.substr(6), n, spec);
-      measures.push_back({Measure::power, delta_output(mesh), mesh});
-      columns.push_back("power_" + std::to_string(mesh + 1) + "_w");
-      need_response = true;
+      plan.measures.push_back({Measure::power, delta_output(mesh), mesh});
+      plan.columns.push_back("power_" + std::to_string(mesh + 1) + "_w");
+      plan.need_response = true;
     } else if (spec == "power") {
       for (int i = 0; i < n; ++i) delta_output(i);
-      measures.push_back({Measure::total_power, -1, -1});
-      columns.push_back("power_total_w");
-      need_response = true;
+      plan.measures.push_back({Measure::total_power, -1, -1});
+      plan.columns.push_back("power_total_w");
+      plan.need_response = true;
     } else if (spec.rfind("peak:", 0) == 0) {
-      outputs.push_back(parse_output(system0, spec.substr(5)));
-      measures.push_back({Measure::peak, static_cast<int>(outputs.size()) - 1, -1});
-      columns.push_back("peak_" + spec.substr(5) + "_" + outputs.back().unit);
-      need_response = true;
+      plan.outputs.push_back(parse_output(plan.system0, spec.substr(5)));
+      plan.measures.push_back({Measure::peak, static_cast<int>(plan.outputs.size()) - 1, -1});
+      plan.columns.push_back("peak_" + spec.substr(5) + "_" + plan.outputs.back().unit);
+      plan.need_response = true;
     } else {
       throw std::invalid_argument("measure '" + spec + "': expected frequencies, peak_force:I, power:I, power or peak:OUTPUT");
     }
   }
-  Eigen::VectorXd band;
-  double zeta = 0.0;
-  if (need_response) {
+}
+
+/// The options checked and everything the points share.
+SweepPlan plan_sweep(const Scene& base, const SweepOptions& o) {
+  if (o.parameters.empty() || o.parameters.size() > 2)
+    throw io::InputError("SweepOptions::parameters: a sweep takes one or two parameters", "SweepOptions::parameters");
+  if (o.measures.empty())
+    throw io::InputError("SweepOptions::measures: a sweep needs at least one measure", "SweepOptions::measures");
+  SweepPlan plan;
+  for (const auto& p : o.parameters) {
+    if (p.values.empty()) throw std::invalid_argument(p.path + ": no values");
+    plan.keys.push_back(scene_key(base, p.path));
+    plan.kind = std::max(plan.kind, plan.keys.back().kind);
+  }
+  plan.scene0 = o.unit_error ? with_unit_errors(base) : base;
+  plan.train0 = make_gear_train(plan.scene0);
+  plan.system0 = assemble(plan.train0);
+  for (const auto& p : o.parameters) plan.columns.push_back(p.path);
+  plan.modal_options.diagnostics = false;
+  plan.modal_options.check_null_space = false;
+  plan.modes0 = solve_modes(plan.system0, plan.modal_options);
+  plan_measures(o, plan);
+  if (plan.need_response) {
     if (!(o.band_from > 0.0) || !(o.band_to > o.band_from) || !(o.band_step > 0.0))
       throw std::invalid_argument("band " + format_number(o.band_from) + ":" + format_number(o.band_to) +
                                   " step " + format_number(o.band_step) + ": need 0 < from < to and step > 0");
     const int count = static_cast<int>(std::floor((o.band_to - o.band_from) / o.band_step + 1e-9)) + 1;
-    band = Eigen::VectorXd::LinSpaced(count, o.band_from, o.band_from + (count - 1) * o.band_step);
-    zeta = o.damping.value_or(base.modal_ratio.value_or(-1.0));
-    if (!(zeta >= 0.0 && zeta < 1.0))
+    plan.band = Eigen::VectorXd::LinSpaced(count, o.band_from, o.band_from + (count - 1) * o.band_step);
+    plan.zeta = o.damping.value_or(base.modal_ratio.value_or(-1.0));
+    if (!(plan.zeta >= 0.0 && plan.zeta < 1.0))
       throw io::InputError("SweepOptions::damping: response measures need [damping] modal_ratio in the scene or a damping ratio",
                            "SweepOptions::damping");
-    if (error_components(scene0, o.axis, o.excite, o.harmonics, o.unit_error).empty())
+    if (error_components(plan.scene0, o.axis, o.excite, o.harmonics, o.unit_error).empty())
       throw io::InputError("SweepOptions::unit_error: no transmission error to excite with: add [[mesh.transmission_error]] "
                            "or excite with unit errors", "SweepOptions::unit_error");
   }
+  if (plan.kind == ChangeKind::meshes) plan.base_stiffness = stiffness_without_meshes(plan.train0);
+  return plan;
+}
 
+/// The measures of one point into `row` from its columns on: its modes, the response magnitudes
+/// (outputs × band) and, for 1-D frequencies, the shapes tracked from the point before.
+template <typename Row>
+void reduce_measures(const SweepPlan& plan, const System& system, const ModalResult& modes, const Eigen::MatrixXd& magnitude,
+                     bool sequential_tracking, Eigen::MatrixXd& tracked, Row& row, int column) {
+  for (const Measure& m : plan.measures) {
+    switch (m.kind) {
+      case Measure::frequencies: {
+        const int first = modes.n_rigid;
+        const int flexible = modes.n_modes() - first;
+        std::vector<int> order(std::min(plan.n_freq, flexible));
+        for (std::size_t k = 0; k < order.size(); ++k) order[k] = first + static_cast<int>(k);
+        if (sequential_tracking && tracked.cols() > 0 && flexible >= tracked.cols()) {
+          const Eigen::MatrixXd current = modes.shapes.middleCols(first, flexible);
+          const Eigen::MatrixXd mac = compare::mac(tracked, current, Eigen::MatrixXd(system.mass.asDiagonal()));
+          const auto assignment = compare::min_cost_assignment(Eigen::MatrixXd::Ones(mac.rows(), mac.cols()) - mac);
+          for (std::size_t k = 0; k < order.size(); ++k) order[k] = first + assignment[k];
+        }
+        if (sequential_tracking) {
+          tracked.resize(system.n_dofs(), static_cast<Eigen::Index>(order.size()));
+          for (std::size_t k = 0; k < order.size(); ++k) tracked.col(static_cast<Eigen::Index>(k)) = modes.shapes.col(order[k]);
+        }
+        for (std::size_t k = 0; k < order.size(); ++k) row(column + static_cast<int>(k)) = modes.frequencies_hz(order[k]);
+        column += plan.n_freq;
+        break;
+      }
+      case Measure::peak: row(column++) = magnitude.row(m.output).maxCoeff(); break;
+      case Measure::peak_force:
+        row(column++) = system.mesh_stiffness[m.mesh] * magnitude.row(m.output).maxCoeff();
+        break;
+      case Measure::power:
+        row(column++) = band_power(plan.band, magnitude.row(m.output).transpose(), system.mesh_stiffness[m.mesh]);
+        break;
+      case Measure::total_power: {
+        double sum = 0.0;
+        for (std::size_t i = 0; i < plan.delta_of.size(); ++i)
+          sum += band_power(plan.band, magnitude.row(plan.delta_of[i]).transpose(), system.mesh_stiffness[i]);
+        row(column++) = sum;
+        break;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<void(long, long)>& progress) {
+  const auto start = Clock::now();
+  const SweepPlan plan = plan_sweep(base, o);
   const std::size_t n0 = o.parameters[0].values.size();
   const std::size_t n1 = o.parameters.size() > 1 ? o.parameters[1].values.size() : 1;
   const long total = static_cast<long>(n0 * n1);
   SweepResult result;
-  result.columns = columns;
-  result.table = Eigen::MatrixXd::Constant(total, static_cast<Eigen::Index>(columns.size()),
+  result.columns = plan.columns;
+  result.table = Eigen::MatrixXd::Constant(total, static_cast<Eigen::Index>(plan.columns.size()),
                                            std::numeric_limits<double>::quiet_NaN());
-  const Eigen::MatrixXd base_stiffness = kind == ChangeKind::meshes ? stiffness_without_meshes(train0) : Eigen::MatrixXd();
   std::mutex mutex;
   std::atomic<long> next{0}, done{0};
 
+  // Each worker takes the next point: the scene changed, its model and modes when the change
+  // reaches them, the response, the measures.
   auto work = [&](bool sequential_tracking) {
     SweepTiming timing;
-    System system = system0;
+    System system = plan.system0;
     Eigen::MatrixXd tracked;  // previous point's tracked shapes (1-D frequencies)
     for (;;) {
       const long point = next.fetch_add(1);
@@ -187,88 +256,49 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
       auto fail = [&](const std::string& why) {
         std::lock_guard<std::mutex> lock(mutex);
         if (result.n_failed++ == 0) result.first_failure = why;
+        ++done;
       };
       auto t = Clock::now();
-      Scene scene = scene0;
+      Scene scene = plan.scene0;
       try {
-        keys[0].set(scene, o.parameters[0].values[i0]);
-        if (keys.size() > 1) keys[1].set(scene, o.parameters[1].values[i1]);
+        plan.keys[0].set(scene, o.parameters[0].values[i0]);
+        if (plan.keys.size() > 1) plan.keys[1].set(scene, o.parameters[1].values[i1]);
       } catch (const std::invalid_argument& e) {
         fail(e.what());
-        ++done;
         continue;
       }
       if (const auto issue = first_validation_issue(scene)) {
         fail(issue->sentence);
-        ++done;
         continue;
       }
-      const ModalResult* modes = &modes0;
+      const ModalResult* modes = &plan.modes0;
       ModalResult local;
-      if (kind != ChangeKind::forcing) {
+      if (plan.kind != ChangeKind::forcing) {
         const GearTrain train = make_gear_train(scene);
-        if (kind == ChangeKind::meshes) set_meshes(system, base_stiffness, train);
+        if (plan.kind == ChangeKind::meshes) set_meshes(system, plan.base_stiffness, train);
         else system = assemble(train);
         timing.model += seconds_since(t);
         t = Clock::now();
-        local = solve_modes(system, modal_options);
+        local = solve_modes(system, plan.modal_options);
         timing.eigen += seconds_since(t);
         if (local.status == Status::failed) {
           fail(local.message);
-          ++done;
           continue;
         }
         modes = &local;
       }
-      int column = static_cast<int>(o.parameters.size());
       Eigen::MatrixXd magnitude;
-      if (need_response) {
+      if (plan.need_response) {
         t = Clock::now();
         ResponseOptions ro;
         ro.method = o.method;
-        ro.damping_ratio = o.damping.value_or(scene.modal_ratio.value_or(zeta));
+        ro.damping_ratio = o.damping.value_or(scene.modal_ratio.value_or(plan.zeta));
         magnitude = response_magnitudes(system, *modes, error_components(scene, o.axis, o.excite, o.harmonics, o.unit_error),
-                                        outputs, band, ro);
+                                        plan.outputs, plan.band, ro);
         timing.response += seconds_since(t);
       }
       t = Clock::now();
-      for (const Measure& m : measures) {
-        switch (m.kind) {
-          case Measure::frequencies: {
-            const int first = modes->n_rigid;
-            const int flexible = modes->n_modes() - first;
-            std::vector<int> order(std::min(n_freq, flexible));
-            for (std::size_t k = 0; k < order.size(); ++k) order[k] = first + static_cast<int>(k);
-            if (sequential_tracking && tracked.cols() > 0 && flexible >= tracked.cols()) {
-              const Eigen::MatrixXd current = modes->shapes.middleCols(first, flexible);
-              const Eigen::MatrixXd mac = compare::mac(tracked, current, Eigen::MatrixXd(system.mass.asDiagonal()));
-              const auto assignment = compare::min_cost_assignment(Eigen::MatrixXd::Ones(mac.rows(), mac.cols()) - mac);
-              for (std::size_t k = 0; k < order.size(); ++k) order[k] = first + assignment[k];
-            }
-            if (sequential_tracking) {
-              tracked.resize(system.n_dofs(), static_cast<Eigen::Index>(order.size()));
-              for (std::size_t k = 0; k < order.size(); ++k) tracked.col(static_cast<Eigen::Index>(k)) = modes->shapes.col(order[k]);
-            }
-            for (std::size_t k = 0; k < order.size(); ++k) row(column + static_cast<int>(k)) = modes->frequencies_hz(order[k]);
-            column += n_freq;
-            break;
-          }
-          case Measure::peak: row(column++) = magnitude.row(m.output).maxCoeff(); break;
-          case Measure::peak_force:
-            row(column++) = system.mesh_stiffness[m.mesh] * magnitude.row(m.output).maxCoeff();
-            break;
-          case Measure::power:
-            row(column++) = band_power(band, magnitude.row(m.output).transpose(), system.mesh_stiffness[m.mesh]);
-            break;
-          case Measure::total_power: {
-            double sum = 0.0;
-            for (int i = 0; i < n; ++i)
-              sum += band_power(band, magnitude.row(delta_of[i]).transpose(), system.mesh_stiffness[i]);
-            row(column++) = sum;
-            break;
-          }
-        }
-      }
+      reduce_measures(plan, system, *modes, magnitude, sequential_tracking, tracked, row, static_cast<int>(o.parameters.size()));
       timing.reduction += seconds_since(t);
       ++done;
     }
@@ -280,9 +310,9 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
   };
 
   int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (track) threads = 1;  // tracking follows the points in order
+  if (plan.track) threads = 1;  // tracking follows the points in order
   std::vector<std::thread> pool;
-  for (int k = 0; k < threads; ++k) pool.emplace_back(work, track);
+  for (int k = 0; k < threads; ++k) pool.emplace_back(work, plan.track);
   // What the progress callback threw (a user's interrupt): the workers stop after their point,
   // and it reaches the caller once they are joined.
   std::exception_ptr stopped;

@@ -12,6 +12,36 @@
 
 namespace gearvib::studies {
 
+Component countershaft_component(int i) { return {Component::Kind::countershaft, i, "countershaft" + std::to_string(i + 1)}; }
+Component body_component(Component::Kind kind, int b, const std::string& body_name) {
+  const std::string name = kind == Component::Kind::gear_disc          ? body_name + " disc"
+                           : kind == Component::Kind::bearings_of_body ? "bearings of " + body_name
+                                                                       : body_name;
+  return {kind, b, name};
+}
+Component mesh_component(int i) { return {Component::Kind::mesh, i, "mesh " + std::to_string(i + 1)}; }
+Component bearings_component() { return {Component::Kind::bearings, -1, "bearings"}; }
+Component engine_and_load_component() { return {Component::Kind::engine_and_load, -1, "engine and load"}; }
+
+const char* to_string(Direction d) {
+  switch (d) {
+    case Direction::axial: return "axial";
+    case Direction::radial: return "radial";
+    case Direction::tilt: return "tilt";
+    case Direction::torsion: return "torsion";
+    case Direction::bending: return "bending";
+    case Direction::line_of_action: return "line of action";
+    case Direction::body_to_teeth: return "body to teeth";
+    case Direction::deformation: return "deformation";
+  }
+  return "";
+}
+
+bool is_translational(Direction d) {
+  return d == Direction::axial || d == Direction::bending || d == Direction::line_of_action || d == Direction::body_to_teeth ||
+         d == Direction::radial;
+}
+
 std::vector<Assumption> model_assumptions(const lumped::Scene& scene) {
   std::vector<Assumption> a;
   const auto& fem = scene.fem;
@@ -20,7 +50,7 @@ std::vector<Assumption> model_assumptions(const lumped::Scene& scene) {
   for (std::size_t i = 0; i < scene.countershafts.size(); ++i) {
     const auto& s = scene.countershafts[i];
     const bool rigid = s.model == lumped::ShaftModel::rigid;
-    a.push_back({"countershaft" + std::to_string(i + 1),
+    a.push_back({countershaft_component(static_cast<int>(i)),
                  rigid ? "quasi-rigid link: rigid in bending and tilt, axial EA/L and torsional GJ/L springs"
                        : "Timoshenko beam, " + std::to_string(s.elements) + " element" + (s.elements > 1 ? "s" : ""),
                  fe_solid + (fem.mesh_file ? "" : std::string(", shaft ends ") + lumped::to_string(fem.shaft_ends)), rigid,
@@ -32,10 +62,10 @@ std::vector<Assumption> model_assumptions(const lumped::Scene& scene) {
                                 ? "the whole rim"
                                 : "a rim patch of +/-" + io::format("%g", fem.patch_pitches) + " base pitch over the face width at the pitch point";
   for (std::size_t i = 0; i < scene.meshes.size(); ++i)
-    for (const char* body : {"pinion", "gear"}) {
-      const std::string name = body + std::to_string(i + 1);
-      const bool on_shaft = (std::string(body) == "gear" && i + 1 < scene.meshes.size()) || (std::string(body) == "pinion" && i > 0);
-      const auto& g = std::string(body) == "pinion" ? scene.meshes[i].pinion : scene.meshes[i].gear;
+    for (const bool is_gear : {false, true}) {
+      const std::string name = (is_gear ? "gear" : "pinion") + std::to_string(i + 1);
+      const bool on_shaft = (is_gear && i + 1 < scene.meshes.size()) || (!is_gear && i > 0);
+      const auto& g = is_gear ? scene.meshes[i].gear : scene.meshes[i].pinion;
       const bool solid = !on_shaft && !(g.bore_radius.value_or(0.0) > 0.0);
       const std::string hub = solid ? "a hub zone r <= " + (fem.hub_radius ? io::format("%g", *fem.hub_radius) + " m" : std::string("r_o/4"))
                                     : std::string("its bore");
@@ -46,23 +76,23 @@ std::vector<Assumption> model_assumptions(const lumped::Scene& scene) {
         fe = "elastic disc: bearings on a hub node tied to " + hub + ", the mesh spring on a mesh node tied to " + teeth + " (RBE2)";
       else
         fe = std::string("elastic disc; its ") + lumped::to_string(fem.coupling_surface) + " tied rigidly (RBE2) to its reference node";
-      a.push_back({name, scene.calibration ? "calibrated: rigid body (6 coordinates), the FE discs' compliance in series with each mesh"
+      a.push_back({body_component(Component::Kind::gear_body, static_cast<int>(2 * i) + (is_gear ? 1 : 0), name), scene.calibration ? "calibrated: rigid body (6 coordinates), the FE discs' compliance in series with each mesh"
                                            : "rigid body (6 coordinates)",
                    fe, fem.coupling_surface != lumped::CouplingSurface::body,
                    split ? "rigid in the lumped model, an elastic disc between hub and teeth in the FE"
                          : std::string("rigid in the lumped model, an elastic disc tied at its ") + lumped::to_string(fem.coupling_surface) + " in the FE"});
     }
   const bool through_disc = fem.coupling_surface == lumped::CouplingSurface::rim;
-  a.push_back({"bearings", "springs on each body's own coordinates",
+  a.push_back({bearings_component(), "springs on each body's own coordinates",
                split ? std::string("the same springs on each body's hub node (its bore or hub zone)")
                      : std::string("the same springs on each reference node, so every bearing load passes through the tied ") +
                            lumped::to_string(fem.coupling_surface),
                through_disc, "in the FE every bearing load passes through the rim tie and the disc"});
   for (std::size_t i = 0; i < scene.meshes.size(); ++i)
-    a.push_back({"mesh " + std::to_string(i + 1), "spring k_m w w^T along the line of action, between rigid bodies",
+    a.push_back({mesh_component(static_cast<int>(i)), "spring k_m w w^T along the line of action, between rigid bodies",
                  split ? "the same spring between the two bodies' mesh nodes (at the teeth)" : "the same spring between the two reference nodes",
                  false, ""});
-  a.push_back({"engine and load", "inertias on torsional springs", "the same inertias and springs", false, ""});
+  a.push_back({engine_and_load_component(), "inertias on torsional springs", "the same inertias and springs", false, ""});
   return a;
 }
 
@@ -108,7 +138,7 @@ std::vector<StiffnessComparison> shaft_stiffness(const lumped::GearTrain& train,
   std::map<std::string, int> index;
   for (std::size_t r = 0; r < coordinates.size(); ++r) index[coordinates[r].label] = static_cast<int>(r);
   const char* const components[6] = {"u_x", "u_y", "u_z", "theta_x", "theta_y", "theta_z"};
-  const char* const directions[4] = {"axial", "torsion", "bending", "tilt"};
+  const Direction directions[4] = {Direction::axial, Direction::torsion, Direction::bending, Direction::tilt};
   for (std::size_t i = 0; i < train.shafts.size(); ++i) {
     const auto& s = train.shafts[i];
     std::vector<int> rows;
@@ -131,7 +161,7 @@ std::vector<StiffnessComparison> shaft_stiffness(const lumped::GearTrain& train,
       lumped_k = {{k[0], k[1], k[2], k[3]}};
     }
     for (int d = 0; d < 4; ++d)
-      out.push_back({"countershaft" + std::to_string(i + 1), directions[d], lumped_k[d], fe_k[d],
+      out.push_back({countershaft_component(static_cast<int>(i)), directions[d], lumped_k[d], fe_k[d],
                      lumped_k[d] ? fe_k[d] / *lumped_k[d] : 0.0});
   }
   return out;
@@ -139,36 +169,46 @@ std::vector<StiffnessComparison> shaft_stiffness(const lumped::GearTrain& train,
 
 namespace {
 
-const char* const kBearingDirection[6] = {"axial", "radial", "radial", "", "tilt", "tilt"};
+const Direction kBearingDirection[6] = {Direction::axial, Direction::radial, Direction::radial, Direction::axial, Direction::tilt,
+                                        Direction::tilt};
 
 }  // namespace
 
 std::vector<EnergyShare> strain_energy_shares(const lumped::GearTrain& train, const lumped::System& system,
                                               const lumped::ModalResult& modes, int mode) {
   const Eigen::VectorXd u = lumped::expand(system, modes.shapes.col(mode));
-  std::map<std::pair<std::string, std::string>, double> energy;  // (component, direction) → energy
+  // (component, direction) → energy, ordered by their names (the order of equal shares below)
+  std::map<std::pair<std::string, std::string>, double> energy;
+  std::map<std::pair<std::string, std::string>, std::pair<Component, Direction>> typed;
+  const auto add = [&](const Component& c, Direction d, double e) {
+    const std::pair<std::string, std::string> key{c.name, to_string(d)};
+    energy[key] += e;
+    typed.emplace(key, std::make_pair(c, d));
+  };
   // Bearings.
   for (std::size_t b = 0; b < train.bodies.size(); ++b) {
     const auto& body = train.bodies[b];
     const int o = system.body_offset[b];
     const double k[6] = {body.bearing.x, body.bearing.y, body.bearing.z, 0.0, body.bearing.tilt[0], body.bearing.tilt[1]};
     for (int c = 0; c < 6; ++c)
-      if (k[c] != 0.0) energy[{"bearings of " + body.name, kBearingDirection[c]}] += k[c] * u(o + c) * u(o + c);
+      if (k[c] != 0.0)
+        add(body_component(Component::Kind::bearings_of_body, static_cast<int>(b), body.name), kBearingDirection[c], k[c] * u(o + c) * u(o + c));
   }
   // Meshes.
   const Eigen::MatrixXd delta = lumped::mesh_deflections(system, u);
   for (int i = 0; i < train.n_meshes(); ++i)
-    energy[{"mesh " + std::to_string(i + 1), "line of action"}] += system.mesh_stiffness[static_cast<std::size_t>(i)] * delta(i, 0) * delta(i, 0);
+    add(mesh_component(i), Direction::line_of_action, system.mesh_stiffness[static_cast<std::size_t>(i)] * delta(i, 0) * delta(i, 0));
   // Engine and load couplings.
   const double de = u(system.engine_index) - u(system.body_offset.front() + 3);
   const double dl = u(system.load_index) - u(system.body_offset.back() + 3);
-  energy[{"engine and load", "torsion"}] += train.engine.stiffness * de * de + train.load.stiffness * dl * dl;
+  add(engine_and_load_component(), Direction::torsion, train.engine.stiffness * de * de + train.load.stiffness * dl * dl);
   // Counter-shafts, element by element on their nodes' full coordinates.
   std::map<std::string, int> row_of;
   for (int r = 0; r < system.n_full_dofs(); ++r) row_of[system.full_coordinates[static_cast<std::size_t>(r)].label] = r;
   for (std::size_t i = 0; i < train.shafts.size(); ++i) {
     const auto& s = train.shafts[i];
-    const std::string name = "countershaft" + std::to_string(i + 1);
+    const Component shaft = countershaft_component(static_cast<int>(i));
+    const std::string& name = shaft.name;
     std::vector<int> nodes{system.body_offset[2 * i + 1]};
     for (int k = 1; s.model == lumped::ShaftModel::timoshenko && k < s.elements; ++k)
       nodes.push_back(row_of.at(name + ".node" + std::to_string(k) + ".u_x"));
@@ -177,8 +217,8 @@ std::vector<EnergyShare> strain_energy_shares(const lumped::GearTrain& train, co
       const double axial = s.section.youngs_modulus * s.section.area / s.length;
       const double torsion = s.section.shear_modulus * s.section.polar_moment / s.length;
       const double dx = u(nodes[1]) - u(nodes[0]), dt = u(nodes[1] + 3) - u(nodes[0] + 3);
-      energy[{name, "axial"}] += axial * dx * dx;
-      energy[{name, "torsion"}] += torsion * dt * dt;
+      add(shaft, Direction::axial, axial * dx * dx);
+      add(shaft, Direction::torsion, torsion * dt * dt);
       continue;
     }
     const Eigen::Matrix<double, 12, 12> k = lumped::timoshenko_stiffness(s.section, s.length / s.elements);
@@ -191,15 +231,15 @@ std::vector<EnergyShare> strain_energy_shares(const lumped::GearTrain& train, co
         for (int c : local) v(c) = ue(c), v(c + 6) = ue(c + 6);
         return v.dot(k * v);
       };
-      energy[{name, "axial"}] += part({0});
-      energy[{name, "torsion"}] += part({3});
-      energy[{name, "bending"}] += part({1, 5}) + part({2, 4});
+      add(shaft, Direction::axial, part({0}));
+      add(shaft, Direction::torsion, part({3}));
+      add(shaft, Direction::bending, part({1, 5}) + part({2, 4}));
     }
   }
   const double total = modes.eigenvalues(mode);
   std::vector<EnergyShare> out;
   for (const auto& [key, e] : energy)
-    if (e > 0.0) out.push_back({key.first, key.second, total > 0.0 ? e / total : 0.0});
+    if (e > 0.0) out.push_back({typed.at(key).first, typed.at(key).second, total > 0.0 ? e / total : 0.0});
   std::sort(out.begin(), out.end(), [](const EnergyShare& a, const EnergyShare& b) { return a.share > b.share; });
   return out;
 }

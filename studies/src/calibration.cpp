@@ -48,7 +48,7 @@ Eigen::MatrixXd rigid_motions(const lumped::GearTrain& train, const fem::Solutio
 SolidStiffness solid_stiffness(const fem::Solution& fe, const lumped::GearTrain& train) {
   const auto n_fit = static_cast<Eigen::Index>(fe.coordinates.size());
   const Eigen::MatrixXd& k = fe.condensed_stiffness;
-  if (k.rows() < n_fit || k.rows() != n_fit + 6 * static_cast<Eigen::Index>(fe.mesh_node_offset.size()))
+  if (k.rows() < n_fit || k.rows() != n_fit + 6 * static_cast<Eigen::Index>(fe.teeth_node_offset.size()))
     throw std::invalid_argument("solid_stiffness(): the FE solve has no condensed stiffness (SolveOptions::condense)");
   SolidStiffness s;
   const Eigen::Index n_t = k.rows() - n_fit;
@@ -64,7 +64,7 @@ SolidStiffness solid_stiffness(const fem::Solution& fe, const lumped::GearTrain&
       for (int side = 0; side < 2; ++side) {
         const std::size_t b = 2 * i + static_cast<std::size_t>(side);
         Eigen::VectorXd w = Eigen::VectorXd::Zero(n_t);
-        w.segment<6>(fe.mesh_node_offset.at(b) - n_fit) = side == 0 ? train.meshes[i].coupling.head<6>() : train.meshes[i].coupling.tail<6>();
+        w.segment<6>(fe.teeth_node_offset.at(b) - n_fit) = side == 0 ? train.meshes[i].coupling.head<6>() : train.meshes[i].coupling.tail<6>();
         s.disc_compliance[b] = w.dot(k_tt.solve(w));
       }
       s.mesh_compliance[i] = s.disc_compliance[2 * i] + s.disc_compliance[2 * i + 1];
@@ -84,7 +84,7 @@ SolidStiffness solid_stiffness(const fem::Solution& fe, const lumped::GearTrain&
 
 lumped::Calibration make_calibration(const fem::Solution& fe, const lumped::GearTrain& train, const std::string& origin) {
   const auto n = static_cast<Eigen::Index>(fe.coordinates.size());
-  if (fe.calibrated_structure.rows() != n || fe.mesh_transfer.size() != train.bodies.size())
+  if (fe.calibrated_structure.rows() != n || fe.teeth_transfer.size() != train.bodies.size())
     throw std::invalid_argument("make_calibration(): the FE solve has no calibrated stiffness (SolveOptions::condense)");
   lumped::Calibration c;
   c.origin = origin;
@@ -126,8 +126,8 @@ lumped::Calibration make_calibration(const fem::Solution& fe, const lumped::Gear
     body.name = train.bodies[static_cast<std::size_t>(b)].name;
     const Eigen::Vector3d d = train.meshes[static_cast<std::size_t>(b / 2)].pitch_point - train.bodies[static_cast<std::size_t>(b)].centre;
     body.patch_angle = std::atan2(d.z(), d.y());
-    body.transfer = fe.mesh_transfer[static_cast<std::size_t>(b)];
-    body.compliance = fe.mesh_compliance[static_cast<std::size_t>(b)];
+    body.transfer = fe.teeth_transfer[static_cast<std::size_t>(b)];
+    body.compliance = fe.teeth_compliance[static_cast<std::size_t>(b)];
     c.bodies.push_back(body);
   }
   return c;

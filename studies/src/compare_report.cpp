@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "gearvib/core/document.hpp"
 #include "gearvib/core/format.hpp"
 #include "gearvib/core/output.hpp"
 #include "gearvib/core/table.hpp"
@@ -167,9 +168,8 @@ Table stiffness_table(const Comparison& run) {
   Table t;
   t.header = {"component", "direction", "lumped", "FE (condensed)", "FE / lumped"};
   for (const auto& k : run.stiffness) {
-    const bool force = k.direction == "axial" || k.direction == "bending" || k.direction == "line of action" || k.direction == "body to teeth";
-    const std::string unit = force ? " N/m" : " N m/rad";
-    t.rows.push_back({k.component, k.direction, k.lumped ? f("%.4g", *k.lumped) + unit : "rigid", f("%.4g", k.fe) + unit,
+    const std::string unit = is_translational(k.direction) ? " N/m" : " N m/rad";
+    t.rows.push_back({k.component.name, to_string(k.direction), k.lumped ? f("%.4g", *k.lumped) + unit : "rigid", f("%.4g", k.fe) + unit,
                       k.lumped ? f("%.3f", k.ratio) : "0 (finite against rigid)"});
     t.highlight.push_back(!k.lumped || std::abs(k.ratio - 1.0) > run.options.tolerance);
   }
@@ -180,7 +180,7 @@ Table assumptions_table(const Comparison& run) {
   Table t;
   t.header = {"component", "lumped model", "FE model", "the models differ"};
   for (const auto& a : run.assumptions) {
-    t.rows.push_back({a.component, a.lumped, a.fe, a.differs ? "yes" : "no"});
+    t.rows.push_back({a.component.name, a.lumped, a.fe, a.differs ? "yes" : "no"});
     t.highlight.push_back(a.differs);
   }
   return t;
@@ -214,11 +214,11 @@ std::string causes_summary(const Comparison& run) {
   for (std::size_t k = 0; k < c.pairs.size() && k < run.causes.size(); ++k) {
     if (c.pairs[k].pass) continue;
     bool suspect = false;
-    for (const auto& cause : run.causes[k]) suspect = suspect || !cause.suspect.empty();
+    for (const auto& cause : run.causes[k]) suspect = suspect || cause.suspected.has_value();
     if (suspect) continue;
     ++unexplained;
     for (const auto& cause : run.causes[k])
-      ++alike[cause.component + " " + cause.direction +
+      ++alike[cause.component.name + " " + to_string(cause.direction) +
               (cause.ratio ? " (FE/lumped stiffness " + f("%.2g", *cause.ratio) + ")" : "")];
   }
   std::string alike_text;
@@ -426,7 +426,7 @@ std::string correlation_table(const Comparison& run) {
       << " has no lumped partner: " << run.unpaired_why[k] << "\n";
   }
   for (const auto& a : run.assumptions)
-    if (a.differs) s << "the models differ: " << a.component << ": lumped " << a.lumped << "; FE " << a.fe << "\n";
+    if (a.differs) s << "the models differ: " << a.component.name << ": lumped " << a.lumped << "; FE " << a.fe << "\n";
   s << "causes: " << causes_summary(run) << "\n";
   for (const auto& line : split_lines(run)) s << "split: " << line << "\n";
   if (!run.calibrated.summary.empty()) s << "calibrated lumped model: " << run.calibrated.summary << "\n";
@@ -450,7 +450,7 @@ std::string correlation_json(const Comparison& run) {
   j["reach_hz"] = c.reach_hz;
   auto assumptions = nlohmann::ordered_json::array();
   for (const auto& a : run.assumptions)
-    assumptions.push_back({{"component", a.component}, {"lumped", a.lumped}, {"fe", a.fe}, {"differs", a.differs}});
+    assumptions.push_back({{"component", a.component.name}, {"lumped", a.lumped}, {"fe", a.fe}, {"differs", a.differs}});
   j["assumptions"] = assumptions;
   const auto numbers = [&](const std::vector<int>& modes) {
     std::vector<int> out;
@@ -467,7 +467,7 @@ std::string correlation_json(const Comparison& run) {
   j["cause_ranking"] = ranking;
   auto stiffness = nlohmann::ordered_json::array();
   for (const auto& k : run.stiffness)
-    stiffness.push_back({{"component", k.component}, {"direction", k.direction},
+    stiffness.push_back({{"component", k.component.name}, {"direction", to_string(k.direction)},
                          {"lumped", k.lumped ? nlohmann::ordered_json(*k.lumped) : nlohmann::ordered_json(nullptr)},
                          {"fe", k.fe}, {"ratio", k.ratio}});
   j["stiffness"] = stiffness;
@@ -491,7 +491,7 @@ std::string correlation_json(const Comparison& run) {
     auto causes = nlohmann::ordered_json::array();
     if (k < run.causes.size())
       for (const auto& cause : run.causes[k])
-        causes.push_back({{"component", cause.component}, {"direction", cause.direction},
+        causes.push_back({{"component", cause.component.name}, {"direction", to_string(cause.direction)},
                           {"ratio", cause.ratio ? nlohmann::ordered_json(*cause.ratio) : nlohmann::ordered_json(nullptr)},
                           {"strain_energy_share", cause.strain_energy_share}, {"suspect", cause.suspect},
                           {"detail", cause.detail}});
@@ -523,13 +523,13 @@ std::string correlation_json(const Comparison& run) {
     // Per mesh the discs' compliance in series with k_m, as k_eff in the stiffness table holds it.
     std::vector<double> compliance;
     for (const auto& k : run.stiffness)
-      if (k.direction == "line of action" && k.lumped) compliance.push_back(1.0 / k.fe - 1.0 / *k.lumped);
+      if (k.direction == Direction::line_of_action && k.lumped) compliance.push_back(1.0 / k.fe - 1.0 / *k.lumped);
     j["calibrated"] = {{"pass", cal.pass}, {"summary", cal.summary}, {"band_max_hz", cal.band_max_hz},
                        {"stiffness_file", "calibrated_stiffness.toml"}, {"mesh_compliance_m_per_n", compliance},
                        {"condensation_rigid_residual", cal.solids.rigid_residual},
                        {"refinement_residual", run.fe.calibration_residual},
-                       {"mesh_cross_compliance", run.fe.mesh_cross_compliance},
-                       {"mesh_vector_leak", run.fe.mesh_vector_leak}, {"seconds", cal.seconds}, {"pairs", cal_pairs}};
+                       {"mesh_cross_compliance", run.fe.gear_mesh_cross_compliance},
+                       {"mesh_vector_leak", run.fe.gear_mesh_vector_leak}, {"seconds", cal.seconds}, {"pairs", cal_pairs}};
   }
   auto unpaired = nlohmann::ordered_json::array();
   for (std::size_t k = 0; k < c.unpaired_fe.size(); ++k)
@@ -555,18 +555,19 @@ std::vector<std::string> compare_report_files() {
           "calibrated.csv", "calibrated_stiffness.toml"};
 }
 
-void write_compare_report(const Comparison& run, const std::string& dir) {
-  namespace fs = std::filesystem;
-  const auto& c = run.correlation;
-  const auto path = [&](const char* name) { return (fs::path(dir) / name).string(); };
-  const std::vector<std::string> inputs{run.scene_path};
-  const Table settings = settings_table(run), pairs = pairs_table(run, false), unpaired = unpaired_table(run),
-              comac = comac_table(run), assumed = assumptions_table(run), stiff = stiffness_table(run);
+namespace {
 
-  // Plots: weighted MAC of lumped modes in the band against the FE flexible modes; Δf per pair; COMAC.
+/// The report's plots as SVG text: weighted MAC, Δf per pair, COMAC, stiffness ratios.
+struct ReportPlots {
+  std::string mac, delta, comac, stiffness;
+};
+
+ReportPlots report_plots(const Comparison& run) {
+  const auto& c = run.correlation;
+  ReportPlots plots;
+  // Weighted MAC of lumped modes in the band against the FE flexible modes.
   const int rows = std::min<int>(static_cast<int>(c.pairs.size()), 100);
   const int cols = std::min<int>(static_cast<int>(c.weighted_mac.cols()), 100);
-  std::string mac_svg, delta_svg, comac_svg;
   if (rows > 0 && cols > 0) {
     Eigen::VectorXd x(cols), y(rows);
     Eigen::MatrixXd values(rows, cols);
@@ -575,8 +576,8 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
       y(i) = c.pairs[static_cast<std::size_t>(i)].lumped + run.lumped.n_rigid + 1;
       for (int j = 0; j < cols; ++j) values(i, j) = c.weighted_mac(c.pairs[static_cast<std::size_t>(i)].lumped, j);
     }
-    mac_svg = io::heat_map_svg("Weighted MAC, lumped modes against FE modes", "FE mode", "lumped mode", "weighted MAC", x, y,
-                               values, std::make_pair(0.0, 1.0));
+    plots.mac = io::heat_map_svg("Weighted MAC, lumped modes against FE modes", "FE mode", "lumped mode", "weighted MAC", x, y,
+                                 values, std::make_pair(0.0, 1.0));
   }
   {  // every lumped mode of the band (failed red, no partner or not checked a cross), then the unpaired FE modes
     std::vector<std::string> labels;
@@ -600,140 +601,132 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
       failed.push_back(false);
     }
     if (!delta.empty())
-      delta_svg = io::bar_chart_svg("(lumped - FE) / FE: red fails, x no partner, grey x an unpaired FE mode",
-                                    "delta f (%)", labels, Eigen::Map<const Eigen::VectorXd>(delta.data(), static_cast<Eigen::Index>(delta.size())),
-                                    {100.0 * run.options.tolerance, -100.0 * run.options.tolerance}, failed);
+      plots.delta = io::bar_chart_svg("(lumped - FE) / FE: red fails, x no partner, grey x an unpaired FE mode", "delta f (%)", labels,
+                                      Eigen::Map<const Eigen::VectorXd>(delta.data(), static_cast<Eigen::Index>(delta.size())),
+                                      {100.0 * run.options.tolerance, -100.0 * run.options.tolerance}, failed);
   }
   {
     std::vector<std::string> labels;
     for (const auto& co : run.fe.coordinates) labels.push_back(co.label);
     std::vector<bool> low;
     for (Eigen::Index r = 0; r < c.comac.size(); ++r) low.push_back(c.comac(r) < 0.8);
-    comac_svg = io::bar_chart_svg("COMAC per lumped coordinate over the passing pairs (red: below 0.8)", "COMAC",
-                                  labels, c.comac, {0.8}, low);
+    plots.comac = io::bar_chart_svg("COMAC per lumped coordinate over the passing pairs (red: below 0.8)", "COMAC", labels, c.comac,
+                                    {0.8}, low);
   }
-  std::string stiffness_svg;
   {  // FE / lumped per counter-shaft direction (a rigid lumped direction: a cross, its ratio is 0)
     std::vector<std::string> labels;
     std::vector<double> ratio;
     std::vector<bool> off;
     for (const auto& k : run.stiffness) {
       // "shaft1 bending": the bar chart's rotated labels show about 15 characters
-      const auto shaft = k.component.rfind("shaft");
-      labels.push_back((shaft == std::string::npos ? k.component : k.component.substr(shaft)) + " " +
-                       (k.direction == "line of action" ? "k_eff" : k.direction == "body to teeth" ? "" : k.direction));
+      const std::string name =
+          k.component.kind == Component::Kind::countershaft ? "shaft" + std::to_string(k.component.index + 1) : k.component.name;
+      labels.push_back(name + " " + (k.direction == Direction::line_of_action  ? std::string("k_eff")
+                                     : k.direction == Direction::body_to_teeth ? std::string()
+                                                                               : std::string(to_string(k.direction))));
       ratio.push_back(k.lumped ? k.ratio : NAN);
       off.push_back(!k.lumped || std::abs(k.ratio - 1.0) > run.options.tolerance);
     }
     // Titles are centred on the plot area: about 70 characters fit.
-    stiffness_svg = io::bar_chart_svg("Stiffness, FE condensed / lumped (x: rigid in the lumped model)",
-                                      "FE / lumped", labels,
-                                      Eigen::Map<const Eigen::VectorXd>(ratio.data(), static_cast<Eigen::Index>(ratio.size())),
-                                      {1.0}, off);
+    plots.stiffness = io::bar_chart_svg("Stiffness, FE condensed / lumped (x: rigid in the lumped model)", "FE / lumped", labels,
+                                        Eigen::Map<const Eigen::VectorXd>(ratio.data(), static_cast<Eigen::Index>(ratio.size())),
+                                        {1.0}, off);
   }
-  io::write_output(path("stiffness.svg"), stiffness_svg, inputs);
-  io::write_output(path("mac.svg"), mac_svg, inputs);
-  io::write_output(path("delta_f.svg"), delta_svg, inputs);
-  io::write_output(path("comac.svg"), comac_svg, inputs);
+  return plots;
+}
+
+/// The report, one document for report.md and report.html.
+io::Document report_document(const Comparison& run, const ReportPlots& plots, const std::vector<ShapePicture>& pictures) {
+  using Tone = io::Document::Tone;
+  const auto& c = run.correlation;
+  io::Document doc("gearvib compare: " + (run.scene.title.empty() ? run.scene_path : run.scene.title));
+  doc.paragraph(std::string(c.pass ? "PASS" : "FAIL") + ": " + c.summary, c.pass ? Tone::pass : Tone::fail);
+  doc.paragraph(causes_summary(run), Tone::lead);
+  if (!c.not_checked.empty())
+    doc.paragraph("Not checked: lumped modes " + mode_list(run, c.not_checked) + ": " + not_checked_reason(run) + ".", Tone::fail);
+  if (!c.outside_band.empty()) doc.paragraph("Outside the band, not judged: lumped modes " + mode_list(run, c.outside_band) + ".");
+  doc.paragraph("FE-calibrated lumped model: " + run.calibrated.summary, run.calibrated.pass ? Tone::pass : Tone::fail);
+  doc.list(split_lines(run));
+  doc.heading(2, "What each model assumes");
+  doc.table(assumptions_table(run));
+  if (const Table stiff = stiffness_table(run); !stiff.rows.empty()) {
+    doc.heading(2, "Stiffness, FE condensed onto the lumped coordinates against the lumped model");
+    doc.table(stiff);
+    doc.figure("stiffness.svg", "stiffness", plots.stiffness);
+  }
+  doc.paragraph("Scene: " + run.scene_path + ". Criteria: weighted MAC >= " + f("%g", run.options.mac_floor) +
+                " (mass-weighted with the lumped masses and inertias), |f_lumped - f_FE| / f_FE <= " +
+                f("%g", 100.0 * run.options.tolerance) + " %, for every lumped flexible mode up to " + f("%.0f Hz", c.band_max_hz) +
+                "; close modes (within " + f("%g", 100.0 * run.options.cluster_gap) + " %) are compared as subspaces (principal angles).");
+  doc.heading(2, "FE-calibrated lumped model");
+  doc.paragraph(calibration_note(run));
+  doc.table(calibrated_table(run, false));
+  doc.files({"calibrated.csv", "calibrated_stiffness.toml"});
+  doc.heading(2, "Models");
+  doc.table(settings_table(run));
+  doc.heading(2, "Numerical health");
+  const auto warnings = health_warnings(run);
+  if (warnings.empty()) doc.paragraph("All residuals, orthogonality errors and rigid-body counts are within tolerance.");
+  for (const auto& w : warnings) doc.paragraph("warning: " + w, Tone::fail);
+  if (const std::string note = unused_modes_note(run); !note.empty()) doc.paragraph(note);
+  doc.heading(2, "Paired modes");
+  doc.table(pairs_table(run, false));
+  doc.files({"pairs.csv", "correlation.json"});
+  doc.heading(2, "FE modes without a lumped partner");
+  if (const Table unpaired = unpaired_table(run); unpaired.rows.empty())
+    doc.paragraph("None in the band.");
+  else
+    doc.table(unpaired);
+  doc.heading(2, "Weighted MAC");
+  doc.figure("mac.svg", "MAC", plots.mac);
+  doc.files({"weighted_mac.csv", "mac.csv"});
+  doc.heading(2, "Frequency difference");
+  doc.figure("delta_f.svg", "delta f", plots.delta);
+  doc.heading(2, "COMAC");
+  doc.figure("comac.svg", "COMAC", plots.comac);
+  doc.table(comac_table(run));
+  doc.files({"comac.csv"});
+  if (!pictures.empty()) {
+    doc.heading(2, "Mode shapes of the failed pairs and the unpaired FE modes");
+    for (const auto& p : pictures) {
+      doc.paragraph(p.reason, Tone::plain, p.caption);
+      doc.figure(p.file, p.caption);
+    }
+  }
+  return doc;
+}
+
+const char* const kReportStyle =
+    "body{font-family:sans-serif;margin:2em auto;max-width:1200px;color:#222}table{border-collapse:collapse;margin:1em 0;font-size:13px}"
+    "td,th{border:1px solid #ccc;padding:3px 7px;text-align:left;vertical-align:top}th{background:#eee}tr.bad td{background:#fde0e0}"
+    ".causes{font-size:15px}.verdict{font-size:20px;font-weight:bold;padding:.5em;border-radius:4px}.pass{background:#dff3df}.fail{background:#fde0e0}"
+    "svg{max-width:100%;height:auto;border:1px solid #eee}";
+
+}  // namespace
+
+void write_compare_report(const Comparison& run, const std::string& dir) {
+  namespace fs = std::filesystem;
+  const auto& c = run.correlation;
+  const auto path = [&](const char* name) { return (fs::path(dir) / name).string(); };
+  const std::vector<std::string> inputs{run.scene_path};
+  const ReportPlots plots = report_plots(run);
+  io::write_output(path("stiffness.svg"), plots.stiffness, inputs);
+  io::write_output(path("mac.svg"), plots.mac, inputs);
+  io::write_output(path("delta_f.svg"), plots.delta, inputs);
+  io::write_output(path("comac.svg"), plots.comac, inputs);
   io::write_output(path("pairs.csv"), pairs_table(run, true).csv(), inputs);
-  io::write_output(path("unpaired.csv"), unpaired.csv(), inputs);
-  io::write_output(path("comac.csv"), comac.csv(), inputs);
+  io::write_output(path("unpaired.csv"), unpaired_table(run).csv(), inputs);
+  io::write_output(path("comac.csv"), comac_table(run).csv(), inputs);
   io::write_output(path("mac.csv"), matrix_csv(c.mac, run.lumped.n_rigid + 1, run.fe.n_rigid + 1), inputs);
   io::write_output(path("weighted_mac.csv"), matrix_csv(c.weighted_mac, run.lumped.n_rigid + 1, run.fe.n_rigid + 1), inputs);
   io::write_output(path("correlation.json"), correlation_json(run), inputs);
-  const Table calibrated = calibrated_table(run, false);
   io::write_output(path("calibrated.csv"), calibrated_table(run, true).csv(), inputs);
   io::write_output(path("calibrated_stiffness.toml"), lumped::calibration_text(run.calibrated.calibration), inputs);
-  const auto splits = split_lines(run);
   const auto pictures = shape_pictures(run);
   write_shape_pictures(run, pictures, dir, inputs);
-
-  const std::string title = "gearvib compare: " + (run.scene.title.empty() ? run.scene_path : run.scene.title);
-  const std::string verdict = std::string(c.pass ? "PASS" : "FAIL") + ": " + c.summary;
-  const auto warnings = health_warnings(run);
-  std::ostringstream md;
-  const std::string causes = causes_summary(run);
-  md << "# " << title << "\n\n**" << verdict << "**\n\n" << causes << "\n\n";
-  if (!c.not_checked.empty()) md << "Not checked: lumped modes " << mode_list(run, c.not_checked) << ": " << not_checked_reason(run) << ".\n\n";
-  if (!c.outside_band.empty())
-    md << "Outside the band, not judged: lumped modes " << mode_list(run, c.outside_band) << ".\n\n";
-  const std::string cal_verdict = "FE-calibrated lumped model: " + run.calibrated.summary;
-  md << "**" << cal_verdict << "**\n\n";
-  for (const auto& line : splits) md << "- " << line << "\n";
-  if (!splits.empty()) md << "\n";
-  md << "## What each model assumes\n\n" << assumed.markdown() << "\n";
-  if (!stiff.rows.empty())
-    md << "## Stiffness, FE condensed onto the lumped coordinates against the lumped model\n\n" << stiff.markdown()
-       << "\n![stiffness](stiffness.svg)\n\n";
-  md << "Scene: `" << run.scene_path << "`. Criteria: weighted MAC >= "
-     << run.options.mac_floor << " (mass-weighted with the lumped masses and inertias), |f_lumped - f_FE| / f_FE <= "
-     << 100.0 * run.options.tolerance << " %, for every lumped flexible mode up to " << f("%.0f Hz", c.band_max_hz)
-     << "; close modes (within " << f("%g", 100.0 * run.options.cluster_gap) << " %) are compared as subspaces (principal angles).\n\n";
-  md << "## FE-calibrated lumped model\n\n" << calibration_note(run) << "\n\n" << calibrated.markdown()
-     << "\n(`calibrated.csv`; the stiffness in `calibrated_stiffness.toml`)\n\n";
-  md << "## Models\n\n" << settings.markdown() << "\n";
-  md << "## Numerical health\n\n";
-  if (warnings.empty()) md << "All residuals, orthogonality errors and rigid-body counts are within tolerance.\n\n";
-  for (const auto& w : warnings) md << "- warning: " << w << "\n";
-  if (const std::string note = unused_modes_note(run); !note.empty()) md << "\n" << note << "\n";
-  md << "\n## Paired modes\n\n" << pairs.markdown() << "\n(`pairs.csv`)\n\n";
-  md << "## FE modes without a lumped partner\n\n" << (unpaired.rows.empty() ? "None in the band.\n" : unpaired.markdown()) << "\n";
-  md << "## Weighted MAC\n\n![MAC](mac.svg)\n\n(`weighted_mac.csv`, plain MAC in `mac.csv`)\n\n";
-  md << "## Frequency difference\n\n![delta f](delta_f.svg)\n\n";
-  md << "## COMAC\n\n![COMAC](comac.svg)\n\n" << comac.markdown() << "\n(`comac.csv`; everything in `correlation.json`)\n";
-  if (!pictures.empty()) {
-    md << "\n## Mode shapes of the failed pairs and the unpaired FE modes\n\n";
-    for (const auto& p : pictures) md << "**" << p.caption << "**: " << p.reason << "\n\n![" << p.caption << "](" << p.file << ")\n\n";
-  }
-  io::write_output(path("report.md"), md.str(), inputs);
-
-  std::ostringstream html;
-  html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << io::xml_escape(title) << "</title>\n<style>\n"
-       << "body{font-family:sans-serif;margin:2em auto;max-width:1200px;color:#222}table{border-collapse:collapse;margin:1em 0;font-size:13px}"
-       << "td,th{border:1px solid #ccc;padding:3px 7px;text-align:left;vertical-align:top}th{background:#eee}tr.bad td{background:#fde0e0}"
-       << ".causes{font-size:15px}.verdict{font-size:20px;font-weight:bold;padding:.5em;border-radius:4px}.pass{background:#dff3df}.fail{background:#fde0e0}"
-       << "svg{max-width:100%;height:auto;border:1px solid #eee}\n</style></head><body>\n";
-  html << "<h1>" << io::xml_escape(title) << "</h1>\n<p class=\"verdict " << (c.pass ? "pass" : "fail") << "\">" << io::xml_escape(verdict) << "</p>\n";
-  html << "<p class=\"causes\">" << io::xml_escape(causes) << "</p>\n";
-  if (!c.not_checked.empty())
-    html << "<p class=\"verdict fail\">Not checked: lumped modes " << io::xml_escape(mode_list(run, c.not_checked)) << ": "
-         << io::xml_escape(not_checked_reason(run)) << ".</p>\n";
-  if (!c.outside_band.empty())
-    html << "<p>Outside the band, not judged: lumped modes " << io::xml_escape(mode_list(run, c.outside_band)) << ".</p>\n";
-  html << "<p class=\"verdict " << (run.calibrated.pass ? "pass" : "fail") << "\">" << io::xml_escape(cal_verdict) << "</p>\n";
-  if (!splits.empty()) {
-    html << "<ul>";
-    for (const auto& line : splits) html << "<li>" << io::xml_escape(line) << "</li>";
-    html << "</ul>\n";
-  }
-  html << "<h2>What each model assumes</h2>\n" << assumed.html();
-  if (!stiff.rows.empty())
-    html << "<h2>Stiffness, FE condensed onto the lumped coordinates against the lumped model</h2>\n" << stiff.html()
-         << stiffness_svg;
-  html << "<p>Scene <code>" << io::xml_escape(run.scene_path) << "</code>. Criteria: weighted MAC &ge; " << run.options.mac_floor
-       << " (mass-weighted with the lumped masses and inertias), |f<sub>lumped</sub> &minus; f<sub>FE</sub>| / f<sub>FE</sub> &le; "
-       << 100.0 * run.options.tolerance << " %, every lumped flexible mode up to " << f("%.0f Hz", c.band_max_hz)
-       << "; close modes (within " << f("%g", 100.0 * run.options.cluster_gap) << " %) compared as subspaces.</p>\n";
-  html << "<h2>FE-calibrated lumped model</h2>\n<p>" << io::xml_escape(calibration_note(run)) << "</p>\n" << calibrated.html()
-       << "<p>Data: <a href=\"calibrated.csv\">calibrated.csv</a>, stiffness <a href=\"calibrated_stiffness.toml\">calibrated_stiffness.toml</a></p>\n";
-  html << "<h2>Models</h2>\n" << settings.html();
-  html << "<h2>Numerical health</h2>\n";
-  if (warnings.empty()) html << "<p>All residuals, orthogonality errors and rigid-body counts are within tolerance.</p>\n";
-  for (const auto& w : warnings) html << "<p class=\"verdict fail\">warning: " << io::xml_escape(w) << "</p>\n";
-  if (const std::string note = unused_modes_note(run); !note.empty()) html << "<p>" << io::xml_escape(note) << "</p>\n";
-  html << "<h2>Paired modes</h2>\n" << pairs.html() << "<p>Data: <a href=\"pairs.csv\">pairs.csv</a>, <a href=\"correlation.json\">correlation.json</a></p>\n";
-  html << "<h2>FE modes without a lumped partner</h2>\n" << (unpaired.rows.empty() ? "<p>None in the band.</p>\n" : unpaired.html());
-  html << "<h2>Weighted MAC</h2>\n" << mac_svg << "<p>Data: <a href=\"weighted_mac.csv\">weighted_mac.csv</a>, <a href=\"mac.csv\">mac.csv</a></p>\n";
-  html << "<h2>Frequency difference</h2>\n" << delta_svg;
-  html << "<h2>COMAC</h2>\n" << comac_svg << "<p>Data: <a href=\"comac.csv\">comac.csv</a></p>\n";
-  if (!pictures.empty()) {
-    html << "<h2>Mode shapes of the failed pairs and the unpaired FE modes</h2>\n";
-    for (const auto& p : pictures)
-      html << "<p><b>" << io::xml_escape(p.caption) << "</b>: " << io::xml_escape(p.reason) << "</p><img src=\"" << p.file << "\" loading=\"lazy\" alt=\""
-           << io::xml_escape(p.caption) << "\" style=\"max-width:100%\">\n";
-  }
-  html << "</body></html>\n";
-  io::write_output(path("report.html"), html.str(), inputs);
+  const io::Document doc = report_document(run, plots, pictures);
+  io::write_output(path("report.md"), doc.markdown(), inputs);
+  io::write_output(path("report.html"), doc.html(kReportStyle), inputs);
 }
 
 }  // namespace gearvib::studies

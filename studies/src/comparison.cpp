@@ -31,17 +31,8 @@ int modes_to_reach(const fem::Solution& fe, double target_hz) {
   return static_cast<int>(std::ceil(1.1 * n * std::pow(std::max(target_hz / f(n - 1), 1.0), p)));
 }
 
-/// The body named `name` and the counter-shaft it sits on (`countershaftK`; bodies 2i+1 and 2i+2
-/// sit on shaft i), "" for the input pinion and the output gear; nullptr when there is none.
-std::pair<const lumped::Body*, std::string> body_and_shaft(const lumped::GearTrain& train, const std::string& name) {
-  for (std::size_t b = 0; b < train.bodies.size(); ++b)
-    if (train.bodies[b].name == name)
-      return {&train.bodies[b], b >= 1 && b + 1 < train.bodies.size() ? "countershaft" + std::to_string((b - 1) / 2 + 1) : ""};
-  return {nullptr, ""};
-}
-
 /// The stiffness comparison of `component` in `direction`, nullptr when there is none.
-const StiffnessComparison* stiffness_of(const Comparison& run, const std::string& component, const std::string& direction) {
+const StiffnessComparison* stiffness_of(const Comparison& run, const Component& component, Direction direction) {
   for (const auto& k : run.stiffness)
     if (k.component == component && k.direction == direction) return &k;
   return nullptr;
@@ -54,47 +45,58 @@ const StiffnessComparison* stiffness_of(const Comparison& run, const std::string
 std::vector<Cause> failed_mode_causes(const Comparison& run, const lumped::GearTrain& train, const compare::PairResult& pair,
                                       int fe_mode, const DiagnosisOptions& diagnosis) {
   std::vector<Cause> causes;
-  std::map<std::string, const Assumption*> assumption_of;
+  std::map<Component, const Assumption*> assumption_of;
   for (const auto& a : run.assumptions) assumption_of[a.component] = &a;
-  const auto suspect = [&](const std::string& component) -> std::string {
+  // The differing assumption of `component`, as a phrase and as the component.
+  const auto suspect = [&](Cause& c, const Component& component) {
     const auto it = assumption_of.find(component);
-    if (it == assumption_of.end() || !it->second->differs) return "";
-    return component + " (" + it->second->difference + ")";
+    if (it == assumption_of.end() || !it->second->differs) return;
+    c.suspect = component.name + " (" + it->second->difference + ")";
+    c.suspected = component;
   };
+  using Kind = Component::Kind;
   for (const auto& e : strain_energy_shares(train, run.system, run.lumped, run.lumped.n_rigid + pair.lumped)) {
     if (e.share < 0.05 || causes.size() == 4) break;
     // A counter-shaft's own axial and torsional energy is the same kind in both models (EA/L and
     // GJ/L springs, or the solid's); a quasi-rigid shaft differs in bending and tilt only, which
     // its bodies' radial and tilt bearings carry instead.
-    const bool shaft = e.component.rfind("countershaft", 0) == 0;
-    Cause c{e.component, e.direction, e.share, shaft && e.direction != "bending" ? "" : suspect(e.component), std::nullopt, ""};
+    const bool shaft = e.component.kind == Kind::countershaft;
+    Cause c{e.component, e.direction, e.share, "", std::nullopt, std::nullopt, ""};
+    if (!shaft || e.direction == Direction::bending) suspect(c, e.component);
     if (shaft)
       if (const auto* k = stiffness_of(run, e.component, e.direction)) c.ratio = k->ratio;
     // A mesh whose discs, elastic between each body's mass and its teeth in the FE, take more
     // of k_m than the frequency tolerance (a stiffness off by 2T moves a frequency by about T).
-    if (e.component.rfind("mesh ", 0) == 0)
-      if (const auto* k = stiffness_of(run, e.component, "line of action"); k && k->lumped && k->ratio < 1.0 - 2.0 * run.options.tolerance) {
+    if (e.component.kind == Kind::mesh)
+      if (const auto* k = stiffness_of(run, e.component, Direction::line_of_action);
+          k && k->lumped && k->ratio < 1.0 - 2.0 * run.options.tolerance) {
         c.ratio = k->ratio;
-        c.suspect = "the gear discs of " + e.component + " (rigid in the lumped model; in the FE elastic between each body's mass and its teeth, in series with k_m)";
+        c.suspect = "the gear discs of " + e.component.name + " (rigid in the lumped model; in the FE elastic between each body's mass and its teeth, in series with k_m)";
+        c.suspected = e.component;
         c.detail = "k_eff " + io::format("%.3g", k->fe) + " N/m is " + io::format("%.3g", k->ratio) + "x k_m = " +
                    io::format("%.3g", *k->lumped) + " N/m";
       }
-    if (c.suspect.empty() && e.component.rfind("bearings of ", 0) == 0) {
-      const auto [body, on] = body_and_shaft(train, e.component.substr(12));
-      if (body && !on.empty() && e.direction != "axial") c.suspect = suspect(on);
+    if (c.suspect.empty() && e.component.kind == Kind::bearings_of_body) {
+      // The body and the counter-shaft it sits on (bodies 2i+1 and 2i+2 sit on shaft i; none for
+      // the input pinion and the output gear).
+      const auto b = static_cast<std::size_t>(e.component.index);
+      const lumped::Body& body = train.bodies[b];
+      const bool on_shaft = b >= 1 && b + 1 < train.bodies.size();
+      const Component on = on_shaft ? countershaft_component(static_cast<int>((b - 1) / 2)) : Component{};
+      if (on_shaft && e.direction != Direction::axial) suspect(c, on);
       // The FE shaft's stiffness in the direction this bearing carries, over the bearing's.
-      const std::string direction = e.direction == "radial" ? "bending" : "tilt";
+      const Direction direction = e.direction == Direction::radial ? Direction::bending : Direction::tilt;
       const StiffnessComparison* k = c.suspect.empty() ? nullptr : stiffness_of(run, on, direction);
-      const double bearing = !k                         ? 0.0
-                             : e.direction == "radial" ? 0.5 * (body->bearing.y + body->bearing.z)
-                                                       : 0.5 * (body->bearing.tilt[0] + body->bearing.tilt[1]);
+      const double bearing = !k                                   ? 0.0
+                             : e.direction == Direction::radial ? 0.5 * (body.bearing.y + body.bearing.z)
+                                                                 : 0.5 * (body.bearing.tilt[0] + body.bearing.tilt[1]);
       if (bearing > 0.0) {
         c.ratio = k->fe / bearing;
-        c.detail = on + "'s FE " + direction + " stiffness " + io::format("%.3g", k->fe) +
-                   (direction == "bending" ? " N/m" : " N m/rad") + " is " + io::format("%.2g", *c.ratio) + "x the " +
+        c.detail = on.name + "'s FE " + to_string(direction) + " stiffness " + io::format("%.3g", k->fe) +
+                   (direction == Direction::bending ? " N/m" : " N m/rad") + " is " + io::format("%.2g", *c.ratio) + "x the " +
                    io::format("%.3g", bearing) + " of these bearings, in series";
       }
-      if (c.suspect.empty()) c.suspect = suspect("bearings");
+      if (c.suspect.empty()) suspect(c, bearings_component());
     }
     causes.push_back(c);
   }
@@ -104,12 +106,12 @@ std::vector<Cause> failed_mode_causes(const Comparison& run, const lumped::GearT
       const int g = run.fe.reference_group[static_cast<std::size_t>(r)];
       const double rigidity = run.fe.body_rigidity(r, fe_mode);
       if (run.fe.group_energy(g, fe_mode) < diagnosis.energy_share || rigidity >= diagnosis.rigidity) continue;
-      std::string body = run.fe.group_names[static_cast<std::size_t>(g)];  // gear_1 → gear1
-      body.erase(std::remove(body.begin(), body.end(), '_'), body.end());
-      causes.push_back({body, "deformation", 0.0,
-                        body + " (rigid in the lumped model; it deforms in the FE: " + io::percent(rigidity) +
+      // the reference nodes are the gear bodies in the lumped model's order (fem::Problem::references)
+      const Component body = body_component(Component::Kind::gear_body, r, train.bodies[static_cast<std::size_t>(r)].name);
+      causes.push_back({body, Direction::deformation, 0.0,
+                        body.name + " (rigid in the lumped model; it deforms in the FE: " + io::percent(rigidity) +
                             " of its kinetic energy is rigid-body motion)",
-                        std::nullopt, ""});
+                        body, std::nullopt, ""});
     }
   return causes;
 }
@@ -124,9 +126,10 @@ std::vector<std::pair<std::string, int>> rank_suspects(const Comparison& run) {
     // of a mode only when no specific one (a quasi-rigid shaft, a deforming body) carries 10 %.
     std::map<std::string, double> weight, generic;
     for (const auto& c : causes)
-      if (!c.suspect.empty())
-        (c.component.rfind("bearings of ", 0) == 0 && c.suspect.rfind("bearings ", 0) == 0 ? generic : weight)[c.suspect] +=
-            c.direction == "deformation" ? 1.0 : c.strain_energy_share;
+      if (c.suspected)
+        (c.component.kind == Component::Kind::bearings_of_body && c.suspected->kind == Component::Kind::bearings ? generic
+                                                                                                              : weight)[c.suspect] +=
+            c.direction == Direction::deformation ? 1.0 : c.strain_energy_share;
     double specific = 0.0;
     for (const auto& [suspect, w] : weight) specific = std::max(specific, w);
     if (specific < 0.1) weight = generic.empty() ? weight : generic;
@@ -149,22 +152,24 @@ lumped::Scene without_calibration(lumped::Scene scene) {
 }
 
 /// Per mesh k_eff (k_m in series with its discs' compliance between each body's fitted motion
-/// and the node its mesh acts on, fem::Solution::mesh_compliance) against k_m, and per disc its
+/// and the node its mesh acts on, fem::Solution::teeth_compliance) against k_m, and per disc its
 /// stiffness between its fitted motion and its teeth along its line of action (rigid in the
 /// lumped model).
 void add_mesh_stiffness(Comparison& run, const lumped::GearTrain& train) {
-  if (run.fe.mesh_compliance.size() != train.bodies.size()) return;
+  if (run.fe.teeth_compliance.size() != train.bodies.size()) return;
   for (std::size_t i = 0; i < train.meshes.size(); ++i) {
     double c = 0.0;
     for (std::size_t side = 0; side < 2; ++side) {
       const std::size_t b = 2 * i + side;
       const Eigen::Matrix<double, 6, 1> w = side == 0 ? train.meshes[i].coupling.head<6>() : train.meshes[i].coupling.tail<6>();
-      const double c_b = w.dot(run.fe.mesh_compliance[b] * w);
+      const double c_b = w.dot(run.fe.teeth_compliance[b] * w);
       c += c_b;
-      if (c_b > 0.0) run.stiffness.push_back({train.bodies[b].name + " disc", "body to teeth", std::nullopt, 1.0 / c_b, 0.0});
+      if (c_b > 0.0)
+        run.stiffness.push_back({body_component(Component::Kind::gear_disc, static_cast<int>(b), train.bodies[b].name),
+                                 Direction::body_to_teeth, std::nullopt, 1.0 / c_b, 0.0});
     }
     const double k_m = train.meshes[i].stiffness, k_eff = 1.0 / (1.0 / k_m + c);
-    run.stiffness.push_back({"mesh " + std::to_string(i + 1), "line of action", k_m, k_eff, k_eff / k_m});
+    run.stiffness.push_back({mesh_component(static_cast<int>(i)), Direction::line_of_action, k_m, k_eff, k_eff / k_m});
   }
 }
 
@@ -355,13 +360,17 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
     if (j < 0) continue;
     run.causes.back() = failed_mode_causes(run, train, pair, run.fe.n_rigid + j, o.diagnosis);
     std::string loads, suspects;
+    std::vector<std::string> said;  // each suspect once
     for (const auto& c : run.causes.back()) {
       if (c.strain_energy_share > 0.0)
-        loads += (loads.empty() ? "" : ", ") + c.component + " " + c.direction + " " + io::percent(c.strain_energy_share) +
-                 (c.ratio && c.component.rfind("countershaft", 0) == 0 ? " (FE/lumped stiffness " + io::format("%.3g", *c.ratio) + ")"
-                                                                        : "");
+        loads += (loads.empty() ? "" : ", ") + c.component.name + " " + to_string(c.direction) + " " + io::percent(c.strain_energy_share) +
+                 (c.ratio && c.component.kind == Component::Kind::countershaft ? " (FE/lumped stiffness " + io::format("%.3g", *c.ratio) + ")"
+                                                                                : "");
       const std::string text = c.suspect + (c.detail.empty() ? "" : "; " + c.detail);
-      if (!c.suspect.empty() && suspects.find(text) == std::string::npos) suspects += (suspects.empty() ? "" : "; ") + text;
+      if (c.suspected && std::find(said.begin(), said.end(), text) == said.end()) {
+        said.push_back(text);
+        suspects += (suspects.empty() ? "" : "; ") + text;
+      }
     }
     pair.reason += "; lumped strain energy: " + loads + (suspects.empty() ? "" : "; the models differ there: " + suspects) +
                    "; " + where_shapes_differ(lumped_set.shapes.col(lumped_set.n_rigid + pair.lumped),

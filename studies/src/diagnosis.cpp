@@ -7,6 +7,7 @@
 
 #include "gearvib/core/error.hpp"
 #include "gearvib/core/format.hpp"
+#include "gearvib/fem/layout.hpp"
 
 namespace gearvib::studies {
 
@@ -36,11 +37,14 @@ std::string explain_fe_mode(const fem::Solution& fe, int mode, const DiagnosisOp
   if (soft >= 0 && rigidity < o.rigidity)
     return fe.group_names[static_cast<std::size_t>(soft)] + " deforms: only " + io::percent(rigidity) +
            " of its kinetic energy is rigid-body motion (a hub, web or disc mode the rigid gear body cannot have)";
-  if (name.rfind("countershaft_", 0) == 0 && share > o.shaft_share) {
+  // the counter-shaft whose solid that body is (the layout names the groups, fem::shaft_group_name)
+  int shaft = -1;
+  for (int i = 0; i < static_cast<int>(fe.group_names.size()); ++i)
+    if (name == fem::shaft_group_name(i)) shaft = i;
+  if (shaft >= 0 && share > o.shaft_share) {
     std::string lumped_model;
-    const auto index = static_cast<std::size_t>(std::atoi(name.c_str() + 13));
-    if (scene && index >= 1 && index <= scene->countershafts.size()) {
-      const auto& s = scene->countershafts[index - 1];
+    if (scene && static_cast<std::size_t>(shaft) < scene->countershafts.size()) {
+      const auto& s = scene->countershafts[static_cast<std::size_t>(shaft)];
       lumped_model = s.model == lumped::ShaftModel::rigid
                          ? " (the lumped model makes this shaft quasi-rigid: it cannot bend)"
                          : " (the lumped model: a Timoshenko beam of " + std::to_string(s.elements) + " element" +
@@ -70,7 +74,8 @@ std::string where_shapes_differ(const Eigen::VectorXd& lumped, const Eigen::Vect
     const double e = w(r, r) * d(r) * d(r);
     total += e;
     auto& s = share[label.substr(0, dot)];
-    (label.find(".theta_") != std::string::npos ? s.second : s.first) += e;
+    const lumped::Family family = labels[static_cast<std::size_t>(r)].family;
+    (family == lumped::Family::torsional || family == lumped::Family::tilt ? s.second : s.first) += e;
   }
   std::string best;
   double best_share = -1.0;

@@ -24,18 +24,17 @@ std::vector<std::string> fe_health_warnings(const fem::Solution& fe, int used) {
     w.push_back("FE residual " + io::format("%.1e", residual) + " above " + io::format("%.0e", fe.residual_tolerance) +
                 (judged_part ? " (over the " + std::to_string(used) + " modes used)" : ""));
   // the fewest digits claimed on a flexible mode that is used
-  if (const std::string digits = fem::digits_warning(fe, judged_part ? used : -1, fe.min_digits_required); !digits.empty())
-    w.push_back("FE " + digits);
+  if (const auto digits = fem::digits_warning(fe, judged_part ? used : -1, fe.min_digits_required)) w.push_back("FE " + to_string(*digits, fe));
   if (fe.orthogonality > fe.orthogonality_tolerance)
     w.push_back("FE orthogonality " + io::format("%.1e", fe.orthogonality) + " above " +
                 io::format("%.0e", fe.orthogonality_tolerance));
-  // the solver's own reasons, its residual judged above
+  // the solver's own reasons but those judged here (its residual, orthogonality, digits, rigid count)
   if (fe.status == Status::failed) w.push_back("FE solve: " + fe.message);
+  using Kind = fem::SolverWarning::Kind;
   for (const auto& reason : fe.warnings)
-    if (reason.rfind("max relative residual", 0) != 0 && reason.rfind("M-orthogonality error", 0) != 0 &&
-        reason.rfind("frequency digits", 0) != 0 &&
-        reason.find("rigid-body modes where the structure has") == std::string::npos)
-      w.push_back("FE solve: " + reason);
+    if (reason.kind != Kind::residual && reason.kind != Kind::orthogonality && reason.kind != Kind::frequency_digits &&
+        reason.kind != Kind::rigid_count)
+      w.push_back("FE solve: " + to_string(reason, fe));
   if (fe.expected_rigid >= 0 && fe.n_rigid != fe.expected_rigid)
     w.push_back("FE rigid-body modes " + std::to_string(fe.n_rigid) + ", the structure has " + std::to_string(fe.expected_rigid));
   return w;

@@ -1,4 +1,4 @@
-// The FE model on stiff and extreme cases (issue 14): every frequency must agree with an
+// The FE model on stiff and extreme cases (docs/stability.md): every frequency must agree with an
 // independent solve of the same assembled pencil to the digits the program claims
 // (Solution::digits). The independent route is Rayleigh-quotient iteration in long double from
 // each mode found, with a dense long double solve for the count of modes, where the solved
@@ -262,7 +262,7 @@ Outcome run_case(const std::string& name, const fem::Problem& problem, fem::Solv
   if (expect_complete) {
     EXPECT_GE(o.claimed, 6.0) << name << ": " << s.message;
     for (const auto& w : s.warnings)  // the one warning a case may carry is the locking one it is about
-      EXPECT_NE(w.find("volumetric locking"), std::string::npos) << name << ": " << w;
+      EXPECT_EQ(w.kind, fem::SolverWarning::Kind::volumetric_locking) << name << ": " << fem::to_string(w, s);
   }
   return o;
 }
@@ -346,7 +346,7 @@ TEST(FeStability, NearlyIncompressibleSolidsSolveAndTheProgramWarnsOfLocking) {
     run_case("nu = " + io::format_number(nu) + " (P1)", problem, modes(12));
     const fem::Solution s = fem::solve(problem, modes(12));
     bool warned = false;
-    for (const auto& w : s.warnings) warned |= w.find("volumetric locking") != std::string::npos;
+    for (const auto& w : s.warnings) warned |= w.kind == fem::SolverWarning::Kind::volumetric_locking && w.value == nu;
     EXPECT_TRUE(warned) << s.message;
   }
 }

@@ -36,7 +36,7 @@ lumped::Scene pair(double gear_modulus, const std::string& fem_keys = "") {
 
 const studies::StiffnessComparison* entry(const studies::Comparison& c, const std::string& component) {
   for (const auto& k : c.stiffness)
-    if (k.component == component) return &k;
+    if (k.component.name == component) return &k;
   return nullptr;
 }
 
@@ -59,7 +59,7 @@ TEST(Couplings, ANearRigidPairHasKEffEqualToKmAndTheTeethComplianceFallsAs1OverE
   EXPECT_LT(c_stiff * 4.0e8, 1e-3);
   const auto teeth = [](const studies::Comparison& c) {
     const Eigen::Matrix<double, 6, 1> w = lumped::make_gear_train(c.scene).meshes[0].coupling.tail<6>();
-    return w.dot(c.fe.mesh_compliance[1] * w);
+    return w.dot(c.fe.teeth_compliance[1] * w);
   };
   EXPECT_GT(teeth(rigid), 0.0);
   EXPECT_NEAR(teeth(softer) / teeth(rigid), 100.0, 5.0);

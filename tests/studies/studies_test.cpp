@@ -162,7 +162,7 @@ TEST(Assumptions, AQuasiRigidShaftDiffersFromTheFeSolidAndATimoshenkoOneDoesNot)
   const auto timoshenko = studies::model_assumptions(lumped::with_shaft_model(n3, lumped::ShaftModel::timoshenko));
   const auto find = [](const std::vector<studies::Assumption>& all, const std::string& component) {
     for (const auto& a : all)
-      if (a.component == component) return a;
+      if (a.component.name == component) return a;
     ADD_FAILURE() << component;
     return studies::Assumption{};
   };
@@ -224,8 +224,8 @@ TEST(ShaftStiffness, TheLumpedShaftAgainstItselfHasRatioOneAndAQuasiRigidOneIsIn
   const auto table = studies::shaft_stiffness(train, condensed, springs.full_coordinates);
   ASSERT_EQ(table.size(), 4u);  // axial, torsion, bending, tilt of countershaft1
   for (const auto& k : table) {
-    ASSERT_TRUE(k.lumped.has_value()) << k.direction;
-    EXPECT_NEAR(k.ratio, 1.0, 1e-8) << k.direction;
+    ASSERT_TRUE(k.lumped.has_value()) << to_string(k.direction);
+    EXPECT_NEAR(k.ratio, 1.0, 1e-8) << to_string(k.direction);
     EXPECT_GT(k.fe, 0.0);
   }
   // The same shaft made quasi-rigid: bending and tilt are rigid in the lumped model (ratio 0).

@@ -15,9 +15,42 @@
 
 namespace gearvib::studies {
 
+/// A component of the transmission as both models have it: decisions compare its kind and
+/// index; `name` is for the writers.
+struct Component {
+  enum class Kind {
+    countershaft,      ///< counter-shaft `index` (0-based)
+    gear_body,         ///< body `index` of lumped::GearTrain::bodies
+    gear_disc,         ///< body `index`'s disc between its fitted motion and its teeth
+    bearings_of_body,  ///< the bearings of body `index`
+    bearings,          ///< every bearing (what both models assume of them)
+    mesh,              ///< mesh `index` (0-based)
+    engine_and_load    ///< the engine and load inertias and their springs
+  };
+  Kind kind = Kind::mesh;
+  int index = -1;    ///< as `kind` says; −1 for bearings and engine_and_load
+  std::string name;  ///< `countershaft1`, `gear1`, `gear1 disc`, `bearings of gear1`, `bearings`, `mesh 1`, `engine and load`
+
+  bool operator==(const Component& o) const { return kind == o.kind && index == o.index; }
+  bool operator<(const Component& o) const { return kind != o.kind ? kind < o.kind : index < o.index; }
+};
+/// The components by kind, named as the writers print them (`body_name` for the body kinds).
+Component countershaft_component(int i);
+Component body_component(Component::Kind kind, int b, const std::string& body_name);
+Component mesh_component(int i);
+Component bearings_component();
+Component engine_and_load_component();
+
+/// The direction a stiffness or an energy share is taken in.
+enum class Direction { axial, radial, tilt, torsion, bending, line_of_action, body_to_teeth, deformation };
+/// `"axial"`, `"radial"`, `"tilt"`, `"torsion"`, `"bending"`, `"line of action"`, `"body to teeth"`, `"deformation"`.
+const char* to_string(Direction d);
+/// Whether a stiffness in direction `d` is a force per length (N/m), else a moment per angle.
+bool is_translational(Direction d);
+
 /// One component as each model takes it.
 struct Assumption {
-  std::string component;  ///< `countershaft1`, `gear1`, `bearings of gear1`, `mesh 1`, `engine`, …
+  Component component;
   std::string lumped, fe;
   bool differs = false;   ///< the two models assume different physics for it
   std::string difference; ///< when it differs, the difference in a few words ("quasi-rigid in the lumped model, elastic in the FE")
@@ -30,7 +63,8 @@ std::vector<Assumption> model_assumptions(const lumped::Scene& scene);
 
 /// One component's stiffness in one direction in both models.
 struct StiffnessComparison {
-  std::string component, direction;  ///< `countershaft1`; `axial`, `torsion`, `bending`, `tilt`
+  Component component;
+  Direction direction = Direction::axial;  ///< a shaft's axial, torsion, bending or tilt; a mesh's line of action; a disc's body to teeth
   std::optional<double> lumped;      ///< N/m or N m/rad; none where the lumped model is rigid
   double fe = 0.0;                   ///< the FE solid's, statically condensed onto its two bodies
   /// fe / lumped (0 where the lumped model is rigid: a finite FE stiffness against an infinite one)
@@ -48,8 +82,8 @@ std::vector<StiffnessComparison> shaft_stiffness(const lumped::GearTrain& train,
 
 /// A share of one lumped mode's strain energy.
 struct EnergyShare {
-  std::string component;  ///< as Assumption::component
-  std::string direction;  ///< `axial`, `radial`, `tilt`, `torsion`, `bending`, `line of action`
+  Component component;
+  Direction direction = Direction::axial;  ///< axial, radial, tilt, torsion, bending, line of action
   double share = 0.0;     ///< of the mode's strain energy ω² (mass-normalised)
 };
 

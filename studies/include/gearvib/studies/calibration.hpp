@@ -26,7 +26,7 @@ struct SolidStiffness {
   /// in series with k_m. 0 without mesh nodes (rim, bore or body coupling).
   std::vector<double> mesh_compliance;
   /// Per body, m/N: its own share of its mesh's compliance (the disc between its hub, held, and
-  /// its mesh node; fem::Solution::mesh_compliance holds the one with the body's fitted motion held).
+  /// its mesh node; fem::Solution::teeth_compliance holds the one with the body's fitted motion held).
   std::vector<double> disc_compliance;
   /// ‖K R‖ / (‖K_c‖ ‖R‖) of `structure` before the projection (R the rigid-body motions, K_c
   /// the whole condensed stiffness): how far the FE condensation was from exact rigid-body
@@ -40,7 +40,7 @@ struct SolidStiffness {
 SolidStiffness solid_stiffness(const fem::Solution& fe, const lumped::GearTrain& train);
 
 /// The calibration of the lumped model from a solve with SolveOptions::condense (its
-/// calibrated_structure, mesh_transfer and mesh_compliance), with the free rotation of each
+/// calibrated_structure, teeth_transfer and teeth_compliance), with the free rotation of each
 /// connected set of solids about its axis projected out exactly; `train` the scene's
 /// (uncalibrated) gear train. Throws std::invalid_argument when the solve has none.
 lumped::Calibration make_calibration(const fem::Solution& fe, const lumped::GearTrain& train, const std::string& origin);

@@ -46,9 +46,11 @@ struct ComparisonOptions {
 /// One component that a failed lumped mode loads: its share of the mode's strain energy, and
 /// the assumption of the two models that differs there, when one does.
 struct Cause {
-  std::string component, direction;
+  Component component;
+  Direction direction = Direction::axial;
   double strain_energy_share = 0.0;
-  std::string suspect;  ///< the differing assumption it points to ("" none)
+  std::string suspect;  ///< the differing assumption it points to, as a phrase for the writers ("" none)
+  std::optional<Component> suspected;  ///< the component of that assumption
   /// For a counter-shaft direction: its FE / lumped stiffness (Comparison::stiffness; 0 where the
   /// lumped shaft is rigid). For a bearing of a body on a quasi-rigid shaft: the FE shaft's
   /// bending (radial) or tilt stiffness over this bearing's, the springs in series.

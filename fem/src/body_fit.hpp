@@ -1,0 +1,85 @@
+#pragma once
+// The rigid-body motion of each gear body fitted to a displacement field (private header):
+// mass-weighted least squares about the body's centre, u ≈ G(x − c) [a; θ] with G = [I, −[d]×].
+// One integrator over the bodies' cells serves both the fit operator on the solved coordinates
+// (the calibration's constraint, condensation.cpp) and the fitted motions of the modes with
+// their energy shares (the solve's last stage).
+#include <memory>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <Eigen/SparseCore>
+#include <deal.II/fe/fe_values.h>
+
+#include "dof_map.hpp"
+
+namespace gearvib::fem {
+
+/// Rigid motion at offset d from a centre: u = a + θ × d = G(d) [a; θ] with G = [I, −[d]×].
+inline Eigen::Matrix<double, 3, 6> rigid_motion(const Eigen::Vector3d& d) {
+  Eigen::Matrix<double, 3, 6> g;
+  g << 1, 0, 0, 0, d.z(), -d.y(),
+       0, 1, 0, -d.z(), 0, d.x(),
+       0, 0, 1, d.y(), -d.x(), 0;
+  return g;
+}
+
+/// The cells of a problem's FE mesh with their body (the reference node of their group, −1
+/// none), and the quadrature of the fit over them.
+class BodyQuadrature {
+ public:
+  using Cell = dealii::DoFHandler<3>::active_cell_iterator;
+  BodyQuadrature(const Problem& problem, const DofMap& dofs);
+  const std::vector<Cell>& cells() const { return cells_; }
+  std::size_t bodies() const { return problem_.references.size(); }
+  /// FEValues for integrate(), one per thread.
+  std::unique_ptr<dealii::FEValues<3>> make_values() const;
+  /// For each cell c in [begin, end) of cells() (bodies' cells only unless `every_cell`), after
+  /// `values` is set on it: on_cell(c, group, body); on_point(q, w, g) at each quadrature point
+  /// with w = ρ JxW and g = G(x − c_body) (null on a cell of no body); then on_done(body).
+  template <typename OnCell, typename OnPoint, typename OnDone>
+  void integrate(std::size_t begin, std::size_t end, bool every_cell, dealii::FEValues<3>& values, OnCell&& on_cell, OnPoint&& on_point,
+                 OnDone&& on_done) const {
+    const unsigned points = values.get_quadrature().size();
+    for (std::size_t c = begin; c < end; ++c) {
+      const Cell& cell = cells_[c];
+      const int group = static_cast<int>(cell->material_id());
+      const int body = body_of_group_[static_cast<std::size_t>(group)];
+      if (body < 0 && !every_cell) continue;
+      const double rho = problem_.materials[static_cast<std::size_t>(group)].density;
+      values.reinit(cell);
+      on_cell(c, group, body);
+      const ReferenceNode* ref = body < 0 ? nullptr : &problem_.references[static_cast<std::size_t>(body)];
+      for (unsigned q = 0; q < points; ++q) {
+        const double w = rho * values.JxW(q);
+        if (!ref) {
+          on_point(q, w, static_cast<const Eigen::Matrix<double, 3, 6>*>(nullptr));
+          continue;
+        }
+        const dealii::Point<3>& x = values.quadrature_point(q);
+        const Eigen::Matrix<double, 3, 6> g = rigid_motion(Eigen::Vector3d(x[0] - ref->centre.x(), x[1] - ref->centre.y(), x[2] - ref->centre.z()));
+        on_point(q, w, &g);
+      }
+      on_done(body);
+    }
+  }
+
+ private:
+  const Problem& problem_;
+  const DofMap& dofs_;
+  std::vector<Cell> cells_;
+  std::vector<int> body_of_group_;
+};
+
+/// The fit operator on the solved coordinates: per body b the rows 6b … 6b+5 of
+/// F = A_b⁻¹ ∫ρ Gᵀ N dV (tied coordinates through their constraint lines), and A_b = ∫ρ GᵀG dV.
+void fit_operator(const BodyQuadrature& quadrature, const DofMap& dofs, Eigen::SparseMatrix<double, Eigen::RowMajor>& g,
+                  std::vector<Eigen::Matrix<double, 6, 6>>& gram);
+
+/// For the modes of `dofs.fields`: each body's fitted rigid motion (into s.fitted, at its
+/// reference offset), the share of its kinetic energy that motion carries (s.body_rigidity), and
+/// each group's share of the mode's kinetic energy (s.group_energy; `extra_values` the extra
+/// coordinates × modes, whose inertias `problem.extra_mass` count in the total).
+void fit_rigid_motions(const Problem& problem, const DofMap& dofs, const Eigen::MatrixXd& extra_values, Solution& s);
+
+}  // namespace gearvib::fem
