@@ -39,6 +39,7 @@ add_library(gearvib_fem
   src/pencil.cpp
   src/row_assembly.cpp
   src/mpi_messages.cpp
+  src/mpi_runtime.cpp
   src/shifted_factor.cpp
   src/eigensolve.cpp
   src/spectra_lanczos.cpp

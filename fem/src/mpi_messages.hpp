@@ -5,6 +5,7 @@
 // Unpack reads them back, so what one rank sends and another receives cannot disagree.
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace gearvib::fem {
@@ -15,6 +16,7 @@ class Pack {
   void value(int v) { ints.push_back(v); }
   void value(unsigned v) { ints.push_back(static_cast<int>(v)); }
   void value(bool v) { ints.push_back(v ? 1 : 0); }
+  void value(double v) { reals.push_back(v); }
   void array(const std::vector<int>& v) { length(v.size()), ints.insert(ints.end(), v.begin(), v.end()); }
   void array(const std::vector<char>& v) { length(v.size()), ints.insert(ints.end(), v.begin(), v.end()); }
   void array(const std::vector<double>& v) {
@@ -36,6 +38,7 @@ class Unpack {
   void value(int& v) { v = next(); }
   void value(unsigned& v) { v = static_cast<unsigned>(next()); }
   void value(bool& v) { v = next() != 0; }
+  void value(double& v) { take_one(v); }
   void array(std::vector<int>& v) { take(ints_, at_, v, static_cast<std::size_t>(next())); }
   void array(std::vector<char>& v) { take(ints_, at_, v, static_cast<std::size_t>(next())); }
   void array(std::vector<double>& v) { take(reals_, real_at_, v, static_cast<std::size_t>(next())); }
@@ -44,6 +47,10 @@ class Unpack {
 
  private:
   int next();
+  void take_one(double& v) {
+    if (real_at_ >= reals_.size()) throw std::logic_error("MPI message: shorter than its fields");
+    v = reals_[real_at_++];
+  }
   template <typename T, typename U>
   static void take(const std::vector<T>& from, std::size_t& at, std::vector<U>& into, std::size_t count) {
     if (at + count > from.size()) throw std::logic_error("MPI message: shorter than its fields");

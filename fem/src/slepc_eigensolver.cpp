@@ -9,24 +9,19 @@
 // are used, and gathers the eigenvectors and solutions. So SLEPc's orthogonalization and products
 // with M run on every rank, as MUMPS's factorization and solves do, and so do the products of
 // the rigid-body deflation and the accuracy bounds (times(), residual_sums()) and of the
-// condensation. The other ranks wait in serve_mpi_workers() for rank 0's commands: each
-// operation below is one broadcast command followed by the same PETSc calls on every rank
-// (Impl's members).
+// condensation. The other ranks wait in serve_mpi_workers() (mpi_runtime.cpp) for rank 0's
+// commands: each operation below is one broadcast Command followed by the same PETSc calls on
+// every rank (Impl's members; run_worker_command() on the workers).
 #include "slepc_eigensolver.hpp"
 
 #include "gearvib/fem/mpi.hpp"
-
-#include <sched.h>
+#include "mpi_runtime.hpp"
 
 #include <algorithm>
-#include <array>
 #include <climits>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <mutex>
 #include <stdexcept>
-#include <thread>
 #include <vector>
 
 #include <petscksp.h>
@@ -35,6 +30,13 @@
 namespace gearvib::fem {
 
 namespace {
+
+/// The command with these numbers.
+Command command(CommandKind kind, int columns = 0, int which = 0) {
+  Command c;
+  c.kind = kind, c.columns = columns, c.which = which;
+  return c;
+}
 
 /// A PETSc call that failed, as an exception with PETSc's own text.
 [[noreturn]] void fail(PetscErrorCode code, const char* call) {
@@ -49,49 +51,6 @@ namespace {
     if (code_ != 0) fail(code_, #call);           \
   } while (false)
 
-/// SlepcInitialize once per process (it starts MPI when nobody has): PETSc's signal handlers are
-/// left out (they would take Ctrl-C and SIGSEGV from the program and the Python module), and
-/// its errors are returned, not printed, so that they reach the caller as one message.
-void initialize() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    PetscBool started = PETSC_FALSE;
-    SlepcInitialized(&started);
-    if (started) return;
-    static char name[] = "gearvib", no_handler[] = "-no_signal_handler";
-    static char* args[] = {name, no_handler, nullptr};
-    static int argc = 2;
-    static char** argv = args;
-    const PetscErrorCode code = SlepcInitialize(&argc, &argv, nullptr, nullptr);
-    if (code != 0) throw std::runtime_error("SLEPc could not be initialized: PETSc error " + std::to_string(static_cast<int>(code)));
-    PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);
-    std::atexit([] { SlepcFinalize(); });
-  });
-}
-
-/// Ranks of the MPI run whose rank 0 this process is (1: solves stay on this process).
-int g_ranks = 1;
-bool g_workers_stopped = false;
-
-MPI_Comm communicator() { return g_ranks > 1 ? PETSC_COMM_WORLD : PETSC_COMM_SELF; }
-
-enum Command : int { kAssemble = 1, kFactor, kEigenpairs, kSolve, kResidualSums, kTimes, kGather, kDestroy, kStop };
-using Message = std::array<double, 6>;  // command, then its numbers (integers are exact in a double)
-
-/// The command broadcast from rank 0, non-blocking on every rank so that a waiting worker can
-/// sleep between tests: a blocking MPI_Bcast spins its core, which rank 0's two-thread meshing,
-/// assembly and fit need.
-void exchange(Message& m, bool sleep_while_waiting) {
-  MPI_Request request = MPI_REQUEST_NULL;
-  MPI_Ibcast(m.data(), static_cast<int>(m.size()), MPI_DOUBLE, 0, PETSC_COMM_WORLD, &request);
-  int done = 0;
-  MPI_Test(&request, &done, MPI_STATUS_IGNORE);
-  while (!done) {
-    if (sleep_while_waiting) std::this_thread::sleep_for(std::chrono::microseconds(500));
-    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
-  }
-}
-
 /// What a negative INFOG(1) of MUMPS 5.5 means, for the codes a user can act on (its users'
 /// guide, section 8, has them all).
 std::string mumps_status(PetscInt status) {
@@ -104,11 +63,6 @@ std::string mumps_status(PetscInt status) {
     case -90: return "an out-of-core file error (ICNTL(22) = 1: check OOC_TMPDIR)";
     default: return "see the MUMPS users' guide for the code";
   }
-}
-
-/// Rank 0 tells the workers what comes next (nothing on one process).
-void broadcast(Message m) {
-  if (g_ranks > 1) exchange(m, false);
 }
 
 }  // namespace
@@ -227,7 +181,7 @@ struct SlepcShiftInvert::Impl {
   Mat create(const int* p, const int* c, const double* v) const {
     Mat m = nullptr;
     const PetscInt local = rows.local();
-    GEARVIB_PETSC(MatCreate(communicator(), &m));
+    GEARVIB_PETSC(MatCreate(solve_communicator(), &m));
     GEARVIB_PETSC(MatSetSizes(m, local, local, rows.n, rows.n));
     GEARVIB_PETSC(MatSetType(m, MATAIJ));
     if (rows.ranks > 1) {
@@ -241,9 +195,9 @@ struct SlepcShiftInvert::Impl {
   }
 
   void split(std::vector<int> firsts) {
-    rows.ranks = g_ranks;
-    if (g_ranks > 1) MPI_Comm_rank(PETSC_COMM_WORLD, &rows.rank);
-    if (firsts.size() != static_cast<std::size_t>(g_ranks) + 1 || firsts.front() != 0 || !std::is_sorted(firsts.begin(), firsts.end()))
+    rows.ranks = mpi_ranks();
+    rows.rank = mpi_rank();
+    if (firsts.size() != static_cast<std::size_t>(mpi_ranks()) + 1 || firsts.front() != 0 || !std::is_sorted(firsts.begin(), firsts.end()))
       throw std::logic_error("SlepcShiftInvert: a split of the rows that is not ascending over every rank");
     rows.n = firsts.back();
     rows.firsts = std::move(firsts);
@@ -273,7 +227,7 @@ struct SlepcShiftInvert::Impl {
   }
 
   void operators(double sigma) {
-    GEARVIB_PETSC(EPSCreate(communicator(), &eps));
+    GEARVIB_PETSC(EPSCreate(solve_communicator(), &eps));
     GEARVIB_PETSC(EPSSetOperators(eps, K, M));
     GEARVIB_PETSC(EPSSetProblemType(eps, EPS_GHEP));
     GEARVIB_PETSC(EPSSetType(eps, EPSKRYLOVSCHUR));
@@ -394,8 +348,8 @@ struct SlepcShiftInvert::Impl {
     for (PetscInt j = 0; j < columns; j += block) {
       const PetscInt width = std::min(block, columns - j);
       Mat B = nullptr, X = nullptr;
-      GEARVIB_PETSC(MatCreateDense(communicator(), rows.local(), PETSC_DECIDE, rows.n, width, b + j * local, &B));
-      GEARVIB_PETSC(MatCreateDense(communicator(), rows.local(), PETSC_DECIDE, rows.n, width, x + j * local, &X));
+      GEARVIB_PETSC(MatCreateDense(solve_communicator(), rows.local(), PETSC_DECIDE, rows.n, width, b + j * local, &B));
+      GEARVIB_PETSC(MatCreateDense(solve_communicator(), rows.local(), PETSC_DECIDE, rows.n, width, x + j * local, &X));
       const PetscErrorCode code = KSPMatSolve(ksp, B, X);
       MatDestroy(&B);
       MatDestroy(&X);
@@ -527,54 +481,58 @@ struct SlepcShiftInvert::Impl {
 SlepcShiftInvert::SlepcShiftInvert(const Eigen::SparseMatrix<double>& K, const Eigen::SparseMatrix<double>& M, double sigma)
     : impl_(std::make_unique<Impl>()) {
   if (!K.isCompressed() || !M.isCompressed()) throw std::logic_error("SlepcShiftInvert: compressed matrices expected");
-  initialize();
-  if (g_ranks > 1) throw std::logic_error("SlepcShiftInvert: under mpirun the ranks assemble K and M");
+  initialize_petsc();
+  if (mpi_ranks() > 1) throw std::logic_error("SlepcShiftInvert: under mpirun the ranks assemble K and M");
   impl_->construct(sigma, K, M);
 }
 
 SlepcShiftInvert::SlepcShiftInvert(std::vector<int> firsts, double sigma, const std::function<AssembledRows(int first, int count)>& assemble)
     : impl_(std::make_unique<Impl>()) {
-  initialize();
-  if (firsts.size() != static_cast<std::size_t>(g_ranks) + 1) throw std::logic_error("SlepcShiftInvert: a split for another number of ranks");
-  broadcast({{kAssemble, sigma}});
-  MPI_Bcast(firsts.data(), g_ranks + 1, MPI_INT, 0, PETSC_COMM_WORLD);
+  initialize_petsc();
+  if (firsts.size() != static_cast<std::size_t>(mpi_ranks()) + 1) throw std::logic_error("SlepcShiftInvert: a split for another number of ranks");
+  Command start = command(CommandKind::assemble);
+  start.value = sigma;
+  broadcast_command(start);
+  MPI_Bcast(firsts.data(), mpi_ranks() + 1, MPI_INT, 0, PETSC_COMM_WORLD);
   impl_->construct(std::move(firsts), sigma, assemble);
 }
 
 SlepcShiftInvert::~SlepcShiftInvert() {
-  broadcast({{kDestroy}});
+  broadcast_command(command(CommandKind::destroy));
   impl_.reset();
 }
 
 bool SlepcShiftInvert::factor(std::string& error, bool& indefinite) {
-  broadcast({{kFactor}});
+  broadcast_command(command(CommandKind::factor));
   error = impl_->factor(indefinite);
   return error.empty();
 }
 
 SlepcResult SlepcShiftInvert::eigenpairs(int nev, int ncv, double tolerance, const Eigen::MatrixXd* rigid) {
   const int n_rigid = rigid ? static_cast<int>(rigid->cols()) : 0;
-  broadcast({{kEigenpairs, static_cast<double>(nev), static_cast<double>(ncv), tolerance, static_cast<double>(n_rigid)}});
+  Command eigenpairs = command(CommandKind::eigenpairs);
+  eigenpairs.nev = nev, eigenpairs.ncv = ncv, eigenpairs.n_rigid = n_rigid, eigenpairs.value = tolerance;
+  broadcast_command(eigenpairs);
   return impl_->eigenpairs(nev, ncv, tolerance, n_rigid, rigid);
 }
 
 Eigen::MatrixXd SlepcShiftInvert::solve(const Eigen::MatrixXd& b) const {
   Eigen::MatrixXd x(b.rows(), b.cols());
   if (b.cols() == 0) return x;
-  broadcast({{kSolve, static_cast<double>(b.cols())}});
+  broadcast_command(command(CommandKind::solve, static_cast<int>(b.cols())));
   impl_->solve(static_cast<PetscInt>(b.cols()), b.data(), x.data());
   return x;
 }
 
 ResidualSums SlepcShiftInvert::residual_sums(const Eigen::MatrixXd& phi) const {
-  broadcast({{kResidualSums, static_cast<double>(phi.cols())}});
+  broadcast_command(command(CommandKind::residual_sums, static_cast<int>(phi.cols())));
   return impl_->residual_sums(static_cast<PetscInt>(phi.cols()), &phi);
 }
 
 Eigen::MatrixXd SlepcShiftInvert::times(int which, const Eigen::MatrixXd& x) const {
   Eigen::MatrixXd y(x.rows(), x.cols());
   if (x.cols() == 0) return y;
-  broadcast({{kTimes, static_cast<double>(which), static_cast<double>(x.cols())}});
+  broadcast_command(command(CommandKind::times, static_cast<int>(x.cols()), which));
   impl_->times(which, static_cast<PetscInt>(x.cols()), &x, y.data());
   return y;
 }
@@ -585,14 +543,12 @@ Eigen::MatrixXd SlepcShiftInvert::mass_times(const Eigen::MatrixXd& x) const { r
 
 Eigen::SparseMatrix<double> SlepcShiftInvert::gather(int which) const {
   Eigen::SparseMatrix<double> out;
-  broadcast({{kGather, static_cast<double>(which)}});
+  broadcast_command(command(CommandKind::gather, 0, which));
   impl_->gather(which, &out);
   return out;
 }
 
 double SlepcShiftInvert::factor_entries() const { return impl_->factor_entries; }
-
-int mpi_ranks() { return g_ranks; }
 
 std::string SlepcShiftInvert::description() {
   return "SLEPc " + std::to_string(SLEPC_VERSION_MAJOR) + "." + std::to_string(SLEPC_VERSION_MINOR) + "." +
@@ -601,67 +557,32 @@ std::string SlepcShiftInvert::description() {
 
 std::string SlepcShiftInvert::factor_description() {
   return "MUMPS Cholesky (PETSc " + std::to_string(PETSC_VERSION_MAJOR) + "." + std::to_string(PETSC_VERSION_MINOR) + "." +
-         std::to_string(PETSC_VERSION_SUBMINOR) + ")" + (g_ranks > 1 ? " on " + std::to_string(g_ranks) + " MPI ranks" : "");
+         std::to_string(PETSC_VERSION_SUBMINOR) + ")" + (mpi_ranks() > 1 ? " on " + std::to_string(mpi_ranks()) + " MPI ranks" : "");
 }
 
-int start_mpi_if_launched() {
-  const char* size = nullptr;
-  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"})
-    if (!size) size = std::getenv(name);
-  if (!size || std::atoi(size) <= 1) return 0;
-  // mpirun binds each of 2 ranks to one core by default; rank 0's meshing, assembly and fit
-  // run on threads, and a waiting rank sleeps, so every rank may use every core it is allowed
-  cpu_set_t all;
-  CPU_ZERO(&all);
-  for (int c = 0; c < CPU_SETSIZE; ++c) CPU_SET(c, &all);
-  sched_setaffinity(0, sizeof all, &all);  // the kernel keeps the cpuset's part of it
-  initialize();
-  int ranks = 1, rank = 0;
-  MPI_Comm_size(PETSC_COMM_WORLD, &ranks);
-  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
-  g_ranks = ranks;
-  if (rank == 0 && ranks > 1) std::atexit([] { stop_mpi_workers(1); });  // an exit that did not stop them
-  return rank;
-}
-
-void stop_mpi_workers(int status) {
-  if (g_ranks <= 1 || g_workers_stopped) return;
-  g_workers_stopped = true;
-  broadcast({{kStop, static_cast<double>(status)}});
-}
-
-int serve_mpi_workers() {
-  std::unique_ptr<SlepcShiftInvert::Impl> impl;
-  for (;;) {
-    Message m{};
-    exchange(m, true);
-    try {
-      switch (static_cast<int>(m[0])) {
-        case kAssemble: {
-          impl = std::make_unique<SlepcShiftInvert::Impl>();
-          std::vector<int> firsts(static_cast<std::size_t>(g_ranks) + 1);
-          MPI_Bcast(firsts.data(), g_ranks + 1, MPI_INT, 0, PETSC_COMM_WORLD);
-          const int n = firsts.back();
-          impl->construct(std::move(firsts), m[1], [n](int first, int count) { return receive_and_assemble(n, first, count); });
-          break;
-        }
-        case kFactor: {
-          bool indefinite = true;
-          impl->factor(indefinite);
-          break;
-        }
-        case kEigenpairs: impl->eigenpairs(static_cast<int>(m[1]), static_cast<int>(m[2]), m[3], static_cast<int>(m[4]), nullptr); break;
-        case kSolve: impl->solve(static_cast<PetscInt>(m[1]), nullptr, nullptr); break;
-        case kResidualSums: impl->residual_sums(static_cast<PetscInt>(m[1]), nullptr); break;
-        case kTimes: impl->times(static_cast<int>(m[1]), static_cast<PetscInt>(m[2]), nullptr, nullptr); break;
-        case kGather: impl->gather(static_cast<int>(m[1]), nullptr); break;
-        case kDestroy: impl.reset(); break;
-        case kStop: return static_cast<int>(m[1]);
-        default: return 1;
-      }
-    } catch (const std::runtime_error&) {
-      // rank 0 met the same failure in the same collective call and reports it
+void run_worker_command(const Command& c) {
+  static std::unique_ptr<SlepcShiftInvert::Impl> impl;  // this worker's part of rank 0's solver
+  switch (c.kind) {
+    case CommandKind::assemble: {
+      impl = std::make_unique<SlepcShiftInvert::Impl>();
+      std::vector<int> firsts(static_cast<std::size_t>(mpi_ranks()) + 1);
+      MPI_Bcast(firsts.data(), mpi_ranks() + 1, MPI_INT, 0, PETSC_COMM_WORLD);
+      const int n = firsts.back();
+      impl->construct(std::move(firsts), c.value, [n](int first, int count) { return receive_and_assemble(n, first, count); });
+      break;
     }
+    case CommandKind::factor: {
+      bool indefinite = true;
+      impl->factor(indefinite);
+      break;
+    }
+    case CommandKind::eigenpairs: impl->eigenpairs(c.nev, c.ncv, c.value, c.n_rigid, nullptr); break;
+    case CommandKind::solve: impl->solve(c.columns, nullptr, nullptr); break;
+    case CommandKind::residual_sums: impl->residual_sums(c.columns, nullptr); break;
+    case CommandKind::times: impl->times(c.which, c.columns, nullptr, nullptr); break;
+    case CommandKind::gather: impl->gather(c.which, nullptr); break;
+    case CommandKind::destroy: impl.reset(); break;
+    case CommandKind::stop: break;
   }
 }
 

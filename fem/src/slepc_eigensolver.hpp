@@ -73,7 +73,7 @@ class SlepcShiftInvert {
   /// "MUMPS Cholesky (PETSc 3.18.5)", and " on K MPI ranks" under mpirun.
   static std::string factor_description();
 
-  struct Impl;  // the PETSc objects and collective calls, shared with serve_mpi_workers()
+  struct Impl;  // the PETSc objects and collective calls, shared with run_worker_command()
 
  private:
   Eigen::MatrixXd times(int which, const Eigen::MatrixXd& x) const;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "mpi_messages.hpp"
+#include "mpi_runtime.hpp"
 
 namespace gearvib {
 namespace {
@@ -61,6 +62,31 @@ TEST(MpiMessages, AShortMessageThrowsAndALongOneIsNotDone) {
   fem::Unpack long_one(pack.ints, reals);
   sample_fields(long_one, got);
   EXPECT_FALSE(long_one.done());
+}
+
+TEST(MpiMessages, ACommandUnpacksToItsKindAndNumbersAndEveryCommandIsOneSize) {
+  fem::Command sent;
+  sent.kind = fem::CommandKind::eigenpairs;
+  sent.nev = 24, sent.ncv = 61, sent.n_rigid = 6, sent.value = 1e-10;
+  fem::Pack pack;
+  fem::command_fields(pack, static_cast<const fem::Command&>(sent));
+  fem::Unpack unpack(pack.ints, pack.reals);
+  fem::Command got;
+  fem::command_fields(unpack, got);
+  EXPECT_TRUE(unpack.done());
+  EXPECT_EQ(got.kind, fem::CommandKind::eigenpairs);
+  EXPECT_EQ(got.nev, 24);
+  EXPECT_EQ(got.ncv, 61);
+  EXPECT_EQ(got.n_rigid, 6);
+  EXPECT_EQ(got.columns, 0);
+  EXPECT_EQ(got.value, 1e-10);
+  fem::Command stop;  // a command the workers receive into buffers of one fixed size
+  stop.kind = fem::CommandKind::stop;
+  stop.status = 2;
+  fem::Pack other;
+  fem::command_fields(other, static_cast<const fem::Command&>(stop));
+  EXPECT_EQ(other.ints.size(), pack.ints.size());
+  EXPECT_EQ(other.reals.size(), pack.reals.size());
 }
 
 }  // namespace
