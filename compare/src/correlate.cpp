@@ -190,6 +190,8 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
     r.cluster = cluster_of[k];
     r.subspace_mac = subspace[k];
     r.fe = partner[k];
+    int best = -1;  // the FE mode of largest weighted MAC
+    if (nf > 0) c.weighted_mac.row(r.lumped).maxCoeff(&best);
     if (r.fe >= 0) {
       r.fe_hz = ff(r.fe);
       r.delta = (r.lumped_hz - r.fe_hz) / r.fe_hz;
@@ -203,8 +205,6 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
       if (r.fe < 0) {
         r.reason = "no FE mode left to pair with";
       } else {
-        int best = 0;
-        c.weighted_mac.row(r.lumped).maxCoeff(&best);
         r.reason = "no FE mode with weighted MAC >= " + io::format("%.2f", o.mac_floor) + " (best " +
                    io::format("%.2f", c.weighted_mac(r.lumped, best)) + ", FE mode at " + io::format("%.1f", ff(best)) + " Hz)";
         r.fe = -1;  // not a partner
@@ -214,13 +214,19 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
       paired_fe[static_cast<std::size_t>(r.fe)] = 1;
       if (!frequency_ok) r.reason = "frequency " + io::format("%+.2f %%", 100.0 * r.delta) + " outside +/-" + io::format("%.1f", 100.0 * o.tolerance) + " %";
     }
+    r.nearest_fe = r.fe >= 0 ? r.fe : best;
     r.pass = shape_ok && frequency_ok;
     if (r.pass) passing.push_back(k);
     all = all && r.pass;
     c.pairs.push_back(r);
   }
   for (int j = 0; j < nf; ++j)
-    if (!paired_fe[static_cast<std::size_t>(j)] && ff(j) <= c.band_max_hz) c.unpaired_fe.push_back(j);
+    if (!paired_fe[static_cast<std::size_t>(j)] && ff(j) <= c.band_max_hz) {
+      c.unpaired_fe.push_back(j);
+      int nearest = -1;
+      if (c.weighted_mac.rows() > 0) c.weighted_mac.col(j).maxCoeff(&nearest);
+      c.unpaired_nearest_lumped.push_back(nearest);
+    }
 
   if (!passing.empty()) {
     Eigen::MatrixXd a(l.rows(), static_cast<Eigen::Index>(passing.size())), b(f.rows(), static_cast<Eigen::Index>(passing.size()));

@@ -175,10 +175,10 @@ CalibrationCost calibrate(const Problem& problem, const DofMap& dofs, const Penc
     out += gt * (w * (g * y));
     return out;
   };
-  // The node each mesh side acts on: its mesh node, or its only node.
-  std::vector<int> mesh_node(static_cast<std::size_t>(n_ref));
+  // The node each gear mesh side acts on: its teeth node, or its only node.
+  std::vector<int> teeth_node(static_cast<std::size_t>(n_ref));
   for (int b = 0; b < n_ref; ++b)
-    mesh_node[static_cast<std::size_t>(b)] = problem.teeth_nodes.empty() ? problem.references[static_cast<std::size_t>(b)].offset
+    teeth_node[static_cast<std::size_t>(b)] = problem.teeth_nodes.empty() ? problem.references[static_cast<std::size_t>(b)].offset
                                                                           : problem.teeth_nodes[static_cast<std::size_t>(b)].offset;
   // Right-hand sides [K_ur, Gᵀ, E_m] (the meshes' b_i live on the E_m coordinates).
   const int n_rhs = n_r + 6 * n_ref + 6 * n_ref;
@@ -189,7 +189,7 @@ CalibrationCost calibrate(const Problem& problem, const DofMap& dofs, const Penc
     rhs.leftCols(n_r) = k_ur;
     rhs.middleCols(n_r, 6 * n_ref) = gt;
     for (int b = 0; b < n_ref; ++b)
-      for (int c = 0; c < 6; ++c) rhs(dofs.extra_row(mesh_node[static_cast<std::size_t>(b)] + c), n_r + 6 * n_ref + 6 * b + c) = 1.0;
+      for (int c = 0; c < 6; ++c) rhs(dofs.extra_row(teeth_node[static_cast<std::size_t>(b)] + c), n_r + 6 * n_ref + 6 * b + c) = 1.0;
     zero_r(rhs);
   }
   // Refinement until the largest column residual (relative to its column) is below 1e-9 or
@@ -230,7 +230,7 @@ CalibrationCost calibrate(const Problem& problem, const DofMap& dofs, const Penc
   s.teeth_compliance.assign(static_cast<std::size_t>(n_ref), Eigen::Matrix<double, 6, 6>::Zero());
   for (int b = 0; b < n_ref; ++b)
     for (int c = 0; c < 6; ++c) {
-      const int row = dofs.extra_row(mesh_node[static_cast<std::size_t>(b)] + c);
+      const int row = dofs.extra_row(teeth_node[static_cast<std::size_t>(b)] + c);
       s.teeth_transfer[static_cast<std::size_t>(b)].row(c) = y_g_h.block(row, 6 * b, 1, 6);
       s.teeth_compliance[static_cast<std::size_t>(b)].row(c) = p_e.block(row, 6 * b, 1, 6);
     }
@@ -241,7 +241,7 @@ CalibrationCost calibrate(const Problem& problem, const DofMap& dofs, const Penc
   for (int i = 0; i < n_mesh; ++i) {
     b_all.col(i) = b_solved[static_cast<std::size_t>(i)];
     for (int b = 0; b < n_ref; ++b)
-      for (int c = 0; c < 6; ++c) beta(6 * b + c, i) = b_all(dofs.extra_row(mesh_node[static_cast<std::size_t>(b)] + c), i);
+      for (int c = 0; c < 6; ++c) beta(6 * b + c, i) = b_all(dofs.extra_row(teeth_node[static_cast<std::size_t>(b)] + c), i);
   }
   const Eigen::MatrixXd cc = b_all.transpose() * (p_e * beta);
   const Eigen::MatrixXd v_q = h_inv * (y_g.transpose() * b_all);  // the q part of Xᵀb

@@ -401,10 +401,10 @@ void check_problem(const Problem& p) {
     throw io::InputError(where + ": the extra stiffness and mass must be " + std::to_string(n_extra) + " x " +
                              std::to_string(n_extra) + " and " + std::to_string(n_extra),
                          "Problem::extra_stiffness");
-  const auto first_mesh_node = n_extra - 6 * static_cast<Eigen::Index>(p.teeth_nodes.size());
+  const auto first_teeth_node = n_extra - 6 * static_cast<Eigen::Index>(p.teeth_nodes.size());
   for (const ReferenceNode& r : p.teeth_nodes)
-    if (r.offset < first_mesh_node)
-      throw io::InputError(where + ": mesh node '" + r.name + "' must have its 6 coordinates among the last " +
+    if (r.offset < first_teeth_node)
+      throw io::InputError(where + ": teeth node '" + r.name + "' must have its 6 coordinates among the last " +
                                std::to_string(6 * p.teeth_nodes.size()) + " extra coordinates",
                            "Problem::teeth_nodes");
   std::vector<ReferenceNode> all = p.references;

@@ -313,7 +313,7 @@ Problem make_problem(const lumped::Scene& calibrated, MeshData mesh, const std::
   const int n_lumped = static_cast<int>(springs.full_coordinates.size());
   const int n_bodies = static_cast<int>(train.bodies.size());
   if (split) {
-    // The mesh springs act on mesh nodes (6 coordinates per body after the lumped ones), the
+    // The mesh springs act on teeth nodes (6 coordinates per body after the lumped ones), the
     // rest on the bodies' hub nodes (the lumped coordinates).
     static constexpr const char* kComponent[] = {"u_x", "u_y", "u_z", "theta_x", "theta_y", "theta_z"};
     for (int b = 0; b < n_bodies; ++b)
@@ -325,7 +325,7 @@ Problem make_problem(const lumped::Scene& calibrated, MeshData mesh, const std::
   p.extra_stiffness = Eigen::MatrixXd::Zero(p.extra_mass.size(), p.extra_mass.size());
   p.extra_stiffness.topLeftCorner(n_lumped, n_lumped) = lumped::assemble_springs(train, /*with_meshes=*/false).stiffness;
   for (int i = 0; i < train.n_meshes(); ++i) {
-    // On the mesh nodes with split coupling, else on the bodies' only nodes.
+    // On the teeth nodes with split coupling, else on the bodies' only nodes.
     Eigen::VectorXd w = Eigen::VectorXd::Zero(p.extra_mass.size());
     w.segment<6>(split ? n_lumped + 6 * (2 * i) : springs.body_offset[2 * i]) = train.meshes[i].coupling.head<6>();
     w.segment<6>(split ? n_lumped + 6 * (2 * i + 1) : springs.body_offset[2 * i + 1]) = train.meshes[i].coupling.tail<6>();

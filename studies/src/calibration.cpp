@@ -56,7 +56,7 @@ SolidStiffness solid_stiffness(const fem::Solution& fe, const lumped::GearTrain&
   s.mesh_compliance.assign(train.meshes.size(), 0.0);
   s.disc_compliance.assign(train.bodies.size(), 0.0);
   if (n_t > 0) {
-    // The mesh nodes carry no spring but the mesh's: condense them out, and each mesh's w on
+    // The teeth nodes carry no spring but the mesh's: condense them out, and each mesh's w on
     // them gives the discs' compliance in series with k_m.
     const Eigen::LDLT<Eigen::MatrixXd> k_tt(k.bottomRightCorner(n_t, n_t));
     s.structure -= k.topRightCorner(n_fit, n_t) * k_tt.solve(k.bottomLeftCorner(n_t, n_fit));

@@ -19,7 +19,6 @@
 #include "gearvib/lumped/gear_train.hpp"
 #include "gearvib/lumped/plot_svg.hpp"
 #include "gearvib/lumped/shape_svg.hpp"
-#include "gearvib/studies/mode_sets.hpp"
 #include "gearvib/studies/health.hpp"
 
 namespace gearvib::studies {
@@ -75,9 +74,7 @@ std::vector<ShapePicture> shape_pictures(const Comparison& run) {
     ShapePicture s;
     s.lumped = p.lumped + lr;
     s.file = "shapes/lumped_mode_" + f("%02.0f", s.lumped + 1.0) + ".svg";
-    int j = p.fe;
-    if (j < 0 && c.weighted_mac.cols() > 0) c.weighted_mac.row(p.lumped).maxCoeff(&j);
-    s.fe = j >= 0 ? j + fr : -1;
+    s.fe = p.nearest_fe >= 0 ? p.nearest_fe + fr : -1;
     s.partners = p.fe >= 0;
     s.caption = "lumped mode " + std::to_string(s.lumped + 1) + " (" + f("%.1f Hz", run.lumped.frequencies_hz(s.lumped)) + ")" +
                 (s.partners ? " against its FE partner, mode " + std::to_string(s.fe + 1) + " (" + f("%.1f Hz", p.fe_hz) + "): " +
@@ -95,8 +92,7 @@ std::vector<ShapePicture> shape_pictures(const Comparison& run) {
     s.fe = j + fr;
     s.unpaired_fe = true;
     s.file = "shapes/fe_mode_" + f("%02.0f", s.fe + 1.0) + ".svg";
-    int i = -1;
-    if (c.weighted_mac.rows() > 0) c.weighted_mac.col(j).maxCoeff(&i);
+    const int i = c.unpaired_nearest_lumped[k];
     s.lumped = i >= 0 ? i + lr : -1;
     s.reason = run.unpaired_why[k];
     s.caption = "FE mode " + std::to_string(s.fe + 1) + " (" + f("%.1f Hz", run.fe.frequencies_hz(s.fe)) +
@@ -120,7 +116,7 @@ void write_shape_pictures(const Comparison& run, const std::vector<ShapePicture>
   io::prepare_output_folder((fs::path(dir) / "shapes").string(), names, inputs, "report");
   const lumped::GearTrain train = lumped::make_gear_train(run.scene);
   const Eigen::MatrixXd full = lumped::expand(run.system, run.lumped.shapes);
-  const compare::ModeSet common = lumped_mode_set(run.system, run.lumped, run.fe.coordinates);
+  const int lr = run.lumped.n_rigid, fr = run.fe.n_rigid;
   const io::FemOutline outline = io::fem_outline(run.fe, train);
   // legends: body names, with the FE body's rigidity (its fitted rigid motion's share of its kinetic energy)
   const std::vector<std::string> part_name = io::outline_part_names(train);
@@ -131,11 +127,8 @@ void write_shape_pictures(const Comparison& run, const std::vector<ShapePicture>
         rigidity_row[b] = static_cast<int>(r);
   for (const auto& p : pictures) {
     std::vector<io::ShapeRow> rows;
-    double sign = 1.0;
-    if (p.lumped >= 0 && p.fe >= 0) {
-      const double dot = common.shapes.col(p.lumped).dot(run.weight * run.fe.fitted.col(p.fe));
-      sign = dot < 0.0 ? -1.0 : 1.0;
-    }
+    // the FE shape turned toward the lumped one: the sign of their cross-orthogonality
+    const double sign = p.lumped >= 0 && p.fe >= 0 && run.correlation.cross_orthogonality(p.lumped - lr, p.fe - fr) < 0.0 ? -1.0 : 1.0;
     if (p.fe >= 0) {
       io::ShapeRow row;
       row.label = "FE mode " + std::to_string(p.fe + 1) + ", " + f("%.2f Hz", run.fe.frequencies_hz(p.fe)) +
@@ -520,12 +513,8 @@ std::string correlation_json(const Comparison& run) {
                            {"delta_remainder", number_or_null(cal.split[k].remainder)},
                            {"fe_least_body_rigidity", number_or_null(cal.partner_rigidity[k])}, {"judged", static_cast<bool>(cal.judged[k])}});
     }
-    // Per mesh the discs' compliance in series with k_m, as k_eff in the stiffness table holds it.
-    std::vector<double> compliance;
-    for (const auto& k : run.stiffness)
-      if (k.direction == Direction::line_of_action && k.lumped) compliance.push_back(1.0 / k.fe - 1.0 / *k.lumped);
     j["calibrated"] = {{"pass", cal.pass}, {"summary", cal.summary}, {"band_max_hz", cal.band_max_hz},
-                       {"stiffness_file", "calibrated_stiffness.toml"}, {"mesh_compliance_m_per_n", compliance},
+                       {"stiffness_file", "calibrated_stiffness.toml"}, {"mesh_compliance_m_per_n", run.mesh_disc_compliance},
                        {"condensation_rigid_residual", cal.solids.rigid_residual},
                        {"refinement_residual", run.fe.calibration_residual},
                        {"mesh_cross_compliance", run.fe.gear_mesh_cross_compliance},

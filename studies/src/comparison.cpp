@@ -170,6 +170,7 @@ void add_mesh_stiffness(Comparison& run, const lumped::GearTrain& train) {
     }
     const double k_m = train.meshes[i].stiffness, k_eff = 1.0 / (1.0 / k_m + c);
     run.stiffness.push_back({mesh_component(static_cast<int>(i)), Direction::line_of_action, k_m, k_eff, k_eff / k_m});
+    run.mesh_disc_compliance.push_back(1.0 / k_eff - 1.0 / k_m);
   }
 }
 
@@ -225,8 +226,7 @@ void calibrate(Comparison& run, const compare::ModeSet& paper, const compare::Mo
   std::vector<int> left_out;
   for (const auto& p : c.pairs) {
     cal.split.push_back(split(paper_of[static_cast<std::size_t>(p.lumped)], p.lumped, p.fe));
-    int j = p.fe;
-    if (j < 0 && c.weighted_mac.cols() > 0) c.weighted_mac.row(p.lumped).maxCoeff(&j);
+    const int j = p.nearest_fe;
     const double rigidity = j >= 0 ? least_rigidity(run.fe, run.fe.n_rigid + j) : std::numeric_limits<double>::quiet_NaN();
     cal.partner_rigidity.push_back(rigidity);
     const bool in = !(rigidity < o.calibrated_rigidity);
@@ -355,8 +355,7 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
   for (auto& pair : run.correlation.pairs) {
     run.causes.emplace_back();
     if (pair.pass) continue;
-    int j = pair.fe;
-    if (j < 0 && run.correlation.weighted_mac.cols() > 0) run.correlation.weighted_mac.row(pair.lumped).maxCoeff(&j);
+    const int j = pair.nearest_fe;
     if (j < 0) continue;
     run.causes.back() = failed_mode_causes(run, train, pair, run.fe.n_rigid + j, o.diagnosis);
     std::string loads, suspects;

@@ -120,6 +120,16 @@ TEST(Correlate, AShiftedFrequencyOrAMissingModeFailsWithAReason) {
   EXPECT_EQ(c.pairs[1].reason.rfind("no FE mode with weighted MAC >= 0.90", 0), 0u) << c.pairs[1].reason;
   ASSERT_EQ(c.unpaired_fe.size(), 1u);
   EXPECT_EQ(c.unpaired_fe[0], 1);
+  // The failed mode is explained against the FE mode of largest weighted MAC, and a pair against
+  // its partner; the unpaired FE mode has its nearest lumped mode too.
+  Eigen::Index best = -1, nearest = -1;
+  c.weighted_mac.row(1).maxCoeff(&best);
+  c.weighted_mac.col(1).maxCoeff(&nearest);
+  EXPECT_EQ(c.pairs[1].fe, -1);
+  EXPECT_EQ(c.pairs[1].nearest_fe, static_cast<int>(best));
+  EXPECT_EQ(c.pairs[0].nearest_fe, c.pairs[0].fe);
+  ASSERT_EQ(c.unpaired_nearest_lumped.size(), 1u);
+  EXPECT_EQ(c.unpaired_nearest_lumped[0], static_cast<int>(nearest));
 }
 
 TEST(Correlate, DisagreeingRigidBodyCountsFailTheVerdict) {

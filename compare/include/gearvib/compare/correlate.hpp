@@ -30,6 +30,9 @@ struct CorrelationOptions {
 struct PairResult {
   int lumped = -1;            ///< flexible-mode index of the lumped set (0 = first flexible)
   int fe = -1;                ///< flexible-mode index of the FE partner, −1 when none
+  /// The FE partner, or else the FE flexible mode of largest weighted MAC (−1: no FE flexible
+  /// mode): the mode a failed pair is explained and drawn against.
+  int nearest_fe = -1;
   double lumped_hz = 0.0, fe_hz = 0.0;
   double delta = 0.0;         ///< (f_lumped − f_FE) / f_FE
   double mac = 0.0, weighted_mac = 0.0, cross_orthogonality = 0.0;
@@ -51,6 +54,8 @@ struct Correlation {
   Eigen::MatrixXd mac, weighted_mac, cross_orthogonality;  ///< lumped flexible × FE flexible
   std::vector<PairResult> pairs;   ///< one per lumped mode in the band that the FE modes reach
   std::vector<int> unpaired_fe;    ///< FE flexible modes in the band with no lumped partner
+  /// Per unpaired FE mode: the lumped flexible mode of largest weighted MAC (−1: none).
+  std::vector<int> unpaired_nearest_lumped;
   /// Lumped flexible modes in the band above reach_hz: the FE modes stop before them, so they
   /// are not checked, and the verdict fails.
   std::vector<int> not_checked;

@@ -63,7 +63,7 @@ struct Solution {
   int n_constrained = 0;   ///< of those, tied to reference nodes or clamped
   int n_dofs = 0;          ///< coordinates the eigensolver sees (unconstrained + extra)
   int expected_rigid = -1;
-  /// The first of the 6 coordinates of each mesh node among Problem::extra (per
+  /// The first of the 6 coordinates of each teeth node among Problem::extra (per
   /// Problem::teeth_nodes, empty without them).
   std::vector<int> teeth_node_offset;
 
@@ -122,14 +122,14 @@ struct Solution {
   /// statically onto the extra coordinates, extra × extra, symmetric: for two reference nodes on
   /// one shaft, the 12 × 12 stiffness between them: K_ee − K_ei K_ii⁻¹ K_ie minus the springs,
   /// from the factor of K − σM with iterative refinement (no mass left in it). Its rows and
-  /// columns are Problem::extra: `coordinates`, then 6 per mesh node (`teeth_node_offset`).
+  /// columns are Problem::extra: `coordinates`, then 6 per teeth node (`teeth_node_offset`).
   Eigen::MatrixXd condensed_stiffness;
   /// With meshes: the FE stiffness on the lumped coordinates (each body's coordinates its fitted
   /// rigid motion, as `fitted`, a distributing RBE3-type definition that adds no stiffness):
   /// everything but the mesh springs (solids, bearings, engine and load springs), on
   /// `coordinates`, from the constrained static condensation.
   Eigen::MatrixXd calibrated_structure;
-  /// Per body (as Problem::references), about the node its mesh acts on (its mesh node, or its
+  /// Per body (as Problem::references), about the node its mesh acts on (its teeth node, or its
   /// only node): with the lumped coordinates held, its static motion per unit motion of its body's
   /// coordinates (6 × 6, teeth_transfer) and its compliance (6 × 6, m/N, rad/(N m)…, teeth_compliance).
   std::vector<Eigen::Matrix<double, 6, 6>> teeth_transfer, teeth_compliance;

@@ -35,7 +35,7 @@ void write_vtu(const fem::Solution& solution, const std::string& path,
                const std::vector<std::string>& inputs);
 
 /// Where the FE picture of a mode samples the solid: the outline of `train`'s bodies
-/// (io::train_outline()) with every point moved to the mesh node nearest it among the nodes of
+/// (io::train_outline()) with every point moved to the solid's node nearest it among the nodes of
 /// that body's own group (`pinion_1`, `countershaft_1`, …), and the displacement coordinates of
 /// each such node. A body whose group the mesh lacks has no wires.
 struct FemOutline {

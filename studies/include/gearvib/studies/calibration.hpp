@@ -17,16 +17,16 @@ namespace gearvib::studies {
 /// What the FE solids (shafts and discs, without the lumped springs) put between the lumped
 /// coordinates, from fem::Solution::condensed_stiffness.
 struct SolidStiffness {
-  /// On fem::Solution::coordinates (the hub nodes, engine and load): the mesh nodes condensed
+  /// On fem::Solution::coordinates (the hub nodes, engine and load): the teeth nodes condensed
   /// out (no force acts on them but the mesh spring's), then projected so that the rigid-body
   /// motions of each connected set of solids cost exactly nothing.
   Eigen::MatrixXd structure;
-  /// Per mesh, m/N: both discs' compliance between their hubs and their mesh nodes along the
+  /// Per mesh, m/N: both discs' compliance between their hubs and their teeth nodes along the
   /// line of action, w_pᵀ C_p w_p + w_gᵀ C_g w_g (C the disc's compliance with its hub held),
-  /// in series with k_m. 0 without mesh nodes (rim, bore or body coupling).
+  /// in series with k_m. 0 without teeth nodes (rim, bore or body coupling).
   std::vector<double> mesh_compliance;
   /// Per body, m/N: its own share of its mesh's compliance (the disc between its hub, held, and
-  /// its mesh node; fem::Solution::teeth_compliance holds the one with the body's fitted motion held).
+  /// its teeth node; fem::Solution::teeth_compliance holds the one with the body's fitted motion held).
   std::vector<double> disc_compliance;
   /// ‖K R‖ / (‖K_c‖ ‖R‖) of `structure` before the projection (R the rigid-body motions, K_c
   /// the whole condensed stiffness): how far the FE condensation was from exact rigid-body

@@ -105,6 +105,9 @@ struct Comparison {
   std::vector<std::string> unpaired_why;  ///< per unpaired FE mode (Correlation::unpaired_fe)
   std::vector<Assumption> assumptions;    ///< both models, component by component
   std::vector<StiffnessComparison> stiffness;  ///< each counter-shaft in both models (FE condensed)
+  /// Per mesh, m/N: both discs' compliance between their fitted motion and their teeth along the
+  /// line of action, in series with k_m (1/k_eff − 1/k_m of the mesh's `stiffness` entry).
+  std::vector<double> mesh_disc_compliance;
   std::vector<std::vector<Cause>> causes; ///< per pair (Correlation::pairs): empty when it passed
   std::vector<DeltaSplit> split;          ///< per pair (Correlation::pairs)
   CalibratedModel calibrated;             ///< empty unless complete()
