@@ -6,6 +6,10 @@
 #include <limits>
 #include <sstream>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "gearvib/core/error.hpp"
@@ -89,6 +93,56 @@ TEST(Output, WritesThroughATemporaryFileAndNeverOverAnInput) {
   EXPECT_EQ(read(input), "title = \"x\"\n");
   EXPECT_THROW(check_output_path((dir / "missing" / "x.csv").string(), {}), InputError);
   EXPECT_THROW(check_output_path(dir.string(), {}), InputError);
+}
+
+TEST(Output, WritesThroughASymbolicLinkAndKeepsItAndTheFilesMode) {
+  const fs::path dir = fresh_folder("core_link");
+  const fs::path real = dir / "real.csv", link = dir / "link.csv", input = dir / "scene.toml";
+  std::ofstream(real) << "old\n";
+  fs::permissions(real, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+  fs::create_symlink("real.csv", link);  // relative, as `ln -s` makes it
+  write_output(link.string(), "new\n", {});
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(link)));
+  EXPECT_EQ(read(real), "new\n");
+  EXPECT_EQ(fs::status(real).permissions(), fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+  // A link to an input is an input.
+  std::ofstream(input) << "title = \"x\"\n";
+  fs::create_symlink(input, dir / "scene_link.toml");
+  EXPECT_THROW(write_output((dir / "scene_link.toml").string(), "x", {input.string()}), InputError);
+  EXPECT_EQ(read(input), "title = \"x\"\n");
+  // A dangling link makes its target.
+  fs::create_symlink("later.csv", dir / "dangling.csv");
+  write_output((dir / "dangling.csv").string(), "a\n", {});
+  EXPECT_EQ(read(dir / "later.csv"), "a\n");
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir / "dangling.csv")));
+  // A loop of links is refused by name.
+  fs::create_symlink("loop_b", dir / "loop_a");
+  fs::create_symlink("loop_a", dir / "loop_b");
+  try {
+    write_output((dir / "loop_a").string(), "x", {});
+    FAIL() << "a loop of links was written";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("a loop of symbolic links"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Output, AFifoIsWrittenToAndStaysAFifoAndDashIsStandardOutput) {
+  const fs::path dir = fresh_folder("core_fifo");
+  const fs::path fifo = dir / "pipe";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  // the reading end opened first, without waiting for a writer (the message fits the pipe's buffer)
+  const int reader = open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+  ASSERT_GE(reader, 0);
+  write_output(fifo.string(), "through the pipe\n", {});
+  char buffer[64] = {};
+  const ssize_t got = ::read(reader, buffer, sizeof buffer);
+  close(reader);
+  EXPECT_EQ(std::string(buffer, got > 0 ? static_cast<std::size_t>(got) : 0u), "through the pipe\n");
+  EXPECT_TRUE(fs::is_fifo(fs::symlink_status(fifo)));
+  testing::internal::CaptureStdout();
+  write_output("-", "to stdout\n", {});
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), "to stdout\n");
+  EXPECT_FALSE(fs::exists("-"));
 }
 
 TEST(Output, PreparesAFolderAndRefusesAFileInItsPlace) {

@@ -10,9 +10,11 @@ namespace gearvib::io {
 /// Throws InputError when `path` cannot take output: one of `inputs`, a directory, or in a
 /// folder that does not exist. Long runs call it before they start.
 void check_output_path(const std::string& path, const std::vector<std::string>& inputs);
-/// Writes `content` to `path` through a temporary file and a rename, so that a failed write
-/// leaves no half file. Throws InputError when `path` is one of `inputs` (nothing a user wrote
-/// is overwritten), a directory, or cannot be written.
+/// Writes `content` to `path`: "-" is standard output; a FIFO or a device (such as /dev/stdout)
+/// is written to directly; a file is replaced through a temporary file and a rename, so that a
+/// failed write leaves no half file, and keeps its permissions; a symbolic link is written
+/// through to its target and kept. Throws InputError when `path` is one of `inputs` (nothing a
+/// user wrote is overwritten), a directory, or cannot be written.
 void write_output(const std::string& path, const std::string& content, const std::vector<std::string>& inputs);
 /// Creates the folder `dir` (and its parents) for the files `names`, after checking each
 /// (check_output_path). Throws InputError naming `what` ("report", "output") when `dir` is a
