@@ -50,11 +50,13 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 flags Eigen's AVX-512 intrinsics as maybe-uninitialized (a known false positive).
   add_compile_options(-Wno-maybe-uninitialized)
 endif()
-# AVX2 and FMA (Eigen's dense kernels and the response kernel; docs/benchmarks.md measures the
-# gain) only when asked: binaries built with them crash with an illegal instruction on a CPU
-# without them, so a default build runs on any x86-64. `-DGEARVIB_VECTORIZE=ON` adds them when
-# the building machine has them (for binaries that run where they are built). AVX-512 is left
-# out: GCC 12 miscompiles-or-warns on Eigen 3.4's AVX-512 paths.
+# The response kernel picks AVX2 + FMA or AVX-512 at run time in every build
+# (lumped/src/receptance_kernel.cpp). AVX2 and FMA for everything else (Eigen's dense kernels;
+# docs/benchmarks.md measures the gain) only when asked: binaries built with them crash with an
+# illegal instruction on a CPU without them, so a default build runs on any x86-64.
+# `-DGEARVIB_VECTORIZE=ON` adds them when the building machine has them (for binaries that run
+# where they are built). AVX-512 is left out of this: GCC 12 miscompiles-or-warns on Eigen 3.4's
+# AVX-512 paths.
 option(GEARVIB_VECTORIZE "Use AVX2 and FMA when this machine has them (the binaries then need such a CPU)" OFF)
 if(GEARVIB_VECTORIZE AND EXISTS /proc/cpuinfo)
   file(READ /proc/cpuinfo GEARVIB_CPUINFO)

@@ -9,6 +9,7 @@ add_library(gearvib_lumped
   src/classify.cpp
   src/write_modes.cpp
   src/response.cpp
+  src/receptance_kernel.cpp
   src/plot_svg.cpp
   src/shape_svg.cpp
   src/scene_path.cpp

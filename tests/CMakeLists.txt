@@ -12,7 +12,10 @@ gearvib_add_test(lumped_tests
     lumped/shape_svg_test.cpp
     lumped/campbell_test.cpp
     lumped/system_test.cpp
+    lumped/receptance_kernel_test.cpp
   LIBS gearvib::lumped)
+# the private header of the response kernel (lumped/src/receptance_kernel.hpp) for its unit test
+target_include_directories(lumped_tests PRIVATE ${PROJECT_SOURCE_DIR}/lumped/src)
 # The stability suite's reference solves in 256-bit arithmetic (MPFR, Debian libmpfrc++-dev).
 if(GEARVIB_HAVE_MPFR)
   gearvib_add_test(stability_tests

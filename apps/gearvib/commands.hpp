@@ -105,7 +105,7 @@ struct SweepCommandOptions {
   bool unit_error = false;
   double damping = -1.0;
   int frequencies = 0, threads = 0;
-  std::string csv, plot;
+  std::string csv, json, plot;
   bool quiet = false, timing = false;
 };
 

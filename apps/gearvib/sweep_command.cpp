@@ -37,10 +37,13 @@ void add_sweep_command(CLI::App& app, SweepCommandOptions& o) {
   cmd->add_option("--threads", o.threads, "worker threads (default all cores)")
       ->check(count_at_least_one("worker threads; omit it for all cores"));
   cmd->add_option("--csv", o.csv, "write the result table as CSV");
+  cmd->add_option("--json", o.json, "write the result table, the timing and the kernel that ran as JSON");
   cmd->add_option("--plot", o.plot, "write PREFIX<measure>.svg: lines for 1-D, heat maps for 2-D");
   cmd->add_flag("--timing", o.timing, "print the time spent per stage");
   cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors");
 }
+
+namespace {
 
 /// A result column as an axis label with its unit: `power_total_w` → "power_total (W)"; per
 /// unit error (1 m amplitudes) forces are per metre and powers per square metre.
@@ -58,9 +61,54 @@ std::string measure_label(const std::string& column, bool unit_error) {
   return column;
 }
 
+/// The plots of --plot: one line plot per measure and one of the frequencies for 1-D, one heat map
+/// per measure for 2-D.
+void write_sweep_plots(const SweepCommandOptions& o, const lumped::Scene& scene, const lumped::SweepOptions& s,
+                       const lumped::SweepResult& r) {
+  const int n_par = static_cast<int>(s.parameters.size());
+  const std::string title = scene.title.empty() ? o.scene : scene.title;
+  std::vector<std::string> axis;  // each parameter's path with its unit
+  for (const auto& p : s.parameters) axis.push_back(lumped::axis_label(lumped::scene_key(scene, p.path)));
+  if (n_par == 1) {
+    const Eigen::VectorXd x = r.table.col(0);
+    std::vector<io::Series> freq;
+    for (int c = 1; c < static_cast<int>(r.columns.size()); ++c) {
+      const std::string& name = r.columns[c];
+      if (name[0] == 'f' && name.find("_hz") != std::string::npos) {
+        // f3_hz: the third flexible mode, followed across the sweep
+        freq.push_back({"mode " + name.substr(1, name.find("_hz") - 1), x, r.table.col(c)});
+      } else {
+        io::write_output(o.plot + name + ".svg",
+                         io::line_plot_svg(title, axis[0], measure_label(name, o.unit_error), {{"", x, r.table.col(c)}}, true),
+                         {o.scene});
+      }
+    }
+    if (!freq.empty())
+      io::write_output(o.plot + "frequencies.svg",
+                       io::line_plot_svg(title + ": natural frequencies, each flexible mode followed by its shape", axis[0],
+                                         "natural frequency (Hz)", freq, false), {o.scene});
+  } else {
+    const auto& p0 = s.parameters[0].values;
+    const auto& p1 = s.parameters[1].values;
+    const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(p1.data(), static_cast<Eigen::Index>(p1.size()));
+    const Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(p0.data(), static_cast<Eigen::Index>(p0.size()));
+    for (int c = 2; c < static_cast<int>(r.columns.size()); ++c) {
+      Eigen::MatrixXd grid(y.size(), x.size());
+      for (Eigen::Index i = 0; i < y.size(); ++i)
+        for (Eigen::Index j = 0; j < x.size(); ++j) grid(i, j) = r.table(i * x.size() + j, c);
+      io::write_output(o.plot + r.columns[c] + ".svg",
+                       io::heat_map_svg(title, axis[1], axis[0], measure_label(r.columns[c], o.unit_error), x, y, grid),
+                       {o.scene});
+    }
+  }
+}
+
+}  // namespace
+
 int run_sweep(const SweepCommandOptions& o) {
   // every output path before any work (the plots' names come from the measures; their folder is the prefix's)
-  if (!o.csv.empty()) io::check_output_path(o.csv, {o.scene});
+  for (const std::string& out : {o.csv, o.json})
+    if (!out.empty()) io::check_output_path(out, {o.scene});
   if (!o.plot.empty())
     for (const auto& measure : o.measures) io::check_output_path(o.plot + measure + ".svg", {o.scene});
   const lumped::Scene scene = io::read_scene(o.scene);
@@ -114,46 +162,12 @@ int run_sweep(const SweepCommandOptions& o) {
   }
 
   if (!o.csv.empty()) io::write_output(o.csv, io::matrix_table(r.columns, r.table).csv(), {o.scene});
+  if (!o.json.empty()) io::write_output(o.json, lumped::sweep_json(r, o.scene), {o.scene});
+  if (!o.plot.empty()) write_sweep_plots(o, scene, s, r);
   const int n_par = static_cast<int>(s.parameters.size());
-  if (!o.plot.empty()) {
-    const std::string title = scene.title.empty() ? o.scene : scene.title;
-    std::vector<std::string> axis;  // each parameter's path with its unit
-    for (const auto& p : s.parameters) axis.push_back(lumped::axis_label(lumped::scene_key(scene, p.path)));
-    if (n_par == 1) {
-      const Eigen::VectorXd x = r.table.col(0);
-      std::vector<io::Series> freq;
-      for (int c = 1; c < static_cast<int>(r.columns.size()); ++c) {
-        const std::string& name = r.columns[c];
-        if (name[0] == 'f' && name.find("_hz") != std::string::npos) {
-          // f3_hz: the third flexible mode, followed across the sweep
-          freq.push_back({"mode " + name.substr(1, name.find("_hz") - 1), x, r.table.col(c)});
-        } else {
-          io::write_output(o.plot + name + ".svg",
-                           io::line_plot_svg(title, axis[0], measure_label(name, o.unit_error), {{"", x, r.table.col(c)}}, true),
-                           {o.scene});
-        }
-      }
-      if (!freq.empty())
-        io::write_output(o.plot + "frequencies.svg",
-                         io::line_plot_svg(title + ": natural frequencies, each flexible mode followed by its shape", axis[0],
-                                           "natural frequency (Hz)", freq, false), {o.scene});
-    } else {
-      const auto& p0 = s.parameters[0].values;
-      const auto& p1 = s.parameters[1].values;
-      const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(p1.data(), static_cast<Eigen::Index>(p1.size()));
-      const Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(p0.data(), static_cast<Eigen::Index>(p0.size()));
-      for (int c = 2; c < static_cast<int>(r.columns.size()); ++c) {
-        Eigen::MatrixXd grid(y.size(), x.size());
-        for (Eigen::Index i = 0; i < y.size(); ++i)
-          for (Eigen::Index j = 0; j < x.size(); ++j) grid(i, j) = r.table(i * x.size() + j, c);
-        io::write_output(o.plot + r.columns[c] + ".svg",
-                         io::heat_map_svg(title, axis[1], axis[0], measure_label(r.columns[c], o.unit_error), x, y, grid),
-                         {o.scene});
-      }
-    }
-  }
   if (!o.quiet) {
-    std::printf("%ld points in %.2f s wall; %d failed\n", static_cast<long>(r.table.rows()), r.wall_seconds, r.n_failed);
+    std::printf("%ld points in %.2f s wall (response kernel %s); %d failed\n", static_cast<long>(r.table.rows()), r.wall_seconds,
+                r.kernel.c_str(), r.n_failed);
     auto where = [&](Eigen::Index p) {
       std::string at;
       for (int k = 0; k < n_par; ++k) at += (k ? ", " : "") + r.columns[k] + " = " + io::format_number(r.table(p, k));

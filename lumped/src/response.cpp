@@ -10,6 +10,7 @@
 #include "gearvib/core/error.hpp"
 #include "gearvib/core/format.hpp"
 #include "gearvib/lumped/gear_train.hpp"
+#include "receptance_kernel.hpp"
 
 namespace gearvib::lumped {
 
@@ -253,7 +254,8 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
   // Components that share a frequency ratio (all of them on the excitation axis) share the
   // receptances: rows (component, output) of A = GQ diag(φᵀF_c) go through one blocked kernel
   // that forms H_r for a block of points and accumulates Y = A H, vectorised over the points.
-  constexpr int kBlock = 16;
+  constexpr int kBlock = kReceptanceBlock;
+  const KernelPath path = kernel_path();
   std::vector<bool> done(components.size(), false);
   for (std::size_t c0 = 0; c0 < components.size(); ++c0) {
     if (done[c0]) continue;
@@ -285,17 +287,7 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
       const Block w2 = w.square();
       std::fill(y_re.begin(), y_re.end(), 0.0);
       std::fill(y_im.begin(), y_im.end(), 0.0);
-      for (int r = 0; r < n_modes; ++r) {
-        const Block re = wr(r) * wr(r) - w2;
-        const Block im = (2.0 * options.damping_ratio * wr(r)) * w;
-        const Block inv = (re.square() + im.square()).inverse();
-        const Block hr = re * inv, hi = -im * inv;
-        for (int k = 0; k < rows; ++k) {
-          const double a = A(k, r);
-          Eigen::Map<Block>(y_re.data() + static_cast<std::size_t>(k) * kBlock) += a * hr;
-          Eigen::Map<Block>(y_im.data() + static_cast<std::size_t>(k) * kBlock) += a * hi;
-        }
-      }
+      accumulate_receptances(path, A.data(), rows, wr.data(), n_modes, options.damping_ratio, w.data(), y_re.data(), y_im.data());
       // Components of one harmonic at one frequency add coherently (the meshes excited
       // together: the phase of e_1,k against e_2,k of a unity-ratio pair matters); different
       // harmonics add in power, as the paper's incoherent harmonics, and so do different

@@ -17,6 +17,9 @@
 #include "gearvib/lumped/modes.hpp"
 #include "gearvib/lumped/scene_path.hpp"
 #include "gearvib/lumped/system.hpp"
+#include "receptance_kernel.hpp"
+
+#include <nlohmann/json.hpp>
 
 namespace gearvib::lumped {
 
@@ -332,7 +335,31 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
   if (stopped) std::rethrow_exception(stopped);
   if (progress) progress(total, total);
   result.wall_seconds = seconds_since(start);
+  result.kernel = to_string(kernel_path());
   return result;
+}
+
+std::string sweep_json(const SweepResult& result, const std::string& scene_path) {
+  auto rows = nlohmann::ordered_json::array();
+  for (Eigen::Index i = 0; i < result.table.rows(); ++i) {
+    auto row = nlohmann::ordered_json::array();
+    for (Eigen::Index j = 0; j < result.table.cols(); ++j) {
+      const double v = result.table(i, j);
+      row.push_back(std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr));
+    }
+    rows.push_back(std::move(row));
+  }
+  const nlohmann::ordered_json j = {
+      {"scene", scene_path},
+      {"columns", result.columns},
+      {"rows", rows},
+      {"n_failed", result.n_failed},
+      {"first_failure", result.first_failure},
+      {"wall_seconds", result.wall_seconds},
+      {"timing", {{"model", result.timing.model}, {"eigen", result.timing.eigen}, {"response", result.timing.response},
+                  {"reduction", result.timing.reduction}}},
+      {"kernel", result.kernel}};
+  return j.dump(1) + "\n";
 }
 
 }  // namespace gearvib::lumped

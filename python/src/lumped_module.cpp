@@ -316,6 +316,8 @@ PYBIND11_MODULE(_lumped, m) {
       .def_readonly("n_failed", &lumped::SweepResult::n_failed)
       .def_readonly("first_failure", &lumped::SweepResult::first_failure)
       .def_readonly("wall_seconds", &lumped::SweepResult::wall_seconds)
+      .def_readonly("kernel", &lumped::SweepResult::kernel,
+                    "the instruction set the response kernel ran on: x86-64, avx2+fma or avx512 (chosen for this CPU)")
       .def_property_readonly("timing", [](const lumped::SweepResult& r) {
         return std::map<std::string, double>{{"model", r.timing.model}, {"eigen", r.timing.eigen},
                                              {"response", r.timing.response}, {"reduction", r.timing.reduction}};

@@ -257,4 +257,26 @@ TEST(Cli, SweepWritesTableAndHeatMaps) {
   EXPECT_TRUE(fs::exists(prefix + "power_total_w.svg"));
 }
 
+TEST(Cli, SweepJsonHoldsTheTableAndTheKernelThatRanWhicheverPathTheEnvironmentAsks) {
+  const std::string json = (scratch() / "map.json").string();
+  const std::string args = " --set mesh[2].position_angle=0:360:90 --measure peak_force:3 --unit-error --band-step 10 -q";
+  ASSERT_EQ(run("sweep " + scene("n3_trihelical.toml") + args + " --json " + json).status, 0);
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(json));
+  EXPECT_EQ(j["columns"], nlohmann::json::array({"mesh[2].position_angle", "peak_force_3_n"}));
+  ASSERT_EQ(j["rows"].size(), 5u);
+  EXPECT_EQ(j["n_failed"], 0);
+  const std::string kernel = j["kernel"];
+  EXPECT_TRUE(kernel == "x86-64" || kernel == "avx2+fma" || kernel == "avx512") << kernel;
+  // the portable path, asked for by name, gives the same maxima to 1e-12
+  const std::string baseline = (scratch() / "map_baseline.json").string();
+  ASSERT_EQ(gearvib::test::run_command("GEARVIB_KERNEL=x86-64 " + std::string(GEARVIB_EXECUTABLE) + " sweep " +
+                                       scene("n3_trihelical.toml") + args + " --json " + baseline).status, 0);
+  const nlohmann::json b = nlohmann::json::parse(std::ifstream(baseline));
+  EXPECT_EQ(b["kernel"], "x86-64");
+  for (std::size_t i = 0; i < 5; ++i) {
+    const double x = j["rows"][i][1], y = b["rows"][i][1];
+    EXPECT_NEAR(x, y, 1e-12 * std::abs(y)) << "row " << i;
+  }
+}
+
 }  // namespace

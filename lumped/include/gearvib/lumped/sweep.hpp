@@ -52,7 +52,14 @@ struct SweepResult {
   std::string first_failure;   ///< the reason of the first one
   SweepTiming timing;
   double wall_seconds = 0.0;
+  /// The instruction set the response kernel ran on, chosen at run time for this CPU: "x86-64",
+  /// "avx2+fma" or "avx512" (docs/benchmarks.md, "Runtime dispatch").
+  std::string kernel;
 };
+
+/// The result as JSON: `columns`, `rows` (one array per point; NaN as null), `n_failed`,
+/// `first_failure`, `wall_seconds`, `timing` (thread-seconds per stage), `kernel` and `scene`.
+std::string sweep_json(const SweepResult& result, const std::string& scene_path);
 
 /// Runs the study on all cores. Only what changes is redone: a transmission-error, damping or
 /// teeth key reuses the modes; mesh angles and stiffnesses re-add only the mesh springs;
