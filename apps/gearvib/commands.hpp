@@ -62,7 +62,7 @@ int run_modes(const ModesOptions& options);
 /// Options of `gearvib response`.
 struct ResponseCommandOptions {
   std::string scene;
-  double from = 10.0, to = 5000.0, step = 0.0;
+  double from = 10.0, to = 0.0, step = 0.0;  ///< to 0: past every mode with mesh strain energy, at least 5000 Hz
   int points = 1000;
   std::string axis = "mesh", method = "modal";
   int modes = -1;

@@ -20,7 +20,7 @@ void add_response_command(CLI::App& app, ResponseCommandOptions& o) {
                                              "transmission error, any coordinate, mesh power");
   cmd->add_option("scene", o.scene, "scene file (TOML)")->required();
   cmd->add_option("--from", o.from, "first x value, Hz (default 10)");
-  cmd->add_option("--to", o.to, "last x value, Hz (default 5000)");
+  cmd->add_option("--to", o.to, "last x value, Hz (default: 5000, or 20 % past the highest mode holding >= 5 % mesh strain energy)");
   cmd->add_option("--points", o.points, "number of x values (default 1000)");
   cmd->add_option("--step", o.step, "x step, Hz (overrides --points)");
   cmd->add_option("--axis", o.axis, "x is the mesh-1 mesh frequency (mesh: harmonic k of mesh j at "
@@ -48,6 +48,40 @@ void add_response_command(CLI::App& app, ResponseCommandOptions& o) {
   cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors");
 }
 
+namespace {
+
+/// The library's request for one curve of the command.
+lumped::ResponseRequest response_request(const ResponseCommandOptions& o, lumped::Axis axis, const lumped::Scene& scene,
+                                         const Eigen::VectorXd& x_hz) {
+  lumped::ResponseRequest request;
+  request.axis = axis;
+  request.x_hz = x_hz;
+  request.excite = o.excite - 1;
+  request.harmonics = o.harmonics;
+  request.unit_error = o.unit_error;
+  request.outputs = o.outputs;
+  request.options.method = o.method == "direct" ? lumped::ResponseMethod::direct : lumped::ResponseMethod::modal;
+  request.options.n_modes = o.modes;
+  const double zeta = o.damping >= 0.0 ? o.damping : scene.modal_ratio.value_or(-1.0);
+  if (!(zeta >= 0.0 && zeta < 1.0))
+    throw io::InputError(o.scene + ": damping: a forced response needs [damping] modal_ratio in the scene or "
+                         "--damping in [0, 1)");
+  request.options.damping_ratio = zeta;
+  return request;
+}
+
+/// --to when it is not given: 5000 Hz, or past every mode that transmission error excites.
+double default_to(const ResponseCommandOptions& o, const lumped::Scene& base, lumped::Axis axis) {
+  if (const auto issue = lumped::first_validation_issue(base)) throw io::InputError(o.scene + ": " + issue->sentence);
+  try {
+    return lumped::response_reach(base, response_request(o, axis, base, {}), 5000.0);
+  } catch (const io::InputError&) {
+    return 5000.0;  // the response reports the request's error, with its flag
+  }
+}
+
+}  // namespace
+
 int run_response(const ResponseCommandOptions& o) {
   lumped::Scene base = io::read_scene(o.scene);
   try {
@@ -71,7 +105,8 @@ int run_response(const ResponseCommandOptions& o) {
     if (family_values.size() > 50) throw io::InputError("--family " + o.family + ": at most 50 curves");
   }
   const lumped::Axis axis = o.axis == "excitation" ? lumped::Axis::excitation : lumped::Axis::mesh_frequency;
-  const Eigen::VectorXd x = lumped::frequency_grid(o.from, o.to, o.points, o.step, {"--from", "--to", "--points"});
+  const double to = o.to > 0.0 ? o.to : default_to(o, base, axis);
+  const Eigen::VectorXd x = lumped::frequency_grid(o.from, to, o.points, o.step, {"--from", "--to", "--points"});
   const std::string x_name = axis == lumped::Axis::excitation ? "excitation frequency" : "mesh-1 mesh frequency";
   std::vector<io::Series> series;
   std::vector<std::string> units, series_unit;
@@ -90,20 +125,8 @@ int run_response(const ResponseCommandOptions& o) {
       suffix = " @ " + family->path + "=" + io::format_number(value);
     }
     if (const auto issue = lumped::first_validation_issue(scene)) throw io::InputError(o.scene + suffix + ": " + issue->sentence);
-    zeta = o.damping >= 0.0 ? o.damping : scene.modal_ratio.value_or(-1.0);
-    if (!(zeta >= 0.0 && zeta < 1.0))
-      throw io::InputError(o.scene + ": damping: a forced response needs [damping] modal_ratio in the scene or "
-                           "--damping in [0, 1)");
-    lumped::ResponseRequest request;
-    request.axis = axis;
-    request.x_hz = x;
-    request.excite = o.excite - 1;
-    request.harmonics = o.harmonics;
-    request.unit_error = o.unit_error;
-    request.outputs = o.outputs;
-    request.options.method = o.method == "direct" ? lumped::ResponseMethod::direct : lumped::ResponseMethod::modal;
-    request.options.n_modes = o.modes;
-    request.options.damping_ratio = zeta;
+    const lumped::ResponseRequest request = response_request(o, axis, scene, x);
+    zeta = request.options.damping_ratio;
     lumped::ResponseCurves curves;
     try {
       curves = lumped::response_curves(scene, request);
@@ -120,6 +143,12 @@ int run_response(const ResponseCommandOptions& o) {
                   curves.n_components, static_cast<int>(x.size()), x(0), x(x.size() - 1), x_name.c_str(),
                   o.method.c_str(), zeta, suffix.c_str());
     summary << line;
+    for (const lumped::MeshMode& m : curves.outside) {
+      std::snprintf(line, sizeof line,
+                    "  not reached: mode %d (%.1f Hz) holds %.0f %% of its strain energy in the meshes; the range ends at %g Hz\n",
+                    m.mode + 1, m.hz, 100.0 * m.mesh_share, x(x.size() - 1));
+      summary << line;
+    }
     // with --unit-error every result is per metre of error amplitude (powers per square metre)
     const auto unit_of = [&](const std::string& unit) {
       if (!o.unit_error) return unit;

@@ -9,6 +9,7 @@
 
 #include "gearvib/core/error.hpp"
 #include "gearvib/core/format.hpp"
+#include "gearvib/lumped/classify.hpp"
 #include "gearvib/lumped/gear_train.hpp"
 #include "receptance_kernel.hpp"
 
@@ -330,24 +331,69 @@ double band_power(const Eigen::VectorXd& x, const Eigen::VectorXd& delta, double
   return stiffness * sum;
 }
 
-ResponseCurves response_curves(const Scene& scene, const ResponseRequest& r) {
+std::vector<MeshMode> mesh_modes(const System& system, const ModalResult& modes, double min_share) {
+  std::vector<MeshMode> out;
+  const std::vector<ModeClass> classes = classify_modes(system, modes);
+  for (int m = modes.n_rigid; m < modes.n_modes(); ++m) {
+    double share = 0.0;
+    for (double s : classes[static_cast<std::size_t>(m)].mesh_energy_share) share += s;
+    if (share >= min_share) out.push_back({m, modes.frequencies_hz(m), share});
+  }
+  return out;
+}
+
+std::vector<MeshMode> modes_outside(const std::vector<MeshMode>& candidates, const std::vector<ErrorComponent>& components,
+                                    double x_from, double x_to) {
+  std::vector<MeshMode> out;
+  for (const MeshMode& m : candidates) {
+    bool reached = false;
+    for (const ErrorComponent& c : components)
+      reached = reached || (c.frequency_ratio * x_from <= m.hz && m.hz <= c.frequency_ratio * x_to);
+    if (!reached) out.push_back(m);
+  }
+  return out;
+}
+
+namespace {
+
+/// What a response request excites, checked: the scene with its errors, and its components.
+std::pair<Scene, std::vector<ErrorComponent>> excitation(const Scene& scene, const ResponseRequest& r) {
   const double zeta = r.options.damping_ratio;
   io::require(zeta >= 0.0 && zeta < 1.0, "ResponseOptions", "damping_ratio", io::format_number(zeta),
               "a forced response needs a modal damping ratio in [0, 1) ([damping] modal_ratio)");
   io::require(r.excite >= -1 && r.excite < scene.n_meshes(), "ResponseRequest", "excite", std::to_string(r.excite + 1),
               "must be a mesh 1.." + std::to_string(scene.n_meshes()));
-  const Scene excited = r.unit_error ? with_unit_errors(scene) : scene;
-  const std::vector<ErrorComponent> components = error_components(excited, r.axis, r.excite, r.harmonics, r.unit_error);
+  Scene excited = r.unit_error ? with_unit_errors(scene) : scene;
+  std::vector<ErrorComponent> components = error_components(excited, r.axis, r.excite, r.harmonics, r.unit_error);
   if (components.empty())
     throw io::InputError("ResponseRequest::unit_error: no transmission error to excite with: add "
                          "[[mesh.transmission_error]] tables, or excite with unit errors (check the excited mesh and "
                          "harmonics)",
                          "ResponseRequest::unit_error");
+  return {std::move(excited), std::move(components)};
+}
+
+}  // namespace
+
+double response_reach(const Scene& scene, const ResponseRequest& request, double floor_hz) {
+  const auto [excited, components] = excitation(scene, request);
+  const System system = assemble(make_gear_train(excited));
+  const ModalResult modes = solve_modes(system);
+  if (modes.status == Status::failed) return floor_hz;  // response_curves() reports it
+  double least_ratio = components.front().frequency_ratio, highest = 0.0;
+  for (const ErrorComponent& c : components) least_ratio = std::min(least_ratio, c.frequency_ratio);
+  for (const MeshMode& m : mesh_modes(system, modes)) highest = std::max(highest, m.hz);
+  return std::max(floor_hz, 100.0 * std::ceil(1.2 * highest / least_ratio / 100.0));
+}
+
+ResponseCurves response_curves(const Scene& scene, const ResponseRequest& r) {
+  const auto [excited, components] = excitation(scene, r);
   ResponseCurves c;
   c.n_components = static_cast<int>(components.size());
   c.system = assemble(make_gear_train(excited));
   c.modes = solve_modes(c.system);
   if (c.modes.status == Status::failed) return c;
+  if (r.x_hz.size() > 0) c.outside = modes_outside(mesh_modes(c.system, c.modes), components, r.x_hz(0), r.x_hz(r.x_hz.size() - 1));
   if (r.options.method == ResponseMethod::modal && r.options.n_modes != -1) {
     io::require(r.options.n_modes >= 1, "ResponseOptions", "n_modes", std::to_string(r.options.n_modes),
                 "must be >= 1 (the lowest N modes; -1 for all)");

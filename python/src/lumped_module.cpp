@@ -263,12 +263,22 @@ PYBIND11_MODULE(_lumped, m) {
       .def_property_readonly("mesh_power", [](const PyResponse& r) { return r.curves.mesh_power; }, "W per mesh over the x range")
       .def_property_readonly("total_power", [](const PyResponse& r) { return r.curves.total_power; })
       .def_property_readonly("n_components", [](const PyResponse& r) { return r.curves.n_components; })
+      .def_property_readonly(
+          "not_reached",
+          [](const PyResponse& r) {
+            py::list out;
+            for (const auto& m : r.curves.outside)
+              out.append(py::dict(py::arg("mode") = m.mode + 1, py::arg("hz") = m.hz, py::arg("mesh_share") = m.mesh_share));
+            return out;
+          },
+          "the modes holding >= 5 % of their strain energy in the meshes that the x range does not reach: "
+          "[{mode (rigid-body modes counted, 1-based), hz, mesh_share}]")
       .def_property_readonly("frequencies_hz", [](const PyResponse& r) -> const Eigen::VectorXd& { return r.curves.modes.frequencies_hz; },
                              py::return_value_policy::reference_internal);
 
   m.def(
       "response",
-      [](const PyScene& s, double from_hz, double to_hz, int points, double step_hz, const std::string& axis,
+      [](const PyScene& s, double from_hz, std::optional<double> to_hz, int points, double step_hz, const std::string& axis,
          const std::string& method, std::optional<int> n_modes, std::vector<std::string> outputs, std::optional<int> excite,
          std::vector<int> harmonics, bool unit_error, std::optional<double> damping) {
         const lumped::Scene& scene = checked(s);
@@ -277,13 +287,11 @@ PYBIND11_MODULE(_lumped, m) {
         one_of("method", method, {"modal", "direct"});
         at_least_one("modes", n_modes, "the lowest N modes, rigid-body modes counted; omit it for all");
         at_least_one("excite", excite, "a mesh number, 1-based; omit it for all meshes");
-        r->x_hz = lumped::frequency_grid(from_hz, to_hz, points, step_hz, {"from_hz", "to_hz", "points"});
         r->damping = damping ? *damping : scene.modal_ratio.value_or(-1.0);
         if (!(r->damping >= 0.0 && r->damping < 1.0))
           throw io::InputError(s.path + ": damping: a forced response needs [damping] modal_ratio in the scene or damping= in [0, 1)");
         lumped::ResponseRequest request;
         request.axis = axis == "excitation" ? lumped::Axis::excitation : lumped::Axis::mesh_frequency;
-        request.x_hz = r->x_hz;
         request.excite = excite.value_or(0) - 1;
         request.harmonics = std::move(harmonics);
         request.unit_error = unit_error;
@@ -293,6 +301,10 @@ PYBIND11_MODULE(_lumped, m) {
         request.options.damping_ratio = r->damping;
         try {
           py::gil_scoped_release release;
+          // to_hz omitted: 5000 Hz, or 20 % past the highest mode that holds mesh strain energy
+          r->x_hz = lumped::frequency_grid(from_hz, to_hz ? *to_hz : lumped::response_reach(scene, request, 5000.0), points, step_hz,
+                                           {"from_hz", "to_hz", "points"});
+          request.x_hz = r->x_hz;
           r->curves = lumped::response_curves(scene, request);
         } catch (const io::InputError& e) {
           static const std::map<std::string, std::string> keyword_of{
@@ -304,7 +316,7 @@ PYBIND11_MODULE(_lumped, m) {
         const lumped::ModalResult& modes = r->curves.modes;
         return modal_status_checked(py::cast(std::move(r)), modes, s.path);
       },
-      py::arg("scene"), py::kw_only(), py::arg("from_hz") = 10.0, py::arg("to_hz") = 5000.0, py::arg("points") = 1000,
+      py::arg("scene"), py::kw_only(), py::arg("from_hz") = 10.0, py::arg("to_hz") = py::none(), py::arg("points") = 1000,
       py::arg("step_hz") = 0.0, py::arg("axis") = "mesh", py::arg("method") = "modal", py::arg("modes") = py::none(),
       py::arg("outputs") = std::vector<std::string>{}, py::arg("excite") = py::none(), py::arg("harmonics") = std::vector<int>{},
       py::arg("unit_error") = false, py::arg("damping") = py::none());

@@ -225,6 +225,24 @@ TEST(Cli, ResponseWritesCsvAndSvg) {
   EXPECT_NE(text.str().find("<polyline"), std::string::npos);
 }
 
+TEST(Cli, ResponseReachesEveryModeWithMeshStrainEnergyByDefaultAndNamesTheOnesANarrowRangeLeavesOut) {
+  // n = 1: mode 14 (6.72 kHz) holds 88 % of its strain energy in the mesh, above the old 5000 Hz
+  const std::string n1 = scene("n1_spur_pair.toml");
+  CommandResult r = run("response " + n1);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("points from 10 to 8100 Hz"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("not reached"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("peak 8795 N at 6723.32 Hz"), std::string::npos) << r.output;
+  r = run("response " + n1 + " --to 5000");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("not reached: mode 14 (6719.9 Hz) holds 88 % of its strain energy in the meshes; the range ends at 5000 Hz"),
+            std::string::npos)
+      << r.output;
+  // a range above the mode leaves it out too, and one around it reaches it
+  EXPECT_NE(run("response " + n1 + " --from 7000 --to 9000").output.find("not reached: mode 14"), std::string::npos);
+  EXPECT_EQ(run("response " + n1 + " --from 6000 --to 7000").output.find("not reached: mode 14"), std::string::npos);
+}
+
 TEST(Cli, ResponseAndSweepRejectBadInputWithTwo) {
   EXPECT_EQ(run("response " + scene("n2_dual_mesh.toml") + " --output force:9").status, 2);
   EXPECT_EQ(run("response " + scene("n2_dual_mesh.toml") + " --from 100 --to 50").status, 2);

@@ -80,6 +80,16 @@ def test_keys_set_by_path_as_the_programs_set_flag(run, tmp_path):
     assert gearvib.modes(scene).frequencies_hz[-1] < gearvib.modes(gearvib.read_scene(str(N3))).frequencies_hz[-1]
 
 
+def test_response_reaches_the_modes_with_mesh_strain_energy_unless_told_otherwise():
+    scene = gearvib.read_scene(str(N1))
+    r = gearvib.response(scene)
+    assert r.x_hz[-1] == 8100.0
+    assert r.not_reached == []
+    narrow = gearvib.response(scene, to_hz=5000)
+    assert [m["mode"] for m in narrow.not_reached] == [14]
+    assert abs(narrow.not_reached[0]["mesh_share"] - 0.88) < 0.005
+
+
 def test_sweep_equals_the_programs_table(run, tmp_path):
     out = tmp_path / "s.csv"
     status, _, err = run("sweep", N3, "--set", "mesh[3].position_angle=0:180:30", "--measure", "frequencies",

@@ -113,6 +113,27 @@ struct ResponseRequest {
   ResponseOptions options;          ///< method, modes kept, damping ratio
 };
 
+/// A flexible mode that holds mesh strain energy: a mode that transmission error excites, and
+/// that a forced response should reach.
+struct MeshMode {
+  int mode = 0;             ///< among all modes, rigid-body modes counted (0-based)
+  double hz = 0.0;
+  double mesh_share = 0.0;  ///< of its strain energy in the meshes, all meshes together
+};
+
+/// The flexible modes holding at least `min_share` of their strain energy in the meshes.
+std::vector<MeshMode> mesh_modes(const System& system, const ModalResult& modes, double min_share = 0.05);
+
+/// The modes of `candidates` that no component excites over x in [x_from, x_to] (a component
+/// excites at frequency_ratio · x).
+std::vector<MeshMode> modes_outside(const std::vector<MeshMode>& candidates, const std::vector<ErrorComponent>& components,
+                                    double x_from, double x_to);
+
+/// The x up to which a response of `scene` (with `request`'s axis, excited meshes, harmonics and
+/// unit errors; its x grid unused) runs to reach every mesh mode with 20 % to spare, rounded up
+/// to 100 Hz and at least `floor_hz`. Throws as response_curves() does for a bad request.
+double response_reach(const Scene& scene, const ResponseRequest& request, double floor_hz);
+
 /// The response of a scene: every output's magnitude with its peak, and every mesh's power.
 struct ResponseCurves {
   System system;
@@ -124,6 +145,8 @@ struct ResponseCurves {
   std::vector<int> peak_at;        ///< per output: its x index
   std::vector<double> mesh_power;  ///< per mesh: band_power() of δ_i over the x range, W
   double total_power = 0.0;        ///< W
+  /// The mesh modes (mesh_modes()) that the x range does not reach.
+  std::vector<MeshMode> outside;
 };
 
 /// The x grid of a response: `points` values from `from_hz` to `to_hz`, or, when `step_hz` > 0,
