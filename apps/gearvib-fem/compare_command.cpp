@@ -1,6 +1,7 @@
 #include "compare_command.hpp"
 
 #include <iostream>
+#include <map>
 
 #include "../gearvib/commands.hpp"
 #include "gearvib/core/output.hpp"
@@ -16,9 +17,9 @@ void add_compare_command(CLI::App& app, CompareOptions& o) {
   cmd->add_option("scene", o.scene, "scene file (TOML)")->required();
   cmd->add_option("--report", o.report, "write report.html, report.md, JSON, CSV and SVG into this folder");
   cmd->add_option("--json", o.json, "write the correlation as JSON");
-  cmd->add_option("--mac-floor", o.mac_floor, "weighted MAC a pair needs (default 0.9)")->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--tolerance", o.tolerance, "relative frequency tolerance (default 0.03, the paper's)")
-      ->check(CLI::Range(0.0, 1.0));
+  // their rules are the library's (studies::ComparisonOptions::validate), checked before any work
+  cmd->add_option("--mac-floor", o.mac_floor, "weighted MAC a pair needs, in [0, 1] (default 0.9)");
+  cmd->add_option("--tolerance", o.tolerance, "relative frequency tolerance, a fraction in (0, 1) (default 0.03, the paper's +/-3 %)");
   cmd->add_option("--band", o.band_max, "judge the lumped modes up to this frequency, Hz (default: every lumped flexible mode)")
       ->check(number_rule("must be > 0 Hz", [](double v) { return v > 0.0; }));
   add_fem_overrides(cmd, o.fe);
@@ -28,16 +29,25 @@ void add_compare_command(CLI::App& app, CompareOptions& o) {
 int run_compare(const CompareOptions& o) {
   lumped::Scene scene = io::read_scene(o.scene);
   apply_fem_overrides(o.fe, scene);
-  std::vector<std::string> inputs{o.scene};
-  if (scene.fem.mesh_file) inputs.push_back(*scene.fem.mesh_file);
-  if (!o.json.empty()) io::check_output_path(o.json, inputs);
-  if (!o.report.empty()) io::prepare_output_folder(o.report, studies::compare_report_files(), inputs, "report");
-
   studies::ComparisonOptions co;
   co.correlation.mac_floor = o.mac_floor;
   co.correlation.tolerance = o.tolerance;
   co.correlation.band_max_hz = o.band_max;
   co.fe_modes = o.fe.modes;  // --modes: a cap; without it the FE request is sized to reach the band
+  try {
+    co.validate();
+  } catch (const io::InputError& e) {
+    static const std::map<std::string, std::string> flag_of{{"CorrelationOptions::mac_floor", "--mac-floor"},
+                                                            {"CorrelationOptions::tolerance", "--tolerance"},
+                                                            {"CorrelationOptions::band_max_hz", "--band"},
+                                                            {"ComparisonOptions::fe_modes", "--modes"}};
+    throw io::InputError(o.scene + ": " + io::with_flag(e, flag_of));
+  }
+  std::vector<std::string> inputs{o.scene};
+  if (scene.fem.mesh_file) inputs.push_back(*scene.fem.mesh_file);
+  if (!o.json.empty()) io::check_output_path(o.json, inputs);
+  if (!o.report.empty()) io::prepare_output_folder(o.report, studies::compare_report_files(), inputs, "report");
+
   co.progress = [&](const std::string& line) {
     if (!o.quiet) std::cerr << "gearvib compare: " << line << std::endl;
   };

@@ -259,7 +259,8 @@ void ComparisonOptions::validate() const {
   const auto& c = correlation;
   io::require(c.mac_floor >= 0.0 && c.mac_floor <= 1.0, "CorrelationOptions", "mac_floor", io::format_number(c.mac_floor),
               "must lie in [0, 1]");
-  io::require(c.tolerance >= 0.0, "CorrelationOptions", "tolerance", io::format_number(c.tolerance), "must be >= 0");
+  io::require(c.tolerance > 0.0 && c.tolerance < 1.0, "CorrelationOptions", "tolerance", io::format_number(c.tolerance),
+              "must lie in (0, 1): a fraction of f_FE (0.03 is the paper's +/-3 %)");
   io::require(c.cluster_gap >= 0.0 && c.cluster_gap < 1.0, "CorrelationOptions", "cluster_gap",
               io::format_number(c.cluster_gap), "must lie in [0, 1)");
   io::require(c.band_max_hz >= 0.0, "CorrelationOptions", "band_max_hz", io::format_number(c.band_max_hz),

@@ -262,6 +262,7 @@ TEST_F(FemCli, CompareGatesACiJobWithItsExitStatusAndWritesTheReport) {
 
   r = run_gearvib("compare " + stiff + " --tolerance 2");
   EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--tolerance = 2: must lie in (0, 1): a fraction of f_FE"), std::string::npos) << r.output;
   r = run_gearvib("compare " + stiff + " --report " + stiff);
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("the report folder is a file"), std::string::npos) << r.output;

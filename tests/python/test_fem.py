@@ -143,6 +143,9 @@ def test_fe_errors_are_the_programs(run, tmp_path):
         gearvib.compare(scene, mac_floor=2.0)
     with pytest.raises(gearvib.InputError, match="band = -5: must be > 0 Hz"):
         gearvib.compare(scene, band=-5.0)
+    # the tolerance is a fraction, by the same rule as the program's --tolerance
+    with pytest.raises(gearvib.InputError, match=r"tolerance = 3: must lie in \(0, 1\): a fraction of f_FE"):
+        gearvib.compare(scene, tolerance=3)
     # a mesh file that is not one: the reader's message, with the file named
     junk = tmp_path / "junk.msh"
     junk.write_text("$MeshFormat\n9.9 0 8\n$EndMeshFormat\n")
