@@ -1,5 +1,6 @@
 #include "gearvib/lumped/read_scene.hpp"
 
+#include <cstdlib>
 #include <algorithm>
 #include <climits>
 #include <cstdio>
@@ -208,6 +209,28 @@ class SceneReader {
   static std::string join(const std::string& parent, std::string_view key) {
     return parent.empty() ? std::string(key) : parent + "." + std::string(key);
   }
+  /// The header that opens the table at `path` in a TOML file: `[engine]`, and for a table in
+  /// an element of an array of tables, `mesh[1].gear`, the header `[mesh.gear]` that follows
+  /// that element's `[[mesh]]` (TOML names the element by its place, not by an index).
+  static std::string toml_header(const std::string& path) {
+    std::string header, owner;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      if (path[i] != '[') {
+        header += path[i];
+        continue;
+      }
+      const std::size_t close = path.find(']', i);
+      if (owner.empty()) owner = "the " + ordinal(path.substr(i + 1, close - i - 1)) + " [[" + header + "]]";
+      i = close;
+    }
+    return "[" + header + "]" + (owner.empty() ? "" : ", after " + owner);
+  }
+  static std::string ordinal(const std::string& number) {
+    const int n = std::atoi(number.c_str());
+    const int last = n % 10, tens = n % 100;
+    const char* suffix = (tens >= 11 && tens <= 13) ? "th" : last == 1 ? "st" : last == 2 ? "nd" : last == 3 ? "rd" : "th";
+    return number + suffix;
+  }
   static std::string indexed(const std::string& path, std::size_t i) {
     return path + "[" + std::to_string(i + 1) + "]";
   }
@@ -274,7 +297,7 @@ class SceneReader {
   const toml::table& required_table(const toml::table& parent, std::string_view key,
                                     const std::string& path) {
     const auto* table = optional_table(parent, key, path);
-    if (!table) fail_missing(parent, path, key, "a table [" + join(path, key) + "]");
+    if (!table) fail_missing(parent, path, key, "a table " + toml_header(join(path, key)));
     return *table;
   }
 

@@ -23,8 +23,57 @@ import os as _os
 # reads it when it loads, so it counts only if numpy was not imported before gearvib.
 _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+import difflib as _difflib  # noqa: E402
+import functools as _functools  # noqa: E402
+import inspect as _inspect  # noqa: E402
+
 from ._lumped import (InputError, Modes, Response, Scene, SolveError, Sweep,  # noqa: E402
                       modes, parse_scene, read_scene, response, sweep)
+
+
+def _parameter_names(function):
+    """The parameter names of a Python function, or of a compiled one from the signature line
+    pybind11 writes first in its docstring."""
+    try:
+        return [p for p in _inspect.signature(function).parameters]
+    except (TypeError, ValueError):
+        pass
+    line = (function.__doc__ or "").split("\n", 1)[0]
+    inside = line[line.find("(") + 1:line.rfind(")")]
+    names, depth, part = [], 0, ""
+    for ch in inside + ",":
+        if ch in "([{":
+            depth += 1
+        elif ch in ")]}":
+            depth -= 1
+        if ch == "," and depth == 0:
+            name = part.split(":")[0].split("=")[0].strip()
+            if name and not name.startswith("*"):
+                names.append(name)
+            part = ""
+        else:
+            part += ch
+    return names
+
+
+def _keywords_checked(function):
+    """`function` with a misspelt keyword refused as an InputError that names the nearest one
+    (instead of Python's TypeError, or pybind11's list of every overload)."""
+    names = _parameter_names(function)
+
+    @_functools.wraps(function)
+    def call(*args, **kwargs):
+        for key in kwargs:
+            if key not in names:
+                near = _difflib.get_close_matches(key, names, n=1)
+                raise InputError("%s(): unknown keyword '%s'%s; its keywords: %s" % (
+                    function.__name__, key, " (did you mean '%s'?)" % near[0] if near else "", ", ".join(names)))
+        return function(*args, **kwargs)
+    return call
+
+
+modes, response, sweep, read_scene, parse_scene = (_keywords_checked(f) for f in (modes, response, sweep, read_scene,
+                                                                                  parse_scene))
 
 __version__ = "0.1.0"
 __all__ = ["InputError", "SolveError", "Scene", "Modes", "Response", "Sweep", "Fem", "Comparison",
@@ -129,6 +178,7 @@ class Comparison:
         return "<gearvib.Comparison %s: %s>" % (self.verdict, self.summary)
 
 
+@_keywords_checked
 def fem(scene, *, mesh=None, modes=None, order=None, element_size=None, coupling=None, shaft_ends=None,
         geometry=None, corner_refinement=None, shift=None, eigensolver="block", block_size=8, progress=None):
     """The FE model's modes (`gearvib fem`): the keywords are its flags. progress(line) receives
@@ -140,6 +190,7 @@ def fem(scene, *, mesh=None, modes=None, order=None, element_size=None, coupling
                                  progress=progress))
 
 
+@_keywords_checked
 def compare(scene, *, mac_floor=0.9, tolerance=0.03, band=None, mesh=None, modes=None, order=None,
             element_size=None, coupling=None, shaft_ends=None, geometry=None, corner_refinement=None, progress=None):
     """The lumped model against the FE model (`gearvib compare`): the keywords are its flags

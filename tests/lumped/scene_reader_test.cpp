@@ -241,6 +241,15 @@ TEST(SceneReader, NamesAMissingTopLevelTableWithoutALine) {
             "scene.toml: material: required key is missing (a table [material])");
 }
 
+TEST(SceneReader, NamesAMissingTableInAnArrayElementByTheHeaderTomlSpellsIt) {
+  // the second [[mesh]] without its [mesh.gear]: TOML has no header [mesh[2].gear]
+  const std::string text = replaced("  [mesh.gear]\n  teeth = 50\n  pitch_radius = 0.075\n  face_width = 0.02\n  [[mesh.transmission_error]]",
+                                    "  [[mesh.transmission_error]]");
+  const std::string error = error_of(text);
+  EXPECT_NE(error.find("mesh[2].gear: required key is missing (a table [mesh.gear], after the 2nd [[mesh]])"), std::string::npos)
+      << error;
+}
+
 TEST(SceneReader, RejectsEmptyMissingAndDirectoryFiles) {
   const auto dir = std::filesystem::temp_directory_path() / "gearvib_reader_test";
   std::filesystem::create_directories(dir);

@@ -231,3 +231,15 @@ def test_an_inaccurate_solve_warns_and_a_rigid_scene_is_still_answered():
         m = gearvib.modes(scene)
     assert m.status in ("success", "inaccurate")
     assert (m.status == "inaccurate") == any(issubclass(w.category, RuntimeWarning) for w in caught)
+
+
+def test_a_misspelt_keyword_is_an_input_error_naming_the_nearest_one():
+    scene = gearvib.read_scene(str(N1))
+    with pytest.raises(gearvib.InputError, match=r"response\(\): unknown keyword 'to_hzz' \(did you mean 'to_hz'\?\)"):
+        gearvib.response(scene, to_hzz=3000)
+    with pytest.raises(gearvib.InputError, match=r"sweep\(\): unknown keyword 'bandstep' \(did you mean 'band_step'\?\)"):
+        gearvib.sweep(scene, {"mesh[1].position_angle": "0:90:45"}, ["frequencies"], bandstep=3)
+    with pytest.raises(gearvib.InputError, match=r"compare\(\): unknown keyword 'tolerence' \(did you mean 'tolerance'\?\)"):
+        gearvib.compare(scene, tolerence=0.03)
+    # the keywords that exist still reach the function
+    assert gearvib.response(scene, to_hz=3000, damping=0.02).x_hz[-1] == 3000.0
