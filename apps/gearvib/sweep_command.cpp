@@ -168,6 +168,10 @@ int run_sweep(const SweepCommandOptions& o) {
   if (!o.quiet) {
     std::printf("%ld points in %.2f s wall (response kernel %s); %d failed\n", static_cast<long>(r.table.rows()), r.wall_seconds,
                 r.kernel.c_str(), r.n_failed);
+    for (const lumped::MeshMode& m : r.not_reached)
+      std::printf("  not reached: mode %d (%.1f Hz) of the scene as given holds %.0f %% of its strain energy in the meshes; "
+                  "the band is %g to %g Hz\n",
+                  m.mode + 1, m.hz, 100.0 * m.mesh_share, s.band_from, s.band_to);
     auto where = [&](Eigen::Index p) {
       std::string at;
       for (int k = 0; k < n_par; ++k) at += (k ? ", " : "") + r.columns[k] + " = " + io::format_number(r.table(p, k));

@@ -336,6 +336,10 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
   if (progress) progress(total, total);
   result.wall_seconds = seconds_since(start);
   result.kernel = to_string(kernel_path());
+  if (plan.need_response && plan.modes0.status != Status::failed)
+    result.not_reached = modes_outside(mesh_modes(plan.system0, plan.modes0),
+                                       error_components(plan.scene0, o.axis, o.excite, o.harmonics, o.unit_error), o.band_from,
+                                       o.band_to);
   return result;
 }
 
@@ -349,6 +353,9 @@ std::string sweep_json(const SweepResult& result, const std::string& scene_path)
     }
     rows.push_back(std::move(row));
   }
+  auto not_reached = nlohmann::ordered_json::array();
+  for (const MeshMode& m : result.not_reached)
+    not_reached.push_back({{"mode", m.mode + 1}, {"hz", m.hz}, {"mesh_share", m.mesh_share}});
   const nlohmann::ordered_json j = {
       {"scene", scene_path},
       {"columns", result.columns},
@@ -358,7 +365,8 @@ std::string sweep_json(const SweepResult& result, const std::string& scene_path)
       {"wall_seconds", result.wall_seconds},
       {"timing", {{"model", result.timing.model}, {"eigen", result.timing.eigen}, {"response", result.timing.response},
                   {"reduction", result.timing.reduction}}},
-      {"kernel", result.kernel}};
+      {"kernel", result.kernel},
+      {"not_reached", not_reached}};
   return j.dump(1) + "\n";
 }
 

@@ -328,6 +328,16 @@ PYBIND11_MODULE(_lumped, m) {
       .def_readonly("n_failed", &lumped::SweepResult::n_failed)
       .def_readonly("first_failure", &lumped::SweepResult::first_failure)
       .def_readonly("wall_seconds", &lumped::SweepResult::wall_seconds)
+      .def_property_readonly(
+          "not_reached",
+          [](const lumped::SweepResult& r) {
+            py::list out;
+            for (const auto& m : r.not_reached)
+              out.append(py::dict(py::arg("mode") = m.mode + 1, py::arg("hz") = m.hz, py::arg("mesh_share") = m.mesh_share));
+            return out;
+          },
+          "with response measures: the modes of the scene as given that hold >= 5 % mesh strain energy and that the band "
+          "does not reach: [{mode, hz, mesh_share}]")
       .def_readonly("kernel", &lumped::SweepResult::kernel,
                     "the instruction set the response kernel ran on: x86-64, avx2+fma or avx512 (chosen for this CPU)")
       .def_property_readonly("timing", [](const lumped::SweepResult& r) {

@@ -283,6 +283,13 @@ TEST(Cli, SweepJsonHoldsTheTableAndTheKernelThatRanWhicheverPathTheEnvironmentAs
   EXPECT_EQ(j["columns"], nlohmann::json::array({"mesh[2].position_angle", "peak_force_3_n"}));
   ASSERT_EQ(j["rows"].size(), 5u);
   EXPECT_EQ(j["n_failed"], 0);
+  // the modes of the scene as given that hold mesh strain energy outside the 1-3 kHz band
+  ASSERT_FALSE(j["not_reached"].empty());
+  for (const auto& m : j["not_reached"]) {
+    const double hz = m["hz"], share = m["mesh_share"];
+    EXPECT_TRUE(hz < 1000.0 || hz > 3000.0) << hz;
+    EXPECT_GE(share, 0.05);
+  }
   const std::string kernel = j["kernel"];
   EXPECT_TRUE(kernel == "x86-64" || kernel == "avx2+fma" || kernel == "avx512") << kernel;
   // the portable path, asked for by name, gives the same maxima to 1e-12

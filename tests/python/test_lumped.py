@@ -105,6 +105,7 @@ def test_sweep_equals_the_programs_table(run, tmp_path):
     assert s.table.tolist() == table.tolist()
     assert seen and seen[-1] == (7, 7)
     assert s.kernel in ("x86-64", "avx2+fma", "avx512")
+    assert s.not_reached and all(m["hz"] < 1000 or m["hz"] > 2000 for m in s.not_reached)
     # values as a sequence give the same table
     s2 = gearvib.sweep(gearvib.read_scene(str(N3)), [("mesh[3].position_angle", np.arange(0.0, 181.0, 30.0))],
                        ["frequencies", "peak_force:1"], band=(1000, 2000), band_step=10, unit_error=True, damping=0.02)

@@ -55,10 +55,14 @@ struct SweepResult {
   /// The instruction set the response kernel ran on, chosen at run time for this CPU: "x86-64",
   /// "avx2+fma" or "avx512" (docs/benchmarks.md, "Runtime dispatch").
   std::string kernel;
+  /// With response measures: the modes of the scene as given (before any --set) that hold mesh
+  /// strain energy and that the band does not reach (modes_outside()).
+  std::vector<MeshMode> not_reached;
 };
 
 /// The result as JSON: `columns`, `rows` (one array per point; NaN as null), `n_failed`,
-/// `first_failure`, `wall_seconds`, `timing` (thread-seconds per stage), `kernel` and `scene`.
+/// `first_failure`, `wall_seconds`, `timing` (thread-seconds per stage), `kernel`,
+/// `not_reached` ([{mode (1-based, rigid-body modes counted), hz, mesh_share}]) and `scene`.
 std::string sweep_json(const SweepResult& result, const std::string& scene_path);
 
 /// Runs the study on all cores. Only what changes is redone: a transmission-error, damping or
