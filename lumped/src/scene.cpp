@@ -90,6 +90,20 @@ void check_body(Checker& c, const std::string& path, const GearBody& b,
   c.non_negative(path + ".bearing.tilt[1]", b.bearing.tilt[0], " N m/rad");
   c.non_negative(path + ".bearing.tilt[2]", b.bearing.tilt[1], " N m/rad");
   if (c.failed()) return;
+  // Sizes a gearbox cannot have: a pitch radius of metres tens is millimetres given as metres.
+  constexpr double kLargestPitchRadius = 10.0;
+  if (b.pitch_radius > kLargestPitchRadius)
+    c.fail_value(path + ".pitch_radius", b.pitch_radius,
+                 "must be at most " + format_number(kLargestPitchRadius) + " m (lengths are in metres: " +
+                     format_number(b.pitch_radius) + " mm is " + format_number(b.pitch_radius / 1000.0) + " m)");
+  // The teeth, where the mesh acts, stand on the root circle r (1 - 2.5 / z) of a standard
+  // tooth (dedendum 1.25 modules, module 2r / z): a disc that ends inside it carries no teeth.
+  const double root = b.pitch_radius * (1.0 - 2.5 / b.teeth);
+  if (b.outer_radius && *b.outer_radius < root * (1.0 - 1e-9))
+    c.fail_value(path + ".outer_radius", *b.outer_radius,
+                 "must reach the root circle " + io::format("%.4g", root) + " m of the pitch radius " + format_number(b.pitch_radius) +
+                     " m and " + std::to_string(b.teeth) + " teeth (the teeth, where the mesh acts, stand on it)");
+  if (c.failed()) return;
   // The disc must have material between its bore and its rim, unless the user gave both its
   // mass and its inertia (then the disc dimensions are not used for them).
   if (b.mass && b.inertia) return;

@@ -125,6 +125,14 @@ TEST_P(SceneReaderRejects, WithTheExactSentence) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, SceneReaderRejects,
     ::testing::Values(
+        // millimetres given as metres, and a disc that ends inside its own teeth
+        BadScene{"  teeth = 50\n  pitch_radius = 0.075\n  face_width = 0.02\n  bearing",
+                 "  teeth = 50\n  pitch_radius = 75\n  face_width = 0.02\n  bearing",
+                 "scene.toml:18: mesh[1].pinion.pitch_radius = 75: must be at most 10 m (lengths are in metres: 75 mm is 0.075 m)"},
+        BadScene{"  teeth = 50\n  pitch_radius = 0.075\n  face_width = 0.02\n  bearing",
+                 "  teeth = 50\n  pitch_radius = 0.075\n  outer_radius = 0.05\n  face_width = 0.02\n  bearing",
+                 "scene.toml:19: mesh[1].pinion.outer_radius = 0.05: must reach the root circle 0.07125 m of the pitch radius "
+                 "0.075 m and 50 teeth (the teeth, where the mesh acts, stand on it)"},
         BadScene{"  pitch_radius = 0.075\n  face_width = 0.02\n  bearing",
                  "  pitch_radius = 0.075\n  face_width = 0.02\n  stifness = 4e8\n  bearing",
                  "scene.toml:20: mesh[1].pinion.stifness: unknown key; mesh[1].pinion takes: teeth "
