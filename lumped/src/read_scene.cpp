@@ -1,9 +1,9 @@
 #include "gearvib/lumped/read_scene.hpp"
 
-#include <cstdlib>
 #include <algorithm>
 #include <climits>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>

@@ -1,6 +1,6 @@
-// The receptance kernel for each instruction set (receptance_kernel.hpp). One body, inlined into
-// one function per target: plain loops over a fixed block that the compiler vectorises at the
-// width of each target.
+// The receptance kernel for each instruction set (receptance_kernel.hpp). One body, written in
+// GCC's vector types and inlined into one function per target, at the width of that target's
+// registers.
 #include "receptance_kernel.hpp"
 
 #include <cstdlib>
@@ -101,16 +101,18 @@ const char* to_string(KernelPath path) {
 }
 
 bool cpu_runs(KernelPath path) {
+#ifdef GEARVIB_KERNEL_DISPATCH
+  // read once: accumulate_receptances() asks on every block
+  static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  static const bool avx512 =
+      avx2 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
+#else
+  constexpr bool avx2 = false, avx512 = false;
+#endif
   switch (path) {
     case KernelPath::baseline: return true;
-#ifdef GEARVIB_KERNEL_DISPATCH
-    case KernelPath::avx2_fma: return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-    case KernelPath::avx512:
-      return cpu_runs(KernelPath::avx2_fma) && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-             __builtin_cpu_supports("avx512vl");
-#else
-    default: return false;
-#endif
+    case KernelPath::avx2_fma: return avx2;
+    case KernelPath::avx512: return avx512;
   }
   return false;
 }

@@ -90,7 +90,7 @@ void check_body(Checker& c, const std::string& path, const GearBody& b,
   c.non_negative(path + ".bearing.tilt[1]", b.bearing.tilt[0], " N m/rad");
   c.non_negative(path + ".bearing.tilt[2]", b.bearing.tilt[1], " N m/rad");
   if (c.failed()) return;
-  // Sizes a gearbox cannot have: a pitch radius of metres tens is millimetres given as metres.
+  // Sizes a gearbox cannot have: a pitch radius of tens of metres is millimetres given as metres.
   constexpr double kLargestPitchRadius = 10.0;
   if (b.pitch_radius > kLargestPitchRadius)
     c.fail_value(path + ".pitch_radius", b.pitch_radius,

@@ -98,6 +98,7 @@ struct SweepPlan {
   bool need_response = false, track = false;
   Eigen::VectorXd band;
   double zeta = 0.0;
+  std::vector<ErrorComponent> components0;  ///< the scene as given's, with response measures
   Eigen::MatrixXd base_stiffness;  ///< K without the meshes, when only the meshes change
 };
 
@@ -176,7 +177,8 @@ SweepPlan plan_sweep(const Scene& base, const SweepOptions& o) {
     if (!(plan.zeta >= 0.0 && plan.zeta < 1.0))
       throw io::InputError("SweepOptions::damping: response measures need [damping] modal_ratio in the scene or a damping ratio",
                            "SweepOptions::damping");
-    if (error_components(plan.scene0, o.axis, o.excite, o.harmonics, o.unit_error).empty())
+    plan.components0 = error_components(plan.scene0, o.axis, o.excite, o.harmonics, o.unit_error);
+    if (plan.components0.empty())
       throw io::InputError("SweepOptions::unit_error: no transmission error to excite with: add [[mesh.transmission_error]] "
                            "or excite with unit errors", "SweepOptions::unit_error");
   }
@@ -337,9 +339,7 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
   result.wall_seconds = seconds_since(start);
   result.kernel = to_string(kernel_path());
   if (plan.need_response && plan.modes0.status != Status::failed)
-    result.not_reached = modes_outside(mesh_modes(plan.system0, plan.modes0),
-                                       error_components(plan.scene0, o.axis, o.excite, o.harmonics, o.unit_error), o.band_from,
-                                       o.band_to);
+    result.not_reached = modes_outside(mesh_modes(plan.system0, plan.modes0), plan.components0, o.band_from, o.band_to);
   return result;
 }
 

@@ -117,6 +117,13 @@ py::dict classification(const lumped::ModeClass& c) {
   return d;
 }
 
+/// Mesh modes as Python dicts: [{mode (1-based, rigid-body modes counted), hz, mesh_share}].
+py::list mesh_mode_list(const std::vector<lumped::MeshMode>& modes) {
+  py::list out;
+  for (const auto& m : modes) out.append(py::dict(py::arg("mode") = m.mode + 1, py::arg("hz") = m.hz, py::arg("mesh_share") = m.mesh_share));
+  return out;
+}
+
 /// `values` of a sweep parameter: "FROM:TO:STEP" (as --set) or a sequence of numbers.
 std::vector<double> sweep_values(const std::string& path, const py::handle& values) {
   if (py::isinstance<py::str>(values)) {
@@ -265,12 +272,7 @@ PYBIND11_MODULE(_lumped, m) {
       .def_property_readonly("n_components", [](const PyResponse& r) { return r.curves.n_components; })
       .def_property_readonly(
           "not_reached",
-          [](const PyResponse& r) {
-            py::list out;
-            for (const auto& m : r.curves.outside)
-              out.append(py::dict(py::arg("mode") = m.mode + 1, py::arg("hz") = m.hz, py::arg("mesh_share") = m.mesh_share));
-            return out;
-          },
+          [](const PyResponse& r) { return mesh_mode_list(r.curves.outside); },
           "the modes holding >= 5 % of their strain energy in the meshes that the x range does not reach: "
           "[{mode (rigid-body modes counted, 1-based), hz, mesh_share}]")
       .def_property_readonly("frequencies_hz", [](const PyResponse& r) -> const Eigen::VectorXd& { return r.curves.modes.frequencies_hz; },
@@ -330,12 +332,7 @@ PYBIND11_MODULE(_lumped, m) {
       .def_readonly("wall_seconds", &lumped::SweepResult::wall_seconds)
       .def_property_readonly(
           "not_reached",
-          [](const lumped::SweepResult& r) {
-            py::list out;
-            for (const auto& m : r.not_reached)
-              out.append(py::dict(py::arg("mode") = m.mode + 1, py::arg("hz") = m.hz, py::arg("mesh_share") = m.mesh_share));
-            return out;
-          },
+          [](const lumped::SweepResult& r) { return mesh_mode_list(r.not_reached); },
           "with response measures: the modes of the scene as given that hold >= 5 % mesh strain energy and that the band "
           "does not reach: [{mode, hz, mesh_share}]")
       .def_readonly("kernel", &lumped::SweepResult::kernel,
