@@ -8,6 +8,7 @@ add_library(gearvib_studies
   src/assumptions.cpp
   src/calibration.cpp
   src/diagnosis.cpp
+  src/attribution.cpp
   src/comparison.cpp
   src/compare_report.cpp
   src/convergence.cpp

@@ -102,6 +102,55 @@ int condense(const Problem& problem, const DofMap& dofs, const Pencil& pencil, c
 }
 
 
+namespace {
+
+/// Per body the compliance of its disc between its hub node and its fitted motion (docs/compare.md,
+/// "Attribution"): the hubs' compliance C with every lumped coordinate held (the springs in, the
+/// meshes out) is (D + X)⁻¹, X the springs on the hubs and the solids' stiffness between the hubs
+/// with the fitted motions free (condensed_stiffness, the teeth nodes condensed out), D what
+/// holding the fitted motions adds: the discs. D⁻¹ = (I − C X)⁻¹ C; its diagonal blocks.
+void hub_compliance(const Problem& problem, const DofMap& dofs, const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& k_reg,
+                    const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& solve_reg_a, const Eigen::MatrixXd& y_g_h,
+                    const Eigen::SparseMatrix<double, Eigen::RowMajor>& g, Solution& s) {
+  const int n_ref = static_cast<int>(problem.references.size());
+  const int n_fit = dofs.n_extra - 6 * static_cast<int>(problem.teeth_nodes.size());
+  if (s.condensed_stiffness.rows() != dofs.n_extra) return;
+  std::vector<int> hub;  // the hubs' extra coordinates
+  for (const ReferenceNode& r : problem.references)
+    for (int c = 0; c < 6; ++c) hub.push_back(r.offset + c);
+  const int n_h = 6 * n_ref;
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(dofs.n, n_h);
+  for (int a = 0; a < n_h; ++a) rhs(dofs.extra_row(hub[static_cast<std::size_t>(a)]), a) = 1.0;
+  Eigen::MatrixXd y = solve_reg_a(rhs);
+  refine(k_reg, solve_reg_a, rhs, y, Refinement{1e-9, 30, true, true});
+  const Eigen::MatrixXd p = y - y_g_h * (g * y);  // the fitted motions held
+  Eigen::MatrixXd c(n_h, n_h);
+  for (int a = 0; a < n_h; ++a) c.row(a) = p.row(dofs.extra_row(hub[static_cast<std::size_t>(a)]));
+  c = (0.5 * (c + c.transpose())).eval();
+  // X: the springs without the meshes, and the solids between the hubs with the teeth nodes free.
+  Eigen::MatrixXd springs = problem.extra_stiffness;
+  for (std::size_t i = 0; i < problem.gear_mesh_vectors.size(); ++i)
+    springs -= problem.gear_mesh_stiffness[i] * problem.gear_mesh_vectors[i] * problem.gear_mesh_vectors[i].transpose();
+  const Eigen::MatrixXd& k = s.condensed_stiffness;
+  Eigen::MatrixXd solids = k.topLeftCorner(n_fit, n_fit);
+  if (const int n_t = dofs.n_extra - n_fit; n_t > 0)
+    solids -= k.topRightCorner(n_fit, n_t) * Eigen::LDLT<Eigen::MatrixXd>(k.bottomRightCorner(n_t, n_t)).solve(k.bottomLeftCorner(n_t, n_fit));
+  Eigen::MatrixXd x(n_h, n_h);
+  for (int a = 0; a < n_h; ++a)
+    for (int b = 0; b < n_h; ++b) {
+      const int ra = hub[static_cast<std::size_t>(a)], rb = hub[static_cast<std::size_t>(b)];
+      x(a, b) = springs(ra, rb) + solids(ra, rb);
+    }
+  const Eigen::MatrixXd d_inv = (Eigen::MatrixXd::Identity(n_h, n_h) - c * x).partialPivLu().solve(c);
+  s.hub_compliance.assign(static_cast<std::size_t>(n_ref), Eigen::Matrix<double, 6, 6>::Zero());
+  for (int b = 0; b < n_ref; ++b) {
+    const Eigen::Matrix<double, 6, 6> block = d_inv.block<6, 6>(6 * b, 6 * b);
+    s.hub_compliance[static_cast<std::size_t>(b)] = 0.5 * (block + block.transpose());
+  }
+}
+
+}  // namespace
+
 /// The FE stiffness on the lumped coordinates q (each body's fitted rigid motion, q = G z, which
 /// adds no stiffness) and the engine and load coordinates r, without the mesh springs: minimise
 /// ½zᵀKz over the solved coordinates z with Gz = q and z_r = r. The interior (everything but r)
@@ -235,6 +284,7 @@ CalibrationCost calibrate(const Problem& problem, const DofMap& dofs, const Penc
       s.teeth_compliance[static_cast<std::size_t>(b)].row(c) = p_e.block(row, 6 * b, 1, 6);
     }
   for (auto& c : s.teeth_compliance) c = (0.5 * (c + c.transpose())).eval();
+  hub_compliance(problem, dofs, k_reg, solve_reg_a, y_g_h, g, s);
   // How far the per-mesh form is from exact: cross compliance between meshes, leaking vectors.
   // b_i = E_m β_i (β_i: w_i on the mesh-node coordinates), so P b_i = p_e β_i.
   Eigen::MatrixXd beta = Eigen::MatrixXd::Zero(6 * n_ref, n_mesh), b_all(n, n_mesh);

@@ -55,9 +55,10 @@ GearTrain make_gear_train(const Scene& scene) {
 
   for (const Countershaft& c : scene.countershafts) {
     Shaft s;
-    // A calibrated shaft is one two-node element whose stiffness the calibration replaces.
+    // A calibrated shaft is elastic (its stiffness between its bodies is the calibration's); a
+    // Timoshenko shaft keeps its stations and their masses (docs/calibration.md).
     s.model = scene.calibration ? ShaftModel::timoshenko : c.model;
-    s.elements = c.model == ShaftModel::rigid || scene.calibration ? 1 : c.elements;
+    s.elements = c.model == ShaftModel::rigid ? 1 : c.elements;
     s.length = c.length;
     s.outer_radius = 0.5 * c.diameter;
     s.inner_radius = 0.5 * c.bore_diameter;

@@ -1,9 +1,11 @@
 #include "gearvib/lumped/system.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cassert>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 
 #include <Eigen/Eigenvalues>
 
@@ -291,7 +293,7 @@ class Assembler {
         dofs.insert(dofs.end(), second.begin(), second.end());
         add_mass(range(nodes[e], 6), m);
         add_mass(range(nodes[e + 1], 6), m);
-        if (calibrated()) {
+        if (calibrated() && s.elements == 1) {
           continue;  // the calibration's structure below
         } else if (s.model == ShaftModel::timoshenko) {
           add_element(dofs, timoshenko_stiffness(s.section, le));
@@ -306,7 +308,44 @@ class Assembler {
         }
       }
     }
-    if (calibrated()) add(system_.stiffness, range(0, static_cast<int>(map_.size())), train_.calibration->structure);
+    if (calibrated()) add_calibrated_structure();
+  }
+
+  /// The calibration's structure on the bodies', engine's and load's coordinates. Where shafts
+  /// have inner stations, their elements stay and the structure's difference from what those
+  /// elements condense to on the other coordinates is added there: condensed onto them the
+  /// structure is the calibration's exactly, and each station keeps its mass and lumped shape.
+  void add_calibrated_structure() {
+    std::vector<int> outer;  // the full coordinates of no inner station, in the calibration's order
+    for (int f = 0; f < static_cast<int>(map_.size()); ++f)
+      if (system_.full_coordinates[static_cast<std::size_t>(f)].label.find(".node") == std::string::npos) outer.push_back(f);
+    const Eigen::MatrixXd& c = train_.calibration->structure;
+    if (static_cast<int>(outer.size()) != c.rows())
+      throw std::invalid_argument("the calibration has " + std::to_string(c.rows()) + " coordinates, the train " + std::to_string(outer.size()));
+    if (outer.size() == map_.size()) return add(system_.stiffness, outer, c);
+    // The shafts' elements are in system_.stiffness (T = I, every shaft elastic); the rest of
+    // it is the meshes, on outer coordinates only.
+    Eigen::MatrixXd meshes = Eigen::MatrixXd::Zero(system_.stiffness.rows(), system_.stiffness.cols());
+    for (int i = 0; with_meshes_ && i < train_.n_meshes(); ++i) {
+      std::vector<int> dofs = range(system_.body_offset[2 * i], 6);
+      const auto gear = range(system_.body_offset[2 * i + 1], 6);
+      dofs.insert(dofs.end(), gear.begin(), gear.end());
+      const MeshPair& pair = train_.meshes[static_cast<std::size_t>(i)];
+      add(meshes, dofs, Eigen::MatrixXd(pair.stiffness * pair.coupling * pair.coupling.transpose()));
+    }
+    const Eigen::MatrixXd shafts = system_.stiffness - meshes;
+    std::vector<int> inner;
+    for (int f = 0; f < static_cast<int>(map_.size()); ++f)
+      if (std::find(outer.begin(), outer.end(), f) == outer.end()) inner.push_back(f);
+    const auto block = [&](const std::vector<int>& rows, const std::vector<int>& cols) {
+      Eigen::MatrixXd b(rows.size(), cols.size());
+      for (std::size_t a = 0; a < rows.size(); ++a)
+        for (std::size_t d = 0; d < cols.size(); ++d) b(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(d)) = shafts(rows[a], cols[d]);
+      return b;
+    };
+    const Eigen::MatrixXd k_oi = block(outer, inner);
+    const Eigen::MatrixXd condensed = block(outer, outer) - k_oi * block(inner, inner).ldlt().solve(k_oi.transpose());
+    add(system_.stiffness, outer, Eigen::MatrixXd(c - condensed));
   }
 };
 

@@ -16,6 +16,7 @@ Component countershaft_component(int i) { return {Component::Kind::countershaft,
 Component body_component(Component::Kind kind, int b, const std::string& body_name) {
   const std::string name = kind == Component::Kind::gear_disc          ? body_name + " disc"
                            : kind == Component::Kind::bearings_of_body ? "bearings of " + body_name
+                           : kind == Component::Kind::hub_path         ? body_name + " hub path"
                                                                        : body_name;
   return {kind, b, name};
 }

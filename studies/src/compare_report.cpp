@@ -462,7 +462,7 @@ std::string correlation_json(const Comparison& run) {
   for (const auto& k : run.stiffness)
     stiffness.push_back({{"component", k.component.name}, {"direction", to_string(k.direction)},
                          {"lumped", k.lumped ? nlohmann::ordered_json(*k.lumped) : nlohmann::ordered_json(nullptr)},
-                         {"fe", k.fe}, {"ratio", k.ratio}});
+                         {"fe", k.fe}, {"ratio", k.lumped ? nlohmann::ordered_json(k.ratio) : nlohmann::ordered_json(nullptr)}});
   j["stiffness"] = stiffness;
   j["lumped"] = {{"coordinates", run.system.n_dofs()}, {"rigid_body_modes", run.lumped.n_rigid},
                  {"max_residual", run.lumped.max_residual}, {"orthogonality_error", run.lumped.orthogonality_error},
@@ -496,6 +496,22 @@ std::string correlation_json(const Comparison& run) {
     if (k < run.split.size()) {
       pairs.back()["delta_stiffness"] = number_or_null(run.split[k].stiffness);
       pairs.back()["delta_remainder"] = number_or_null(run.split[k].remainder);
+    }
+    if (k < run.attribution.pairs.size()) {
+      const ModeAttribution& a = run.attribution.pairs[k];
+      const auto deltas = [&](const std::vector<ComponentDelta>& list) {
+        auto out = nlohmann::ordered_json::array();
+        for (const auto& d : list) {
+          out.push_back({{"component", d.component.name}});
+          if (d.elements > 0) out.back()["elements"] = d.elements;
+          else out.back()["ratio"] = d.ratio ? nlohmann::ordered_json(*d.ratio) : nlohmann::ordered_json(nullptr);
+          out.back()["delta"] = number_or_null(d.delta);
+        }
+        return out;
+      };
+      pairs.back()["attribution"] = deltas(a.stiffness);
+      pairs.back()["delta_interaction"] = number_or_null(a.interaction);
+      pairs.back()["mass_distribution"] = deltas(a.mass_distribution);
     }
   }
   j["pairs"] = pairs;

@@ -253,6 +253,27 @@ void calibrate(Comparison& run, const compare::ModeSet& paper, const compare::Mo
   }
 }
 
+/// Pair k's attribution as a phrase: the components that move its frequency most, each with its
+/// FE / lumped stiffness along the mode, the interaction and the remainder.
+std::string attribution_phrase(const Comparison& run, std::size_t k) {
+  const ModeAttribution& a = run.attribution.pairs[k];
+  if (a.stiffness.empty() || k >= run.split.size() || !run.split[k].known()) return "";
+  const auto pct = [](double v) { return io::format("%+.1f %%", 100.0 * v); };
+  std::string s;
+  int said = 0;
+  for (const auto& d : a.stiffness) {
+    if (!(d.delta == d.delta) || (said >= 1 && std::abs(d.delta) < 0.001) || said == 4) continue;
+    s += (said++ ? ", " : "") + d.component.name + " " + pct(d.delta) + " (FE/lumped " +
+         (d.ratio ? io::format("%.3g", *d.ratio) : std::string("rigid in the lumped model")) + " along the mode)";
+  }
+  s = "substituted one at a time, the FE's components move f by: " + s + "; interaction " + pct(a.interaction) + "; remainder " +
+      pct(run.split[k].remainder) + " (disc inertia and disc modes, of " + pct(run.correlation.pairs[k].delta) + ")";
+  for (const auto& m : a.mass_distribution)
+    if (m.delta == m.delta && std::abs(m.delta) >= 0.001)
+      s += "; " + m.component.name + " refined to " + std::to_string(m.elements) + " elements (its mass at more stations) " + pct(m.delta);
+  return s;
+}
+
 }  // namespace
 
 void ComparisonOptions::validate() const {
@@ -349,10 +370,27 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
   run.calibrated.solids = solid_stiffness(run.fe, plain);
   run.stiffness = shaft_stiffness(plain, run.calibrated.solids.structure, run.fe.coordinates);
   add_mesh_stiffness(run, plain);
+  for (auto& k : bearing_path_stiffness(plain, run.fe)) run.stiffness.push_back(std::move(k));
   const double solids_seconds = seconds_since(t0);
   compare::CorrelationOptions calibrated_options = o.correlation;
   calibrated_options.band_max_hz = band;
   run.correlation = compare::correlate(lumped_set, fe_set, run.weight, o.correlation);
+  t0 = std::chrono::steady_clock::now();
+  calibrate(run, lumped_set, fe_set, calibrated_options, o);
+  run.calibrated.seconds = solids_seconds + seconds_since(t0);
+  progress("calibrated lumped model: " + run.calibrated.summary);
+  if (!scene.calibration && run.calibrated.modes.status != Status::failed && !run.calibrated.calibration.coordinates.empty()) {
+    t0 = std::chrono::steady_clock::now();
+    std::vector<double> delta_stiffness;
+    for (const auto& d : run.split) delta_stiffness.push_back(d.stiffness);
+    AttributionInput in;
+    in.train = &train, in.system = &run.system, in.modes = &run.lumped, in.fe = &run.fe;
+    in.solids = &run.calibrated.solids.structure, in.calibration = &run.calibrated.calibration;
+    in.correlation = &run.correlation, in.weight = &run.weight, in.options = o.lumped, in.cluster_gap = o.correlation.cluster_gap;
+    run.attribution = attribute(in, delta_stiffness);
+    progress("attribution: " + std::to_string(run.attribution.substitutions.size()) + " substitutions, " +
+             std::to_string(run.attribution.solves) + " lumped solves, " + io::format("%.2f s", seconds_since(t0)));
+  }
   for (auto& pair : run.correlation.pairs) {
     run.causes.emplace_back();
     if (pair.pass) continue;
@@ -363,26 +401,23 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
     std::vector<std::string> said;  // each suspect once
     for (const auto& c : run.causes.back()) {
       if (c.strain_energy_share > 0.0)
-        loads += (loads.empty() ? "" : ", ") + c.component.name + " " + to_string(c.direction) + " " + io::percent(c.strain_energy_share) +
-                 (c.ratio && c.component.kind == Component::Kind::countershaft ? " (FE/lumped stiffness " + io::format("%.3g", *c.ratio) + ")"
-                                                                                : "");
+        loads += (loads.empty() ? "" : ", ") + c.component.name + " " + to_string(c.direction) + " " + io::percent(c.strain_energy_share);
       const std::string text = c.suspect + (c.detail.empty() ? "" : "; " + c.detail);
       if (c.suspected && std::find(said.begin(), said.end(), text) == said.end()) {
         said.push_back(text);
         suspects += (suspects.empty() ? "" : "; ") + text;
       }
     }
-    pair.reason += "; lumped strain energy: " + loads + (suspects.empty() ? "" : "; the models differ there: " + suspects) +
+    const std::size_t k = static_cast<std::size_t>(&pair - run.correlation.pairs.data());
+    const std::string measured = k < run.attribution.pairs.size() ? attribution_phrase(run, k) : "";
+    pair.reason += "; lumped strain energy: " + loads + (measured.empty() ? "" : "; " + measured) +
+                   (suspects.empty() ? "" : "; the models differ in kind there: " + suspects) +
                    "; " + where_shapes_differ(lumped_set.shapes.col(lumped_set.n_rigid + pair.lumped),
                                               fe_set.shapes.col(fe_set.n_rigid + j), run.weight, run.fe.coordinates) +
                    "; FE mode " + std::to_string(j + 1 + run.fe.n_rigid) + ": " +
                    explain_fe_mode(run.fe, run.fe.n_rigid + j, o.diagnosis, &scene);
   }
   run.cause_ranking = rank_suspects(run);
-  t0 = std::chrono::steady_clock::now();
-  calibrate(run, lumped_set, fe_set, calibrated_options, o);
-  run.calibrated.seconds = solids_seconds + seconds_since(t0);
-  progress("calibrated lumped model: " + run.calibrated.summary);
   for (int j : run.correlation.unpaired_fe)
     run.unpaired_why.push_back(explain_fe_mode(run.fe, run.fe.n_rigid + j, o.diagnosis, &scene));
   return run;

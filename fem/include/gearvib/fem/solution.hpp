@@ -133,6 +133,10 @@ struct Solution {
   /// only node): with the lumped coordinates held, its static motion per unit motion of its body's
   /// coordinates (6 × 6, teeth_transfer) and its compliance (6 × 6, m/N, rad/(N m)…, teeth_compliance).
   std::vector<Eigen::Matrix<double, 6, 6>> teeth_transfer, teeth_compliance;
+  /// Per body (as Problem::references), 6 × 6: its disc's compliance between its hub node (where
+  /// the bearings, the shaft and the engine or load spring act) and its fitted motion; 0 where
+  /// the coupling ties the whole disc to one node. Empty without the calibration.
+  std::vector<Eigen::Matrix<double, 6, 6>> hub_compliance;
   /// How far the per-mesh form is from the exact condensation of all meshes at once: the largest
   /// |b_iᵀ C b_j| / √(b_iᵀ C b_i b_jᵀ C b_j) between meshes and the largest share of a mesh's
   /// effective vector on bodies other than its own two (both 0 when exact).

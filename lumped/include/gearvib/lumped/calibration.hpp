@@ -5,12 +5,15 @@
 /// (studies::calibrate()), in a file that `gearvib modes`, `response` and `sweep` read through
 /// the scene key `[calibration] stiffness_file`.
 ///
-/// The lumped model of a calibrated scene keeps its masses (each counter-shaft's mass half at
-/// each end: the scene's shaft `model` and `elements` no longer matter), its mesh stiffnesses k_m,
-/// engine and load inertias and the layout; the file replaces
+/// The lumped model of a calibrated scene keeps its coordinates and masses (a Timoshenko
+/// counter-shaft its inner stations; a quasi-rigid one becomes one elastic element with its mass
+/// half at each end), its mesh stiffnesses k_m, engine and load inertias and the layout; the
+/// file replaces
 /// - every stiffness but the meshes' (shafts, gear discs, bearings, engine and load springs) by
-///   `structure`, on the full coordinates of the train (12n + 2, engine first, load last), each
-///   body's coordinates its mass-weighted rigid-body motion in the FE;
+///   `structure`, on the train's coordinates without inner stations (12n + 2, engine first, load
+///   last), each body's coordinates its mass-weighted rigid-body motion in the FE. Inner stations
+///   keep their shaft elements, and the structure's difference from what those condense to is
+///   added on the 12n + 2 coordinates, so that condensed onto them the stiffness is `structure`;
 /// - each mesh's rigid contact with its bodies by the FE's path from those coordinates to the
 ///   teeth: per body, `mesh_transfer` T (the teeth node's motion per unit body motion, the other
 ///   bodies held) and `mesh_compliance` C (6 × 6, the teeth node's compliance, the bodies held);

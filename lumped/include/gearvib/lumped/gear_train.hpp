@@ -74,8 +74,9 @@ struct GearTrain {
 
 /// Builds the model of a valid scene (validation_error(scene) == ""); throws
 /// std::invalid_argument with that sentence otherwise. With a calibration, every counter-shaft
-/// becomes one two-node element (its stiffness then comes from the calibration) and each mesh
-/// stiffness k_eff,i = 1 / (1/k_m,i + c_i).
+/// is elastic (a quasi-rigid one one two-node element; a Timoshenko one keeps its elements and
+/// stations), its stiffness between its bodies the calibration's, and each mesh stiffness
+/// k_eff,i = 1 / (1/k_m,i + c_i).
 GearTrain make_gear_train(const Scene& scene);
 
 }  // namespace gearvib::lumped

@@ -25,11 +25,14 @@ struct Component {
     bearings_of_body,  ///< the bearings of body `index`
     bearings,          ///< every bearing (what both models assume of them)
     mesh,              ///< mesh `index` (0-based)
-    engine_and_load    ///< the engine and load inertias and their springs
+    engine_and_load,   ///< the engine and load inertias and their springs
+    /// what acts on body `index`'s hub node (bearings, engine or load spring, an elastic shaft's
+    /// end), through its disc between the hub and its fitted motion
+    hub_path,
   };
   Kind kind = Kind::mesh;
   int index = -1;    ///< as `kind` says; −1 for bearings and engine_and_load
-  std::string name;  ///< `countershaft1`, `gear1`, `gear1 disc`, `bearings of gear1`, `bearings`, `mesh 1`, `engine and load`
+  std::string name;  ///< `countershaft1`, `gear1`, `gear1 disc`, `bearings of gear1`, `gear1 hub path`, `bearings`, `mesh 1`, `engine and load`
 
   bool operator==(const Component& o) const { return kind == o.kind && index == o.index; }
   bool operator<(const Component& o) const { return kind != o.kind ? kind < o.kind : index < o.index; }

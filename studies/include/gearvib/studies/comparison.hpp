@@ -15,6 +15,7 @@
 #include "gearvib/lumped/scene.hpp"
 #include "gearvib/lumped/system.hpp"
 #include "gearvib/studies/assumptions.hpp"
+#include "gearvib/studies/attribution.hpp"
 #include "gearvib/studies/calibration.hpp"
 #include "gearvib/studies/diagnosis.hpp"
 
@@ -111,6 +112,9 @@ struct Comparison {
   std::vector<std::vector<Cause>> causes; ///< per pair (Correlation::pairs): empty when it passed
   std::vector<DeltaSplit> split;          ///< per pair (Correlation::pairs)
   CalibratedModel calibrated;             ///< empty unless complete()
+  /// Each FE component substituted into the paper's model alone (empty for a calibrated scene or
+  /// without the calibration); its pairs as `correlation.pairs`.
+  Attribution attribution;
   /// The suspects of the failed and not-checked modes, each with how many modes it explains
   /// (its modes' largest strain-energy share), most first.
   std::vector<std::pair<std::string, int>> cause_ranking;
