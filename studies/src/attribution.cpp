@@ -199,6 +199,7 @@ std::vector<ComponentSubstitution> substitutions(const AttributionInput& in, Eig
     const Eigen::MatrixXd s = (Eigen::MatrixXd::Identity(6, 6) + compliance * a_bb).partialPivLu().solve(compliance);
     c.fe = c.lumped - a_e * s * a_e.transpose();
     c.fe = (0.5 * (c.fe + c.fe.transpose())).eval();
+    c.rows = e, c.others_held = true;  // what the body sees at its hub, in series with the disc
     out.push_back(std::move(c));
   }
   const Eigen::MatrixXd reduced = Eigen::MatrixXd(system.expansion.transpose() * total * system.expansion);
@@ -217,7 +218,8 @@ std::optional<double> ratio_along(const ComponentSubstitution& c, const Eigen::V
   } else {
     Eigen::VectorXd p(static_cast<Eigen::Index>(c.rows.size()));
     for (std::size_t a = 0; a < c.rows.size(); ++a) p(static_cast<Eigen::Index>(a)) = phi(c.rows[a]);
-    l = p.dot(condensed(c.lumped, c.rows) * p), f = p.dot(condensed(c.fe, c.rows) * p);
+    const auto on_rows = [&](const Eigen::MatrixXd& k) { return c.others_held ? block(k, c.rows, c.rows) : condensed(k, c.rows); };
+    l = p.dot(on_rows(c.lumped) * p), f = p.dot(on_rows(c.fe) * p);
   }
   if (!(l > 1e-9 * total_energy)) return std::nullopt;
   return f / l;

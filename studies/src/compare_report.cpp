@@ -201,27 +201,21 @@ std::string causes_summary(const Comparison& run) {
                   : failed              ? modes(failed) + " failed"
                                         : modes(not_checked) + (not_checked == 1 ? " was" : " were") + " not checked";
   s += ". ";
-  // Failed modes whose strain energy sits only in components both models take alike.
-  std::map<std::string, int> alike;
+  // Failed modes that neither a measured attribution nor a differing assumption explains: no FE
+  // partner to measure the substitutions against.
   int unexplained = 0;
   for (std::size_t k = 0; k < c.pairs.size() && k < run.causes.size(); ++k) {
     if (c.pairs[k].pass) continue;
-    bool suspect = false;
+    bool suspect = k < run.attribution.pairs.size() && !run.attribution.pairs[k].stiffness.empty();
     for (const auto& cause : run.causes[k]) suspect = suspect || cause.suspected.has_value();
-    if (suspect) continue;
-    ++unexplained;
-    for (const auto& cause : run.causes[k])
-      ++alike[cause.component.name + " " + to_string(cause.direction) +
-              (cause.ratio ? " (FE/lumped stiffness " + f("%.2g", *cause.ratio) + ")" : "")];
+    unexplained += suspect ? 0 : 1;
   }
-  std::string alike_text;
-  for (const auto& [component, n] : alike) alike_text += (alike_text.empty() ? "" : ", ") + component;
   const std::string rest = unexplained == 0 ? ""
-      : " " + modes(unexplained) + " load only components that both models take alike (" + alike_text +
-            "): there the models differ in stiffness, not in kind (the ratios measure it).";
-  if (run.cause_ranking.empty()) return s + "No differing assumption carries their strain energy." + rest;
-  s += "Where the models differ, ranked by how many of these modes each explains (the one loaded by the largest share "
-       "of each lumped mode's strain energy): ";
+      : " " + modes(unexplained) + " without an FE partner " + (unexplained == 1 ? "has" : "have") +
+            " no measured attribution (the nearest FE mode of each is in its reason).";
+  if (run.cause_ranking.empty()) return s + "No substitution or differing assumption explains them." + rest;
+  s += "What moves them, ranked by how many of these modes each explains (the FE component whose substitution into the "
+       "lumped model moves the mode most, else the differing assumption its strain energy loads most): ";
   for (std::size_t k = 0; k < run.cause_ranking.size(); ++k)
     s += (k ? "; " : "") + run.cause_ranking[k].first + " (" + std::to_string(run.cause_ranking[k].second) + " mode" +
          (run.cause_ranking[k].second == 1 ? "" : "s") + ")";

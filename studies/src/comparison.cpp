@@ -116,12 +116,43 @@ std::vector<Cause> failed_mode_causes(const Comparison& run, const lumped::GearT
   return causes;
 }
 
+/// What a component of an attribution stands for, as a phrase for the ranking.
+std::string component_role(const Component& c) {
+  switch (c.kind) {
+    case Component::Kind::countershaft: return "the FE shaft's stiffness between its bodies";
+    case Component::Kind::mesh: return "k_eff: the discs between each body's mass and its teeth, in series with k_m";
+    case Component::Kind::hub_path: return "its disc between hub and mass, in series with the bearings and shaft on the hub";
+    default: return "";
+  }
+}
+
+/// The stiffness substitution that moves failed pair k most, when it moves it more than the
+/// remainder (nullptr otherwise, or without an attribution).
+const Component* measured_cause(const Comparison& run, std::size_t k) {
+  if (k >= run.attribution.pairs.size() || k >= run.split.size() || !run.split[k].known()) return nullptr;
+  const auto& a = run.attribution.pairs[k].stiffness;
+  if (a.empty() || !(a.front().delta == a.front().delta)) return nullptr;
+  return std::abs(a.front().delta) >= std::abs(run.split[k].remainder) ? &a.front().component : nullptr;
+}
+
 /// The suspect of each failed mode, counted: a gear body the FE shows deforming, else the
 /// specific differing assumption its causes' strain-energy shares load most (the bearings' rim
 /// tie, present in every mode, only when no specific one carries 10 % of the energy).
 std::vector<std::pair<std::string, int>> rank_suspects(const Comparison& run) {
   std::map<std::string, int> count;
-  for (const auto& causes : run.causes) {
+  for (std::size_t k = 0; k < run.causes.size(); ++k) {
+    const auto& causes = run.causes[k];
+    if (k < run.correlation.pairs.size() && run.correlation.pairs[k].pass) continue;
+    // A measured attribution decides: the substitution that moves the mode most, or what no
+    // stiffness change reaches when the remainder is larger.
+    if (const Component* top = measured_cause(run, k)) {
+      ++count[top->name + " (" + component_role(*top) + ")"];
+      continue;
+    }
+    if (!causes.empty() && k < run.split.size() && run.split[k].known()) {
+      ++count["disc inertia and disc modes (the remainder, which no stiffness change reaches)"];
+      continue;
+    }
     // The rim tie of the bearings is there in every mode of a rim-coupled model: it is the suspect
     // of a mode only when no specific one (a quasi-rigid shaft, a deforming body) carries 10 %.
     std::map<std::string, double> weight, generic;
@@ -266,8 +297,8 @@ std::string attribution_phrase(const Comparison& run, std::size_t k) {
     s += (said++ ? ", " : "") + d.component.name + " " + pct(d.delta) + " (FE/lumped " +
          (d.ratio ? io::format("%.3g", *d.ratio) : std::string("rigid in the lumped model")) + " along the mode)";
   }
-  s = "substituted one at a time, the FE's components move f by: " + s + "; interaction " + pct(a.interaction) + "; remainder " +
-      pct(run.split[k].remainder) + " (disc inertia and disc modes, of " + pct(run.correlation.pairs[k].delta) + ")";
+  s = "delta f " + pct(run.correlation.pairs[k].delta) + " measured by substituting each FE component alone into the lumped model: " +
+      s + "; interaction " + pct(a.interaction) + "; remainder " + pct(run.split[k].remainder) + " (disc inertia and disc modes)";
   for (const auto& m : a.mass_distribution)
     if (m.delta == m.delta && std::abs(m.delta) >= 0.001)
       s += "; " + m.component.name + " refined to " + std::to_string(m.elements) + " elements (its mass at more stations) " + pct(m.delta);

@@ -1,9 +1,12 @@
 // The assembled system's invariants (symmetry, dimensions, T, the mesh springs) and the scene
 // keys that sweeps address by path.
 #include <cmath>
+#include <memory>
 
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
+#include "gearvib/lumped/calibration.hpp"
 #include "gearvib/lumped/gear_train.hpp"
 #include "gearvib/lumped/scene_path.hpp"
 #include "gearvib/lumped/system.hpp"
@@ -47,6 +50,51 @@ TEST(System, DimensionsSymmetryAndTheMeshSpringsAreWhatTheModelSays) {
     set_meshes(rebuilt, stiffness_without_meshes(train), train);
     EXPECT_LT((rebuilt.stiffness - s.stiffness).cwiseAbs().maxCoeff(), 1e-9 * s.stiffness.cwiseAbs().maxCoeff());
   }
+}
+
+TEST(System, ACalibratedShaftKeepsItsStationsAndCondensesToTheCalibrationsStructure) {
+  // A calibration whose structure is the 1-element model's springs and shafts scaled by 1.5 (any
+  // symmetric PSD matrix on the 12n + 2 coordinates would do), on a scene of 6-element shafts.
+  test::SceneOptions so;
+  so.elements = 6;
+  Scene scene = test::generic_scene(2, so);
+  Scene one = scene;
+  for (auto& c : one.countershafts) c.elements = 1;
+  const Eigen::MatrixXd structure = 1.5 * stiffness_without_meshes(make_gear_train(one));
+  auto calibration = std::make_shared<Calibration>();
+  for (const auto& c : assemble(make_gear_train(one)).full_coordinates) calibration->coordinates.push_back(c.label);
+  calibration->structure = structure;
+  for (const auto& b : make_gear_train(one).bodies) calibration->bodies.push_back({b.name, 0.0, {}, {}});
+  for (auto& b : calibration->bodies) b.transfer.setIdentity(), b.compliance.setZero();
+  scene.calibration = calibration;
+  const GearTrain train = make_gear_train(scene);
+  const System s = assemble(train);
+  const System paper = assemble(make_gear_train([&] { Scene p = scene; p.calibration.reset(); return p; }()));
+  // The same coordinates and masses as the paper's model, the stations included.
+  ASSERT_EQ(s.n_full_dofs(), 12 * 2 + 2 + 6 * 5);
+  ASSERT_EQ(s.n_dofs(), paper.n_dofs());
+  EXPECT_EQ((s.mass - paper.mass).cwiseAbs().maxCoeff(), 0.0);
+  // Condensed onto the 12n + 2 coordinates (the stations eliminated), K without the meshes is
+  // the calibration's structure.
+  const Eigen::MatrixXd k = stiffness_without_meshes(train);
+  std::vector<int> outer, inner;
+  for (int r = 0; r < s.n_full_dofs(); ++r)
+    (s.full_coordinates[static_cast<std::size_t>(r)].label.find(".node") == std::string::npos ? outer : inner).push_back(r);
+  const auto block = [&](const std::vector<int>& a, const std::vector<int>& b) {
+    Eigen::MatrixXd m(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i)
+      for (std::size_t j = 0; j < b.size(); ++j) m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = k(a[i], b[j]);
+    return m;
+  };
+  const Eigen::MatrixXd k_oi = block(outer, inner);
+  const Eigen::MatrixXd condensed = block(outer, outer) - k_oi * block(inner, inner).ldlt().solve(k_oi.transpose());
+  EXPECT_LT((condensed - structure).norm(), 1e-9 * structure.norm());
+  // The inner stations keep the lumped shaft between them: K there is the paper model's.
+  const Eigen::MatrixXd k_paper = stiffness_without_meshes(make_gear_train([&] { Scene p = scene; p.calibration.reset(); return p; }()));
+  double inner_difference = 0.0;
+  for (int a : inner)
+    for (int b : inner) inner_difference = std::max(inner_difference, std::abs(k(a, b) - k_paper(a, b)));
+  EXPECT_LT(inner_difference, 1e-12 * k_paper.cwiseAbs().maxCoeff());
 }
 
 TEST(ScenePath, SetsTheKeyItNamesAndSaysWhatTheChangeTouches) {

@@ -28,8 +28,9 @@ struct ComponentSubstitution {
   /// bodies move apart in the substituted model.
   int unlocked_shaft = -1;
   /// The coordinates the ratio along a mode is taken on (a shaft: its two bodies, the inner
-  /// stations condensed out); empty: all.
+  /// stations condensed out; a hub path: its body, the other coordinates held); empty: all.
   std::vector<int> rows;
+  bool others_held = false;  ///< the ratio on `rows` with the other coordinates held, not condensed out
   bool lumped_rigid = false;  ///< the lumped model makes the component rigid: it has no ratio
 };
 
