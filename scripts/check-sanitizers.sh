@@ -2,7 +2,8 @@
 # Builds gearvib and its tests with AddressSanitizer and UndefinedBehaviorSanitizer (Debug,
 # assertions on) into build-asan/ and runs the whole test suite there but the FE stability suite's
 # heavy cases (FeStabilityHeavy.*: 15,000-coordinate solves twice, minutes each at -O0 with ASan;
-# CurvedMeshHeavy.*: four solves up to 60k coordinates, and n = 2 meshed twice (233 s under ASan); check.sh runs them in Release). CI runs it
+# CurvedMeshHeavy.*: four solves up to 60k coordinates, and n = 2 meshed twice (233 s under ASan);
+# AttributionHeavy.*: compare on n = 2 and n = 3 with elastic counter-shafts; check.sh runs them in Release). CI runs it
 # after check.sh. The Python module is left out: an ASan-built extension needs the sanitizer
 # runtime preloaded into the interpreter; check.sh tests it in Release.
 set -euo pipefail
@@ -16,4 +17,4 @@ cmake --build build-asan -j"$(nproc)"
 OMPI_MCA_mca_base_component_disable_dlclose=1 \
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   LSAN_OPTIONS=suppressions="$PWD/scripts/lsan.supp":print_suppressions=0 \
-  ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^(FeStabilityHeavy|CurvedMeshHeavy)\.'
+  ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^(FeStabilityHeavy|CurvedMeshHeavy|AttributionHeavy)\.'
