@@ -30,6 +30,7 @@ Eigen::MatrixXd w_normalised(const Eigen::MatrixXd& a, const Eigen::MatrixXd& w)
 struct Flexible {
   Eigen::MatrixXd l, f;
   Eigen::VectorXd fl, ff;
+  Eigen::VectorXd rf;  ///< ModeSet::rigidity of b's flexible modes (1 without it)
   int nl = 0, nf = 0;
 };
 /// Refuses what would give a NaN verdict: a set without flexible modes, a shape or frequency
@@ -62,12 +63,14 @@ Flexible flexible(const ModeSet& a, const ModeSet& b, const Eigen::MatrixXd& w, 
   x.f = w_normalised(b.shapes.rightCols(std::max(x.nf, 0)), w);
   x.fl = a.frequencies_hz.tail(std::max(x.nl, 0));
   x.ff = b.frequencies_hz.tail(std::max(x.nf, 0));
+  x.rf = b.rigidity.size() == b.shapes.cols() ? Eigen::VectorXd(b.rigidity.tail(std::max(x.nf, 0)))
+                                                : Eigen::VectorXd::Ones(std::max(x.nf, 0));
   return x;
 }
 
 /// Partner of each mode `band[i]` of `a`: optimal assignment on 1 − weighted MAC, with a small
 /// frequency term that only breaks ties (degenerate pairs); −1 when none is left.
-std::vector<int> assign(const Flexible& x, const Eigen::MatrixXd& weighted_mac, const std::vector<int>& band) {
+std::vector<int> assign(const Flexible& x, const Eigen::MatrixXd& weighted_mac, const std::vector<int>& band, double min_rigidity) {
   const int p = static_cast<int>(band.size());
   std::vector<int> partner(static_cast<std::size_t>(p), -1);
   if (p == 0 || x.nf == 0) return partner;
@@ -77,10 +80,11 @@ std::vector<int> assign(const Flexible& x, const Eigen::MatrixXd& weighted_mac, 
   for (int i = 0; i < p; ++i)
     for (int j = 0; j < x.nf; ++j) {
       const double df = std::abs(x.fl(band[i]) - x.ff(j)) / std::max(x.ff(j), 1e-300);
-      cost(i, j) = 1.0 - weighted_mac(band[i], j) + 1e-3 * std::min(df, 1.0);
+      // a mode of b whose bodies deform is never a partner (as costly as a dummy)
+      if (x.rf(j) >= min_rigidity) cost(i, j) = 1.0 - weighted_mac(band[i], j) + 1e-3 * std::min(df, 1.0);
     }
   const std::vector<int> assignment = min_cost_assignment(cost);
-  for (int i = 0; i < p; ++i) partner[i] = assignment[i] < x.nf ? assignment[i] : -1;
+  for (int i = 0; i < p; ++i) partner[i] = assignment[i] < x.nf && x.rf(assignment[i]) >= min_rigidity ? assignment[i] : -1;
   return partner;
 }
 
@@ -135,7 +139,7 @@ ModePairing pair_modes(const ModeSet& a, const ModeSet& b, const Eigen::MatrixXd
   const Eigen::MatrixXd weighted_mac = mac(x.l, x.f, w);
   std::vector<int> band(static_cast<std::size_t>(std::max(x.nl, 0)));
   for (int i = 0; i < x.nl; ++i) band[static_cast<std::size_t>(i)] = i;
-  const std::vector<int> partner = assign(x, weighted_mac, band);
+  const std::vector<int> partner = assign(x, weighted_mac, band, o.min_rigidity);
   const Clustering cl = cluster(x, w, band, partner, o.cluster_gap);
   ModePairing m;
   m.partner.assign(band.size(), -1);
@@ -174,7 +178,7 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
     else band.push_back(i);
   }
   const int p = static_cast<int>(band.size());
-  const std::vector<int> partner = assign(x, c.weighted_mac, band);
+  const std::vector<int> partner = assign(x, c.weighted_mac, band, o.min_rigidity);
   Clustering grouped = cluster(x, w, band, partner, o.cluster_gap);
   c.clusters = std::move(grouped.clusters);
   const std::vector<int>& cluster_of = grouped.cluster_of;
@@ -202,7 +206,11 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
     const bool shape_ok = r.fe >= 0 && (r.weighted_mac >= o.mac_floor || (r.cluster >= 0 && r.subspace_mac >= o.mac_floor));
     const bool frequency_ok = r.fe >= 0 && std::abs(r.delta) <= o.tolerance;
     if (!shape_ok) {
-      if (r.fe < 0) {
+      if (r.fe < 0 && best >= 0 && x.rf(best) < o.min_rigidity && c.weighted_mac(r.lumped, best) >= o.mac_floor) {
+        r.reason = "the FE mode of largest weighted MAC (" + io::format("%.2f", c.weighted_mac(r.lumped, best)) + ", at " +
+                   io::format("%.1f", ff(best)) + " Hz) is no partner: its gear bodies deform (least body rigidity " +
+                   io::format("%.2g", x.rf(best)) + ", below " + io::format("%.2g", o.min_rigidity) + ")";
+      } else if (r.fe < 0) {
         r.reason = "no FE mode left to pair with";
       } else {
         r.reason = "no FE mode with weighted MAC >= " + io::format("%.2f", o.mac_floor) + " (best " +

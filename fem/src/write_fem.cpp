@@ -114,12 +114,22 @@ std::string fem_table(const FemReport& report, const std::vector<double>& body_r
     if (b >= 0 && b < static_cast<int>(body_radius.size())) scale[r] = body_radius[b];
   }
   const bool fitted = !s.coordinates.empty();
-  out << (fitted ? " mode  frequency (Hz)  digits  largest fitted coordinates (rotations as r*theta)\n"
-                 : " mode  frequency (Hz)  digits\n");
+  // The least rigid gear body of each mode: a fitted motion that looks rigid can hide a disc mode.
+  const bool rigidity = s.body_rigidity.rows() > 0 && s.body_rigidity.cols() == s.n_modes();
+  out << (fitted ? " mode  frequency (Hz)  digits" + std::string(rigidity ? "  least rigid body    " : "") +
+                       "  largest fitted coordinates (rotations as r*theta)\n"
+                 : std::string(" mode  frequency (Hz)  digits\n"));
   for (int m = 0; m < s.n_modes(); ++m) {
     std::snprintf(line, sizeof line, "%5d  %14.6g  %6s ", m + 1, s.frequencies_hz(m),
                   m < s.n_rigid ? "rigid" : m < s.digits.size() ? format("%.1f", s.digits(m)).c_str() : "");
     out << line;
+    if (fitted && rigidity) {
+      Eigen::Index b = 0;
+      const double least = s.body_rigidity.col(m).minCoeff(&b);
+      const std::string& name = static_cast<std::size_t>(b) < s.reference_group.size() ? s.group_names[static_cast<std::size_t>(s.reference_group[static_cast<std::size_t>(b)])] : "";
+      std::snprintf(line, sizeof line, " %-9s %9.3g ", name.c_str(), least);
+      out << line;
+    }
     if (fitted) {
       std::vector<std::pair<double, int>> size;
       for (int r = 0; r < s.fitted.rows(); ++r) size.emplace_back(std::abs(s.fitted(r, m)) * scale[r], r);

@@ -56,7 +56,7 @@ GearTrain make_gear_train(const Scene& scene) {
   for (const Countershaft& c : scene.countershafts) {
     Shaft s;
     // A calibrated shaft is elastic (its stiffness between its bodies is the calibration's); a
-    // Timoshenko shaft keeps its stations and their masses (docs/calibration.md).
+    // Timoshenko shaft keeps its stations and their masses (docs/compare.md, "The FE-calibrated lumped model").
     s.model = scene.calibration ? ShaftModel::timoshenko : c.model;
     s.elements = c.model == ShaftModel::rigid ? 1 : c.elements;
     s.length = c.length;

@@ -231,17 +231,27 @@ class Follower {
   explicit Follower(const AttributionInput& in)
       : in_(in), paper_(lumped_mode_set(*in.system, *in.modes, in.fe->coordinates)) {}
 
-  /// Per paper flexible mode the frequency of its partner in `system` (NaN none).
-  std::vector<double> follow(const lumped::System& system, int& solves) const {
+  /// Per paper flexible mode the frequency of its partner in `system` (NaN none); with `judge`,
+  /// that model correlated with the FE as the paper's is.
+  std::vector<double> follow(const lumped::System& system, int& solves, compare::Correlation* judge = nullptr,
+                             std::vector<int>* partner = nullptr) const {
     ++solves;
     std::vector<double> f(static_cast<std::size_t>(paper_.frequencies_hz.size() - paper_.n_rigid),
                           std::numeric_limits<double>::quiet_NaN());
     const lumped::ModalResult modes = lumped::solve_modes(system, in_.options);
     if (modes.status == Status::failed) return f;
     const compare::ModeSet set = lumped_mode_set(system, modes, in_.fe->coordinates);
-    const compare::ModePairing match = compare::pair_modes(paper_, set, *in_.weight, {in_.follow_floor, in_.cluster_gap});
-    for (std::size_t j = 0; j < f.size() && j < match.partner.size(); ++j)
-      if (match.partner[j] >= 0) f[j] = set.frequencies_hz(set.n_rigid + match.partner[j]);
+    if (judge) *judge = compare::correlate(set, fe_mode_set(*in_.fe), *in_.weight, in_.criteria);
+    const compare::ModePairing match = compare::pair_modes(paper_, set, *in_.weight, {in_.follow_floor, in_.criteria.cluster_gap});
+    if (partner) partner->assign(f.size(), -1);
+    for (std::size_t j = 0; j < f.size() && j < match.partner.size(); ++j) {
+      if (match.partner[j] < 0) continue;
+      // A partner a decade away in frequency is a shape coincidence, not the same mode.
+      const double ratio = set.frequencies_hz(set.n_rigid + match.partner[j]) / paper_.frequencies_hz(paper_.n_rigid + static_cast<Eigen::Index>(j));
+      if (!(ratio > 0.1 && ratio < 10.0)) continue;
+      f[j] = set.frequencies_hz(set.n_rigid + match.partner[j]);
+      if (partner) (*partner)[j] = match.partner[j];
+    }
     return f;
   }
 
@@ -310,15 +320,32 @@ Attribution attribute(const AttributionInput& in, const std::vector<double>& del
     lumped::GearTrain t = *in.train;
     t.shafts[i].elements = std::max(8, 2 * s.elements);
     refined.emplace_back(static_cast<int>(i), t.shafts[i].elements);
-    refined_f.push_back(follower.follow(lumped::assemble(t), out.solves));
+    compare::Correlation judged;
+    std::vector<int> partner;
+    refined_f.push_back(follower.follow(lumped::assemble(t), out.solves, &judged, &partner));
+    ShaftRefinement r{countershaft_component(static_cast<int>(i)), t.shafts[i].elements};
+    std::map<int, int> fe_of;  // refined flexible mode → its FE partner
+    for (const auto& p : judged.pairs) r.passed += p.pass, r.paired += p.fe >= 0, ++r.judged, fe_of[p.lumped] = p.fe;
+    // The paper's modes without an FE partner whose refined mode has one.
+    for (const auto& p : c.pairs) {
+      if (p.fe >= 0) continue;
+      const int q = partner[static_cast<std::size_t>(p.lumped)];
+      if (q >= 0 && fe_of.count(q) && fe_of[q] >= 0) r.finds_partner.push_back(p.lumped);
+    }
+    out.refinements.push_back(r);
   }
   for (std::size_t k = 0; k < c.pairs.size(); ++k) {
     const auto& pair = c.pairs[k];
     out.pairs.emplace_back();
-    if (pair.fe < 0) continue;
     ModeAttribution& a = out.pairs.back();
     const int mode = in.modes->n_rigid + pair.lumped;
     const double f_paper = in.modes->frequencies_hz(mode), f_fe = pair.fe_hz;
+    // Without an FE partner only the refinements, as a fraction of f_paper.
+    const double reference = pair.fe >= 0 ? f_fe : f_paper;
+    for (std::size_t r = 0; r < refined.size(); ++r)
+      a.mass_distribution.push_back({countershaft_component(refined[r].first), std::nullopt,
+                                     (f_paper - refined_f[r][static_cast<std::size_t>(pair.lumped)]) / reference, refined[r].second});
+    if (pair.fe < 0) continue;
     const Eigen::VectorXd phi = lumped::expand(paper, in.modes->shapes.col(mode));
     const double energy = phi.dot(total * phi);
     double sum = 0.0;
@@ -334,9 +361,6 @@ Attribution attribute(const AttributionInput& in, const std::vector<double>& del
       return ax > ay;
     });
     if (k < delta_stiffness.size()) a.interaction = delta_stiffness[k] - sum;
-    for (std::size_t r = 0; r < refined.size(); ++r)
-      a.mass_distribution.push_back({countershaft_component(refined[r].first), std::nullopt,
-                                     (f_paper - refined_f[r][static_cast<std::size_t>(pair.lumped)]) / f_fe, refined[r].second});
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

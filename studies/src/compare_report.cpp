@@ -1,5 +1,6 @@
 #include "gearvib/studies/compare_report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -163,7 +164,7 @@ Table stiffness_table(const Comparison& run) {
   for (const auto& k : run.stiffness) {
     const std::string unit = is_translational(k.direction) ? " N/m" : " N m/rad";
     t.rows.push_back({k.component.name, to_string(k.direction), k.lumped ? f("%.4g", *k.lumped) + unit : "rigid", f("%.4g", k.fe) + unit,
-                      k.lumped ? f("%.3f", k.ratio) : "0 (finite against rigid)"});
+                      k.lumped ? f("%.3f", k.ratio) : "rigid / " + f("%.4g", k.fe) + unit});
     t.highlight.push_back(!k.lumped || std::abs(k.ratio - 1.0) > run.options.tolerance);
   }
   return t;
@@ -220,6 +221,90 @@ std::string causes_summary(const Comparison& run) {
     s += (k ? "; " : "") + run.cause_ranking[k].first + " (" + std::to_string(run.cause_ranking[k].second) + " mode" +
          (run.cause_ranking[k].second == 1 ? "" : "s") + ")";
   return s + "." + rest;
+}
+
+/// A list of lumped mode numbers: "20-21", "4, 5, 7".
+std::string numbers(std::vector<int> modes) {
+  std::sort(modes.begin(), modes.end());
+  std::string s;
+  for (std::size_t a = 0; a < modes.size();) {
+    std::size_t b = a;
+    while (b + 1 < modes.size() && modes[b + 1] == modes[b] + 1) ++b;
+    s += (s.empty() ? "" : ", ") + std::to_string(modes[a]) + (b > a ? "-" + std::to_string(modes[b]) : "");
+    a = b + 1;
+  }
+  return s;
+}
+
+/// The next steps as sentences, most Δf removed first.
+std::vector<std::string> next_step_lines(const Comparison& run) {
+  std::vector<std::string> lines;
+  for (const NextStep& step : run.next_steps) {
+    const std::string modes = (step.modes.size() == 1 ? "mode " : "modes ") + numbers(step.modes);
+    const std::string ratio = step.ratio_min == step.ratio_max ? f("%.2f", step.ratio_min) : f("%.2f", step.ratio_min) + "-" + f("%.2f", step.ratio_max);
+    const std::string removes = ": put into the lumped model, the FE's moves them by up to " + f("%.1f %%", 100.0 * step.delta);
+    const std::string fix = ". Use the FE-calibrated stiffness (calibrated_stiffness.toml, [calibration] stiffness_file)";
+    switch (step.action) {
+      case NextStep::Action::use_fe_stiffness:
+        if (step.component.kind == Component::Kind::countershaft)
+          lines.push_back(step.component.name + " is " + ratio + "x as stiff in the FE along " + modes + " (the FE shaft's free span between its hub faces is " +
+                          f("%.3f m", step.free_span) + ", the lumped shaft's length " + f("%.3f m", step.lumped_length) +
+                          " from mid-plane to mid-plane, and the hubs stiffen it across the face widths)" + removes + fix +
+                          ", or give the lumped shaft that stiffness.");
+        else if (step.component.kind == Component::Kind::hub_path)
+          lines.push_back(step.component.name.substr(0, step.component.name.rfind(" hub path")) + "'s bearings" +
+                          (step.shaft_end ? " and shaft end act" : " act") + " through a disc that leaves them " + ratio +
+                          "x their stiffness along " + modes + removes + fix + ", or check where the bearings really sit.");
+        else
+          lines.push_back(step.component.name + ": the discs between each body's mass and its teeth leave " + ratio + "x of k_m along " + modes +
+                          removes + fix + ", or give the mesh its k_eff.");
+        break;
+      case NextStep::Action::refine_shaft:
+        lines.push_back("Model " + step.component.name + " with " + std::to_string(step.elements) + " Timoshenko elements (its mass at more stations): " +
+                        (step.finds_partners ? modes + " then find their FE partners (moved by up to " + f("%.1f %%", 100.0 * step.delta) + "); "
+                         : step.modes.empty() ? std::string()
+                                              : "it moves " + modes + " by up to " + f("%.1f %%", 100.0 * step.delta) + "; ") +
+                        std::to_string(step.passed) + " of " + std::to_string(step.judged) + " modes then pass, against " +
+                        std::to_string(step.passed_before) + " now.");
+        break;
+      case NextStep::Action::disc_modes:
+        lines.push_back((step.modes.size() == 1 ? "Mode " : "Modes ") + numbers(step.modes) + ": " +
+                        (step.component.index >= 0 ? step.component.name + " deforms in the FE partner; " : std::string()) +
+                        "what no stiffness change reaches (disc inertia and disc modes, up to " + f("%.1f %%", 100.0 * step.delta) +
+                        "): judge these with the FE model.");
+        break;
+    }
+  }
+  return lines;
+}
+
+/// Per failed pair with an attribution: each substitution's share of its Δf and its ratio along
+/// the mode, then the interaction, the remainder and the shaft refinements (`numeric`: the CSV of
+/// every pair).
+Table attribution_table(const Comparison& run, bool numeric) {
+  Table t;
+  t.header = numeric ? std::vector<std::string>{"lumped_mode", "pass", "delta_f_percent", "component", "fe_over_lumped_along_mode", "delta_f_carried_percent"}
+                     : std::vector<std::string>{"mode", "delta f", "component", "FE / lumped along the mode", "of delta f"};
+  const auto pct = [&](double v) { return v == v ? (numeric ? f("%.6g", 100.0 * v) : f("%+.2f %%", 100.0 * v)) : std::string(numeric ? "" : "-"); };
+  for (std::size_t k = 0; k < run.correlation.pairs.size() && k < run.attribution.pairs.size(); ++k) {
+    const auto& p = run.correlation.pairs[k];
+    const ModeAttribution& a = run.attribution.pairs[k];
+    if ((!numeric && p.pass) || p.fe < 0) continue;
+    const std::string mode = std::to_string(p.lumped + run.lumped.n_rigid + 1);
+    const auto row = [&](const std::string& component, const std::string& ratio, double delta) {
+      std::vector<std::string> r{mode};
+      if (numeric) r.push_back(p.pass ? "1" : "0");
+      for (const auto& cell : {pct(p.delta), component, ratio, pct(delta)}) r.push_back(cell);
+      t.rows.push_back(r);
+      t.highlight.push_back(!numeric && delta == delta && std::abs(delta) > run.options.tolerance);
+    };
+    for (const auto& d : a.stiffness)
+      row(d.component.name, d.ratio ? f(numeric ? "%.6g" : "%.3f", *d.ratio) : (numeric ? "" : "rigid / FE"), d.delta);
+    row("interaction", "", a.interaction);
+    row("remainder (disc inertia and disc modes)", "", k < run.split.size() ? run.split[k].remainder : NAN);
+    for (const auto& m : a.mass_distribution) row(m.component.name + " refined to " + std::to_string(m.elements) + " elements", "", m.delta);
+  }
+  return t;
 }
 
 Table settings_table(const Comparison& run) {
@@ -349,8 +434,9 @@ Table calibrated_table(const Comparison& run, bool numeric) {
 std::string calibration_note(const Comparison& run) {
   return "The paper's lumped model with the FE solids' stiffness statically condensed onto the lumped coordinates in place of "
          "its counter-shafts and rigid discs (each mesh k_m in series with its discs' compliance between hub and teeth), and the "
-         "lumped model's own masses (each counter-shaft's mass half at each end): at lumped cost, it differs from the FE only in "
-         "what static condensation cannot hold, the discs' inertia and modes and the shafts' distributed mass. Its verdict covers "
+         "lumped model's own coordinates and masses (a Timoshenko counter-shaft keeps its inner stations, whose elements stay; "
+         "condensed onto the bodies the stiffness is the FE's): at lumped cost, it differs from the FE only in what static "
+         "condensation cannot hold, the discs' inertia and modes. Its verdict covers "
          "the modes whose FE partner keeps every gear body at least " + io::percent(run.calibrated.rigidity_floor) + " rigid. Use its stiffness in any "
          "scene with [calibration] stiffness_file = \"calibrated_stiffness.toml\". Condensed stiffness off exact rigid-body "
          "invariance by " + f("%.1e", run.calibrated.solids.rigid_residual) + " (relative) before projection.";
@@ -415,6 +501,7 @@ std::string correlation_table(const Comparison& run) {
   for (const auto& a : run.assumptions)
     if (a.differs) s << "the models differ: " << a.component.name << ": lumped " << a.lumped << "; FE " << a.fe << "\n";
   s << "causes: " << causes_summary(run) << "\n";
+  for (const auto& line : next_step_lines(run)) s << "next: " << line << "\n";
   for (const auto& line : split_lines(run)) s << "split: " << line << "\n";
   if (!run.calibrated.summary.empty()) s << "calibrated lumped model: " << run.calibrated.summary << "\n";
   for (const auto& w : health_warnings(run)) s << "warning: " << w << "\n";
@@ -437,7 +524,8 @@ std::string correlation_json(const Comparison& run) {
   j["reach_hz"] = c.reach_hz;
   auto assumptions = nlohmann::ordered_json::array();
   for (const auto& a : run.assumptions)
-    assumptions.push_back({{"component", a.component.name}, {"lumped", a.lumped}, {"fe", a.fe}, {"differs", a.differs}});
+    assumptions.push_back({{"component", a.component.name}, {"lumped", a.lumped}, {"fe", a.fe}, {"differs", a.differs},
+                           {"difference", a.difference}});
   j["assumptions"] = assumptions;
   const auto numbers = [&](const std::vector<int>& modes) {
     std::vector<int> out;
@@ -452,6 +540,22 @@ std::string correlation_json(const Comparison& run) {
   auto ranking = nlohmann::ordered_json::array();
   for (const auto& [suspect, modes] : run.cause_ranking) ranking.push_back({{"suspect", suspect}, {"modes", modes}});
   j["cause_ranking"] = ranking;
+  auto steps = nlohmann::ordered_json::array();
+  const auto lines = next_step_lines(run);
+  for (std::size_t k = 0; k < run.next_steps.size(); ++k) {
+    const NextStep& step = run.next_steps[k];
+    const char* action = step.action == NextStep::Action::use_fe_stiffness ? "use_fe_stiffness"
+                         : step.action == NextStep::Action::refine_shaft   ? "refine_shaft"
+                                                                            : "disc_modes";
+    steps.push_back({{"action", action}, {"component", step.component.name}, {"modes", step.modes}, {"delta", step.delta},
+                     {"text", k < lines.size() ? lines[k] : ""}});
+    if (step.action == NextStep::Action::use_fe_stiffness) steps.back()["ratio"] = {step.ratio_min, step.ratio_max};
+    if (step.action == NextStep::Action::refine_shaft)
+      steps.back()["elements"] = step.elements, steps.back()["passed"] = step.passed, steps.back()["passed_before"] = step.passed_before;
+  }
+  j["next_steps"] = steps;
+  j["attribution"] = {{"substitutions", run.attribution.substitutions.size()}, {"solves", run.attribution.solves},
+                      {"seconds", run.attribution.seconds}};
   auto stiffness = nlohmann::ordered_json::array();
   for (const auto& k : run.stiffness)
     stiffness.push_back({{"component", k.component.name}, {"direction", to_string(k.direction)},
@@ -551,7 +655,7 @@ std::string correlation_json(const Comparison& run) {
 std::vector<std::string> compare_report_files() {
   return {"report.html", "report.md", "correlation.json", "pairs.csv", "unpaired.csv", "comac.csv",
           "mac.csv", "weighted_mac.csv", "mac.svg", "delta_f.svg", "comac.svg", "stiffness.svg",
-          "calibrated.csv", "calibrated_stiffness.toml"};
+          "calibrated.csv", "calibrated_stiffness.toml", "attribution.csv"};
 }
 
 namespace {
@@ -641,6 +745,10 @@ io::Document report_document(const Comparison& run, const ReportPlots& plots, co
   io::Document doc("gearvib compare: " + (run.scene.title.empty() ? run.scene_path : run.scene.title));
   doc.paragraph(std::string(c.pass ? "PASS" : "FAIL") + ": " + c.summary, c.pass ? Tone::pass : Tone::fail);
   doc.paragraph(causes_summary(run), Tone::lead);
+  if (const auto steps = next_step_lines(run); !steps.empty()) {
+    doc.paragraph("What to do next, most frequency difference removed first:", Tone::lead);
+    doc.list(steps);
+  }
   if (!c.not_checked.empty())
     doc.paragraph("Not checked: lumped modes " + mode_list(run, c.not_checked) + ": " + not_checked_reason(run) + ".", Tone::fail);
   if (!c.outside_band.empty()) doc.paragraph("Outside the band, not judged: lumped modes " + mode_list(run, c.outside_band) + ".");
@@ -652,6 +760,14 @@ io::Document report_document(const Comparison& run, const ReportPlots& plots, co
     doc.heading(2, "Stiffness, FE condensed onto the lumped coordinates against the lumped model");
     doc.table(stiff);
     doc.figure("stiffness.svg", "stiffness", plots.stiffness);
+  }
+  if (const Table attribution = attribution_table(run, false); !attribution.rows.empty()) {
+    doc.heading(2, "Attribution of the failed modes, by substitution");
+    doc.paragraph("Each FE component put into the paper's lumped model alone, the model solved again and the mode followed by its "
+                  "shape: the share of delta f it carries, (f_paper - f_substituted) / f_FE, and its FE / lumped stiffness along the "
+                  "mode's own deformation. The shares, the interaction and the remainder add up to delta f.");
+    doc.table(attribution);
+    doc.files({"attribution.csv", "correlation.json"});
   }
   doc.paragraph("Scene: " + run.scene_path + ". Criteria: weighted MAC >= " + f("%g", run.options.mac_floor) +
                 " (mass-weighted with the lumped masses and inertias), |f_lumped - f_FE| / f_FE <= " +
@@ -720,6 +836,7 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   io::write_output(path("weighted_mac.csv"), matrix_csv(c.weighted_mac, run.lumped.n_rigid + 1, run.fe.n_rigid + 1), inputs);
   io::write_output(path("correlation.json"), correlation_json(run), inputs);
   io::write_output(path("calibrated.csv"), calibrated_table(run, true).csv(), inputs);
+  io::write_output(path("attribution.csv"), attribution_table(run, true).csv(), inputs);
   io::write_output(path("calibrated_stiffness.toml"), lumped::calibration_text(run.calibrated.calibration), inputs);
   const auto pictures = shape_pictures(run);
   write_shape_pictures(run, pictures, dir, inputs);

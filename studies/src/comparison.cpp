@@ -135,6 +135,74 @@ const Component* measured_cause(const Comparison& run, std::size_t k) {
   return std::abs(a.front().delta) >= std::abs(run.split[k].remainder) ? &a.front().component : nullptr;
 }
 
+/// The next steps from the measured attribution: per component the failed modes whose largest
+/// substitution it is, each shaft refinement that passes more modes, and the modes the
+/// remainder carries (disc inertia and disc modes), ranked by the Δf each removes.
+std::vector<NextStep> plan_next_steps(const Comparison& run, const lumped::GearTrain& train) {
+  std::map<Component, NextStep> by_component;
+  NextStep discs;
+  discs.action = NextStep::Action::disc_modes;
+  discs.component = Component{Component::Kind::gear_body, -1, ""};
+  const int first_flexible = run.lumped.n_rigid + 1;
+  for (std::size_t k = 0; k < run.correlation.pairs.size(); ++k) {
+    const auto& p = run.correlation.pairs[k];
+    if (p.pass || k >= run.attribution.pairs.size() || k >= run.split.size() || !run.split[k].known()) continue;
+    const int mode = p.lumped + first_flexible;
+    if (const Component* top = measured_cause(run, k)) {
+      const ComponentDelta& d = run.attribution.pairs[k].stiffness.front();
+      NextStep& step = by_component[*top];
+      if (step.modes.empty()) {
+        step.component = *top;
+        step.ratio_min = step.ratio_max = d.ratio.value_or(0.0);
+        if (top->kind == Component::Kind::hub_path) {
+          const auto b = static_cast<std::size_t>(top->index);
+          step.shaft_end = b >= 1 && b + 1 < train.bodies.size() && train.shafts[(b - 1) / 2].model == lumped::ShaftModel::timoshenko;
+        }
+        if (top->kind == Component::Kind::countershaft) {
+          const auto i = static_cast<std::size_t>(top->index);
+          step.lumped_length = train.shafts[i].length;
+          step.free_span = step.lumped_length - 0.5 * (train.bodies[2 * i + 1].face_width + train.bodies[2 * i + 2].face_width);
+        }
+      }
+      step.modes.push_back(mode);
+      step.delta = std::max(step.delta, std::abs(d.delta));
+      if (d.ratio) step.ratio_min = std::min(step.ratio_min, *d.ratio), step.ratio_max = std::max(step.ratio_max, *d.ratio);
+      continue;
+    }
+    discs.modes.push_back(mode);
+    discs.delta = std::max(discs.delta, std::abs(run.split[k].remainder));
+    for (const auto& c : run.causes[k])
+      if (c.direction == Direction::deformation && discs.component.index < 0) discs.component = c.component;
+  }
+  std::vector<NextStep> steps;
+  for (auto& [component, step] : by_component) steps.push_back(std::move(step));
+  if (!discs.modes.empty()) steps.push_back(std::move(discs));
+  int passed = 0;
+  for (const auto& p : run.correlation.pairs) passed += p.pass;
+  for (std::size_t r = 0; r < run.attribution.refinements.size(); ++r) {
+    const ShaftRefinement& refinement = run.attribution.refinements[r];
+    if (refinement.passed <= passed && refinement.finds_partner.empty()) continue;
+    NextStep step;
+    step.action = NextStep::Action::refine_shaft;
+    step.component = refinement.component;
+    step.elements = refinement.elements, step.passed = refinement.passed, step.passed_before = passed, step.judged = refinement.judged;
+    step.finds_partners = !refinement.finds_partner.empty();
+    for (std::size_t k = 0; k < run.correlation.pairs.size() && k < run.attribution.pairs.size(); ++k) {
+      const auto& p = run.correlation.pairs[k];
+      const bool gains = std::find(refinement.finds_partner.begin(), refinement.finds_partner.end(), p.lumped) != refinement.finds_partner.end();
+      for (const auto& m : run.attribution.pairs[k].mass_distribution)
+        if (m.component == refinement.component && m.delta == m.delta && !p.pass &&
+            (gains || (!step.finds_partners && std::abs(m.delta) >= 0.5 * run.options.tolerance))) {
+          step.delta = std::max(step.delta, std::abs(m.delta));
+          step.modes.push_back(p.lumped + first_flexible);
+        }
+    }
+    steps.push_back(std::move(step));
+  }
+  std::stable_sort(steps.begin(), steps.end(), [](const NextStep& a, const NextStep& b) { return a.delta > b.delta; });
+  return steps;
+}
+
 /// The suspect of each failed mode, counted: a gear body the FE shows deforming, else the
 /// specific differing assumption its causes' strain-energy shares load most (the bearings' rim
 /// tie, present in every mode, only when no specific one carries 10 % of the energy).
@@ -159,7 +227,7 @@ std::vector<std::pair<std::string, int>> rank_suspects(const Comparison& run) {
     for (const auto& c : causes)
       if (c.suspected)
         (c.component.kind == Component::Kind::bearings_of_body && c.suspected->kind == Component::Kind::bearings ? generic
-                                                                                                              : weight)[c.suspect] +=
+                                                                                                              : weight)[c.direction == Direction::deformation ? c.component.name + " (rigid in the lumped model; it deforms in the FE)" : c.suspect] +=
             c.direction == Direction::deformation ? 1.0 : c.strain_energy_share;
     double specific = 0.0;
     for (const auto& [suspect, w] : weight) specific = std::max(specific, w);
@@ -284,6 +352,28 @@ void calibrate(Comparison& run, const compare::ModeSet& paper, const compare::Mo
   }
 }
 
+/// A Timoshenko counter-shaft whose refinement moves a mode of the band by more than half the
+/// tolerance holds its mass at fewer stations than its bending needs: its assumption says so.
+void note_coarse_shafts(Comparison& run, double tolerance) {
+  for (const ShaftRefinement& r : run.attribution.refinements) {
+    double largest = 0.0;
+    int mode = -1;
+    for (std::size_t k = 0; k < run.attribution.pairs.size() && k < run.correlation.pairs.size(); ++k)
+      for (const auto& m : run.attribution.pairs[k].mass_distribution)
+        if (m.component == r.component && m.delta == m.delta && std::abs(m.delta) > largest)
+          largest = std::abs(m.delta), mode = run.correlation.pairs[k].lumped + run.lumped.n_rigid + 1;
+    if (largest <= 0.5 * tolerance) continue;
+    for (auto& a : run.assumptions)
+      if (a.component == r.component) {
+        const int stations = run.scene.countershafts[static_cast<std::size_t>(r.component.index)].elements + 1;
+        a.differs = true;
+        a.difference = "its mass at " + std::to_string(stations) + " stations, fewer than its bending needs: refined to " +
+                       std::to_string(r.elements) + " elements it moves mode " + std::to_string(mode) + " by " + io::format("%.1f %%", 100.0 * largest);
+        a.lumped += " (" + a.difference + ")";
+      }
+  }
+}
+
 /// Pair k's attribution as a phrase: the components that move its frequency most, each with its
 /// FE / lumped stiffness along the mode, the interaction and the remainder.
 std::string attribution_phrase(const Comparison& run, std::size_t k) {
@@ -315,6 +405,8 @@ void ComparisonOptions::validate() const {
               "must lie in (0, 1): a fraction of f_FE (0.03 is the paper's +/-3 %)");
   io::require(c.cluster_gap >= 0.0 && c.cluster_gap < 1.0, "CorrelationOptions", "cluster_gap",
               io::format_number(c.cluster_gap), "must lie in [0, 1)");
+  io::require(c.min_rigidity >= 0.0 && c.min_rigidity <= 1.0, "CorrelationOptions", "min_rigidity", io::format_number(c.min_rigidity),
+              "must lie in [0, 1]");
   io::require(c.band_max_hz >= 0.0, "CorrelationOptions", "band_max_hz", io::format_number(c.band_max_hz),
               "must be >= 0 Hz (0: what the FE modes cover)");
   lumped.validate();
@@ -417,8 +509,9 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
     AttributionInput in;
     in.train = &train, in.system = &run.system, in.modes = &run.lumped, in.fe = &run.fe;
     in.solids = &run.calibrated.solids.structure, in.calibration = &run.calibrated.calibration;
-    in.correlation = &run.correlation, in.weight = &run.weight, in.options = o.lumped, in.cluster_gap = o.correlation.cluster_gap;
+    in.correlation = &run.correlation, in.weight = &run.weight, in.options = o.lumped, in.criteria = calibrated_options;
     run.attribution = attribute(in, delta_stiffness);
+    note_coarse_shafts(run, o.correlation.tolerance);
     progress("attribution: " + std::to_string(run.attribution.substitutions.size()) + " substitutions, " +
              std::to_string(run.attribution.solves) + " lumped solves, " + io::format("%.2f s", seconds_since(t0)));
   }
@@ -449,6 +542,7 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
                    explain_fe_mode(run.fe, run.fe.n_rigid + j, o.diagnosis, &scene);
   }
   run.cause_ranking = rank_suspects(run);
+  run.next_steps = plan_next_steps(run, train);
   for (int j : run.correlation.unpaired_fe)
     run.unpaired_why.push_back(explain_fe_mode(run.fe, run.fe.n_rigid + j, o.diagnosis, &scene));
   return run;

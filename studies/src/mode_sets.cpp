@@ -24,6 +24,8 @@ compare::ModeSet fe_mode_set(const fem::Solution& fe) {
   set.frequencies_hz = fe.frequencies_hz;
   set.shapes = fe.fitted;
   set.n_rigid = fe.n_rigid;
+  if (fe.body_rigidity.rows() > 0 && fe.body_rigidity.cols() == fe.n_modes())
+    set.rigidity = fe.body_rigidity.colwise().minCoeff().transpose();
   return set;
 }
 
@@ -31,6 +33,7 @@ compare::ModeSet flexible_modes(const compare::ModeSet& set) {
   compare::ModeSet s;
   s.frequencies_hz = set.frequencies_hz.tail(set.frequencies_hz.size() - set.n_rigid);
   s.shapes = set.shapes.rightCols(set.shapes.cols() - set.n_rigid);
+  if (set.rigidity.size() == set.shapes.cols()) s.rigidity = set.rigidity.tail(set.rigidity.size() - set.n_rigid);
   return s;
 }
 

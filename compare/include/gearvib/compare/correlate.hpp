@@ -16,6 +16,9 @@ struct ModeSet {
   Eigen::VectorXd frequencies_hz;  ///< ascending, the rigid-body modes first (at ~0)
   Eigen::MatrixXd shapes;          ///< coordinates × modes
   int n_rigid = 0;
+  /// Per mode (rigid ones included): the least share of a body's kinetic energy that its fitted
+  /// rigid motion carries (an FE mode's gear bodies); empty: every body moves rigidly.
+  Eigen::VectorXd rigidity;
 };
 
 struct CorrelationOptions {
@@ -24,6 +27,9 @@ struct CorrelationOptions {
   double cluster_gap = 0.02;       ///< relative gap below which neighbouring modes form a cluster
   /// Lumped modes above this are outside the band (0: every lumped flexible mode is in it).
   double band_max_hz = 0.0;
+  /// A mode of the second set whose ModeSet::rigidity is below this cannot be a partner on MAC
+  /// alone: a disc mode's fitted rigid motion can match a rigid-body mode's shape exactly.
+  double min_rigidity = 0.5;
 };
 
 /// One lumped mode in the band and what happened to it.
@@ -73,6 +79,7 @@ struct Correlation {
 struct PairingOptions {
   double mac_floor = 0.9;     ///< weighted MAC (or subspace MAC, in a cluster) a partner needs
   double cluster_gap = 0.02;  ///< relative gap below which neighbouring modes of `a` form a cluster
+  double min_rigidity = 0.0;  ///< as CorrelationOptions::min_rigidity
 };
 
 /// Each flexible mode of one set and its partner in another, by shape alone.

@@ -52,7 +52,8 @@ struct ModeAttribution {
   std::vector<ComponentDelta> stiffness;  ///< one per stiffness substitution, largest |delta| first
   /// delta_stiffness − Σ stiffness[].delta (the deltas that are NaN taken as 0).
   double interaction = std::numeric_limits<double>::quiet_NaN();
-  /// Each Timoshenko counter-shaft refined (a lumped-only substitution): its mass at more stations.
+  /// Each Timoshenko counter-shaft refined (a lumped-only substitution): its mass at more
+  /// stations. Also for a pair without an FE partner, its delta then a fraction of f_paper.
   std::vector<ComponentDelta> mass_distribution;
 };
 
@@ -67,13 +68,26 @@ struct AttributionInput {
   const compare::Correlation* correlation = nullptr;  ///< paper against FE
   const Eigen::MatrixXd* weight = nullptr;             ///< the lumped mass on fe->coordinates
   lumped::ModalOptions options;
+  compare::CorrelationOptions criteria;  ///< the comparison's (the refined shafts are judged by them)
   double follow_floor = 0.5;  ///< weighted MAC a substituted mode needs to be the paper mode's
-  double cluster_gap = 0.02;
+};
+
+/// A Timoshenko counter-shaft refined, the model judged against the FE as the paper's is.
+struct ShaftRefinement {
+  Component component;
+  int elements = 0;
+  int passed = 0;  ///< pairs that pass with it (the paper's: Correlation::pairs that pass)
+  int paired = 0;  ///< pairs with an FE partner
+  int judged = 0;  ///< pairs judged (its lumped modes in the band)
+  /// The paper's modes (flexible index) without an FE partner whose refined mode has one.
+  std::vector<int> finds_partner;
 };
 
 struct Attribution {
   std::vector<ComponentSubstitution> substitutions;
-  std::vector<ModeAttribution> pairs;  ///< per correlation pair; empty entries where f_FE is unknown
+  /// Per correlation pair; `stiffness` empty where the pair has no FE partner.
+  std::vector<ModeAttribution> pairs;
+  std::vector<ShaftRefinement> refinements;
   int solves = 0;                      ///< lumped eigen-solves
   double seconds = 0.0;
 };

@@ -90,6 +90,27 @@ struct CalibratedModel {
   double seconds = 0.0;      ///< condensation post-processing, calibrated solve and correlation
 };
 
+/// One thing to do about the failed modes, ranked by the Δf it would remove (measured by the
+/// attribution, never argued).
+struct NextStep {
+  enum class Action {
+    use_fe_stiffness,  ///< a component whose FE stiffness moves its modes: calibrate it
+    refine_shaft,      ///< a Timoshenko shaft refined: more modes pass
+    disc_modes         ///< modes the remainder carries: the FE partner's discs deform
+  };
+  Action action = Action::use_fe_stiffness;
+  Component component;          ///< the component (disc_modes: the deforming body, index −1 when none)
+  std::vector<int> modes;       ///< the failed lumped modes it concerns (1-based, as printed)
+  double delta = 0.0;           ///< the largest |Δf| / f_FE it removes among them
+  double ratio_min = 0.0, ratio_max = 0.0;  ///< FE / lumped along those modes (0 when none)
+  /// For a counter-shaft: the free span between its bodies' facing hub faces, and the lumped
+  /// length (mid-plane to mid-plane), m.
+  double free_span = 0.0, lumped_length = 0.0;
+  bool shaft_end = false;  ///< for a hub path: an elastic counter-shaft's end acts on the hub too
+  int elements = 0, passed = 0, passed_before = 0, judged = 0;  ///< refine_shaft
+  bool finds_partners = false;  ///< refine_shaft: `modes` are failed modes that then find an FE partner
+};
+
 /// What compare_models() found.
 struct Comparison {
   std::string scene_path;  ///< the scene, for messages and reports
@@ -115,6 +136,7 @@ struct Comparison {
   /// Each FE component substituted into the paper's model alone (empty for a calibrated scene or
   /// without the calibration); its pairs as `correlation.pairs`.
   Attribution attribution;
+  std::vector<NextStep> next_steps;  ///< most Δf removed first; empty when every mode passes
   /// The suspects of the failed and not-checked modes, each with how many modes it explains
   /// (its modes' largest strain-energy share), most first.
   std::vector<std::pair<std::string, int>> cause_ranking;
