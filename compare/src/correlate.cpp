@@ -70,7 +70,8 @@ Flexible flexible(const ModeSet& a, const ModeSet& b, const Eigen::MatrixXd& w, 
 
 /// Partner of each mode `band[i]` of `a`: optimal assignment on 1 − weighted MAC, with a small
 /// frequency term that only breaks ties (degenerate pairs); −1 when none is left.
-std::vector<int> assign(const Flexible& x, const Eigen::MatrixXd& weighted_mac, const std::vector<int>& band, double min_rigidity) {
+std::vector<int> assign(const Flexible& x, const Eigen::MatrixXd& weighted_mac, const std::vector<int>& band, double min_rigidity,
+                        double frequency_weight = 0.0) {
   const int p = static_cast<int>(band.size());
   std::vector<int> partner(static_cast<std::size_t>(p), -1);
   if (p == 0 || x.nf == 0) return partner;
@@ -81,7 +82,9 @@ std::vector<int> assign(const Flexible& x, const Eigen::MatrixXd& weighted_mac, 
     for (int j = 0; j < x.nf; ++j) {
       const double df = std::abs(x.fl(band[i]) - x.ff(j)) / std::max(x.ff(j), 1e-300);
       // a mode of b whose bodies deform is never a partner (as costly as a dummy)
-      if (x.rf(j) >= min_rigidity) cost(i, j) = 1.0 - weighted_mac(band[i], j) + 1e-3 * std::min(df, 1.0);
+      if (x.rf(j) >= min_rigidity)
+        cost(i, j) = 1.0 - weighted_mac(band[i], j) + 1e-3 * std::min(df, 1.0) +
+                     frequency_weight * std::abs(std::log(std::max(x.ff(j), 1e-300) / std::max(x.fl(band[i]), 1e-300)));
     }
   const std::vector<int> assignment = min_cost_assignment(cost);
   for (int i = 0; i < p; ++i) partner[i] = assignment[i] < x.nf && x.rf(assignment[i]) >= min_rigidity ? assignment[i] : -1;
@@ -139,7 +142,7 @@ ModePairing pair_modes(const ModeSet& a, const ModeSet& b, const Eigen::MatrixXd
   const Eigen::MatrixXd weighted_mac = mac(x.l, x.f, w);
   std::vector<int> band(static_cast<std::size_t>(std::max(x.nl, 0)));
   for (int i = 0; i < x.nl; ++i) band[static_cast<std::size_t>(i)] = i;
-  const std::vector<int> partner = assign(x, weighted_mac, band, o.min_rigidity);
+  const std::vector<int> partner = assign(x, weighted_mac, band, o.min_rigidity, o.frequency_weight);
   const Clustering cl = cluster(x, w, band, partner, o.cluster_gap);
   ModePairing m;
   m.partner.assign(band.size(), -1);

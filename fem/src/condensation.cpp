@@ -119,13 +119,25 @@ void hub_compliance(const Problem& problem, const DofMap& dofs, const std::funct
   for (const ReferenceNode& r : problem.references)
     for (int c = 0; c < 6; ++c) hub.push_back(r.offset + c);
   const int n_h = 6 * n_ref;
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(dofs.n, n_h);
-  for (int a = 0; a < n_h; ++a) rhs(dofs.extra_row(hub[static_cast<std::size_t>(a)]), a) = 1.0;
+  // Without the meshes and with the engine and load held, the train falls apart into its
+  // pieces (the input pinion, each counter-shaft with its two bodies, the output gear), which
+  // no load couples: one load case per hub of a piece serves every piece at once. Body b is hub
+  // `slot` 0 or 1 of piece `piece` (the bodies in the lumped model's order).
+  const auto piece = [](int b) { return b == 0 ? 0 : (b + 1) / 2; };
+  const auto slot = [](int b) { return b > 0 && b % 2 == 0 ? 1 : 0; };
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(dofs.n, 12);
+  for (int b = 0; b < n_ref; ++b)
+    for (int k = 0; k < 6; ++k) rhs(dofs.extra_row(hub[static_cast<std::size_t>(6 * b + k)]), 6 * slot(b) + k) = 1.0;
+  // To 1e-6 per column: the attribution needs a few digits of the discs' compliance.
   Eigen::MatrixXd y = solve_reg_a(rhs);
-  refine(k_reg, solve_reg_a, rhs, y, Refinement{1e-9, 30, true, true});
+  refine(k_reg, solve_reg_a, rhs, y, Refinement{1e-6, 30, true, true});
   const Eigen::MatrixXd p = y - y_g_h * (g * y);  // the fitted motions held
-  Eigen::MatrixXd c(n_h, n_h);
-  for (int a = 0; a < n_h; ++a) c.row(a) = p.row(dofs.extra_row(hub[static_cast<std::size_t>(a)]));
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(n_h, n_h);
+  for (int a = 0; a < n_ref; ++a)
+    for (int b = 0; b < n_ref; ++b)
+      if (piece(a) == piece(b))
+        for (int k = 0; k < 6; ++k)
+          c.block(6 * a + k, 6 * b, 1, 6) = p.block(dofs.extra_row(hub[static_cast<std::size_t>(6 * a + k)]), 6 * slot(b), 1, 6);
   c = (0.5 * (c + c.transpose())).eval();
   // X: the springs without the meshes, and the solids between the hubs with the teeth nodes free.
   Eigen::MatrixXd springs = problem.extra_stiffness;

@@ -137,8 +137,9 @@ class Comparison:
 
     passed and summary give the verdict; pairs (one dict per lumped mode in the band: lumped_mode,
     fe_mode, lumped_hz, fe_hz, delta, mac, weighted_mac, pass, reason, causes, delta_stiffness,
-    delta_remainder), unpaired_fe, not_checked, outside_band, assumptions, stiffness, calibrated,
-    cause_ranking and warnings are the keys of `gearvib compare --json`; data holds all of it.
+    delta_remainder, attribution, delta_interaction, mass_distribution), unpaired_fe, not_checked,
+    outside_band, assumptions, stiffness, calibrated, cause_ranking, next_steps and warnings are
+    the keys of `gearvib compare --json`; data holds all of it.
     """
 
     def __init__(self, run):

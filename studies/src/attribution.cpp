@@ -242,7 +242,7 @@ class Follower {
     if (modes.status == Status::failed) return f;
     const compare::ModeSet set = lumped_mode_set(system, modes, in_.fe->coordinates);
     if (judge) *judge = compare::correlate(set, fe_mode_set(*in_.fe), *in_.weight, in_.criteria);
-    const compare::ModePairing match = compare::pair_modes(paper_, set, *in_.weight, {in_.follow_floor, in_.criteria.cluster_gap});
+    const compare::ModePairing match = compare::pair_modes(paper_, set, *in_.weight, following(in_.criteria.cluster_gap));
     if (partner) partner->assign(f.size(), -1);
     for (std::size_t j = 0; j < f.size() && j < match.partner.size(); ++j) {
       if (match.partner[j] < 0) continue;

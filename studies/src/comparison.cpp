@@ -129,9 +129,12 @@ std::string component_role(const Component& c) {
 /// The stiffness substitution that moves failed pair k most, when it moves it more than the
 /// remainder (nullptr otherwise, or without an attribution).
 const Component* measured_cause(const Comparison& run, std::size_t k) {
-  if (k >= run.attribution.pairs.size() || k >= run.split.size() || !run.split[k].known()) return nullptr;
+  if (k >= run.attribution.pairs.size() || k >= run.split.size()) return nullptr;
   const auto& a = run.attribution.pairs[k].stiffness;
   if (a.empty() || !(a.front().delta == a.front().delta)) return nullptr;
+  // Without the calibrated model's partner (no remainder to weigh it against): when it carries
+  // half of the mode's Δf.
+  if (!run.split[k].known()) return a.front().delta / run.correlation.pairs[k].delta >= 0.5 ? &a.front().component : nullptr;
   return std::abs(a.front().delta) >= std::abs(run.split[k].remainder) ? &a.front().component : nullptr;
 }
 
@@ -146,7 +149,7 @@ std::vector<NextStep> plan_next_steps(const Comparison& run, const lumped::GearT
   const int first_flexible = run.lumped.n_rigid + 1;
   for (std::size_t k = 0; k < run.correlation.pairs.size(); ++k) {
     const auto& p = run.correlation.pairs[k];
-    if (p.pass || k >= run.attribution.pairs.size() || k >= run.split.size() || !run.split[k].known()) continue;
+    if (p.pass || k >= run.attribution.pairs.size() || k >= run.split.size() || p.fe < 0) continue;
     const int mode = p.lumped + first_flexible;
     if (const Component* top = measured_cause(run, k)) {
       const ComponentDelta& d = run.attribution.pairs[k].stiffness.front();
@@ -169,6 +172,7 @@ std::vector<NextStep> plan_next_steps(const Comparison& run, const lumped::GearT
       if (d.ratio) step.ratio_min = std::min(step.ratio_min, *d.ratio), step.ratio_max = std::max(step.ratio_max, *d.ratio);
       continue;
     }
+    if (!run.split[k].known()) continue;
     discs.modes.push_back(mode);
     discs.delta = std::max(discs.delta, std::abs(run.split[k].remainder));
     for (const auto& c : run.causes[k])
@@ -224,11 +228,14 @@ std::vector<std::pair<std::string, int>> rank_suspects(const Comparison& run) {
     // The rim tie of the bearings is there in every mode of a rim-coupled model: it is the suspect
     // of a mode only when no specific one (a quasi-rigid shaft, a deforming body) carries 10 %.
     std::map<std::string, double> weight, generic;
-    for (const auto& c : causes)
-      if (c.suspected)
-        (c.component.kind == Component::Kind::bearings_of_body && c.suspected->kind == Component::Kind::bearings ? generic
-                                                                                                              : weight)[c.direction == Direction::deformation ? c.component.name + " (rigid in the lumped model; it deforms in the FE)" : c.suspect] +=
-            c.direction == Direction::deformation ? 1.0 : c.strain_energy_share;
+    for (const auto& c : causes) {
+      if (!c.suspected) continue;
+      // a deforming body once, whatever its rigidity in each mode
+      const bool deforms = c.direction == Direction::deformation;
+      const std::string key = deforms ? c.component.name + " (rigid in the lumped model; it deforms in the FE)" : c.suspect;
+      const bool rim_tie = c.component.kind == Component::Kind::bearings_of_body && c.suspected->kind == Component::Kind::bearings;
+      (rim_tie ? generic : weight)[key] += deforms ? 1.0 : c.strain_energy_share;
+    }
     double specific = 0.0;
     for (const auto& [suspect, w] : weight) specific = std::max(specific, w);
     if (specific < 0.1) weight = generic.empty() ? weight : generic;
@@ -301,8 +308,9 @@ void calibrate(Comparison& run, const compare::ModeSet& paper, const compare::Mo
   }
   const compare::ModeSet cal_set = lumped_mode_set(cal.system, cal.modes, run.fe.coordinates);
   cal.correlation = compare::correlate(cal_set, fe, run.weight, options);
-  // Paper ↔ calibrated by shape, for the split.
-  const compare::ModePairing match = compare::pair_modes(paper, cal_set, run.weight, {options.mac_floor, options.cluster_gap});
+  // Paper ↔ calibrated by shape, for the split: followed as the attribution follows a mode
+  // through one substitution (all of them together are the calibrated model).
+  const compare::ModePairing match = compare::pair_modes(paper, cal_set, run.weight, following(options.cluster_gap));
   std::vector<int> paper_of(static_cast<std::size_t>(cal_set.frequencies_hz.size()), -1);
   for (std::size_t j = 0; j < match.partner.size(); ++j)
     if (match.partner[j] >= 0) paper_of[static_cast<std::size_t>(match.partner[j])] = static_cast<int>(j);

@@ -80,6 +80,9 @@ struct PairingOptions {
   double mac_floor = 0.9;     ///< weighted MAC (or subspace MAC, in a cluster) a partner needs
   double cluster_gap = 0.02;  ///< relative gap below which neighbouring modes of `a` form a cluster
   double min_rigidity = 0.0;  ///< as CorrelationOptions::min_rigidity
+  /// Adds this × |ln(f_b / f_a)| to a candidate's cost 1 − MAC: where shapes are compared on a
+  /// subset of the coordinates, a mode a decade away can match them as well as the same mode.
+  double frequency_weight = 0.0;
 };
 
 /// Each flexible mode of one set and its partner in another, by shape alone.

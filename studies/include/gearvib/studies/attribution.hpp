@@ -69,8 +69,12 @@ struct AttributionInput {
   const Eigen::MatrixXd* weight = nullptr;             ///< the lumped mass on fe->coordinates
   lumped::ModalOptions options;
   compare::CorrelationOptions criteria;  ///< the comparison's (the refined shafts are judged by them)
-  double follow_floor = 0.5;  ///< weighted MAC a substituted mode needs to be the paper mode's
 };
+
+/// How a mode is followed from the paper's model into a substituted one: weighted MAC ≥ 0.5 on
+/// the bodies' coordinates, 0.1 × |ln(f / f_paper)| added to the cost (a mode a decade away
+/// can match the bodies' motion as well), the comparison's cluster gap.
+inline compare::PairingOptions following(double cluster_gap) { return {0.5, cluster_gap, 0.0, 0.1}; }
 
 /// A Timoshenko counter-shaft refined, the model judged against the FE as the paper's is.
 struct ShaftRefinement {
