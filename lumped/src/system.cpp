@@ -7,6 +7,7 @@
 #include <map>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 namespace gearvib::lumped {
@@ -276,6 +277,8 @@ class Assembler {
   }
 
   void add_shafts() {
+    // What the shafts' elements add, for a calibration with inner stations.
+    const Eigen::MatrixXd without_shafts = calibrated() ? system_.stiffness : Eigen::MatrixXd();
     for (std::size_t i = 0; i < train_.shafts.size(); ++i) {
       const Shaft& s = train_.shafts[i];
       const auto& nodes = shaft_nodes_[i];
@@ -308,14 +311,14 @@ class Assembler {
         }
       }
     }
-    if (calibrated()) add_calibrated_structure();
+    if (calibrated()) add_calibrated_structure(system_.stiffness - without_shafts);
   }
 
   /// The calibration's structure on the bodies', engine's and load's coordinates. Where shafts
-  /// have inner stations, their elements stay and the structure's difference from what those
-  /// elements condense to on the other coordinates is added there: condensed onto them the
+  /// have inner stations, their elements (`shafts`) stay and the structure's difference from what
+  /// those elements condense to on the other coordinates is added there: condensed onto them the
   /// structure is the calibration's exactly, and each station keeps its mass and lumped shape.
-  void add_calibrated_structure() {
+  void add_calibrated_structure(const Eigen::MatrixXd& shafts) {
     std::vector<int> outer;  // the full coordinates of no inner station, in the calibration's order
     for (int f = 0; f < static_cast<int>(map_.size()); ++f)
       if (system_.full_coordinates[static_cast<std::size_t>(f)].label.find(".node") == std::string::npos) outer.push_back(f);
@@ -323,29 +326,8 @@ class Assembler {
     if (static_cast<int>(outer.size()) != c.rows())
       throw std::invalid_argument("the calibration has " + std::to_string(c.rows()) + " coordinates, the train " + std::to_string(outer.size()));
     if (outer.size() == map_.size()) return add(system_.stiffness, outer, c);
-    // The shafts' elements are in system_.stiffness (T = I, every shaft elastic); the rest of
-    // it is the meshes, on outer coordinates only.
-    Eigen::MatrixXd meshes = Eigen::MatrixXd::Zero(system_.stiffness.rows(), system_.stiffness.cols());
-    for (int i = 0; with_meshes_ && i < train_.n_meshes(); ++i) {
-      std::vector<int> dofs = range(system_.body_offset[2 * i], 6);
-      const auto gear = range(system_.body_offset[2 * i + 1], 6);
-      dofs.insert(dofs.end(), gear.begin(), gear.end());
-      const MeshPair& pair = train_.meshes[static_cast<std::size_t>(i)];
-      add(meshes, dofs, Eigen::MatrixXd(pair.stiffness * pair.coupling * pair.coupling.transpose()));
-    }
-    const Eigen::MatrixXd shafts = system_.stiffness - meshes;
-    std::vector<int> inner;
-    for (int f = 0; f < static_cast<int>(map_.size()); ++f)
-      if (std::find(outer.begin(), outer.end(), f) == outer.end()) inner.push_back(f);
-    const auto block = [&](const std::vector<int>& rows, const std::vector<int>& cols) {
-      Eigen::MatrixXd b(rows.size(), cols.size());
-      for (std::size_t a = 0; a < rows.size(); ++a)
-        for (std::size_t d = 0; d < cols.size(); ++d) b(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(d)) = shafts(rows[a], cols[d]);
-      return b;
-    };
-    const Eigen::MatrixXd k_oi = block(outer, inner);
-    const Eigen::MatrixXd condensed = block(outer, outer) - k_oi * block(inner, inner).ldlt().solve(k_oi.transpose());
-    add(system_.stiffness, outer, Eigen::MatrixXd(c - condensed));
+    // `shafts`: the elements of the shafts with stations (T = I, every calibrated shaft elastic).
+    add(system_.stiffness, outer, Eigen::MatrixXd(c - condense(shafts, outer)));
   }
 };
 
@@ -364,6 +346,21 @@ System assemble_springs(const GearTrain& train, bool with_meshes) {
     shaft.elements = 1;
   }
   return Assembler(bodies_only, with_meshes, /*with_shafts=*/false).build();
+}
+
+Eigen::MatrixXd condense(const Eigen::MatrixXd& k, const std::vector<int>& keep) {
+  std::vector<int> inner;
+  for (int r = 0; r < k.rows(); ++r)
+    if (k(r, r) != 0.0 && std::find(keep.begin(), keep.end(), r) == keep.end()) inner.push_back(r);
+  const auto block = [&](const std::vector<int>& rows, const std::vector<int>& cols) {
+    Eigen::MatrixXd b(rows.size(), cols.size());
+    for (std::size_t a = 0; a < rows.size(); ++a)
+      for (std::size_t c = 0; c < cols.size(); ++c) b(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(c)) = k(rows[a], cols[c]);
+    return b;
+  };
+  if (inner.empty()) return block(keep, keep);
+  const Eigen::MatrixXd k_ki = block(keep, inner);
+  return block(keep, keep) - k_ki * block(inner, inner).ldlt().solve(k_ki.transpose());
 }
 
 Eigen::VectorXd full_mesh_vector(const System& system, int mesh) {

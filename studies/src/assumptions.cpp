@@ -117,17 +117,10 @@ Eigen::MatrixXd lumped_shaft_stiffness(const lumped::Shaft& s) {
   Eigen::MatrixXd k = Eigen::MatrixXd::Zero(n, n);
   const Eigen::Matrix<double, 12, 12> element = lumped::timoshenko_stiffness(s.section, s.length / s.elements);
   for (int e = 0; e < s.elements; ++e) k.block<12, 12>(6 * e, 6 * e) += element;
-  if (s.elements == 1) return k;
-  std::vector<int> ends, inner;
-  for (int c = 0; c < n; ++c) (c < 6 || c >= n - 6 ? ends : inner).push_back(c);
-  Eigen::MatrixXd kee(12, 12), kei(12, n - 12), kii(n - 12, n - 12);
-  for (int a = 0; a < 12; ++a) {
-    for (int b = 0; b < 12; ++b) kee(a, b) = k(ends[a], ends[b]);
-    for (int b = 0; b < n - 12; ++b) kei(a, b) = k(ends[a], inner[b]);
-  }
-  for (int a = 0; a < n - 12; ++a)
-    for (int b = 0; b < n - 12; ++b) kii(a, b) = k(inner[a], inner[b]);
-  return kee - kei * kii.ldlt().solve(kei.transpose());
+  std::vector<int> ends;
+  for (int c = 0; c < n; ++c)
+    if (c < 6 || c >= n - 6) ends.push_back(c);
+  return lumped::condense(k, ends);
 }
 
 }  // namespace

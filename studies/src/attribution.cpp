@@ -42,20 +42,11 @@ Eigen::MatrixXd block(const Eigen::MatrixXd& k, const std::vector<int>& rows, co
   return b;
 }
 
-/// k condensed onto `rows`: the other coordinates it couples (a non-zero diagonal) eliminated.
-Eigen::MatrixXd condensed(const Eigen::MatrixXd& k, const std::vector<int>& rows) {
-  std::vector<int> inner;
-  for (int r = 0; r < k.rows(); ++r)
-    if (k(r, r) != 0.0 && std::find(rows.begin(), rows.end(), r) == rows.end()) inner.push_back(r);
-  const Eigen::MatrixXd k_ri = block(k, rows, inner);
-  if (inner.empty()) return block(k, rows, rows);
-  return block(k, rows, rows) - k_ri * block(k, inner, inner).ldlt().solve(k_ri.transpose());
-}
-
 /// The paper model's stiffness, component by component, on its full coordinates.
 class Components {
  public:
-  Components(const lumped::GearTrain& train, const lumped::System& system) : train_(train), system_(system), n_(system.n_full_dofs()) {}
+  Components(const lumped::GearTrain& train, const lumped::System& system)
+      : train_(train), system_(system), n_(system.n_full_dofs()), rows_(full_rows(system)) {}
 
   Eigen::MatrixXd zero() const { return Eigen::MatrixXd::Zero(n_, n_); }
 
@@ -83,11 +74,10 @@ class Components {
   }
   /// The shaft's full coordinates, gear end first, inner stations between.
   std::vector<int> shaft_nodes(std::size_t i) const {
-    const auto rows = full_rows(system_);
     std::vector<int> nodes{system_.body_offset[2 * i + 1]};
     const auto& s = train_.shafts[i];
     for (int k = 1; s.model == lumped::ShaftModel::timoshenko && k < s.elements; ++k)
-      nodes.push_back(rows.at("countershaft" + std::to_string(i + 1) + ".node" + std::to_string(k) + ".u_x"));
+      nodes.push_back(rows_.at("countershaft" + std::to_string(i + 1) + ".node" + std::to_string(k) + ".u_x"));
     nodes.push_back(system_.body_offset[2 * i + 2]);
     return nodes;
   }
@@ -120,6 +110,7 @@ class Components {
   const lumped::GearTrain& train_;
   const lumped::System& system_;
   int n_;
+  std::map<std::string, int> rows_;  // full coordinates by label
 };
 
 /// The 12 rows of a shaft's two bodies among `labels` (the FE's fitted coordinates).
@@ -160,7 +151,7 @@ std::vector<ComponentSubstitution> substitutions(const AttributionInput& in, Eig
       c.lumped_rigid = true;
     } else {  // the stations keep the lumped shape; condensed onto the bodies it is the FE's
       c.fe = c.lumped;
-      add(c.fe, ends, Eigen::MatrixXd(s - condensed(c.lumped, ends)));
+      add(c.fe, ends, Eigen::MatrixXd(s - lumped::condense(c.lumped, ends)));
     }
     out.push_back(std::move(c));
   }
@@ -218,7 +209,7 @@ std::optional<double> ratio_along(const ComponentSubstitution& c, const Eigen::V
   } else {
     Eigen::VectorXd p(static_cast<Eigen::Index>(c.rows.size()));
     for (std::size_t a = 0; a < c.rows.size(); ++a) p(static_cast<Eigen::Index>(a)) = phi(c.rows[a]);
-    const auto on_rows = [&](const Eigen::MatrixXd& k) { return c.others_held ? block(k, c.rows, c.rows) : condensed(k, c.rows); };
+    const auto on_rows = [&](const Eigen::MatrixXd& k) { return c.others_held ? block(k, c.rows, c.rows) : lumped::condense(k, c.rows); };
     l = p.dot(on_rows(c.lumped) * p), f = p.dot(on_rows(c.fe) * p);
   }
   if (!(l > 1e-9 * total_energy)) return std::nullopt;
@@ -229,7 +220,7 @@ std::optional<double> ratio_along(const ComponentSubstitution& c, const Eigen::V
 class Follower {
  public:
   explicit Follower(const AttributionInput& in)
-      : in_(in), paper_(lumped_mode_set(*in.system, *in.modes, in.fe->coordinates)) {}
+      : in_(in), paper_(lumped_mode_set(*in.system, *in.modes, in.fe->coordinates)), fe_(fe_mode_set(*in.fe)) {}
 
   /// Per paper flexible mode the frequency of its partner in `system` (NaN none); with `judge`,
   /// that model correlated with the FE as the paper's is.
@@ -241,7 +232,7 @@ class Follower {
     const lumped::ModalResult modes = lumped::solve_modes(system, in_.options);
     if (modes.status == Status::failed) return f;
     const compare::ModeSet set = lumped_mode_set(system, modes, in_.fe->coordinates);
-    if (judge) *judge = compare::correlate(set, fe_mode_set(*in_.fe), *in_.weight, in_.criteria);
+    if (judge) *judge = compare::correlate(set, fe_, *in_.weight, in_.criteria);
     const compare::ModePairing match = compare::pair_modes(paper_, set, *in_.weight, following(in_.criteria.cluster_gap));
     if (partner) partner->assign(f.size(), -1);
     for (std::size_t j = 0; j < f.size() && j < match.partner.size(); ++j) {
@@ -257,7 +248,7 @@ class Follower {
 
  private:
   const AttributionInput& in_;
-  compare::ModeSet paper_;
+  compare::ModeSet paper_, fe_;
 };
 
 }  // namespace

@@ -80,4 +80,9 @@ Eigen::MatrixXd mesh_deflections(const System& system, const Eigen::MatrixXd& fu
 /// Full-coordinate shapes T Φ of solved-coordinate shapes Φ (n_dofs × k).
 Eigen::MatrixXd expand(const System& system, const Eigen::MatrixXd& shapes);
 
+/// A symmetric stiffness k condensed statically onto the coordinates `keep` (in that order):
+/// K_kk − K_ki K_ii⁻¹ K_ik over the other coordinates that k couples (a non-zero diagonal);
+/// those must make K_ii positive definite.
+Eigen::MatrixXd condense(const Eigen::MatrixXd& k, const std::vector<int>& keep);
+
 }  // namespace gearvib::lumped
