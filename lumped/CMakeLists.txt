@@ -15,6 +15,7 @@ add_library(gearvib_lumped
   src/scene_path.cpp
   src/sweep.cpp
   src/calibration.cpp
+  src/effective.cpp
   src/campbell.cpp)
 add_library(gearvib::lumped ALIAS gearvib_lumped)
 set_target_properties(gearvib_lumped PROPERTIES EXPORT_NAME lumped)

@@ -9,8 +9,10 @@ add_library(gearvib_studies
   src/calibration.cpp
   src/diagnosis.cpp
   src/attribution.cpp
+  src/update.cpp
   src/comparison.cpp
   src/compare_report.cpp
+  src/update_report.cpp
   src/convergence.cpp
   src/convergence_report.cpp)
 add_library(gearvib::studies ALIAS gearvib_studies)

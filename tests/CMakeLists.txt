@@ -77,7 +77,7 @@ if(GEARVIB_HAVE_FEM)
   # (sanitizer) build, where -O0 would make them minutes per case.
   set_source_files_properties(fem/stability_test.cpp PROPERTIES COMPILE_OPTIONS "-O2")
   gearvib_add_test(studies_tests OWN_MAIN
-    SOURCES fem/fem_test_main.cpp fem/fem_test_support.cpp studies/studies_test.cpp studies/calibration_test.cpp studies/attribution_test.cpp
+    SOURCES fem/fem_test_main.cpp fem/fem_test_support.cpp studies/studies_test.cpp studies/calibration_test.cpp studies/attribution_test.cpp studies/update_test.cpp
     LIBS gearvib::studies)
   target_include_directories(fem_tests SYSTEM PRIVATE ${GEARVIB_DEAL_II_INCLUDE_DIRS} ${GMSH_INCLUDE_DIR})
   target_include_directories(studies_tests SYSTEM PRIVATE ${GEARVIB_DEAL_II_INCLUDE_DIRS})

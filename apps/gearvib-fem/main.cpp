@@ -1,4 +1,4 @@
-// gearvib-fem: the FE subcommands of gearvib (fem, mesh, compare, convergence). `gearvib fem …` runs this program, so
+// gearvib-fem: the FE subcommands of gearvib (fem, mesh, compare, convergence, update). `gearvib fem …` runs this program, so
 // that the lumped commands never load deal.II or Gmsh.
 #include <iostream>
 
@@ -8,6 +8,7 @@
 #include "compare_command.hpp"
 #include "convergence_command.hpp"
 #include "fem_commands.hpp"
+#include "update_command.hpp"
 #include "gearvib/fem/mpi.hpp"
 #include "gearvib/lumped/read_scene.hpp"
 
@@ -25,6 +26,8 @@ int run(int argc, char** argv) {
   gearvib::app::add_compare_command(app, compare_options);
   gearvib::app::ConvergenceOptions convergence_options;
   gearvib::app::add_convergence_command(app, convergence_options);
+  gearvib::app::UpdateCommandOptions update_options;
+  gearvib::app::add_update_command(app, update_options);
   if (const auto status = gearvib::app::parse_or_exit(app, argc, argv, "Run 'gearvib SUBCOMMAND --help' for usage."))
     return *status;
   return gearvib::app::run_reporting_errors([&] {
@@ -32,6 +35,7 @@ int run(int argc, char** argv) {
     if (app.got_subcommand("mesh")) return gearvib::app::run_mesh(mesh_options);
     if (app.got_subcommand("compare")) return gearvib::app::run_compare(compare_options);
     if (app.got_subcommand("convergence")) return gearvib::app::run_convergence(convergence_options);
+    if (app.got_subcommand("update")) return gearvib::app::run_update(update_options);
     return gearvib::app::kExitFailure;
   });
 }

@@ -70,7 +70,8 @@ int main(int argc, char** argv) {
       {"fem", "natural frequencies and mode shapes of the 3-D FE model (deal.II); see 'gearvib fem --help'"},
       {"mesh", "mesh a scene's bodies with Gmsh (.msh or .inp); see 'gearvib mesh --help'"},
       {"compare", "lumped against FE model, MAC pairing and +/-3 % verdict, report; see 'gearvib compare --help'"},
-      {"convergence", "FE error against run time on a ladder of meshes and orders, with the lumped model"}};
+      {"convergence", "FE error against run time on a ladder of meshes and orders, with the lumped model"},
+      {"update", "fit the lumped model's stiffnesses to the FE modes, write the updated scene; see 'gearvib update --help'"}};
   for (const auto& [name, description] : fe_commands) {
     auto* sub = app.add_subcommand(name, description);
     sub->prefix_command();

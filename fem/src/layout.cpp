@@ -39,7 +39,7 @@ Layout make_layout(const lumped::Scene& scene, const std::string& source) {
   const auto fail = [&](const std::string& sentence) {
     throw io::InputError(source + ": " + sentence);
   };
-  const lumped::GearTrain train = lumped::make_gear_train(scene);
+  const lumped::GearTrain train = lumped::make_gear_train(scene, lumped::EffectiveStiffness::ignored);
   Layout layout;
   const int n = scene.n_meshes();
   for (int b = 0; b < 2 * n; ++b) {

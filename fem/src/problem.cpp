@@ -305,7 +305,7 @@ Problem make_problem(const lumped::Scene& calibrated, MeshData mesh, const std::
     }
   }
 
-  const lumped::GearTrain train = lumped::make_gear_train(scene);
+  const lumped::GearTrain train = lumped::make_gear_train(scene, lumped::EffectiveStiffness::ignored);
   const lumped::System springs = lumped::assemble_springs(train);
   p.extra = springs.full_coordinates;
   p.extra_mass = springs.mass;
@@ -389,7 +389,7 @@ Problem make_problem(const lumped::Scene& calibrated, MeshData mesh, const std::
   // The lumped model of the same scene (Timoshenko shafts) gives the rigid-body count of the
   // structure and the first flexible frequency for the shift.
   const lumped::ModalResult lumped_modes =
-      lumped::solve_modes(lumped::assemble(lumped::make_gear_train(lumped::with_shaft_model(scene, lumped::ShaftModel::timoshenko))));
+      lumped::solve_modes(lumped::assemble(lumped::make_gear_train(lumped::with_shaft_model(scene, lumped::ShaftModel::timoshenko), lumped::EffectiveStiffness::ignored)));
   p.expected_rigid = lumped_modes.n_rigid;
   if (lumped_modes.n_rigid < lumped_modes.n_modes())
     p.frequency_estimate_hz = lumped_modes.frequencies_hz(lumped_modes.n_rigid);

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "gearvib/lumped/effective.hpp"
 #include "gearvib/lumped/mesh_spring.hpp"
 
 namespace gearvib::lumped {
@@ -45,7 +46,7 @@ int GearTrain::n_rigid_shafts() const {
   return count;
 }
 
-GearTrain make_gear_train(const Scene& scene) {
+GearTrain make_gear_train(const Scene& scene, EffectiveStiffness effective) {
   if (const std::string error = validation_error(scene); !error.empty())
     throw std::invalid_argument(error);
   GearTrain train;
@@ -98,6 +99,10 @@ GearTrain make_gear_train(const Scene& scene) {
 
     if (i < n - 1) pinion_centre = gear_centre + Eigen::Vector3d(train.shafts[i].length, 0.0, 0.0);
   }
+  // A calibrated train's stiffnesses are the FE's (read_scene refuses both tables in one file;
+  // compare's calibrated model of an updated scene is the FE's, not the factors').
+  if (effective == EffectiveStiffness::applied && !scene.calibration)
+    for (const auto& [path, factor] : scene.effective.factors) scale_stiffness(train, stiffness_key(scene, path), factor);
   return train;
 }
 

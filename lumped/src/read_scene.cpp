@@ -14,6 +14,7 @@
 
 #include "gearvib/core/format.hpp"
 #include "gearvib/lumped/calibration.hpp"
+#include "gearvib/lumped/effective.hpp"
 #include "gearvib/lumped/gear_train.hpp"
 #include "gearvib/lumped/system.hpp"
 #include "gearvib/core/text.hpp"
@@ -139,6 +140,30 @@ class SceneReader {
     scene.calibration = std::make_shared<const lumped::Calibration>(std::move(c));
   }
 
+  /// `[effective]`: the lumped model's stiffness factors (effective.hpp), each key a stiffness of
+  /// this scene and each factor in [1e-6, 1e6].
+  void effective(const toml::table& t, lumped::Scene& scene) {
+    allow(t, "effective", {"origin", "factors"});
+    if (scene.calibration)
+      fail(table_line(t, "effective"), "effective: a scene takes [calibration] or [effective], not both (the calibration "
+                                       "replaces the stiffnesses the factors scale)");
+    scene.effective.origin = optional_string(t, "origin", "effective").value_or("");
+    const toml::table& factors = required_table(t, "factors", "effective");
+    for (const auto& [key, node] : factors) {
+      const std::string name(key.str());
+      const std::string path = "effective.factors.\"" + printable(name) + "\"";
+      try {
+        (void)lumped::stiffness_key(scene, name);
+      } catch (const std::invalid_argument& e) {
+        fail(line(node), path + ": " + e.what());
+      }
+      const double v = to_number(node, path);
+      if (!(v >= 1e-6 && v <= 1e6))
+        fail(line(node), path + " = " + io::format_number(v) + ": a factor on the stiffness must lie in [1e-6, 1e6]");
+      scene.effective.factors.emplace_back(name, v);
+    }
+  }
+
   lumped::Scene read(const toml::table& root, SceneContent content) {
     lumped::Scene scene;
     const bool transmission = root.contains("mesh") || root.contains("engine") ||
@@ -149,7 +174,7 @@ class SceneReader {
       scene.material_only = true;
     } else {
       allow(root, "", {"title", "material", "engine", "load", "mesh", "countershaft", "damping",
-                       "operating", "fem", "calibration"});
+                       "operating", "fem", "calibration", "effective"});
     }
     if (const auto* title = root.get("title")) {
       const auto* s = title->as_string();
@@ -187,6 +212,7 @@ class SceneReader {
 
     if (const auto issue = lumped::first_validation_issue(scene)) fail(line_of(issue->key_path), issue->sentence);
     if (const auto* t = optional_table(root, "calibration", "")) calibration(*t, scene);
+    if (const auto* t = optional_table(root, "effective", "")) effective(*t, scene);
     return scene;
   }
 

@@ -303,8 +303,8 @@ class Assembler {
         } else {
           // The paper's K_C: elastic in u_x and θ_x only; bending is taken away by T.
           Eigen::Matrix<double, 12, 12> k = Eigen::Matrix<double, 12, 12>::Zero();
-          const double axial = s.section.youngs_modulus * s.section.area / s.length;
-          const double torsion = s.section.shear_modulus * s.section.polar_moment / s.length;
+          const double axial = s.section.axial_rigidity() / s.length;
+          const double torsion = s.section.torsional_rigidity() / s.length;
           k(0, 0) = k(6, 6) = axial, k(0, 6) = k(6, 0) = -axial;
           k(3, 3) = k(9, 9) = torsion, k(3, 9) = k(9, 3) = -torsion;
           add_element(dofs, k);

@@ -27,10 +27,10 @@ double shear_parameter(const BeamSection& s, double length) {
 
 Eigen::Matrix<double, 12, 12> timoshenko_stiffness(const BeamSection& s, double L) {
   Eigen::Matrix<double, 12, 12> k = Eigen::Matrix<double, 12, 12>::Zero();
-  const double axial = s.youngs_modulus * s.area / L;
-  const double torsion = s.shear_modulus * s.polar_moment / L;
+  const double axial = s.axial_rigidity() / L;
+  const double torsion = s.torsional_rigidity() / L;
   const double phi = shear_parameter(s, L);
-  const double c = s.youngs_modulus * s.second_moment / ((1.0 + phi) * L * L * L);
+  const double c = s.bending_factor * s.youngs_modulus * s.second_moment / ((1.0 + phi) * L * L * L);
 
   auto pair = [&k](int a, int b, double value) {
     k(a, b) += value;

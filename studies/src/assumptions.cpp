@@ -148,8 +148,8 @@ std::vector<StiffnessComparison> shaft_stiffness(const lumped::GearTrain& train,
     const auto fe_k = directional(fe);
     std::array<std::optional<double>, 4> lumped_k;
     if (s.model == lumped::ShaftModel::rigid) {
-      lumped_k = {{s.section.youngs_modulus * s.section.area / s.length,
-                   s.section.shear_modulus * s.section.polar_moment / s.length, std::nullopt, std::nullopt}};
+      lumped_k = {{s.section.axial_rigidity() / s.length,
+                   s.section.torsional_rigidity() / s.length, std::nullopt, std::nullopt}};
     } else {
       const auto k = directional(lumped_shaft_stiffness(s));
       lumped_k = {{k[0], k[1], k[2], k[3]}};
@@ -208,8 +208,8 @@ std::vector<EnergyShare> strain_energy_shares(const lumped::GearTrain& train, co
       nodes.push_back(row_of.at(name + ".node" + std::to_string(k) + ".u_x"));
     nodes.push_back(system.body_offset[2 * i + 2]);
     if (s.model == lumped::ShaftModel::rigid) {
-      const double axial = s.section.youngs_modulus * s.section.area / s.length;
-      const double torsion = s.section.shear_modulus * s.section.polar_moment / s.length;
+      const double axial = s.section.axial_rigidity() / s.length;
+      const double torsion = s.section.torsional_rigidity() / s.length;
       const double dx = u(nodes[1]) - u(nodes[0]), dt = u(nodes[1] + 3) - u(nodes[0] + 3);
       add(shaft, Direction::axial, axial * dx * dx);
       add(shaft, Direction::torsion, torsion * dt * dt);

@@ -88,8 +88,8 @@ class Components {
     const auto& s = train_.shafts[i];
     const auto nodes = shaft_nodes(i);
     if (s.model == lumped::ShaftModel::rigid) {
-      const double axial = s.section.youngs_modulus * s.section.area / s.length;
-      const double torsion = s.section.shear_modulus * s.section.polar_moment / s.length;
+      const double axial = s.section.axial_rigidity() / s.length;
+      const double torsion = s.section.torsional_rigidity() / s.length;
       for (const auto& [c, v] : {std::pair<int, double>{0, axial}, {3, torsion}}) {
         const int a = nodes.front() + c, b = nodes.back() + c;
         k(a, a) += v, k(b, b) += v, k(a, b) -= v, k(b, a) -= v;

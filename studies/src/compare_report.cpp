@@ -811,13 +811,16 @@ io::Document report_document(const Comparison& run, const ReportPlots& plots, co
   return doc;
 }
 
-const char* const kReportStyle =
+
+}  // namespace
+
+const char* report_style() {
+  return
     "body{font-family:sans-serif;margin:2em auto;max-width:1200px;color:#222}table{border-collapse:collapse;margin:1em 0;font-size:13px}"
     "td,th{border:1px solid #ccc;padding:3px 7px;text-align:left;vertical-align:top}th{background:#eee}tr.bad td{background:#fde0e0}"
     ".causes{font-size:15px}.verdict{font-size:20px;font-weight:bold;padding:.5em;border-radius:4px}.pass{background:#dff3df}.fail{background:#fde0e0}"
     "svg{max-width:100%;height:auto;border:1px solid #eee}";
-
-}  // namespace
+}
 
 void write_compare_report(const Comparison& run, const std::string& dir) {
   namespace fs = std::filesystem;
@@ -842,7 +845,7 @@ void write_compare_report(const Comparison& run, const std::string& dir) {
   write_shape_pictures(run, pictures, dir, inputs);
   const io::Document doc = report_document(run, plots, pictures);
   io::write_output(path("report.md"), doc.markdown(), inputs);
-  io::write_output(path("report.html"), doc.html(kReportStyle), inputs);
+  io::write_output(path("report.html"), doc.html(report_style()), inputs);
 }
 
 }  // namespace gearvib::studies

@@ -213,7 +213,22 @@ INSTANTIATE_TEST_SUITE_P(
                  "scene.toml:3: fem.element_sise: unknown key (did you mean 'element_size'?); fem "
                  "takes: order element_size curvature_elements modes coupling_surface mesh_tie patch_pitches hub_radius shaft_ends geometry corner_refinement mesh_file"},
         BadScene{"stiffness = 4.0e8\n  [mesh.pinion]", "stiffness = 4.0e8\n  [mesh.pinion\n",
-                 "scene.toml:16: not valid TOML: Error while parsing table header: expected ']', saw '\\n'"}));
+                 "scene.toml:16: not valid TOML: Error while parsing table header: expected ']', saw '\\n'"},
+        // [effective]: a stiffness of this scene, a factor in range
+        BadScene{"model = \"timoshenko\"\n", "model = \"timoshenko\"\n[effective]\n[effective.factors]\n\"mesh[1].gear.bearing.w\" = 0.5\n",
+                 "scene.toml:47: effective.factors.\"mesh[1].gear.bearing.w\": 'mesh[1].gear.bearing.w' is not a stiffness of the scene's "
+                 "lumped model (did you mean 'mesh[1].gear.bearing.x'?) "
+                 "(the stiffnesses: mesh[i].stiffness, mesh[i].pinion|gear.bearing.x|y|z|tilt[1]|tilt[2], "
+                 "countershaft[i].axial_stiffness|torsional_stiffness|bending_stiffness, engine.torsional_stiffness, load.torsional_stiffness)"},
+        BadScene{"model = \"timoshenko\"\n", "model = \"timoshenko\"\n[effective]\n[effective.factors]\n\"mesh[3].stiffness\" = 0.5\n",
+                 "scene.toml:47: effective.factors.\"mesh[3].stiffness\": 'mesh[3].stiffness' is not a stiffness of the scene's lumped "
+                 "model (did you mean 'mesh[1].stiffness'?) "
+                 "(the stiffnesses: mesh[i].stiffness, mesh[i].pinion|gear.bearing.x|y|z|tilt[1]|tilt[2], "
+                 "countershaft[i].axial_stiffness|torsional_stiffness|bending_stiffness, engine.torsional_stiffness, load.torsional_stiffness)"},
+        BadScene{"model = \"timoshenko\"\n", "model = \"timoshenko\"\n[effective]\n[effective.factors]\n\"mesh[1].stiffness\" = 0.0\n",
+                 "scene.toml:47: effective.factors.\"mesh[1].stiffness\" = 0: a factor on the stiffness must lie in [1e-6, 1e6]"},
+        BadScene{"model = \"timoshenko\"\n", "model = \"timoshenko\"\n[effective]\nfactor = 1\n", "scene.toml:46: effective.factor: unknown key (did you mean 'factors'?); effective takes: origin factors"},
+        BadScene{"model = \"timoshenko\"\n", "model = \"timoshenko\"\n[effective]\norigin = \"x\"\n", "scene.toml:45: effective.factors: required key is missing (a table [effective.factors])"}));
 
 TEST(SceneReader, ReadsFemSettingsAndResolvesTheMeshFileAgainstTheScene) {
   const auto scene = io::parse_scene(

@@ -12,6 +12,8 @@ namespace gearvib::io {
 std::string xml_escape(std::string_view text);
 /// A CSV field: quoted (with "" for ") when it holds a comma, a quote or a newline.
 std::string csv_quote(std::string_view text);
+/// `text` as a TOML basic string, quotes included (\" \\ and control characters escaped).
+std::string toml_quote(std::string_view text);
 /// User text made safe for a one-line message: control characters escaped (\n, \t, \x01),
 /// text longer than `limit` characters cut with "...".
 std::string printable(std::string_view text, std::size_t limit = 60);

@@ -77,6 +77,9 @@ struct GearTrain {
 /// is elastic (a quasi-rigid one one two-node element; a Timoshenko one keeps its elements and
 /// stations), its stiffness between its bodies the calibration's, and each mesh stiffness
 /// k_eff,i = 1 / (1/k_m,i + c_i).
-GearTrain make_gear_train(const Scene& scene);
+/// The scene's `[effective]` factors: applied (the lumped model) or ignored (the FE model's
+/// springs, which are the stiffnesses as written).
+enum class EffectiveStiffness { applied, ignored };
+GearTrain make_gear_train(const Scene& scene, EffectiveStiffness effective = EffectiveStiffness::applied);
 
 }  // namespace gearvib::lumped

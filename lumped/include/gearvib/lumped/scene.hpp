@@ -128,6 +128,14 @@ struct FemSettings {
 };
 struct Calibration;  // calibration.hpp
 
+/// The `[effective]` table: factors on the scene's stiffnesses that the lumped model applies and
+/// the FE model ignores (effective.hpp, docs/update.md); written by `gearvib update`.
+struct Effective {
+  std::string origin;  ///< what produced them (free text)
+  std::vector<std::pair<std::string, double>> factors;  ///< key path (StiffnessKey) → factor > 0
+  bool empty() const { return factors.empty(); }
+};
+
 /// A whole transmission as read from a scene file.
 struct Scene {
   std::string title;
@@ -141,6 +149,8 @@ struct Scene {
   /// `[calibration] stiffness_file`: an FE-calibrated stiffness (calibration.hpp) that replaces
   /// the counter-shafts' and gear bodies' stiffness of the lumped model; none when absent.
   std::shared_ptr<const Calibration> calibration;
+  /// `[effective]`: the lumped model's stiffness factors (none when absent).
+  Effective effective;
   /// A scene of `[material]` (and `[fem]`) only, for the free elastic bodies of a mesh file
   /// (`gearvib fem --mesh`); it has no meshes, engine or load.
   bool material_only = false;

@@ -19,6 +19,12 @@ struct BeamSection {
   double second_moment = 0.0;   ///< I = I_y = I_z, m⁴
   double polar_moment = 0.0;    ///< J, m⁴
   double shear_coefficient = 0.0;  ///< κ
+  /// Effective-stiffness factors of the lumped model (scene table `[effective]`, docs/update.md):
+  /// on EA, on GJ, and on the bending block (EI and κGA together, so Φ is kept and the element's
+  /// bending stiffness is linear in the factor). 1 = the section as built.
+  double axial_factor = 1.0, torsion_factor = 1.0, bending_factor = 1.0;
+  double axial_rigidity() const { return axial_factor * youngs_modulus * area; }       ///< EA, N
+  double torsional_rigidity() const { return torsion_factor * shear_modulus * polar_moment; }  ///< GJ, N m²
 };
 
 /// The section of a circular shaft of outer radius `r_o` and inner radius `r_i` (m).

@@ -15,6 +15,8 @@ std::vector<std::string> health_warnings(const Comparison& run);
 std::string correlation_table(const Comparison& run);
 /// Everything the comparison found as JSON (correlation.json of the report).
 std::string correlation_json(const Comparison& run);
+/// The reports' HTML style sheet.
+const char* report_style();
 /// The names of the files write_compare_report() writes, for checking the folder first.
 std::vector<std::string> compare_report_files();
 /// Writes compare_report_files() into the existing folder `dir` (io::write_output, refusing the

@@ -1,0 +1,126 @@
+#include "update_command.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "../gearvib/commands.hpp"
+#include "gearvib/core/output.hpp"
+#include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/studies/update_report.hpp"
+
+namespace gearvib::app {
+
+void add_update_command(CLI::App& app, UpdateCommandOptions& o) {
+  auto* cmd = app.add_subcommand("update", "fit the lumped model's stiffnesses to the FE modes of the same scene and write the "
+                                           "updated scene (exit 0 when it passes, 1 when not)");
+  cmd->add_option("scene", o.scene, "scene file (TOML)")->required();
+  cmd->add_option("--out", o.out, "write updated.toml, update.json and the report into this folder")->required();
+  cmd->add_option("--parameters", o.parameters,
+                  "stiffness keys to fit (mesh[1].gear.bearing.y, countershaft[1].bending_stiffness, ...; default: every "
+                  "non-zero stiffness)");
+  cmd->add_option("--weight", o.weights, "MODE=W: the weight of FE mode MODE (as printed) in the fit (default 1; 0 leaves it out)");
+  cmd->add_option("--regularisation", o.regularisation,
+                  "weight toward the scene's values: a factor e away counts as this relative frequency error (default 0.01)");
+  cmd->add_option("--min-factor", o.min_factor, "lower bound of each factor on the stiffness as written (default 0.01)");
+  cmd->add_option("--max-factor", o.max_factor, "upper bound of each factor (default 100)");
+  cmd->add_option("--mac-floor", o.mac_floor, "weighted MAC a pair needs, in [0, 1] (default 0.9)");
+  cmd->add_option("--pair-floor", o.pair_floor, "weighted MAC an FE mode needs with a lumped mode to be fitted, in (0, 1] (default 0.8)");
+  cmd->add_option("--tolerance", o.tolerance, "relative frequency tolerance of the verdict (default 0.03)");
+  cmd->add_option("--band", o.band_max, "fit and judge the lumped modes up to this frequency, Hz (default: every lumped flexible mode)")
+      ->check(number_rule("must be > 0 Hz", [](double v) { return v > 0.0; }));
+  add_fem_overrides(cmd, o.fe);
+  cmd->add_flag("-q,--quiet", o.quiet, "no progress and no table, only the verdict line");
+}
+
+namespace {
+
+std::map<int, double> parse_weights(const UpdateCommandOptions& o) {
+  std::map<int, double> weights;
+  for (const auto& text : o.weights) {
+    const auto eq = text.find('=');
+    std::size_t used = 0, used_w = 0;
+    int mode = 0;
+    double w = 0.0;
+    try {
+      if (eq == std::string::npos) throw std::invalid_argument("");
+      mode = std::stoi(text.substr(0, eq), &used);
+      w = std::stod(text.substr(eq + 1), &used_w);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (eq == std::string::npos || used != eq || used_w != text.size() - eq - 1 || used == 0)
+      throw io::InputError(o.scene + ": --weight " + text + ": must be MODE=W (an FE mode number as printed, a weight >= 0)");
+    weights[mode] = w;
+  }
+  return weights;
+}
+
+}  // namespace
+
+int run_update(const UpdateCommandOptions& o) {
+  lumped::Scene scene = io::read_scene(o.scene);
+  apply_fem_overrides(o.fe, scene);
+  studies::ComparisonOptions co;
+  co.correlation.mac_floor = o.mac_floor;
+  co.correlation.tolerance = o.tolerance;
+  co.correlation.band_max_hz = o.band_max;
+  co.fe_modes = o.fe.modes;
+  studies::UpdateOptions uo;
+  uo.parameters = o.parameters;
+  uo.weights = parse_weights(o);
+  uo.mac_floor = o.pair_floor, uo.regularisation = o.regularisation, uo.min_factor = o.min_factor, uo.max_factor = o.max_factor;
+  try {
+    co.validate();
+    uo.validate();
+  } catch (const io::InputError& e) {
+    static const std::map<std::string, std::string> flag_of{
+        {"CorrelationOptions::mac_floor", "--mac-floor"},      {"CorrelationOptions::tolerance", "--tolerance"},
+        {"CorrelationOptions::band_max_hz", "--band"},         {"ComparisonOptions::fe_modes", "--modes"},
+        {"UpdateOptions::regularisation", "--regularisation"}, {"UpdateOptions::min_factor", "--min-factor"},
+        {"UpdateOptions::max_factor", "--max-factor"},         {"UpdateOptions::weights", "--weight"},
+        {"UpdateOptions::mac_floor", "--pair-floor"}};
+    throw io::InputError(o.scene + ": " + io::with_flag(e, flag_of));
+  }
+  std::vector<std::string> inputs{o.scene};
+  if (scene.fem.mesh_file) inputs.push_back(*scene.fem.mesh_file);
+  io::prepare_output_folder(o.out, studies::update_files(), inputs, "output");
+
+  co.progress = [&](const std::string& line) {
+    if (!o.quiet) std::cerr << "gearvib update: " << line << std::endl;
+  };
+  const studies::UpdateRun run = studies::update_model(scene, o.scene, co, uo);
+  if (!report_modal_status(run.before.lumped, o.scene)) return kExitFailure;
+  if (run.before.fe.status == gearvib::Status::failed) {
+    std::cerr << "gearvib: error: " << o.scene << ": the FE modal solve failed: " << run.before.fe.message << "\n";
+    return kExitFailure;
+  }
+  namespace fs = std::filesystem;
+  const std::string updated = (fs::path(o.out) / "updated.toml").string();
+  if (run.update.status != gearvib::Status::failed) {
+    std::ifstream in(o.scene, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    io::write_output(updated, studies::updated_scene_text(text.str(), run.update.effective, fs::path(o.scene).parent_path().string(), o.out),
+                     inputs);
+    // The file must read back as the scene with the fitted factors, or nothing is claimed.
+    const lumped::Scene back = io::read_scene(updated);
+    using Factors = std::map<std::string, double>;
+    const auto& fitted = run.update.effective.factors;
+    if (Factors(back.effective.factors.begin(), back.effective.factors.end()) != Factors(fitted.begin(), fitted.end()))
+      throw io::InputError(updated + ": the written scene does not read back with the fitted [effective] factors");
+  }
+  io::write_output((fs::path(o.out) / "update.json").string(), studies::update_json(run, updated), inputs);
+  studies::write_update_report(run, o.out, inputs);
+  if (!o.quiet) std::cout << studies::update_table(run);
+  if (run.update.status == gearvib::Status::failed) {
+    std::cout << "FAIL: the fit failed: " << run.update.message << "\n";
+    return kExitFailure;
+  }
+  std::cout << (run.after.pass ? "PASS: " : "FAIL: ") << "updated: " << run.after.summary << " (" << updated << ")\n";
+  return run.after.pass ? kExitSuccess : kExitFailure;
+}
+
+}  // namespace gearvib::app

@@ -1,0 +1,23 @@
+#pragma once
+// gearvib update: the lumped model's stiffnesses fitted to the FE modes of the same scene, written
+// as an updated scene (exit 0 when the updated model passes, 1 when not, 2 bad input).
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "fem_commands.hpp"
+
+namespace gearvib::app {
+
+struct UpdateCommandOptions {
+  std::string scene, out;
+  std::vector<std::string> parameters, weights;
+  double mac_floor = 0.9, pair_floor = 0.8, tolerance = 0.03, band_max = 0.0, regularisation = 0.01, min_factor = 0.01, max_factor = 100.0;
+  FemOverrides fe;
+  bool quiet = false;
+};
+void add_update_command(CLI::App& app, UpdateCommandOptions& options);
+int run_update(const UpdateCommandOptions& options);
+
+}  // namespace gearvib::app
