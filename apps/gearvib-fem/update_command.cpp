@@ -1,10 +1,7 @@
 #include "update_command.hpp"
 
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
-#include <sstream>
 
 #include "../gearvib/commands.hpp"
 #include "gearvib/core/output.hpp"
@@ -24,6 +21,8 @@ void add_update_command(CLI::App& app, UpdateCommandOptions& o) {
   cmd->add_option("--weight", o.weights, "MODE=W: the weight of FE mode MODE (as printed) in the fit (default 1; 0 leaves it out)");
   cmd->add_option("--regularisation", o.regularisation,
                   "weight toward the scene's values: a factor e away counts as this relative frequency error (default 0.01)");
+  cmd->add_option("--deadband", o.deadband,
+                  "relative frequency differences within +/- this are not fitted (the FE's own error; default 0.01)");
   cmd->add_option("--min-factor", o.min_factor, "lower bound of each factor on the stiffness as written (default 0.01)");
   cmd->add_option("--max-factor", o.max_factor, "upper bound of each factor (default 100)");
   cmd->add_option("--mac-floor", o.mac_floor, "weighted MAC a pair needs, in [0, 1] (default 0.9)");
@@ -71,7 +70,7 @@ int run_update(const UpdateCommandOptions& o) {
   studies::UpdateOptions uo;
   uo.parameters = o.parameters;
   uo.weights = parse_weights(o);
-  uo.mac_floor = o.pair_floor, uo.regularisation = o.regularisation, uo.min_factor = o.min_factor, uo.max_factor = o.max_factor;
+  uo.mac_floor = o.pair_floor, uo.regularisation = o.regularisation, uo.deadband = o.deadband, uo.min_factor = o.min_factor, uo.max_factor = o.max_factor;
   try {
     co.validate();
     uo.validate();
@@ -81,7 +80,7 @@ int run_update(const UpdateCommandOptions& o) {
         {"CorrelationOptions::band_max_hz", "--band"},         {"ComparisonOptions::fe_modes", "--modes"},
         {"UpdateOptions::regularisation", "--regularisation"}, {"UpdateOptions::min_factor", "--min-factor"},
         {"UpdateOptions::max_factor", "--max-factor"},         {"UpdateOptions::weights", "--weight"},
-        {"UpdateOptions::mac_floor", "--pair-floor"}};
+        {"UpdateOptions::mac_floor", "--pair-floor"},         {"UpdateOptions::deadband", "--deadband"}};
     throw io::InputError(o.scene + ": " + io::with_flag(e, flag_of));
   }
   std::vector<std::string> inputs{o.scene};
@@ -97,23 +96,7 @@ int run_update(const UpdateCommandOptions& o) {
     std::cerr << "gearvib: error: " << o.scene << ": the FE modal solve failed: " << run.before.fe.message << "\n";
     return kExitFailure;
   }
-  namespace fs = std::filesystem;
-  const std::string updated = (fs::path(o.out) / "updated.toml").string();
-  if (run.update.status != gearvib::Status::failed) {
-    std::ifstream in(o.scene, std::ios::binary);
-    std::stringstream text;
-    text << in.rdbuf();
-    io::write_output(updated, studies::updated_scene_text(text.str(), run.update.effective, fs::path(o.scene).parent_path().string(), o.out),
-                     inputs);
-    // The file must read back as the scene with the fitted factors, or nothing is claimed.
-    const lumped::Scene back = io::read_scene(updated);
-    using Factors = std::map<std::string, double>;
-    const auto& fitted = run.update.effective.factors;
-    if (Factors(back.effective.factors.begin(), back.effective.factors.end()) != Factors(fitted.begin(), fitted.end()))
-      throw io::InputError(updated + ": the written scene does not read back with the fitted [effective] factors");
-  }
-  io::write_output((fs::path(o.out) / "update.json").string(), studies::update_json(run, updated), inputs);
-  studies::write_update_report(run, o.out, inputs);
+  const std::string updated = studies::write_update(run, o.out, inputs);
   if (!o.quiet) std::cout << studies::update_table(run);
   if (run.update.status == gearvib::Status::failed) {
     std::cout << "FAIL: the fit failed: " << run.update.message << "\n";

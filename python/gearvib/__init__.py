@@ -77,7 +77,7 @@ modes, response, sweep, read_scene, parse_scene = (_keywords_checked(f) for f in
 
 __version__ = "0.1.0"
 __all__ = ["InputError", "SolveError", "Scene", "Modes", "Response", "Sweep", "Fem", "Comparison",
-           "read_scene", "parse_scene", "modes", "response", "sweep", "fem", "compare", "has_fem"]
+           "read_scene", "parse_scene", "modes", "response", "sweep", "fem", "compare", "Update", "update", "has_fem"]
 
 
 def _dict(self):
@@ -192,6 +192,49 @@ def fem(scene, *, mesh=None, modes=None, order=None, element_size=None, coupling
 
 
 @_keywords_checked
+class Update:
+    """The lumped model's stiffnesses fitted to the FE modes of the same scene (`gearvib update`).
+
+    passed and summary give the updated model's verdict against the same FE modes; parameters
+    (one dict per stiffness: key, before, after, ratio, factor, sensitivity, fate), singular_values,
+    iterations, modes, verdict (before and after), cost, status and message are the keys of
+    update.json; data holds all of it. write(folder) writes updated.toml, update.json and the
+    report, as `gearvib update --out`, and returns updated.toml's path.
+    """
+
+    def __init__(self, run):
+        self._run = run
+        self.data = _json.loads(run.to_json())
+
+    passed = property(lambda self: self._run.passed)
+    summary = property(lambda self: self._run.summary)
+
+    def __getattr__(self, name):
+        data = self.__dict__.get("data", {})
+        if name in data:
+            return data[name]
+        raise AttributeError(name)
+
+    def parameter(self, key):
+        """The entry of stiffness `key` (a key path such as "mesh[1].gear.bearing.y")."""
+        for p in self.data["parameters"]:
+            if p["key"] == key:
+                return p
+        raise KeyError("%s is not a fitted stiffness" % key)
+
+    def to_json(self):
+        return self._run.to_json()
+
+    def table(self):
+        return self._run.table()
+
+    def write(self, folder):
+        return self._run.write(str(folder))
+
+    def __repr__(self):
+        return "<gearvib.Update %s: %s>" % ("PASS" if self.passed else "FAIL", self.summary)
+
+
 def compare(scene, *, mac_floor=0.9, tolerance=0.03, band=None, mesh=None, modes=None, order=None,
             element_size=None, coupling=None, shaft_ends=None, geometry=None, corner_refinement=None, progress=None):
     """The lumped model against the FE model (`gearvib compare`): the keywords are its flags
@@ -201,3 +244,17 @@ def compare(scene, *, mac_floor=0.9, tolerance=0.03, band=None, mesh=None, modes
                                             element_size=element_size, coupling=coupling,
                                             shaft_ends=shaft_ends, geometry=geometry,
                                             corner_refinement=corner_refinement, progress=progress))
+
+
+def update(scene, *, parameters=(), weights=None, regularisation=0.01, deadband=0.01, pair_floor=0.8, min_factor=0.01, max_factor=100.0,
+           mac_floor=0.9, tolerance=0.03, band=None, mesh=None, modes=None, order=None, element_size=None, coupling=None,
+           shaft_ends=None, geometry=None, corner_refinement=None, progress=None):
+    """Fits the lumped model's stiffnesses to the FE modes (`gearvib update`): the keywords are its
+    flags (parameters is --parameters, weights {FE mode: weight} is --weight). Returns an Update;
+    a FAIL verdict is a result, not an exception."""
+    return Update(_fem_module().update(scene, parameters=list(parameters), weights=dict(weights or {}),
+                                       regularisation=regularisation, deadband=deadband, pair_floor=pair_floor, min_factor=min_factor,
+                                       max_factor=max_factor, mac_floor=mac_floor, tolerance=tolerance, band=band,
+                                       mesh=None if mesh is None else str(mesh), modes=modes, order=order,
+                                       element_size=element_size, coupling=coupling, shaft_ends=shaft_ends,
+                                       geometry=geometry, corner_refinement=corner_refinement, progress=progress))

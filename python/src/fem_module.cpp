@@ -19,6 +19,7 @@
 #include "gearvib/fem/write_fem.hpp"
 #include "gearvib/lumped/scene.hpp"
 #include "gearvib/studies/compare_report.hpp"
+#include "gearvib/studies/update_report.hpp"
 #include "gearvib/studies/comparison.hpp"
 
 namespace gearvib::python {
@@ -42,7 +43,10 @@ const std::map<std::string, std::string>& keyword_of() {
       {"FemOverrides::corner_refinement", "corner_refinement"},
       {"SolveOptions::shift", "shift"},         {"SolveOptions::block_size", "block_size"},
       {"SolveOptions::modes", "modes"},         {"CorrelationOptions::mac_floor", "mac_floor"},
-      {"CorrelationOptions::tolerance", "tolerance"}, {"CorrelationOptions::band_max_hz", "band"}};
+      {"CorrelationOptions::tolerance", "tolerance"}, {"CorrelationOptions::band_max_hz", "band"},
+      {"UpdateOptions::regularisation", "regularisation"}, {"UpdateOptions::min_factor", "min_factor"},
+      {"UpdateOptions::max_factor", "max_factor"},   {"UpdateOptions::weights", "weights"},
+      {"UpdateOptions::mac_floor", "pair_floor"},   {"UpdateOptions::deadband", "deadband"}};
   return names;
 }
 
@@ -212,6 +216,64 @@ PYBIND11_MODULE(_fem, m) {
         return run;
       },
       py::arg("scene"), py::kw_only(), py::arg("mac_floor") = 0.9, py::arg("tolerance") = 0.03, py::arg("band") = py::none(),
+      py::arg("mesh") = py::none(), py::arg("modes") = py::none(), py::arg("order") = py::none(),
+      py::arg("element_size") = py::none(), py::arg("coupling") = py::none(), py::arg("shaft_ends") = py::none(),
+      py::arg("geometry") = py::none(), py::arg("corner_refinement") = py::none(), py::arg("progress") = py::none());
+
+  py::class_<studies::UpdateRun>(m, "UpdateRun", "The lumped model's stiffnesses fitted to the FE modes (gearvib update)")
+      .def_property_readonly("passed", [](const studies::UpdateRun& r) { return r.after.pass; })
+      .def_property_readonly("summary", [](const studies::UpdateRun& r) { return r.after.summary; })
+      .def("to_json", [](const studies::UpdateRun& r) { return studies::update_json(r, ""); }, "update.json of `gearvib update`")
+      .def("table", [](const studies::UpdateRun& r) { return studies::update_table(r); }, "the lines `gearvib update` prints")
+      .def(
+          "write",
+          [](const studies::UpdateRun& r, const std::string& folder) {
+            std::vector<std::string> inputs{r.before.scene_path};
+            if (r.before.scene.fem.mesh_file) inputs.push_back(*r.before.scene.fem.mesh_file);
+            io::prepare_output_folder(folder, studies::update_files(), inputs, "output");
+            py::gil_scoped_release release;
+            return studies::write_update(r, folder, inputs);
+          },
+          py::arg("folder"), "updated.toml, update.json and the report into `folder`, as `gearvib update --out`; returns updated.toml's path");
+
+  m.def(
+      "update",
+      [](const PyScene& s, std::vector<std::string> parameters, std::map<int, double> weights, double regularisation, double deadband, double pair_floor,
+         double min_factor, double max_factor, double mac_floor, double tolerance, std::optional<double> band,
+         std::optional<std::string> mesh, std::optional<int> modes, std::optional<int> order, std::optional<double> element_size,
+         std::optional<std::string> coupling, std::optional<std::string> shaft_ends, std::optional<std::string> geometry,
+         std::optional<double> corner_refinement, const py::object& progress) {
+        const lumped::Scene scene = with_overrides(s, overrides(std::move(mesh), std::nullopt, order, element_size, coupling,
+                                                                shaft_ends, geometry, corner_refinement));
+        if (modes && *modes < 1) throw io::InputError("modes = " + std::to_string(*modes) + ": must lie in 1..2000");
+        if (band && !(*band > 0.0)) throw io::InputError("band = " + io::format_number(*band) + ": must be > 0 Hz");
+        studies::ComparisonOptions co;
+        co.correlation.mac_floor = mac_floor, co.correlation.tolerance = tolerance, co.correlation.band_max_hz = band.value_or(0.0);
+        co.fe_modes = modes.value_or(0);
+        co.progress = gil_callback<const std::string&>(progress);
+        studies::UpdateOptions uo;
+        uo.parameters = std::move(parameters), uo.weights = std::move(weights), uo.regularisation = regularisation;
+        uo.deadband = deadband;
+        uo.mac_floor = pair_floor, uo.min_factor = min_factor, uo.max_factor = max_factor;
+        auto run = std::make_unique<studies::UpdateRun>();
+        {
+          py::gil_scoped_release release;
+          try {
+            *run = studies::update_model(scene, s.path, co, uo);
+          } catch (const io::InputError& e) {
+throw io::InputError(io::with_flag(e, keyword_of()), e.key_path());
+          }
+        }
+        const auto solve_error = py::reinterpret_borrow<py::object>(solve_error_type);
+        const auto& before = run->before;
+        report_status(solve_error, before.lumped.status, s.path + ": the modal solve failed: " + before.lumped.message,
+                      s.path + ": " + before.lumped.message);
+        if (before.fe.status == Status::failed) report_status(solve_error, Status::failed, s.path + ": the FE modal solve failed: " + before.fe.message, "");
+        return run;
+      },
+      py::arg("scene"), py::kw_only(), py::arg("parameters") = std::vector<std::string>{}, py::arg("weights") = std::map<int, double>{},
+      py::arg("regularisation") = 0.01, py::arg("deadband") = 0.01, py::arg("pair_floor") = 0.8, py::arg("min_factor") = 0.01, py::arg("max_factor") = 100.0,
+      py::arg("mac_floor") = 0.9, py::arg("tolerance") = 0.03, py::arg("band") = py::none(),
       py::arg("mesh") = py::none(), py::arg("modes") = py::none(), py::arg("order") = py::none(),
       py::arg("element_size") = py::none(), py::arg("coupling") = py::none(), py::arg("shaft_ends") = py::none(),
       py::arg("geometry") = py::none(), py::arg("corner_refinement") = py::none(), py::arg("progress") = py::none());

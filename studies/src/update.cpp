@@ -37,6 +37,7 @@ void UpdateOptions::validate() const {
   io::require(band_max_hz >= 0.0, "UpdateOptions", "band_max_hz", number(band_max_hz), "must be >= 0 (0: every mode)");
   io::require(max_iterations >= 1, "UpdateOptions", "max_iterations", std::to_string(max_iterations), "must be >= 1");
   io::require(max_rounds >= 1, "UpdateOptions", "max_rounds", std::to_string(max_rounds), "must be >= 1");
+  io::require(deadband >= 0.0 && deadband < 1.0, "UpdateOptions", "deadband", number(deadband), "must lie in [0, 1)");
   io::require(unseen >= 0.0 && unseen < 1.0, "UpdateOptions", "unseen", number(unseen), "must lie in [0, 1)");
   for (const auto& [mode, w] : weights)
     io::require(mode >= 1 && w >= 0.0 && std::isfinite(w), "UpdateOptions", "weights", std::to_string(mode) + " = " + number(w),
@@ -44,6 +45,10 @@ void UpdateOptions::validate() const {
 }
 
 namespace {
+
+/// A mode enters the fit at the pairing floor and stays while it pairs at this weighted MAC: a
+/// mode that entered at the floor does not then block every step that lowers its MAC a little.
+constexpr double kHoldFloor = 0.5;
 
 /// K(y) = K_0 + Σ_p (e^{y_p} − 1) K_p on the solved coordinates of the scene's lumped model.
 struct Parametrised {
@@ -91,7 +96,7 @@ class Fit {
     // Re-paired with the FE modes at every step: a step that leaves a fitted FE mode without its
     // partner is not taken.
     s.lumped_of.assign(used.size(), -1);
-    const std::vector<int> partner = fe_partners(s);
+    const std::vector<int> partner = fe_partners(s, /*banded=*/false, kHoldFloor);  // a fitted mode may leave the band
     for (std::size_t u = 0; u < used.size(); ++u)
       for (std::size_t k = 0; k < partner.size(); ++k)
         if (partner[k] == used[u]) s.lumped_of[u] = static_cast<int>(k);
@@ -102,32 +107,36 @@ class Fit {
         return s;
       }
       const double f_fe = target_hz(used[u]);
-      s.r(static_cast<Eigen::Index>(u)) = mode_weight(static_cast<Eigen::Index>(u)) * (lumped_hz(s, s.lumped_of[u]) - f_fe) / f_fe;
+      // Soft-thresholded: a difference within the dead band is left to the FE's own error.
+      const double delta = (lumped_hz(s, s.lumped_of[u]) - f_fe) / f_fe;
+      s.r(static_cast<Eigen::Index>(u)) = mode_weight(static_cast<Eigen::Index>(u)) * (delta - std::clamp(delta, -o_.deadband, o_.deadband));
     }
     s.cost = s.r.squaredNorm() + o_.regularisation * o_.regularisation * y.squaredNorm();
     return s;
   }
 
-  /// Per lumped flexible mode: its FE partner (flexible index, −1 none), in the band.
-  std::vector<int> fe_partners(const State& s) const {
-    const compare::ModePairing match =
-        compare::pair_modes(s.set, targets_, weight_, {o_.mac_floor, o_.cluster_gap, o_.min_rigidity, 0.1});
+  /// Per lumped flexible mode: its FE partner (flexible index, −1 none) with weighted MAC ≥ `floor`
+  /// (0: the pairing floor); `banded`: in the band only.
+  std::vector<int> fe_partners(const State& s, bool banded, double floor = 0.0) const {
+    const compare::ModePairing match = compare::pair_modes(
+        s.set, targets_, weight_, {floor > 0.0 ? std::min(floor, o_.mac_floor) : o_.mac_floor, o_.cluster_gap, o_.min_rigidity, 0.1});
     std::vector<int> partner = match.partner;
     for (std::size_t k = 0; k < partner.size(); ++k)
-      if (o_.band_max_hz > 0.0 && lumped_hz(s, static_cast<int>(k)) > o_.band_max_hz) partner[k] = -1;
+      if (banded && o_.band_max_hz > 0.0 && lumped_hz(s, static_cast<int>(k)) > o_.band_max_hz) partner[k] = -1;
     return partner;
   }
 
-  /// d r_u / d y_p: w x_p φᵀK_pφ / (8π² f f_FE).
-  Eigen::MatrixXd jacobian(const State& s) const {
+  /// d r_u / d y_p: w x_p φᵀK_pφ / (8π² f f_FE); with `banded`, 0 for a mode within the dead band.
+  Eigen::MatrixXd jacobian(const State& s, bool banded = true) const {
     Eigen::MatrixXd j(static_cast<Eigen::Index>(used.size()), static_cast<Eigen::Index>(model_.k.size()));
     for (std::size_t u = 0; u < used.size(); ++u) {
       const int mode = s.modes.n_rigid + s.lumped_of[u];
       const Eigen::VectorXd phi = s.modes.shapes.col(mode);
       const double f = s.modes.frequencies_hz(mode);
+      const double inside = banded && std::abs(f - target_hz(used[u])) <= o_.deadband * target_hz(used[u]) ? 0.0 : 1.0;
       for (std::size_t p = 0; p < model_.k.size(); ++p)
         j(static_cast<Eigen::Index>(u), static_cast<Eigen::Index>(p)) =
-            mode_weight(static_cast<Eigen::Index>(u)) * std::exp(s.y(static_cast<Eigen::Index>(p))) * phi.dot(model_.k[p] * phi) /
+            inside * mode_weight(static_cast<Eigen::Index>(u)) * std::exp(s.y(static_cast<Eigen::Index>(p))) * phi.dot(model_.k[p] * phi) /
             (8.0 * M_PI * M_PI * f * target_hz(used[u]));
     }
     return j;
@@ -178,6 +187,11 @@ bool minimise(Fit& fit, State& s, const Eigen::VectorXd& lo, const Eigen::Vector
         out.iterations.push_back({round, s.cost, std::sqrt(s.r.squaredNorm() / std::max<Eigen::Index>(1, s.r.size())), mu,
                                   static_cast<int>(s.r.size())});
         if (decrease <= 1e-13 * s.cost || s.cost < 1e-30) return true;
+        // Five steps that together lower the cost by less than 1e-5 of it: converged. (The dead
+        // band's kinks can make the last steps crawl.)
+        const std::size_t k = out.iterations.size();
+        if (k > 5 && out.iterations[k - 6].round == round && out.iterations[k - 6].cost - s.cost <= 1e-5 * out.iterations[k - 6].cost)
+          return true;
         accepted = true;
       } else {
         mu *= 4.0;
@@ -193,7 +207,7 @@ bool minimise(Fit& fit, State& s, const Eigen::VectorXd& lo, const Eigen::Vector
 /// rounds end. Returns how many were added.
 int choose_modes(Fit& fit, const State& s, const UpdateOptions& o) {
   std::vector<int> chosen = fit.used;
-  for (const int target : fit.fe_partners(s)) {
+  for (const int target : fit.fe_partners(s, /*banded=*/true)) {
     if (target < 0 || std::find(chosen.begin(), chosen.end(), target) != chosen.end()) continue;
     const auto w = o.weights.find(fit.target_number(target));
     if (w == o.weights.end() || w->second > 0.0) chosen.push_back(target);
@@ -270,7 +284,7 @@ Update fit_parameters(const lumped::Scene& scene, const compare::ModeSet& target
   }
   start = fit.evaluate(start.y);
   // Sensitivities at the scene's values; a parameter the modes cannot see keeps its value.
-  const Eigen::MatrixXd j0 = fit.jacobian(start);
+  const Eigen::MatrixXd j0 = fit.jacobian(start, /*banded=*/false);
   const double largest = j0.colwise().norm().maxCoeff();
   std::vector<std::size_t> kept;
   for (Eigen::Index p = 0; p < n; ++p) {
@@ -310,7 +324,7 @@ Update fit_parameters(const lumped::Scene& scene, const compare::ModeSet& target
   if (!converged) out.status = Status::inaccurate, out.message = "the fit did not converge in " + std::to_string(o.max_iterations) + " steps";
   else if (!stable) out.status = Status::inaccurate, out.message = "the FE pairing still changed after " + std::to_string(o.max_rounds) + " rounds";
   // The modes of the last round, before and after.
-  const std::vector<int> partner_before = fit.fe_partners(initial);
+  const std::vector<int> partner_before = fit.fe_partners(initial, /*banded=*/false);
   const Eigen::MatrixXd mac_b = compare::mac(initial.set.shapes, targets.shapes, weight);
   const Eigen::MatrixXd mac_a = compare::mac(s.set.shapes, targets.shapes, weight);
   for (std::size_t u = 0; u < inner.used.size(); ++u) {
@@ -381,8 +395,8 @@ UpdateRun update_model(const lumped::Scene& scene, const std::string& scene_path
   o.band_max_hz = c.correlation.band_max_hz;
   run.update = fit_parameters(scene, fe, c.fe.coordinates, c.weight, o);
   const auto t0 = std::chrono::steady_clock::now();
-  compare::CorrelationOptions criteria = co.correlation;
-  criteria.band_max_hz = c.correlation.band_max_hz;
+  // The same criteria as a compare of the updated scene: the user's band, or every mode.
+  const compare::CorrelationOptions criteria = co.correlation;
   if (run.update.lumped.n_modes() > 0)
     run.after = compare::correlate(lumped_mode_set(run.update.system, run.update.lumped, c.fe.coordinates), fe_mode_set(c.fe),
                                    c.weight, criteria);

@@ -2,16 +2,20 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "gearvib/core/document.hpp"
+#include "gearvib/core/error.hpp"
 #include "gearvib/core/format.hpp"
 #include "gearvib/core/output.hpp"
 #include "gearvib/core/table.hpp"
 #include "gearvib/core/text.hpp"
 #include "gearvib/lumped/plot_svg.hpp"
+#include "gearvib/lumped/read_scene.hpp"
 #include "gearvib/studies/compare_report.hpp"
 
 namespace gearvib::studies {
@@ -63,7 +67,7 @@ io::Table parameter_table(const UpdateRun& run, bool raw) {
   io::Table t;
   t.header = {"key", "before", "after", "after / before", "factor written", "sensitivity", "fate"};
   for (const auto& p : run.update.parameters) {
-    const auto num = [&](double v) { return raw ? format("%.17g", v) : io::format_number(v); };
+    const auto num = [&](double v) { return raw ? format("%.17g", v) : format("%.5g", v); };
     t.rows.push_back({p.key.path, num(p.before), num(p.after), raw ? format("%.17g", p.after / p.before) : format("%.4f", p.after / p.before),
                       num(p.factor), num(p.sensitivity), to_string(p.fate)});
     if (p.before == 0.0) t.rows.back()[3] = "";
@@ -241,6 +245,28 @@ void write_update_report(const UpdateRun& run, const std::string& dir, const std
   doc.files(update_files());
   io::write_output(path("update.md"), doc.markdown(), inputs);
   io::write_output(path("update.html"), doc.html(report_style()), inputs);
+}
+
+std::string write_update(const UpdateRun& run, const std::string& dir, const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  std::string updated;
+  if (run.update.status != Status::failed) {
+    const std::string& source = run.before.scene_path;
+    std::ifstream in(source, std::ios::binary);
+    if (!in) throw io::InputError(source + ": cannot read the scene file, whose text the updated scene keeps");
+    std::stringstream text;
+    text << in.rdbuf();
+    updated = (fs::path(dir) / "updated.toml").string();
+    io::write_output(updated, updated_scene_text(text.str(), run.update.effective, fs::path(source).parent_path().string(), dir), inputs);
+    using Factors = std::map<std::string, double>;
+    const auto& fitted = run.update.effective.factors;
+    const lumped::Scene back = io::read_scene(updated);
+    if (Factors(back.effective.factors.begin(), back.effective.factors.end()) != Factors(fitted.begin(), fitted.end()))
+      throw io::InputError(updated + ": the written scene does not read back with the fitted [effective] factors");
+  }
+  io::write_output((fs::path(dir) / "update.json").string(), update_json(run, updated), inputs);
+  write_update_report(run, dir, inputs);
+  return updated;
 }
 
 }  // namespace gearvib::studies

@@ -153,3 +153,39 @@ def test_fe_errors_are_the_programs(run, tmp_path):
     with pytest.raises(gearvib.InputError) as e:
         gearvib.fem(scene, mesh=junk)
     assert status == 2 and "gearvib: error: " + str(e.value) == err.strip()
+
+
+SOFT_GEAR = ROOT / "examples" / "attribution" / "soft_gear_pair.toml"
+
+
+def test_update_equals_the_program_and_its_scene_reads_back(run, tmp_path):
+    status, out, err = run("update", SOFT_GEAR, "--out", tmp_path / "cli", "-q")
+    cli = json.loads((tmp_path / "cli" / "update.json").read_text())
+    u = gearvib.update(gearvib.read_scene(str(SOFT_GEAR)))
+    volatile = VOLATILE | {"fe_seconds", "fit_seconds", "verdict_seconds", "fraction_of_fe", "updated_scene"}
+    strip = lambda v: {k: strip(x) for k, x in v.items() if k not in volatile} if isinstance(v, dict) else (
+        [strip(x) for x in v] if isinstance(v, list) else v)
+    assert strip(u.data) == strip(cli)
+    assert u.passed == (status == 0) == cli["pass_after"]
+    assert cli["verdict"]["after"]["passed"] >= cli["verdict"]["before"]["passed"] + 4
+    assert u.parameter("mesh[1].gear.bearing.tilt[1]")["ratio"] < 0.2
+    path = u.write(tmp_path / "py")
+    scene = gearvib.read_scene(path)
+    assert scene is not None
+    for name in ["updated.toml", "update.json", "update.md", "update.html", "parameters.svg", "delta_f.svg"]:
+        assert (tmp_path / "py" / name).exists(), name
+    # the program's verdict line names the updated scene
+    assert out.strip().endswith("(" + str(tmp_path / "cli" / "updated.toml") + ")")
+
+
+def test_update_errors_are_the_programs(run, tmp_path):
+    status, _, err = run("update", SOFT_GEAR, "--out", tmp_path / "o", "--parameters", "mesh[1].gear.bearing.tlt[1]")
+    assert status == 2
+    assert "did you mean 'mesh[1].gear.bearing.tilt[1]'" in err
+    assert not (tmp_path / "o" / "updated.toml").exists()
+    with pytest.raises(gearvib.InputError, match=r"did you mean 'mesh\[1\].gear.bearing.tilt\[1\]'"):
+        gearvib.update(gearvib.read_scene(str(SOFT_GEAR)), parameters=["mesh[1].gear.bearing.tlt[1]"])
+    with pytest.raises(gearvib.InputError, match="regularisation = -1"):
+        gearvib.update(gearvib.read_scene(str(SOFT_GEAR)), regularisation=-1.0)
+    status, _, err = run("update", SOFT_GEAR, "--out", tmp_path / "o", "--weight", "3:2")
+    assert status == 2 and "--weight 3:2: must be MODE=W" in err

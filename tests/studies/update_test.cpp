@@ -65,7 +65,7 @@ TEST(Update, RecoversKnownFactorsFromTheModesOfTheChangedScene) {
   const Eigen::MatrixXd weight = springs.mass.asDiagonal();
 
   studies::UpdateOptions o;
-  o.regularisation = 0.0;  // exact data: nothing to regularise
+  o.regularisation = 0.0, o.deadband = 0.0;  // exact data: nothing to regularise, every difference fitted
   for (const auto& [key, factor] : changed) o.parameters.push_back(key);
   for (const char* unchanged : {"mesh[2].stiffness", "mesh[1].pinion.bearing.tilt[1]", "countershaft[1].axial_stiffness",
                                 "load.torsional_stiffness"})

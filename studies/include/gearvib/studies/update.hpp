@@ -4,8 +4,8 @@
 /// docs/update.md): factors on the lumped model's stiffnesses (lumped/effective.hpp) fitted to
 /// the frequencies of the FE modes that pair with a lumped mode and keep their gear bodies rigid.
 ///
-/// The fit is sensitivity-based least squares in y = ln(factor): residuals w_j (f_j − f_FE,j) /
-/// f_FE,j, derivatives ∂f/∂y_p = x_p φᵀK_pφ / (8π² f) (K linear in every factor, φ mass-normalised,
+/// The fit is sensitivity-based least squares in y = ln(factor): residuals w_j (δ_j − clamp(δ_j, ±d)),
+/// δ_j = (f_j − f_FE,j) / f_FE,j with a dead band d, derivatives ∂f/∂y_p = x_p φᵀK_pφ / (8π² f) (K linear in every factor, φ mass-normalised,
 /// M independent of them), Tikhonov rows α y_p toward the scene's values, Levenberg–Marquardt
 /// with the bounds by projection, each mode followed by its shape from one iterate to the next
 /// and the FE pairing redone after each converged round.
@@ -31,6 +31,10 @@ struct UpdateOptions {
   std::vector<std::string> parameters;
   /// α: a factor e (ln x = 1) away from the scene's value weighs as a relative frequency error α.
   double regularisation = 0.01;
+  /// Relative frequency differences within ± this are not fitted (the residual is soft-thresholded):
+  /// they are of the size of the FE's own error, such as a disc faceted with 24 sides (1.1 % less
+  /// inertia), which no stiffness should absorb. 0 fits every difference.
+  double deadband = 0.01;
   double min_factor = 0.01, max_factor = 100.0;  ///< bounds on each factor (on the stiffness as written)
   /// Weighted MAC a lumped mode needs to pair with an FE mode for the fit: below the verdict's
   /// floor, so that a mode whose shape the wrong stiffness has mixed is fitted too (its MAC rises

@@ -25,4 +25,10 @@ std::vector<std::string> update_files();
 /// the existing folder `dir`.
 void write_update_report(const UpdateRun& run, const std::string& dir, const std::vector<std::string>& inputs);
 
+/// Writes updated.toml (the scene file's text with the fit's `[effective]`, read back and checked
+/// to hold exactly those factors), update.json and the report into the existing folder `dir`;
+/// returns the updated scene's path. When the fit failed no scene is written (update.json and the
+/// report say why) and the path is "".
+std::string write_update(const UpdateRun& run, const std::string& dir, const std::vector<std::string>& inputs);
+
 }  // namespace gearvib::studies
