@@ -46,10 +46,6 @@ void UpdateOptions::validate() const {
 
 namespace {
 
-/// A mode enters the fit at the pairing floor and stays while it pairs at this weighted MAC: a
-/// mode that entered at the floor does not then block every step that lowers its MAC a little.
-constexpr double kHoldFloor = 0.5;
-
 /// K(y) = K_0 + Σ_p (e^{y_p} − 1) K_p on the solved coordinates of the scene's lumped model.
 struct Parametrised {
   lumped::System base;
@@ -96,7 +92,7 @@ class Fit {
     // Re-paired with the FE modes at every step: a step that leaves a fitted FE mode without its
     // partner is not taken.
     s.lumped_of.assign(used.size(), -1);
-    const std::vector<int> partner = fe_partners(s, /*banded=*/false, kHoldFloor);  // a fitted mode may leave the band
+    const std::vector<int> partner = fe_partners(s, /*banded=*/false);  // a fitted mode may leave the band
     for (std::size_t u = 0; u < used.size(); ++u)
       for (std::size_t k = 0; k < partner.size(); ++k)
         if (partner[k] == used[u]) s.lumped_of[u] = static_cast<int>(k);
@@ -115,11 +111,10 @@ class Fit {
     return s;
   }
 
-  /// Per lumped flexible mode: its FE partner (flexible index, −1 none) with weighted MAC ≥ `floor`
-  /// (0: the pairing floor); `banded`: in the band only.
-  std::vector<int> fe_partners(const State& s, bool banded, double floor = 0.0) const {
-    const compare::ModePairing match = compare::pair_modes(
-        s.set, targets_, weight_, {floor > 0.0 ? std::min(floor, o_.mac_floor) : o_.mac_floor, o_.cluster_gap, o_.min_rigidity, 0.1});
+  /// Per lumped flexible mode: its FE partner (flexible index, −1 none); `banded`: in the band only.
+  std::vector<int> fe_partners(const State& s, bool banded) const {
+    const compare::ModePairing match =
+        compare::pair_modes(s.set, targets_, weight_, {o_.mac_floor, o_.cluster_gap, o_.min_rigidity, 0.1});
     std::vector<int> partner = match.partner;
     for (std::size_t k = 0; k < partner.size(); ++k)
       if (banded && o_.band_max_hz > 0.0 && lumped_hz(s, static_cast<int>(k)) > o_.band_max_hz) partner[k] = -1;
@@ -400,6 +395,15 @@ UpdateRun update_model(const lumped::Scene& scene, const std::string& scene_path
   if (run.update.lumped.n_modes() > 0)
     run.after = compare::correlate(lumped_mode_set(run.update.system, run.update.lumped, c.fe.coordinates), fe_mode_set(c.fe),
                                    c.weight, criteria);
+  const auto passing = [&](const compare::Correlation& corr) {
+    std::vector<int> modes;
+    for (const auto& p : corr.pairs)
+      if (p.pass && p.fe >= 0) modes.push_back(p.fe + c.fe.n_rigid + 1);
+    return modes;
+  };
+  const std::vector<int> now = passing(run.after);
+  for (int mode : passing(c.correlation))
+    if (std::find(now.begin(), now.end(), mode) == now.end()) run.regressed.push_back(mode);
   run.verdict_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return run;
 }

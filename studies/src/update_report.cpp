@@ -53,6 +53,13 @@ std::string short_name(const lumped::StiffnessKey& key) {
   return key.path;
 }
 
+std::string regressed_sentence(const UpdateRun& run) {
+  std::string modes;
+  for (int m : run.regressed) modes += (modes.empty() ? "" : ", ") + std::to_string(m);
+  return "the updated model no longer passes against FE mode" + std::string(run.regressed.size() > 1 ? "s " : " ") + modes +
+         ", which the scene passed: use the scene, or fit fewer parameters (--parameters) or modes (--weight MODE=0)";
+}
+
 int passed(const compare::Correlation& c) {
   int count = 0;
   for (const auto& p : c.pairs) count += p.pass;
@@ -166,6 +173,7 @@ std::string update_json(const UpdateRun& run, const std::string& updated_path) {
   j["message"] = u.message;
   j["pass_before"] = run.before.correlation.pass;
   j["pass_after"] = run.after.pass;
+  j["regressed_fe_modes"] = run.regressed;
   auto parameters = nlohmann::ordered_json::array();
   for (const auto& p : u.parameters)
     parameters.push_back({{"key", p.key.path}, {"before", p.before}, {"after", p.after},
@@ -205,6 +213,7 @@ std::string update_table(const UpdateRun& run) {
     << run.update.iterations.size() << " steps, " << run.update.solves << " lumped solves, " << format("%.3f s", run.update.seconds)
     << "; " << run.update.modes.size() << " FE modes used\n";
   s << "before: " << (run.before.correlation.pass ? "PASS: " : "FAIL: ") << run.before.correlation.summary << "\n";
+  if (!run.regressed.empty()) s << "warning: " << regressed_sentence(run) << "\n";
   return s.str();
 }
 
@@ -227,6 +236,7 @@ void write_update_report(const UpdateRun& run, const std::string& dir, const std
   using Tone = io::Document::Tone;
   io::Document doc("gearvib update: " + (run.before.scene.title.empty() ? run.before.scene_path : run.before.scene.title));
   doc.paragraph(std::string(run.after.pass ? "PASS" : "FAIL") + " after the update: " + run.after.summary, run.after.pass ? Tone::pass : Tone::fail);
+  if (!run.regressed.empty()) doc.paragraph("Warning: " + regressed_sentence(run) + ".", Tone::fail);
   doc.paragraph(std::string("Before: ") + (run.before.correlation.pass ? "PASS: " : "FAIL: ") + run.before.correlation.summary);
   doc.paragraph("The fit: " + std::string(to_string(run.update.status)) + (run.update.message.empty() ? "" : " (" + run.update.message + ")") +
                 ", " + std::to_string(run.update.iterations.size()) + " steps, " + std::to_string(run.update.solves) +

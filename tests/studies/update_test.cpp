@@ -165,6 +165,7 @@ TEST(Update, OnASoftGearDiscTheUpdatedModelPassesMoreModesAndFailsNoneThatPassed
   for (const auto& p : run.before.correlation.pairs) passed_before += p.pass;
   for (const auto& p : after.correlation.pairs) passed_after += p.pass;
   EXPECT_GE(passed_after, passed_before + 4);
+  EXPECT_TRUE(run.regressed.empty());
   for (const auto& p : run.before.correlation.pairs)
     if (p.pass) {
       bool still = false;
@@ -187,6 +188,7 @@ TEST(Update, OnANearRigidPairNoParameterMovesByMoreThanOnePercent) {
   EXPECT_FALSE(run.update.modes.empty());
   for (const auto& p : run.update.parameters) EXPECT_NEAR(p.factor, 1.0, 0.01) << p.key.path;
   EXPECT_TRUE(run.after.pass) << run.after.summary;
+  EXPECT_TRUE(run.regressed.empty());
 }
 
 TEST(Update, RefusesACalibratedSceneAndAMisspeltParameter) {

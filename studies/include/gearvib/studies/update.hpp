@@ -117,6 +117,9 @@ struct UpdateRun {
   Comparison before;
   Update update;
   compare::Correlation after;
+  /// FE modes (1-based, rigid counted) that a lumped mode passed against before and none passes
+  /// against after: what the update made worse, said in every output.
+  std::vector<int> regressed;
   double verdict_seconds = 0.0;  ///< the updated model's correlation
 };
 
