@@ -15,6 +15,7 @@ void add_update_command(CLI::App& app, UpdateCommandOptions& o) {
                                            "updated scene (exit 0 when it passes, 1 when not)");
   cmd->add_option("scene", o.scene, "scene file (TOML)")->required();
   cmd->add_option("--out", o.out, "write updated.toml, update.json and the report into this folder")->required();
+  cmd->add_option("--from", o.from, "reuse the FE modes of this correlation JSON of gearvib compare (checked to be this scene's FE model)");
   cmd->add_option("--parameters", o.parameters,
                   "stiffness keys to fit (mesh[1].gear.bearing.y, countershaft[1].bending_stiffness, ...; default: every "
                   "non-zero stiffness)");
@@ -85,12 +86,13 @@ int run_update(const UpdateCommandOptions& o) {
   }
   std::vector<std::string> inputs{o.scene};
   if (scene.fem.mesh_file) inputs.push_back(*scene.fem.mesh_file);
+  if (!o.from.empty()) inputs.push_back(o.from);
   io::prepare_output_folder(o.out, studies::update_files(), inputs, "output");
 
   co.progress = [&](const std::string& line) {
     if (!o.quiet) std::cerr << "gearvib update: " << line << std::endl;
   };
-  const studies::UpdateRun run = studies::update_model(scene, o.scene, co, uo);
+  const studies::UpdateRun run = studies::update_model(scene, o.scene, co, uo, o.from);
   if (!report_modal_status(run.before.lumped, o.scene)) return kExitFailure;
   if (run.before.fe.status == gearvib::Status::failed) {
     std::cerr << "gearvib: error: " << o.scene << ": the FE modal solve failed: " << run.before.fe.message << "\n";

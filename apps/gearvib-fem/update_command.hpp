@@ -11,7 +11,7 @@
 namespace gearvib::app {
 
 struct UpdateCommandOptions {
-  std::string scene, out;
+  std::string scene, out, from;
   std::vector<std::string> parameters, weights;
   double mac_floor = 0.9, pair_floor = 0.8, tolerance = 0.03, band_max = 0.0, regularisation = 0.01, deadband = 0.01, min_factor = 0.01, max_factor = 100.0;
   FemOverrides fe;

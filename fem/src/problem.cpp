@@ -153,6 +153,39 @@ bool curved_geometry(const lumped::Scene& scene) {
   return scene.fem.order == 2 && scene.fem.geometry == lumped::Geometry::curved;
 }
 
+std::string fingerprint(const Problem& p) {
+  std::uint64_t h = 1469598103934665603ull;
+  const auto bytes = [&h](const void* data, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
+  };
+  const auto number = [&](double v) { bytes(&v, sizeof v); };
+  const auto integer = [&](long long v) { bytes(&v, sizeof v); };
+  const auto text = [&](const std::string& t) { integer(static_cast<long long>(t.size())), bytes(t.data(), t.size()); };
+  const auto vector = [&](const Eigen::Vector3d& v) { bytes(v.data(), 3 * sizeof(double)); };
+  integer(p.order);
+  for (const auto& n : p.mesh.nodes) vector(n);
+  for (const auto& c : p.mesh.cells) bytes(c.data(), c.size() * sizeof(int));
+  bytes(p.mesh.cell_group.data(), p.mesh.cell_group.size() * sizeof(int));
+  for (const auto& m : p.mesh.mid_edge)
+    for (const auto& v : m) vector(v);
+  for (const auto& m : p.materials) number(m.youngs_modulus), number(m.poisson_ratio), number(m.density);
+  for (const auto* nodes : {&p.references, &p.teeth_nodes})
+    for (const auto& r : *nodes) {
+      text(r.name), integer(r.group), vector(r.centre), integer(static_cast<int>(r.tie)), integer(r.offset);
+      number(r.hub_radius), vector(r.patch_point), number(r.patch_half_angle);
+    }
+  for (const auto& c : p.extra) text(c.label);
+  bytes(p.extra_stiffness.data(), static_cast<std::size_t>(p.extra_stiffness.size()) * sizeof(double));
+  bytes(p.extra_mass.data(), static_cast<std::size_t>(p.extra_mass.size()) * sizeof(double));
+  for (const auto& v : p.gear_mesh_vectors) bytes(v.data(), static_cast<std::size_t>(v.size()) * sizeof(double));
+  for (double k : p.gear_mesh_stiffness) number(k);
+  integer(p.clamped ? 1 : 0);
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
 std::string mesh_description(const lumped::Scene& scene, const std::string& scene_source) {
   if (scene.fem.mesh_file) return *scene.fem.mesh_file;
   const Layout layout = make_layout(scene, scene_source);

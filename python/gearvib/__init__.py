@@ -248,13 +248,14 @@ def compare(scene, *, mac_floor=0.9, tolerance=0.03, band=None, mesh=None, modes
 
 def update(scene, *, parameters=(), weights=None, regularisation=0.01, deadband=0.01, pair_floor=0.8, min_factor=0.01, max_factor=100.0,
            mac_floor=0.9, tolerance=0.03, band=None, mesh=None, modes=None, order=None, element_size=None, coupling=None,
-           shaft_ends=None, geometry=None, corner_refinement=None, progress=None):
+           shaft_ends=None, geometry=None, corner_refinement=None, from_json=None, progress=None):
     """Fits the lumped model's stiffnesses to the FE modes (`gearvib update`): the keywords are its
-    flags (parameters is --parameters, weights {FE mode: weight} is --weight). Returns an Update;
+    flags (parameters is --parameters, weights {FE mode: weight} is --weight, from_json is --from). Returns an Update;
     a FAIL verdict is a result, not an exception."""
     return Update(_fem_module().update(scene, parameters=list(parameters), weights=dict(weights or {}),
                                        regularisation=regularisation, deadband=deadband, pair_floor=pair_floor, min_factor=min_factor,
                                        max_factor=max_factor, mac_floor=mac_floor, tolerance=tolerance, band=band,
                                        mesh=None if mesh is None else str(mesh), modes=modes, order=order,
                                        element_size=element_size, coupling=coupling, shaft_ends=shaft_ends,
-                                       geometry=geometry, corner_refinement=corner_refinement, progress=progress))
+                                       geometry=geometry, corner_refinement=corner_refinement,
+                                       from_json="" if from_json is None else str(from_json), progress=progress))

@@ -242,7 +242,7 @@ PYBIND11_MODULE(_fem, m) {
          double min_factor, double max_factor, double mac_floor, double tolerance, std::optional<double> band,
          std::optional<std::string> mesh, std::optional<int> modes, std::optional<int> order, std::optional<double> element_size,
          std::optional<std::string> coupling, std::optional<std::string> shaft_ends, std::optional<std::string> geometry,
-         std::optional<double> corner_refinement, const py::object& progress) {
+         std::optional<double> corner_refinement, const std::string& from_json, const py::object& progress) {
         const lumped::Scene scene = with_overrides(s, overrides(std::move(mesh), std::nullopt, order, element_size, coupling,
                                                                 shaft_ends, geometry, corner_refinement));
         if (modes && *modes < 1) throw io::InputError("modes = " + std::to_string(*modes) + ": must lie in 1..2000");
@@ -259,7 +259,7 @@ PYBIND11_MODULE(_fem, m) {
         {
           py::gil_scoped_release release;
           try {
-            *run = studies::update_model(scene, s.path, co, uo);
+            *run = studies::update_model(scene, s.path, co, uo, from_json);
           } catch (const io::InputError& e) {
 throw io::InputError(io::with_flag(e, keyword_of()), e.key_path());
           }
@@ -276,5 +276,6 @@ throw io::InputError(io::with_flag(e, keyword_of()), e.key_path());
       py::arg("mac_floor") = 0.9, py::arg("tolerance") = 0.03, py::arg("band") = py::none(),
       py::arg("mesh") = py::none(), py::arg("modes") = py::none(), py::arg("order") = py::none(),
       py::arg("element_size") = py::none(), py::arg("coupling") = py::none(), py::arg("shaft_ends") = py::none(),
-      py::arg("geometry") = py::none(), py::arg("corner_refinement") = py::none(), py::arg("progress") = py::none());
+      py::arg("geometry") = py::none(), py::arg("corner_refinement") = py::none(), py::arg("from_json") = "",
+      py::arg("progress") = py::none());
 }

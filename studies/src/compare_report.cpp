@@ -510,6 +510,24 @@ std::string correlation_table(const Comparison& run) {
 
 namespace {
 nlohmann::ordered_json number_or_null(double v) { return v == v ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
+
+/// The FE modes the comparison used and the first one above (which shows the band is reached):
+/// frequencies, least body rigidity and fitted shapes on the lumped coordinates, for `gearvib
+/// update --from` (docs/update.md).
+nlohmann::ordered_json fe_modes_json(const Comparison& run) {
+  const auto& fe = run.fe;
+  std::vector<std::string> labels;
+  for (const auto& c : fe.coordinates) labels.push_back(c.label);
+  auto modes = nlohmann::ordered_json::array();
+  const int count = std::min(fe.n_modes(), run.fe_modes_used + 1);
+  for (int m = 0; m < count && m < fe.fitted.cols(); ++m) {
+    const Eigen::VectorXd shape = fe.fitted.col(m);
+    modes.push_back({{"mode", m + 1}, {"frequency_hz", fe.frequencies_hz(m)},
+                     {"rigidity", fe.body_rigidity.rows() ? fe.body_rigidity.col(m).minCoeff() : 1.0},
+                     {"shape", std::vector<double>(shape.data(), shape.data() + shape.size())}});
+  }
+  return {{"coordinates", labels}, {"n_rigid", fe.n_rigid}, {"seconds", run.fe_seconds}, {"modes", modes}};
+}
 }  // namespace
 
 std::string correlation_json(const Comparison& run) {
@@ -576,6 +594,8 @@ std::string correlation_json(const Comparison& run) {
                                                 ? run.fe.residuals.head(run.fe_modes_used).maxCoeff() : run.fe.max_residual},
              {"orthogonality_error", run.fe.orthogonality},
              {"status", gearvib::to_string(run.fe.status)}, {"seconds", run.fe_seconds}, {"stages", stages}};
+  j["fe_fingerprint"] = run.fe_fingerprint;
+  j["fe_modes"] = fe_modes_json(run);
   auto pairs = nlohmann::ordered_json::array();
   for (std::size_t k = 0; k < c.pairs.size(); ++k) {
     const auto& p = c.pairs[k];

@@ -455,6 +455,7 @@ Comparison compare_models(const lumped::Scene& scene, const std::string& scene_p
   const double mesh_seconds = meshed.mesh_seconds;
   run.mesh_name = meshed.mesh_name;
   const fem::Problem& problem = meshed.problem;
+  run.fe_fingerprint = fem::fingerprint(problem);
   // The band and the FE modes it needs: every lumped flexible mode up to band_max_hz, reached
   // when the highest FE mode is at band × (1 + tolerance).
   const Eigen::VectorXd lumped_flexible = run.lumped.frequencies_hz.tail(run.lumped.n_modes() - run.lumped.n_rigid);

@@ -2,14 +2,17 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <cmath>
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
+#include <nlohmann/json.hpp>
 
 #include "gearvib/compare/mac.hpp"
 #include "gearvib/core/error.hpp"
 #include "gearvib/core/format.hpp"
+#include "gearvib/fem/problem.hpp"
 #include "gearvib/lumped/gear_train.hpp"
 #include "gearvib/studies/attribution.hpp"
 #include "gearvib/studies/mode_sets.hpp"
@@ -234,6 +237,7 @@ Update fit_parameters(const lumped::Scene& scene, const compare::ModeSet& target
     keys = lumped::stiffness_keys(scene);
   } else {
     for (const auto& path : o.parameters) {
+      if (std::any_of(keys.begin(), keys.end(), [&](const auto& k) { return k.path == path; })) continue;  // named twice
       try {
         keys.push_back(lumped::stiffness_key(scene, path));
       } catch (const std::invalid_argument& e) {
@@ -358,7 +362,82 @@ lumped::Scene updated_scene(lumped::Scene scene, const Update& update) {
   return scene;
 }
 
-UpdateRun update_model(const lumped::Scene& scene, const std::string& scene_path, const ComparisonOptions& co, UpdateOptions o) {
+namespace {
+
+/// The comparison of the scene against the FE modes that `gearvib compare --json` (or its
+/// report's correlation.json) wrote, after checking that they are this scene's FE model: the
+/// scene is meshed again (not solved) and its problem's fingerprint must be the file's.
+Comparison comparison_from_json(const lumped::Scene& scene, const std::string& scene_path, const ComparisonOptions& co,
+                                const std::string& path) {
+  const auto fail = [&](const std::string& sentence) { throw io::InputError(path + ": " + sentence); };
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail("cannot read the correlation JSON (--from)");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    fail(std::string("not JSON: ") + e.what());
+  }
+  if (!j.is_object() || !j.contains("fe_fingerprint") || !j.contains("fe_modes"))
+    fail("no fe_fingerprint and fe_modes: not the correlation JSON of `gearvib compare --json` (or written before it kept its FE modes)");
+  Comparison run;
+  run.scene_path = scene_path, run.scene = scene, run.options = co.correlation, run.lumped_options = co.lumped;
+  const fem::MeshedScene meshed = fem::mesh_scene(scene, scene_path, co.progress ? co.progress : [](const std::string&) {});
+  run.mesh_name = meshed.mesh_name;
+  run.fe_fingerprint = fem::fingerprint(meshed.problem);
+  if (j["fe_fingerprint"] != run.fe_fingerprint)
+    fail("it was written for another FE model (fingerprint " + j["fe_fingerprint"].dump() + ", this scene's \"" + run.fe_fingerprint +
+         "\"): the scene's geometry, materials, springs, mesh or FE options differ; run update without --from");
+  const lumped::GearTrain train = lumped::make_gear_train(scene);
+  run.system = lumped::assemble(train);
+  run.lumped = lumped::solve_modes(run.system, co.lumped);
+  const lumped::System springs = lumped::assemble_springs(train);
+  const auto& m = j["fe_modes"];
+  try {
+    const auto labels = m.at("coordinates").get<std::vector<std::string>>();
+    if (labels.size() != springs.full_coordinates.size()) fail("its FE modes are on other coordinates than the scene's");
+    for (std::size_t k = 0; k < labels.size(); ++k)
+      if (labels[k] != springs.full_coordinates[k].label) fail("coordinate " + std::to_string(k + 1) + " is '" + labels[k] + "', the scene's '" + springs.full_coordinates[k].label + "'");
+    fem::Solution& fe = run.fe;
+    fe.coordinates = springs.full_coordinates;
+    fe.n_rigid = m.at("n_rigid").get<int>();
+    const auto& modes = m.at("modes");
+    const auto n = static_cast<Eigen::Index>(modes.size());
+    fe.frequencies_hz.resize(n), fe.fitted.resize(static_cast<Eigen::Index>(labels.size()), n), fe.body_rigidity.resize(1, n);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const auto& mode = modes[static_cast<std::size_t>(k)];
+      fe.frequencies_hz(k) = mode.at("frequency_hz").get<double>();
+      fe.body_rigidity(0, k) = mode.at("rigidity").get<double>();
+      const auto shape = mode.at("shape").get<std::vector<double>>();
+      if (shape.size() != labels.size()) fail("mode " + std::to_string(k + 1) + " has " + std::to_string(shape.size()) + " shape entries");
+      fe.fitted.col(k) = Eigen::Map<const Eigen::VectorXd>(shape.data(), static_cast<Eigen::Index>(shape.size()));
+    }
+    run.fe_seconds = m.at("seconds").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    fail(std::string("fe_modes: ") + e.what());
+  }
+  run.fe.eigenvalues = (2.0 * M_PI * run.fe.frequencies_hz.array()).square().matrix();
+  run.fe.status = Status::success;
+  if (run.lumped.status == Status::failed) return run;
+  // The band × (1 + tolerance) must be reached by the modes the file holds.
+  const Eigen::VectorXd flexible = run.lumped.frequencies_hz.tail(run.lumped.n_modes() - run.lumped.n_rigid);
+  const double band = co.correlation.band_max_hz > 0.0 ? co.correlation.band_max_hz : (flexible.size() ? flexible.maxCoeff() : 0.0);
+  const double target = band * (1.0 + co.correlation.tolerance);
+  const double reach = run.fe.n_modes() > run.fe.n_rigid ? run.fe.frequencies_hz.maxCoeff() : 0.0;
+  if (reach < target)
+    fail("its FE modes reach " + io::format("%.0f", reach) + " Hz, short of " + io::format("%.0f", target) +
+         " Hz (the band x (1 + tolerance)): run compare with this band, or update without --from");
+  while (run.fe_modes_used < run.fe.n_modes() && run.fe.frequencies_hz(run.fe_modes_used) <= target) ++run.fe_modes_used;
+  run.weight = springs.mass.asDiagonal();
+  run.correlation = compare::correlate(lumped_mode_set(run.system, run.lumped, run.fe.coordinates), fe_mode_set(run.fe), run.weight,
+                                       co.correlation);
+  return run;
+}
+
+}  // namespace
+
+UpdateRun update_model(const lumped::Scene& scene, const std::string& scene_path, const ComparisonOptions& co, UpdateOptions o,
+                       const std::string& from_json) {
   if (scene.calibration)
     throw io::InputError(scene_path + ": the scene has [calibration]: update fits the paper's lumped model's stiffnesses, which the "
                          "calibration replaces; remove [calibration] from the scene");
@@ -373,7 +452,7 @@ UpdateRun update_model(const lumped::Scene& scene, const std::string& scene_path
     }
   }
   UpdateRun run;
-  run.before = compare_models(scene, scene_path, co);
+  run.before = from_json.empty() ? compare_models(scene, scene_path, co) : comparison_from_json(scene, scene_path, co, from_json);
   const Comparison& c = run.before;
   if (!c.complete()) {
     run.update.status = Status::failed;

@@ -176,6 +176,12 @@ def test_update_equals_the_program_and_its_scene_reads_back(run, tmp_path):
         assert (tmp_path / "py" / name).exists(), name
     # the program's verdict line names the updated scene
     assert out.strip().endswith("(" + str(tmp_path / "cli" / "updated.toml") + ")")
+    # from compare's JSON: the same fit, without the FE solve
+    run("compare", SOFT_GEAR, "--json", tmp_path / "c.json", "-q")
+    reused = gearvib.update(gearvib.read_scene(str(SOFT_GEAR)), from_json=tmp_path / "c.json")
+    assert [p["factor"] for p in reused.parameters] == [p["factor"] for p in u.parameters]
+    status, _, _ = run("update", SOFT_GEAR, "--out", tmp_path / "from", "--from", tmp_path / "c.json", "-q")
+    assert json.loads((tmp_path / "from" / "update.json").read_text())["parameters"] == cli["parameters"]
 
 
 def test_update_errors_are_the_programs(run, tmp_path):

@@ -2,10 +2,12 @@
 // known factors recovers them; the FE model ignores [effective]; the updated scene's text keeps
 // what the user wrote; on a soft gear disc the fitted model passes more modes than the scene.
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <string>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "../fem/fem_test_support.hpp"
 #include "gearvib/fem/problem.hpp"
@@ -13,6 +15,8 @@
 #include "gearvib/lumped/effective.hpp"
 #include "gearvib/lumped/gear_train.hpp"
 #include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/core/output.hpp"
+#include "gearvib/studies/compare_report.hpp"
 #include "gearvib/studies/mode_sets.hpp"
 #include "gearvib/studies/update.hpp"
 #include "gearvib/studies/update_report.hpp"
@@ -189,6 +193,38 @@ TEST(Update, OnANearRigidPairNoParameterMovesByMoreThanOnePercent) {
   for (const auto& p : run.update.parameters) EXPECT_NEAR(p.factor, 1.0, 0.01) << p.key.path;
   EXPECT_TRUE(run.after.pass) << run.after.summary;
   EXPECT_TRUE(run.regressed.empty());
+}
+
+TEST(Update, FromACorrelationJsonOfTheSameFeModelEqualsAFreshRun) {
+  const std::string text = stiff_pair_scene(2.0e9);
+  const lumped::Scene scene = io::parse_scene(text, "pair.toml");
+  const auto dir = std::filesystem::temp_directory_path() / ("gearvib_update_from_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string json = (dir / "correlation.json").string();
+  io::write_output(json, studies::correlation_json(studies::compare_models(scene, "pair.toml", {})), {});
+  const studies::UpdateRun fresh = studies::update_model(scene, "pair.toml", {}, {});
+  const studies::UpdateRun reused = studies::update_model(scene, "pair.toml", {}, {}, json);
+  ASSERT_EQ(fresh.update.parameters.size(), reused.update.parameters.size());
+  for (std::size_t k = 0; k < fresh.update.parameters.size(); ++k)
+    EXPECT_EQ(fresh.update.parameters[k].factor, reused.update.parameters[k].factor) << fresh.update.parameters[k].key.path;
+  EXPECT_EQ(fresh.after.summary, reused.after.summary);
+  EXPECT_EQ(fresh.before.correlation.summary, reused.before.correlation.summary);
+  // An updated scene has the same FE model: its own update may start from the same file.
+  EXPECT_NO_THROW(studies::update_model(studies::updated_scene(scene, fresh.update), "pair.toml", {}, {}, json));
+  // Another bearing is another FE model: refused, with the reason.
+  lumped::Scene other = scene;
+  other.meshes[0].gear.bearing.y *= 2.0;
+  try {
+    studies::update_model(other, "pair.toml", {}, {}, json);
+    FAIL() << "accepted";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("it was written for another FE model"), std::string::npos) << e.what();
+  }
+  // A band the file's modes do not reach is refused too.
+  studies::ComparisonOptions wide;
+  wide.correlation.band_max_hz = 1e5;
+  EXPECT_THROW(studies::update_model(scene, "pair.toml", wide, {}, json), io::InputError);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Update, RefusesACalibratedSceneAndAMisspeltParameter) {

@@ -126,6 +126,12 @@ struct MeshedScene {
 MeshedScene mesh_scene(const lumped::Scene& scene, const std::string& scene_source,
                        const std::function<void(const std::string&)>& progress);
 
+/// A 64-bit FNV-1a hash (16 hex digits) of everything the FE solve reads of a problem: the mesh
+/// (nodes, cells, groups, mid-edge nodes), the materials, the order, the reference and teeth
+/// nodes with their ties, the extra coordinates with their springs and masses. Two problems with
+/// the same fingerprint give the same FE modes; `gearvib update --from` checks it.
+std::string fingerprint(const Problem& problem);
+
 /// A lower estimate of a generated mesh and its FE solve: cells ≥ 4 V / h³ and peak memory
 /// ≥ 40 kB per cell at P2, 4 kB at P1, 0.5 kB to mesh only (`order` 0) (measured on the
 /// examples' fine meshes: 4.9–5.4 V / h³ cells; 47–57 kB, 4.7 kB and 0.8 kB per cell).

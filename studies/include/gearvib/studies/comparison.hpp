@@ -115,6 +115,7 @@ struct NextStep {
 struct Comparison {
   std::string scene_path;  ///< the scene, for messages and reports
   std::string mesh_name;   ///< fem::mesh_description()
+  std::string fe_fingerprint;  ///< fem::fingerprint() of the FE problem solved
   lumped::Scene scene;
   lumped::System system;
   lumped::ModalResult lumped;

@@ -124,9 +124,11 @@ struct UpdateRun {
 };
 
 /// Compares the scene's models (compare_models()), fits its lumped stiffnesses to the FE modes up
-/// to the band × (1 + tolerance) (fit_parameters(), the band and MAC floor the comparison's) and
-/// correlates the updated lumped model with them. Bad input throws io::InputError.
+/// to the band × (1 + tolerance) (fit_parameters(), the band the comparison's) and correlates the
+/// updated lumped model with them. With `from_json`, the FE modes are those a correlation JSON of
+/// `gearvib compare` holds: the scene is meshed, not solved, and its FE problem must have the
+/// file's fingerprint (fem::fingerprint()). Bad input throws io::InputError.
 UpdateRun update_model(const lumped::Scene& scene, const std::string& scene_path, const ComparisonOptions& compare_options,
-                       UpdateOptions options);
+                       UpdateOptions options, const std::string& from_json = "");
 
 }  // namespace gearvib::studies
