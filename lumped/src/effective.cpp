@@ -1,5 +1,6 @@
 #include "gearvib/lumped/effective.hpp"
 
+#include <optional>
 #include <stdexcept>
 
 #include "gearvib/core/format.hpp"
@@ -47,7 +48,50 @@ std::vector<StiffnessKey> stiffness_keys(const Scene& scene) {
   return keys;
 }
 
+namespace {
+
+/// The key at `path` parsed directly (every lumped model build looks its factors up: a sweep's
+/// every point), none when it is not one.
+std::optional<StiffnessKey> parse_key(const Scene& scene, const std::string& path) {
+  using Kind = StiffnessKey::Kind;
+  if (path == "engine.torsional_stiffness") return StiffnessKey{Kind::engine, 0, 0, path};
+  if (path == "load.torsional_stiffness") return StiffnessKey{Kind::load, 0, 0, path};
+  // `head[i]`: i (0-based, 1 ≤ i + 1 ≤ count, no leading zero) and what follows, else −1.
+  std::string rest;
+  const auto indexed = [&](const std::string& head, std::size_t count) -> int {
+    const std::string open = head + "[";
+    if (path.compare(0, open.size(), open) != 0) return -1;
+    const auto close = path.find(']', open.size());
+    if (close == std::string::npos || close == open.size() || close - open.size() > 6 || path[open.size()] == '0') return -1;
+    for (std::size_t c = open.size(); c < close; ++c)
+      if (path[c] < '0' || path[c] > '9') return -1;
+    const int i = std::stoi(path.substr(open.size(), close - open.size())) - 1;
+    if (i < 0 || static_cast<std::size_t>(i) >= count) return -1;
+    rest = path.substr(close + 1);
+    return i;
+  };
+  if (const int i = indexed("mesh", scene.meshes.size()); i >= 0) {
+    if (rest == ".stiffness") return StiffnessKey{Kind::mesh, i, 0, path};
+    for (int side = 0; side < 2; ++side) {
+      const std::string prefix = side ? ".gear.bearing." : ".pinion.bearing.";
+      if (rest.compare(0, prefix.size(), prefix) != 0) continue;
+      for (int d = 0; d < 5; ++d)
+        if (rest.compare(prefix.size(), std::string::npos, kBearingDirection[d]) == 0) return StiffnessKey{Kind::bearing, 2 * i + side, d, path};
+    }
+  }
+  if (const int i = indexed("countershaft", scene.countershafts.size()); i >= 0) {
+    if (rest == ".axial_stiffness") return StiffnessKey{Kind::shaft_axial, i, 0, path};
+    if (rest == ".torsional_stiffness") return StiffnessKey{Kind::shaft_torsion, i, 0, path};
+    if (rest == ".bending_stiffness" && scene.countershafts[static_cast<std::size_t>(i)].model != ShaftModel::rigid)
+      return StiffnessKey{Kind::shaft_bending, i, 0, path};
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 StiffnessKey stiffness_key(const Scene& scene, const std::string& path) {
+  if (auto key = parse_key(scene, path)) return *key;
   std::vector<std::string> paths;
   for (auto& key : stiffness_keys(scene)) {
     if (key.path == path) return key;

@@ -191,7 +191,6 @@ def fem(scene, *, mesh=None, modes=None, order=None, element_size=None, coupling
                                  progress=progress))
 
 
-@_keywords_checked
 class Update:
     """The lumped model's stiffnesses fitted to the FE modes of the same scene (`gearvib update`).
 
@@ -235,6 +234,7 @@ class Update:
         return "<gearvib.Update %s: %s>" % ("PASS" if self.passed else "FAIL", self.summary)
 
 
+@_keywords_checked
 def compare(scene, *, mac_floor=0.9, tolerance=0.03, band=None, mesh=None, modes=None, order=None,
             element_size=None, coupling=None, shaft_ends=None, geometry=None, corner_refinement=None, progress=None):
     """The lumped model against the FE model (`gearvib compare`): the keywords are its flags
@@ -246,6 +246,7 @@ def compare(scene, *, mac_floor=0.9, tolerance=0.03, band=None, mesh=None, modes
                                             corner_refinement=corner_refinement, progress=progress))
 
 
+@_keywords_checked
 def update(scene, *, parameters=(), weights=None, regularisation=0.01, deadband=0.01, pair_floor=0.8, min_factor=0.01, max_factor=100.0,
            mac_floor=0.9, tolerance=0.03, band=None, mesh=None, modes=None, order=None, element_size=None, coupling=None,
            shaft_ends=None, geometry=None, corner_refinement=None, from_json=None, progress=None):

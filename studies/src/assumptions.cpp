@@ -8,6 +8,7 @@
 
 #include "gearvib/core/format.hpp"
 #include "gearvib/lumped/calibration.hpp"
+#include "gearvib/lumped/effective.hpp"
 #include "gearvib/lumped/timoshenko.hpp"
 
 namespace gearvib::studies {
@@ -42,6 +43,46 @@ bool is_translational(Direction d) {
   return d == Direction::axial || d == Direction::bending || d == Direction::line_of_action || d == Direction::body_to_teeth ||
          d == Direction::radial;
 }
+
+namespace {
+
+/// The scene's `[effective]` factors on the rows they change: the lumped model then takes those
+/// stiffnesses as effective ones and the FE model the values as written, so the rows differ.
+void note_effective_factors(const lumped::Scene& scene, std::vector<Assumption>& rows) {
+  using Kind = lumped::StiffnessKey::Kind;
+  std::map<std::size_t, std::string> notes;  // row → "EI x1.06, …"
+  for (const auto& [path, factor] : scene.effective.factors) {
+    const lumped::StiffnessKey key = lumped::stiffness_key(scene, path);
+    const auto row_of = [&](Component::Kind kind, int index) {
+      for (std::size_t r = 0; r < rows.size(); ++r)
+        if (rows[r].component.kind == kind && (index < 0 || rows[r].component.index == index)) return r;
+      return rows.size();
+    };
+    std::size_t r = rows.size();
+    std::string what = path;
+    switch (key.kind) {
+      case Kind::shaft_axial: r = row_of(Component::Kind::countershaft, key.index), what = "EA"; break;
+      case Kind::shaft_torsion: r = row_of(Component::Kind::countershaft, key.index), what = "GJ"; break;
+      case Kind::shaft_bending: r = row_of(Component::Kind::countershaft, key.index), what = "EI"; break;
+      case Kind::mesh: r = row_of(Component::Kind::mesh, key.index), what = "k_m"; break;
+      case Kind::bearing:
+        r = row_of(Component::Kind::bearings, -1);
+        what = (key.index % 2 ? "gear" : "pinion") + std::to_string(key.index / 2 + 1) + " " + path.substr(path.rfind("bearing.") + 8);
+        break;
+      case Kind::engine: case Kind::load: r = row_of(Component::Kind::engine_and_load, -1), what = path.substr(0, path.find('.')); break;
+    }
+    if (r < rows.size()) notes[r] += (notes[r].empty() ? "" : ", ") + what + " x" + io::format("%.4g", factor);
+  }
+  for (const auto& [r, note] : notes) {
+    Assumption& row = rows[r];
+    row.lumped += "; [effective] " + note;
+    row.difference += std::string(row.difference.empty() ? "" : "; ") +
+                      "effective stiffnesses in the lumped model ([effective] " + note + "), as written in the FE";
+    row.differs = true;
+  }
+}
+
+}  // namespace
 
 std::vector<Assumption> model_assumptions(const lumped::Scene& scene) {
   std::vector<Assumption> a;
@@ -94,6 +135,7 @@ std::vector<Assumption> model_assumptions(const lumped::Scene& scene) {
                  split ? "the same spring between the two bodies' mesh nodes (at the teeth)" : "the same spring between the two reference nodes",
                  false, ""});
   a.push_back({engine_and_load_component(), "inertias on torsional springs", "the same inertias and springs", false, ""});
+  note_effective_factors(scene, a);
   return a;
 }
 

@@ -108,7 +108,7 @@ TEST(Cli, UnknownCommandsAndOptionsGetADidYouMean) {
   r = run("mode " + n1);
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(first_line(r), "gearvib: error: unknown command 'mode' (did you mean 'modes'?); the commands are modes, "
-                           "response, sweep, campbell, fem, mesh, compare, convergence");
+                           "response, sweep, campbell, fem, mesh, compare, convergence, update");
   r = run("sweep " + n1 + " --set mesh[1].pressure_angle=15:25:5 --measure frequencies --band=100:200 --plott x");
   EXPECT_EQ(first_line(r), "gearvib: error: unknown option '--plott' of 'sweep' (did you mean '--plot'?)");
   r = run("response " + n1 + " --from -5");  // a negative number is a value, not an option

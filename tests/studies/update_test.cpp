@@ -42,6 +42,15 @@ TEST(Update, EveryStiffnessEntersKLinearly) {
   const lumped::GearTrain train = lumped::make_gear_train(scene);
   const auto keys = lumped::stiffness_keys(scene);
   EXPECT_EQ(keys.size(), 2u * 11u + 3u + 2u);
+  for (const auto& key : keys) {  // each key read back from its path is itself
+    const lumped::StiffnessKey back = lumped::stiffness_key(scene, key.path);
+    EXPECT_EQ(back.kind, key.kind) << key.path;
+    EXPECT_EQ(back.index, key.index) << key.path;
+    EXPECT_EQ(back.direction, key.direction) << key.path;
+  }
+  for (const char* bad : {"mesh[0].stiffness", "mesh[01].stiffness", "mesh[3].stiffness", "mesh[1].gear.bearing.tilt[3]",
+                          "countershaft[2].bending_stiffness", "mesh[1].gear.bearing.", "engine.inertia"})
+    EXPECT_THROW(lumped::stiffness_key(scene, bad), std::invalid_argument) << bad;
   for (const auto& key : keys) {
     lumped::GearTrain zero = train, two = train;
     lumped::scale_stiffness(zero, key, 0.0);
