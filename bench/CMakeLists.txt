@@ -8,6 +8,11 @@ else()
   message(STATUS "Google Benchmark not found (libbenchmark-dev): bench_modes is not built")
 endif()
 
+# the layout map against layouts and n, rank-one updates against dense solves (docs/benchmarks.md)
+add_executable(map_scaling map_scaling.cpp ${PROJECT_SOURCE_DIR}/tests/lumped/test_scenes.cpp)
+target_link_libraries(map_scaling PRIVATE gearvib::lumped)
+target_include_directories(map_scaling PRIVATE ${PROJECT_SOURCE_DIR}/tests/lumped)
+
 if(GEARVIB_HAVE_MPFR)
   add_executable(stability_report stability_report.cpp
     ${PROJECT_SOURCE_DIR}/tests/lumped/stability_cases.cpp ${PROJECT_SOURCE_DIR}/tests/lumped/test_scenes.cpp)

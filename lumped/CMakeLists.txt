@@ -1,3 +1,5 @@
+# LAPACK's secular-equation solver for the rank-one mode updates of sweeps (src/rank_one.cpp).
+find_package(LAPACK REQUIRED)
 add_library(gearvib_lumped
   src/scene.cpp
   src/read_scene.cpp
@@ -10,6 +12,7 @@ add_library(gearvib_lumped
   src/write_modes.cpp
   src/response.cpp
   src/receptance_kernel.cpp
+  src/rank_one.cpp
   src/plot_svg.cpp
   src/shape_svg.cpp
   src/scene_path.cpp
@@ -24,4 +27,4 @@ target_include_directories(gearvib_lumped PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gearvib_lumped
   PUBLIC Eigen3::Eigen gearvib::core gearvib::compare Threads::Threads
-  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json LAPACK::LAPACK)

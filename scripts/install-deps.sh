@@ -3,6 +3,8 @@
 set -euo pipefail
 packages=(g++ cmake make pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev
           libcli11-dev libgtest-dev libbenchmark-dev libmpfrc++-dev libmpfr-dev libgmp-dev
+          # LAPACK's secular-equation solver (the sweeps' rank-one mode updates)
+          liblapack-dev
           # The FE model (fem/): deal.II 9.4 (pulls PETSc, SLEPc, Trilinos, SuiteSparse/CHOLMOD),
           # the Gmsh C++ API and program, Spectra's Lanczos; CalculiX is the independent FE code
           # of the FE benchmark and checks.

@@ -13,8 +13,9 @@ gearvib_add_test(lumped_tests
     lumped/campbell_test.cpp
     lumped/system_test.cpp
     lumped/receptance_kernel_test.cpp
+    lumped/rank_one_test.cpp
   LIBS gearvib::lumped)
-# the private header of the response kernel (lumped/src/receptance_kernel.hpp) for its unit test
+# the private headers of the response kernel and the rank-one mode update (lumped/src/) for their unit tests
 target_include_directories(lumped_tests PRIVATE ${PROJECT_SOURCE_DIR}/lumped/src)
 # The stability suite's reference solves in 256-bit arithmetic (MPFR, Debian libmpfrc++-dev).
 if(GEARVIB_HAVE_MPFR)

@@ -106,7 +106,7 @@ struct SweepCommandOptions {
   double damping = -1.0;
   int frequencies = 0, threads = 0;
   std::string csv, json, plot;
-  bool quiet = false, timing = false;
+  bool quiet = false, timing = false, dense_modes = false;
 };
 
 void add_sweep_command(CLI::App& app, SweepCommandOptions& options);

@@ -39,7 +39,9 @@ void add_sweep_command(CLI::App& app, SweepCommandOptions& o) {
   cmd->add_option("--csv", o.csv, "write the result table as CSV");
   cmd->add_option("--json", o.json, "write the result table, the timing and the kernel that ran as JSON");
   cmd->add_option("--plot", o.plot, "write PREFIX<measure>.svg: lines for 1-D, heat maps for 2-D");
-  cmd->add_flag("--timing", o.timing, "print the time spent per stage");
+  cmd->add_flag("--timing", o.timing, "print the time spent per stage and how many points' modes came by rank-one updates");
+  cmd->add_flag("--dense-modes", o.dense_modes,
+                "solve every point's modes densely, not by rank-one updates (the same values; for comparisons)");
   cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors");
 }
 
@@ -139,6 +141,7 @@ int run_sweep(const SweepCommandOptions& o) {
   if (o.damping >= 0.0) s.damping = o.damping;
   s.n_frequencies = o.frequencies;
   s.threads = o.threads;
+  s.rank_one_updates = !o.dense_modes;
   const bool bar = !o.quiet && isatty(STDERR_FILENO);
   auto progress = [&](long done, long total) {
     if (!bar) return;
@@ -190,8 +193,10 @@ int run_sweep(const SweepCommandOptions& o) {
     std::fprintf(stderr, "gearvib: error: %s: %d of %ld sweep points failed (their rows hold NaN); first: %s\n",
                  o.scene.c_str(), r.n_failed, static_cast<long>(r.table.rows()), r.first_failure.c_str());
   if (o.timing)
-    std::printf("time per stage (thread-seconds): model %.3f, eigen-solve %.3f, response %.3f, reduction %.3f\n",
-                r.timing.model, r.timing.eigen, r.timing.response, r.timing.reduction);
+    std::printf("time per stage (thread-seconds): model %.3f, eigen-solve %.3f, response %.3f, reduction %.3f; "
+                "modes of %ld of %ld points by rank-one updates\n",
+                r.timing.model, r.timing.eigen, r.timing.response, r.timing.reduction, r.modal_updates,
+                static_cast<long>(r.table.rows()));
   return r.n_failed ? kExitFailure : kExitSuccess;
 }
 

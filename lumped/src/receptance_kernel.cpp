@@ -36,52 +36,82 @@ __attribute__((always_inline)) inline void store(double* p, V v) {
   std::memcpy(p, &v, sizeof v);
 }
 
-template <typename V>
-__attribute__((always_inline)) inline void body(const double* a, int rows, const double* wr, int n_modes, double zeta,
-                                                const double* w, double* y_re, double* y_im) {
-  constexpr int L = static_cast<int>(sizeof(V) / sizeof(double)), N = B / L;
-  static_assert(B % L == 0, "the block is a whole number of vectors");
-  V omega[N], omega2[N];
-  for (int v = 0; v < N; ++v) omega[v] = load<V>(w + L * v), omega2[v] = omega[v] * omega[v];
-  for (int r = 0; r < n_modes; ++r) {
-    const double wr2 = wr[r] * wr[r], c = 2.0 * zeta * wr[r];
-    V hr[N], hi[N];
-    for (int v = 0; v < N; ++v) {
-      const V re = wr2 - omega2[v], im = c * omega[v];
-      const V inv = 1.0 / (re * re + im * im);
-      hr[v] = re * inv;
-      hi[v] = -im * inv;
+// Group h's outputs o0 … o0+R−1 over all points, P = 2L points at a time: the 4R partial sums
+// (real and imaginary, two vectors of points) stay in registers across the modes, so that each
+// mode costs its term f_h,r H_r once and 4R fused multiply-adds, and nothing is loaded but the
+// coefficients.
+template <typename V, int R>
+__attribute__((always_inline)) inline void outputs_tile(const double* g, int n_out, int o0, const double* f_re,
+                                                        const double* f_im, int n_groups, int h, const double* wr,
+                                                        int n_modes, double zeta, const double* w, int n_points,
+                                                        double* y_re, double* y_im) {
+  constexpr int L = static_cast<int>(sizeof(V) / sizeof(double)), T = 2, P = L * T;
+  static_assert(B % P == 0, "a block is a whole number of tiles");
+  for (int p0 = 0; p0 < n_points; p0 += P) {
+    V omega[T], omega2[T];
+    for (int v = 0; v < T; ++v) omega[v] = load<V>(w + p0 + L * v), omega2[v] = omega[v] * omega[v];
+    V sum_re[R][T], sum_im[R][T];
+    for (int k = 0; k < R; ++k)
+      for (int v = 0; v < T; ++v) sum_re[k][v] = V{}, sum_im[k][v] = V{};
+    for (int r = 0; r < n_modes; ++r) {
+      const double wr2 = wr[r] * wr[r], c = 2.0 * zeta * wr[r];
+      const double fr = f_re[h + static_cast<long>(n_groups) * r], fi = f_im[h + static_cast<long>(n_groups) * r];
+      // f H = f (a − ib) / (a² + b²), a = ω_r² − ω², b = 2ζω_rω
+      V tr[T], ti[T];
+      for (int v = 0; v < T; ++v) {
+        const V a = wr2 - omega2[v], b = c * omega[v];
+        const V inv = 1.0 / (a * a + b * b);
+        tr[v] = (fr * a + fi * b) * inv;
+        ti[v] = (fi * a - fr * b) * inv;
+      }
+      const double* gr = g + static_cast<long>(n_out) * r + o0;
+      for (int k = 0; k < R; ++k) {
+        const double gk = gr[k];
+        for (int v = 0; v < T; ++v) {
+          sum_re[k][v] += gk * tr[v];
+          sum_im[k][v] += gk * ti[v];
+        }
+      }
     }
-    const double* column = a + static_cast<long>(rows) * r;
-    for (int k = 0; k < rows; ++k) {
-      const double ak = column[k];
-      double* yr = y_re + static_cast<long>(k) * B;
-      double* yi = y_im + static_cast<long>(k) * B;
-      for (int v = 0; v < N; ++v) {
-        store<V>(yr + L * v, load<V>(yr + L * v) + ak * hr[v]);
-        store<V>(yi + L * v, load<V>(yi + L * v) + ak * hi[v]);
+    for (int k = 0; k < R; ++k) {
+      const long row = static_cast<long>(h) * n_out + o0 + k;
+      for (int v = 0; v < T; ++v) {
+        store<V>(y_re + row * n_points + p0 + L * v, sum_re[k][v]);
+        store<V>(y_im + row * n_points + p0 + L * v, sum_im[k][v]);
       }
     }
   }
 }
 
+template <typename V>
+__attribute__((always_inline)) inline void body(const double* g, int n_out, const double* f_re, const double* f_im,
+                                                int n_groups, const double* wr, int n_modes, double zeta, const double* w,
+                                                int n_points, double* y_re, double* y_im) {
+  for (int h = 0; h < n_groups; ++h) {
+    int o0 = 0;
+    for (; o0 + 3 <= n_out; o0 += 3)
+      outputs_tile<V, 3>(g, n_out, o0, f_re, f_im, n_groups, h, wr, n_modes, zeta, w, n_points, y_re, y_im);
+    if (n_out - o0 == 2)
+      outputs_tile<V, 2>(g, n_out, o0, f_re, f_im, n_groups, h, wr, n_modes, zeta, w, n_points, y_re, y_im);
+    if (n_out - o0 == 1)
+      outputs_tile<V, 1>(g, n_out, o0, f_re, f_im, n_groups, h, wr, n_modes, zeta, w, n_points, y_re, y_im);
+  }
+}
+
+#define GEARVIB_KERNEL_ARGS                                                                                    \
+  const double *g, int n_out, const double *f_re, const double *f_im, int n_groups, const double *wr, int n_modes, \
+      double zeta, const double *w, int n_points, double *y_re, double *y_im
+#define GEARVIB_KERNEL_CALL g, n_out, f_re, f_im, n_groups, wr, n_modes, zeta, w, n_points, y_re, y_im
+
 #if defined(__x86_64__) && defined(__GNUC__)
 #define GEARVIB_KERNEL_DISPATCH 1
-__attribute__((target("avx2,fma"))) void body_avx2(const double* a, int rows, const double* wr, int n_modes, double zeta,
-                                                   const double* w, double* y_re, double* y_im) {
-  body<V4>(a, rows, wr, n_modes, zeta, w, y_re, y_im);
-}
-__attribute__((target("avx512f,avx512dq,avx512vl,avx2,fma"))) void body_avx512(const double* a, int rows, const double* wr,
-                                                                              int n_modes, double zeta, const double* w,
-                                                                              double* y_re, double* y_im) {
-  body<V8>(a, rows, wr, n_modes, zeta, w, y_re, y_im);
+__attribute__((target("avx2,fma"))) void body_avx2(GEARVIB_KERNEL_ARGS) { body<V4>(GEARVIB_KERNEL_CALL); }
+__attribute__((target("avx512f,avx512dq,avx512vl,avx2,fma"))) void body_avx512(GEARVIB_KERNEL_ARGS) {
+  body<V8>(GEARVIB_KERNEL_CALL);
 }
 #endif
 
-void body_baseline(const double* a, int rows, const double* wr, int n_modes, double zeta, const double* w, double* y_re,
-                   double* y_im) {
-  body<V2>(a, rows, wr, n_modes, zeta, w, y_re, y_im);
-}
+void body_baseline(GEARVIB_KERNEL_ARGS) { body<V2>(GEARVIB_KERNEL_CALL); }
 
 KernelPath widest() {
   if (cpu_runs(KernelPath::avx512)) return KernelPath::avx512;
@@ -102,7 +132,7 @@ const char* to_string(KernelPath path) {
 
 bool cpu_runs(KernelPath path) {
 #ifdef GEARVIB_KERNEL_DISPATCH
-  // read once: accumulate_receptances() asks on every block
+  // read once: sum_receptances() asks on every call
   static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   static const bool avx512 =
       avx2 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
@@ -129,14 +159,13 @@ KernelPath kernel_path() {
   return chosen;
 }
 
-void accumulate_receptances(KernelPath path, const double* a, int rows, const double* wr, int n_modes, double zeta,
-                            const double* w, double* y_re, double* y_im) {
+void sum_receptances(KernelPath path, GEARVIB_KERNEL_ARGS) {
 #ifdef GEARVIB_KERNEL_DISPATCH
-  if (path == KernelPath::avx512 && cpu_runs(path)) return body_avx512(a, rows, wr, n_modes, zeta, w, y_re, y_im);
-  if (path == KernelPath::avx2_fma && cpu_runs(path)) return body_avx2(a, rows, wr, n_modes, zeta, w, y_re, y_im);
+  if (path == KernelPath::avx512 && cpu_runs(path)) return body_avx512(GEARVIB_KERNEL_CALL);
+  if (path == KernelPath::avx2_fma && cpu_runs(path)) return body_avx2(GEARVIB_KERNEL_CALL);
 #endif
   (void)path;
-  body_baseline(a, rows, wr, n_modes, zeta, w, y_re, y_im);
+  body_baseline(GEARVIB_KERNEL_CALL);
 }
 
 }  // namespace gearvib::lumped

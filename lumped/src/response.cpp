@@ -207,9 +207,9 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
                                     const ResponseOptions& options) {
   const int n_out = static_cast<int>(outputs.size());
   const int n_x = static_cast<int>(x_hz.size());
-  Eigen::MatrixXd G(n_out, system.n_dofs());  // output = factor(ω) · G U + direct term
-  for (int o = 0; o < n_out; ++o) G.row(o) = output_row(system, outputs[o]).transpose();
   if (options.method == ResponseMethod::direct) {
+    Eigen::MatrixXd G(n_out, system.n_dofs());  // output = factor(ω) · G U + direct term
+    for (int o = 0; o < n_out; ++o) G.row(o) = output_row(system, outputs[o]).transpose();
     Eigen::MatrixXd power = Eigen::MatrixXd::Zero(n_out, n_x);  // Σ |Y|²
     const Eigen::MatrixXd C = modal_damping(system, modes, options.damping_ratio);
     // Components of one harmonic at one frequency add coherently; others in power.
@@ -244,91 +244,124 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
   // that does not deform the mesh (w · φ_rigid = 0), so their terms vanish.
   const int first = modes.n_rigid;
   const int n_modes = std::max(0, kept_modes(modes, options) - first);
-  const Eigen::MatrixXd Q = modes.shapes.middleCols(first, n_modes);
-  const Eigen::MatrixXd GQ = G * Q;  // outputs × modes
-  Eigen::ArrayXd wr(n_modes);
-  for (int r = 0; r < n_modes; ++r) wr(r) = 2.0 * M_PI * modes.frequencies_hz(first + r);
-  thread_local Eigen::MatrixXd A;
-  thread_local std::vector<double> y_re, y_im;
-  thread_local Eigen::ArrayXXd acc;
-  acc.setZero(n_out, n_x);
-  // Components that share a frequency ratio (all of them on the excitation axis) share the
-  // receptances: rows (component, output) of A = GQ diag(φᵀF_c) go through one blocked kernel
-  // that forms H_r for a block of points and accumulates Y = A H, vectorised over the points.
+  Eigen::VectorXd omega(n_modes);
+  for (int r = 0; r < n_modes; ++r) omega(r) = 2.0 * M_PI * modes.frequencies_hz(first + r);
+  const Eigen::MatrixXd projections =
+      modes.shapes.middleCols(first, n_modes).transpose() * response_probes(system, components, outputs);
+  return modal_squared_magnitudes(system, omega, projections, components, outputs, x_hz, options.damping_ratio)
+      .cwiseSqrt();
+}
+
+Eigen::MatrixXd response_probes(const System& system, const std::vector<ErrorComponent>& components,
+                                const std::vector<Output>& outputs) {
+  const auto n_out = static_cast<Eigen::Index>(outputs.size());
+  Eigen::MatrixXd probes(system.n_dofs(), n_out + static_cast<Eigen::Index>(components.size()));
+  for (Eigen::Index o = 0; o < n_out; ++o) probes.col(o) = output_row(system, outputs[static_cast<std::size_t>(o)]);
+  for (std::size_t c = 0; c < components.size(); ++c)
+    probes.col(n_out + static_cast<Eigen::Index>(c)) = unit_force(system, components[c].mesh);
+  return probes;
+}
+
+SquaredMagnitudes modal_squared_magnitudes(const System& system, const Eigen::VectorXd& omega,
+                                           const Eigen::MatrixXd& projections,
+                                           const std::vector<ErrorComponent>& components,
+                                           const std::vector<Output>& outputs, const Eigen::VectorXd& x_hz, double zeta) {
+  const int n_out = static_cast<int>(outputs.size());
+  const int n_x = static_cast<int>(x_hz.size());
+  const int n_modes = static_cast<int>(omega.size());
   constexpr int kBlock = kReceptanceBlock;
+  const int n_pad = (n_x + kBlock - 1) / kBlock * kBlock;
+  thread_local std::vector<double> w, g, f_re, f_im, y_re, y_im;
+  SquaredMagnitudes power = SquaredMagnitudes::Zero(n_out, n_x);
+  w.resize(static_cast<std::size_t>(n_pad));
+  g.resize(static_cast<std::size_t>(n_out) * n_modes);  // g_o,r = g_o · φ_r, output fastest
+  for (int r = 0; r < n_modes; ++r)
+    for (int o = 0; o < n_out; ++o) g[static_cast<std::size_t>(o + n_out * r)] = projections(r, o);
   const KernelPath path = kernel_path();
+  // Components that share a frequency ratio (all of them on the excitation axis) share the
+  // receptances. Components of one harmonic at one frequency add coherently (the meshes excited
+  // together: the phase of e_1,k against e_2,k of a unity-ratio pair matters), so each
+  // harmonic is one complex modal force f_r = Σ_c e_c φ_r·F_c and Y_o = Σ_r (g_o·φ_r) f_r H_r;
+  // different harmonics add in power, as the paper's incoherent harmonics, and so do different
+  // frequencies.
   std::vector<bool> done(components.size(), false);
   for (std::size_t c0 = 0; c0 < components.size(); ++c0) {
     if (done[c0]) continue;
     const double ratio = components[c0].frequency_ratio;
-    std::vector<std::size_t> group;
-    for (std::size_t c = c0; c < components.size(); ++c)
-      if (!done[c] && components[c].frequency_ratio == ratio) group.push_back(c), done[c] = true;
-    std::vector<std::vector<std::size_t>> by_harmonic;  // members of the group per harmonic
-    for (std::size_t g = 0; g < group.size(); ++g) {
-      auto it = std::find_if(by_harmonic.begin(), by_harmonic.end(), [&](const auto& m) {
-        return components[group[m.front()]].harmonic == components[group[g]].harmonic;
-      });
-      if (it == by_harmonic.end()) by_harmonic.push_back({g});
-      else it->push_back(g);
+    std::vector<std::vector<std::size_t>> by_harmonic;  // the group's components per harmonic
+    for (std::size_t c = c0; c < components.size(); ++c) {
+      if (done[c] || components[c].frequency_ratio != ratio) continue;
+      done[c] = true;
+      auto it = std::find_if(by_harmonic.begin(), by_harmonic.end(),
+                             [&](const auto& m) { return components[m.front()].harmonic == components[c].harmonic; });
+      if (it == by_harmonic.end()) by_harmonic.push_back({c});
+      else it->push_back(c);
     }
-    const int rows = n_out * static_cast<int>(group.size());
-    A.resize(rows, n_modes);
-    for (std::size_t g = 0; g < group.size(); ++g) {
-      const Eigen::VectorXd modal_force = Q.transpose() * unit_force(system, components[group[g]].mesh);
-      A.middleRows(static_cast<Eigen::Index>(g) * n_out, n_out) = GQ * modal_force.asDiagonal();
-    }
-    y_re.assign(static_cast<std::size_t>(rows) * kBlock, 0.0);
-    y_im.assign(static_cast<std::size_t>(rows) * kBlock, 0.0);
-    using Block = Eigen::Array<double, kBlock, 1>;  // fixed size: Eigen's packet (SIMD) code
-    for (int p0 = 0; p0 < n_x; p0 += kBlock) {
-      const int nb = std::min(kBlock, n_x - p0);
-      Block w;
-      for (int q = 0; q < kBlock; ++q) w(q) = 2.0 * M_PI * ratio * x_hz(std::min(p0 + q, n_x - 1));
-      const Block w2 = w.square();
-      std::fill(y_re.begin(), y_re.end(), 0.0);
-      std::fill(y_im.begin(), y_im.end(), 0.0);
-      accumulate_receptances(path, A.data(), rows, wr.data(), n_modes, options.damping_ratio, w.data(), y_re.data(), y_im.data());
-      // Components of one harmonic at one frequency add coherently (the meshes excited
-      // together: the phase of e_1,k against e_2,k of a unity-ratio pair matters); different
-      // harmonics add in power, as the paper's incoherent harmonics, and so do different
-      // frequencies.
-      for (const auto& members : by_harmonic) {
-        for (int o = 0; o < n_out; ++o) {
-          Block sum_re = Block::Zero(), sum_im = Block::Zero();
-          for (std::size_t g : members) {
-            const ErrorComponent& c = components[group[g]];
-            const double er = c.amplitude.real(), ei = c.amplitude.imag();
-            const std::size_t k = (g * n_out + o) * kBlock;
-            const Eigen::Map<const Block> yr(y_re.data() + k), yi(y_im.data() + k);
-            Block re = yr * er - yi * ei, im = yr * ei + yi * er;
-            const Quantity quantity = outputs[o].quantity;
-            if (quantity == Quantity::velocity) {
-              const Block t = re;
-              re = -w * im;
-              im = w * t;
-            } else if (quantity == Quantity::acceleration || quantity == Quantity::tangential_acceleration) {
-              re *= -w2;
-              im *= -w2;
-            }
-            const std::complex<double> d = direct_term(system, outputs[o], c);
-            sum_re += re + d.real();
-            sum_im += im + d.imag();
-          }
-          const Block magnitude2 = sum_re.square() + sum_im.square();
-          acc.row(o).segment(p0, nb) += magnitude2.head(nb).transpose();
+    const int groups = static_cast<int>(by_harmonic.size()), rows = n_out * groups;
+    f_re.assign(static_cast<std::size_t>(groups) * n_modes, 0.0);
+    f_im.assign(f_re.size(), 0.0);
+    for (int h = 0; h < groups; ++h)
+      for (std::size_t c : by_harmonic[static_cast<std::size_t>(h)]) {
+        const double er = components[c].amplitude.real(), ei = components[c].amplitude.imag();
+        for (int r = 0; r < n_modes; ++r) {
+          const double force = projections(r, n_out + static_cast<Eigen::Index>(c));
+          f_re[static_cast<std::size_t>(h + groups * r)] += er * force;
+          f_im[static_cast<std::size_t>(h + groups * r)] += ei * force;
         }
       }
-    }
+    for (int p = 0; p < n_pad; ++p) w[p] = 2.0 * M_PI * ratio * x_hz(std::min(p, n_x - 1));
+    y_re.resize(static_cast<std::size_t>(rows) * n_pad);
+    y_im.resize(y_re.size());
+    sum_receptances(path, g.data(), n_out, f_re.data(), f_im.data(), groups, omega.data(), n_modes, zeta, w.data(), n_pad,
+                    y_re.data(), y_im.data());
+    for (std::size_t h = 0; h < by_harmonic.size(); ++h)
+      for (int o = 0; o < n_out; ++o) {
+        std::complex<double> d = 0.0;
+        for (std::size_t c : by_harmonic[h]) d += direct_term(system, outputs[o], components[c]);
+        const double* __restrict yr = y_re.data() + (h * n_out + o) * n_pad;
+        const double* __restrict yi = y_im.data() + (h * n_out + o) * n_pad;
+        const double* __restrict omega_p = w.data();
+        double* __restrict acc = power.data() + static_cast<Eigen::Index>(o) * n_x;
+        const double dr = d.real(), di = d.imag();
+        switch (outputs[o].quantity) {
+          case Quantity::velocity:  // iω Y
+            for (int p = 0; p < n_x; ++p) {
+              const double re = -omega_p[p] * yi[p] + dr, im = omega_p[p] * yr[p] + di;
+              acc[p] += re * re + im * im;
+            }
+            break;
+          case Quantity::acceleration:
+          case Quantity::tangential_acceleration:  // −ω² Y
+            for (int p = 0; p < n_x; ++p) {
+              const double f = -omega_p[p] * omega_p[p];
+              const double re = f * yr[p] + dr, im = f * yi[p] + di;
+              acc[p] += re * re + im * im;
+            }
+            break;
+          default:
+            for (int p = 0; p < n_x; ++p) {
+              const double re = yr[p] + dr, im = yi[p] + di;
+              acc[p] += re * re + im * im;
+            }
+        }
+      }
   }
-  return acc.sqrt().matrix();
+  return power;
 }
 
 double band_power(const Eigen::VectorXd& x, const Eigen::VectorXd& delta, double stiffness) {
-  double sum = 0.0;
-  for (Eigen::Index p = 1; p < x.size(); ++p)
-    sum += 0.5 * (x(p) - x(p - 1)) * (delta(p) * delta(p) + delta(p - 1) * delta(p - 1));
-  return stiffness * sum;
+  return band_power_of_squares(x, delta.array().square().matrix().transpose(), stiffness);
+}
+
+double band_power_of_squares(const Eigen::VectorXd& x, const Eigen::Ref<const Eigen::RowVectorXd>& delta2,
+                             double stiffness) {
+  // four partial sums, so that the additions do not wait on each other
+  double sum[4] = {0.0, 0.0, 0.0, 0.0};
+  Eigen::Index p = 1;
+  for (; p + 3 < x.size(); p += 4)
+    for (int k = 0; k < 4; ++k) sum[k] += 0.5 * (x(p + k) - x(p + k - 1)) * (delta2(p + k) + delta2(p + k - 1));
+  for (; p < x.size(); ++p) sum[0] += 0.5 * (x(p) - x(p - 1)) * (delta2(p) + delta2(p - 1));
+  return stiffness * ((sum[0] + sum[1]) + (sum[2] + sum[3]));
 }
 
 std::vector<MeshMode> mesh_modes(const System& system, const ModalResult& modes, double min_share) {

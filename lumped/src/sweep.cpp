@@ -17,6 +17,7 @@
 #include "gearvib/lumped/modes.hpp"
 #include "gearvib/lumped/scene_path.hpp"
 #include "gearvib/lumped/system.hpp"
+#include "rank_one.hpp"
 #include "receptance_kernel.hpp"
 
 #include <nlohmann/json.hpp>
@@ -100,7 +101,91 @@ struct SweepPlan {
   double zeta = 0.0;
   std::vector<ErrorComponent> components0;  ///< the scene as given's, with response measures
   Eigen::MatrixXd base_stiffness;  ///< K without the meshes, when only the meshes change
+  /// The one mesh whose spring the inner parameter moves, when the points' modes come by
+  /// rank-one updates of the modes without it (−1: every point is solved densely).
+  int update_mesh = -1;
 };
+
+/// The mesh whose coupling or stiffness differs between two trains when exactly one does, else −1.
+int only_changed_mesh(const GearTrain& a, const GearTrain& b) {
+  int changed = -1;
+  for (int i = 0; i < a.n_meshes(); ++i) {
+    if (a.meshes[i].coupling == b.meshes[i].coupling && a.meshes[i].stiffness == b.meshes[i].stiffness) continue;
+    if (changed >= 0) return -1;
+    changed = i;
+  }
+  return changed;
+}
+
+/// The mesh the inner parameter moves, from its first two values (−1 when it moves none or
+/// several, or the points cannot be built). Every point checks again that the others stay.
+int inner_parameter_mesh(const SweepPlan& plan, const SweepOptions& o) {
+  const SweepParameter& inner = o.parameters.back();
+  if (inner.values.size() < 2) return -1;
+  try {
+    Scene a = plan.scene0;
+    if (o.parameters.size() > 1) plan.keys[0].set(a, o.parameters[0].values[0]);
+    Scene b = a;
+    plan.keys.back().set(a, inner.values[0]);
+    plan.keys.back().set(b, inner.values[1]);
+    if (first_validation_issue(a) || first_validation_issue(b)) return -1;
+    return only_changed_mesh(make_gear_train(a), make_gear_train(b));
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+/// A worker's start for rank-one updates: the modes without the updated mesh's spring, and the
+/// other meshes' springs they hold.
+struct UpdateBase {
+  bool valid = false;
+  std::vector<Eigen::Matrix<double, 12, 1>> coupling;
+  std::vector<double> stiffness;
+  SpectralBase spectral;
+};
+
+/// The point's modes (ω², frequencies, rigid count; no shapes) and the probes' projections on
+/// its flexible shapes, by a rank-one update of `base` (rebuilt when a mesh other than the
+/// updated one moved). `system` holds the point's mesh springs (set_mesh_springs()). False when
+/// the result could differ from a dense solve's: LAPACK failed, the rigid-body count is not the
+/// scene's, or a flexible mode keeps fewer digits than solve_modes() accepts in double
+/// precision; the caller then solves densely.
+bool updated_modes(const SweepPlan& plan, System& system, const GearTrain& train, const Eigen::MatrixXd& probes,
+                   UpdateBase& base, ModalResult& modes, Eigen::MatrixXd& projections) {
+  const int m = plan.update_mesh;
+  bool same = base.valid;
+  for (int i = 0; same && i < train.n_meshes(); ++i)
+    same = i == m || (train.meshes[i].coupling == base.coupling[i] && train.meshes[i].stiffness == base.stiffness[i]);
+  if (!same) {
+    set_meshes(system, plan.base_stiffness, train, m);
+    base.spectral = spectral_base(system.stiffness, system.mass);
+    base.valid = base.spectral.ok;
+    base.coupling = system.mesh_coupling;
+    base.stiffness = system.mesh_stiffness;
+    if (!base.valid) return false;
+  }
+  const Eigen::VectorXd v = system.expansion.transpose() * full_mesh_vector(system, m);
+  thread_local RankOneModes update;
+  if (!rank_one_modes(base.spectral, system.mesh_stiffness[m], v, probes, update)) return false;
+  // solve_modes()'s decisions on the same eigenvalues (ModalOptions, check_null_space off)
+  const Eigen::VectorXd& lambda = update.eigenvalues;
+  const int n = static_cast<int>(lambda.size());
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double top = std::max(lambda.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min());
+  const double error = n * eps * top;
+  int n_rigid = 0;
+  while (n_rigid < n && lambda(n_rigid) <= 10.0 * error) ++n_rigid;
+  if (n_rigid != plan.modes0.n_rigid || lambda(0) < -10.0 * n * eps * top) return false;
+  const double digits_floor = plan.modal_options.extended_precision ? plan.modal_options.fallback_digits : 0.0;
+  if (n_rigid < n && std::clamp(-std::log10(0.5 * error / lambda(n_rigid)), 0.0, 15.9) < digits_floor) return false;
+  modes = ModalResult();
+  modes.eigenvalues = lambda;
+  modes.n_rigid = n_rigid;
+  modes.frequencies_hz = Eigen::VectorXd::Zero(n);
+  for (int r = n_rigid; r < n; ++r) modes.frequencies_hz(r) = std::sqrt(std::max(lambda(r), 0.0)) / (2.0 * M_PI);
+  projections = update.projections.bottomRows(n - n_rigid);
+  return true;
+}
 
 /// The measures of `o` as SweepPlan::measures, outputs and columns.
 void plan_measures(const SweepOptions& o, SweepPlan& plan) {
@@ -183,13 +268,15 @@ SweepPlan plan_sweep(const Scene& base, const SweepOptions& o) {
                            "or excite with unit errors", "SweepOptions::unit_error");
   }
   if (plan.kind == ChangeKind::meshes) plan.base_stiffness = stiffness_without_meshes(plan.train0);
+  if (plan.kind == ChangeKind::meshes && o.rank_one_updates && o.method == ResponseMethod::modal && !plan.track)
+    plan.update_mesh = inner_parameter_mesh(plan, o);
   return plan;
 }
 
-/// The measures of one point into `row` from its columns on: its modes, the response magnitudes
-/// (outputs × band) and, for 1-D frequencies, the shapes tracked from the point before.
+/// The measures of one point into `row` from its columns on: its modes, the response's squared
+/// magnitudes (outputs × band) and, for 1-D frequencies, the shapes tracked from the point before.
 template <typename Row>
-void reduce_measures(const SweepPlan& plan, const System& system, const ModalResult& modes, const Eigen::MatrixXd& magnitude,
+void reduce_measures(const SweepPlan& plan, const System& system, const ModalResult& modes, const SquaredMagnitudes& squared,
                      bool sequential_tracking, Eigen::MatrixXd& tracked, Row& row, int column) {
   for (const Measure& m : plan.measures) {
     switch (m.kind) {
@@ -212,17 +299,17 @@ void reduce_measures(const SweepPlan& plan, const System& system, const ModalRes
         column += plan.n_freq;
         break;
       }
-      case Measure::peak: row(column++) = magnitude.row(m.output).maxCoeff(); break;
+      case Measure::peak: row(column++) = std::sqrt(squared.row(m.output).maxCoeff()); break;
       case Measure::peak_force:
-        row(column++) = system.mesh_stiffness[m.mesh] * magnitude.row(m.output).maxCoeff();
+        row(column++) = system.mesh_stiffness[m.mesh] * std::sqrt(squared.row(m.output).maxCoeff());
         break;
       case Measure::power:
-        row(column++) = band_power(plan.band, magnitude.row(m.output).transpose(), system.mesh_stiffness[m.mesh]);
+        row(column++) = band_power_of_squares(plan.band, squared.row(m.output), system.mesh_stiffness[m.mesh]);
         break;
       case Measure::total_power: {
         double sum = 0.0;
         for (std::size_t i = 0; i < plan.delta_of.size(); ++i)
-          sum += band_power(plan.band, magnitude.row(plan.delta_of[i]).transpose(), system.mesh_stiffness[i]);
+          sum += band_power_of_squares(plan.band, squared.row(plan.delta_of[i]), system.mesh_stiffness[i]);
         row(column++) = sum;
         break;
       }
@@ -250,6 +337,8 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
   auto work = [&](bool sequential_tracking) {
     SweepTiming timing;
     System system = plan.system0;
+    UpdateBase update_base;
+    long updates = 0;
     Eigen::MatrixXd tracked;  // previous point's tracked shapes (1-D frequencies)
     for (;;) {
       const long point = next.fetch_add(1);
@@ -278,32 +367,53 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
       }
       const ModalResult* modes = &plan.modes0;
       ModalResult local;
+      std::vector<ErrorComponent> components;
+      if (plan.need_response) components = error_components(scene, o.axis, o.excite, o.harmonics, o.unit_error);
+      Eigen::MatrixXd projections;  // of the response's probes, when the modes came by an update
+      bool updated = false;
       if (plan.kind != ChangeKind::forcing) {
         const GearTrain train = make_gear_train(scene);
-        if (plan.kind == ChangeKind::meshes) set_meshes(system, plan.base_stiffness, train);
-        else system = assemble(train);
-        timing.model += seconds_since(t);
-        t = Clock::now();
-        local = solve_modes(system, plan.modal_options);
+        if (plan.update_mesh >= 0) {
+          set_mesh_springs(system, train);
+          const Eigen::MatrixXd probes =
+              plan.need_response ? response_probes(system, components, plan.outputs) : Eigen::MatrixXd(system.n_dofs(), 0);
+          timing.model += seconds_since(t);
+          t = Clock::now();
+          updated = updated_modes(plan, system, train, probes, update_base, local, projections);
+          if (!updated) t = Clock::now();
+        }
+        if (!updated) {
+          if (plan.kind == ChangeKind::meshes) set_meshes(system, plan.base_stiffness, train);
+          else system = assemble(train);
+          timing.model += seconds_since(t);
+          t = Clock::now();
+          local = solve_modes(system, plan.modal_options);
+        }
         timing.eigen += seconds_since(t);
         if (local.status == Status::failed) {
           fail(local.message);
           continue;
         }
         modes = &local;
+        if (updated) ++updates;
       }
-      Eigen::MatrixXd magnitude;
+      SquaredMagnitudes squared;
       if (plan.need_response) {
         t = Clock::now();
-        ResponseOptions ro;
-        ro.method = o.method;
-        ro.damping_ratio = o.damping.value_or(scene.modal_ratio.value_or(plan.zeta));
-        magnitude = response_magnitudes(system, *modes, error_components(scene, o.axis, o.excite, o.harmonics, o.unit_error),
-                                        plan.outputs, plan.band, ro);
+        const double zeta = o.damping.value_or(scene.modal_ratio.value_or(plan.zeta));
+        if (updated) {
+          const Eigen::VectorXd omega = 2.0 * M_PI * modes->frequencies_hz.tail(modes->n_modes() - modes->n_rigid);
+          squared = modal_squared_magnitudes(system, omega, projections, components, plan.outputs, plan.band, zeta);
+        } else {
+          ResponseOptions ro;
+          ro.method = o.method;
+          ro.damping_ratio = zeta;
+          squared = response_magnitudes(system, *modes, components, plan.outputs, plan.band, ro).array().square().matrix();
+        }
         timing.response += seconds_since(t);
       }
       t = Clock::now();
-      reduce_measures(plan, system, *modes, magnitude, sequential_tracking, tracked, row, static_cast<int>(o.parameters.size()));
+      reduce_measures(plan, system, *modes, squared, sequential_tracking, tracked, row, static_cast<int>(o.parameters.size()));
       timing.reduction += seconds_since(t);
       ++done;
     }
@@ -312,6 +422,7 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
     result.timing.eigen += timing.eigen;
     result.timing.response += timing.response;
     result.timing.reduction += timing.reduction;
+    result.modal_updates += updates;
   };
 
   int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -366,6 +477,7 @@ std::string sweep_json(const SweepResult& result, const std::string& scene_path)
       {"timing", {{"model", result.timing.model}, {"eigen", result.timing.eigen}, {"response", result.timing.response},
                   {"reduction", result.timing.reduction}}},
       {"kernel", result.kernel},
+      {"modal_updates", result.modal_updates},
       {"not_reached", not_reached}};
   return j.dump(1) + "\n";
 }

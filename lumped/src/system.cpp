@@ -370,18 +370,23 @@ Eigen::VectorXd full_mesh_vector(const System& system, int mesh) {
   return w;
 }
 
-void set_meshes(System& system, const Eigen::MatrixXd& base, const GearTrain& train) {
-  system.stiffness = base;
+void set_mesh_springs(System& system, const GearTrain& train) {
   for (int i = 0; i < train.n_meshes(); ++i) {
-    const MeshPair& pair = train.meshes[i];
-    system.mesh_coupling[i] = pair.coupling;
-    system.mesh_stiffness[i] = pair.stiffness;
-    const Eigen::VectorXd v = system.expansion.transpose() * full_mesh_vector(system, i);
-    system.stiffness.noalias() += pair.stiffness * v * v.transpose();
+    system.mesh_coupling[i] = train.meshes[i].coupling;
+    system.mesh_stiffness[i] = train.meshes[i].stiffness;
   }
   system.constraint_rows = Eigen::SparseMatrix<double>();
 }
 
+void set_meshes(System& system, const Eigen::MatrixXd& base, const GearTrain& train, int leave_out) {
+  set_mesh_springs(system, train);
+  system.stiffness = base;
+  for (int i = 0; i < train.n_meshes(); ++i) {
+    if (i == leave_out) continue;
+    const Eigen::VectorXd v = system.expansion.transpose() * full_mesh_vector(system, i);
+    system.stiffness.noalias() += system.mesh_stiffness[i] * v * v.transpose();
+  }
+}
 
 Eigen::MatrixXd mesh_deflections(const System& system, const Eigen::MatrixXd& full) {
   const int n = static_cast<int>(system.mesh_coupling.size());

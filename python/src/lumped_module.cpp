@@ -337,6 +337,8 @@ PYBIND11_MODULE(_lumped, m) {
           "does not reach: [{mode, hz, mesh_share}]")
       .def_readonly("kernel", &lumped::SweepResult::kernel,
                     "the instruction set the response kernel ran on: x86-64, avx2+fma or avx512 (chosen for this CPU)")
+      .def_readonly("modal_updates", &lumped::SweepResult::modal_updates,
+                    "points whose modes came by rank-one updates (the others were solved densely)")
       .def_property_readonly("timing", [](const lumped::SweepResult& r) {
         return std::map<std::string, double>{{"model", r.timing.model}, {"eigen", r.timing.eigen},
                                              {"response", r.timing.response}, {"reduction", r.timing.reduction}};
@@ -346,9 +348,11 @@ PYBIND11_MODULE(_lumped, m) {
       "sweep",
       [](const PyScene& s, const py::object& sets, std::vector<std::string> measures, std::pair<double, double> band,
          double band_step, const std::string& axis, std::optional<int> excite, std::vector<int> harmonics, bool unit_error,
-         std::optional<double> damping, std::optional<int> frequencies, std::optional<int> threads, const py::object& progress) {
+         std::optional<double> damping, std::optional<int> frequencies, std::optional<int> threads, bool dense_modes,
+         const py::object& progress) {
         const lumped::Scene& scene = checked(s);
         lumped::SweepOptions o;
+        o.rank_one_updates = !dense_modes;
         const std::string sets_rule = "sets: must be {PATH: VALUES} or [(PATH, VALUES), ...], VALUES 'FROM:TO:STEP' or numbers";
         if (py::isinstance<py::str>(sets) || !(py::isinstance<py::dict>(sets) || py::isinstance<py::sequence>(sets)))
           throw io::InputError(sets_rule);
@@ -396,5 +400,6 @@ PYBIND11_MODULE(_lumped, m) {
       py::arg("scene"), py::arg("sets"), py::arg("measures"), py::kw_only(), py::arg("band") = std::pair<double, double>{1000.0, 3000.0},
       py::arg("band_step") = 2.0, py::arg("axis") = "excitation", py::arg("excite") = py::none(),
       py::arg("harmonics") = std::vector<int>{}, py::arg("unit_error") = false, py::arg("damping") = py::none(),
-      py::arg("frequencies") = py::none(), py::arg("threads") = py::none(), py::arg("progress") = py::none());
+      py::arg("frequencies") = py::none(), py::arg("threads") = py::none(), py::arg("dense_modes") = false,
+      py::arg("progress") = py::none());
 }

@@ -209,6 +209,53 @@ TEST(Sweep, PositionAngleIsPeriodicAndTheFastPathMatchesARebuild) {
     EXPECT_NEAR(rebuilt.table(0, c + 1), r.table(0, c), 1e-9 * std::abs(r.table(0, c)));
 }
 
+// Each point's modes by a rank-one update of the modes without the inner parameter's mesh
+// spring, against a dense solve of every point: the same table to rounding.
+TEST(Sweep, RankOneUpdatesGiveTheDenseSolvesValues) {
+  struct Case {
+    std::string scene;
+    std::vector<SweepParameter> parameters;
+    Axis axis;
+  };
+  const std::vector<Case> cases = {
+      {"n3_trihelical.toml",
+       {{"mesh[2].position_angle", parse_range("0:360:30")}, {"mesh[3].position_angle", parse_range("0:360:30")}},
+       Axis::excitation},
+      // each mesh at its own mesh frequency and every harmonic of the errors: several receptance sets
+      {"n3_trihelical.toml", {{"mesh[1].stiffness", parse_range("2e8:8e8:1e8")}}, Axis::mesh_frequency},
+      {"n2_dual_mesh.toml",
+       {{"mesh[1].pressure_angle", parse_range("16:24:4")}, {"mesh[2].position_angle", parse_range("0:350:25")}},
+       Axis::excitation},
+  };
+  for (const Case& c : cases) {
+    const Scene s = example(c.scene);
+    SweepOptions o;
+    o.parameters = c.parameters;
+    o.measures = {"peak_force:1", "power:2", "power", "peak:acc:gear1.theta_x"};
+    // sorted frequencies in 2-D (a 1-D sweep tracks them by shape, and so solves densely)
+    if (c.parameters.size() == 2) o.measures.push_back("frequencies");
+    o.unit_error = true;
+    o.axis = c.axis;
+    o.band_from = 200.0;
+    o.band_to = 6000.0;
+    o.band_step = 5.0;
+    const SweepResult updated = sweep(s, o);
+    o.rank_one_updates = false;
+    const SweepResult dense = sweep(s, o);
+    const std::string what = c.scene + " " + c.parameters.back().path;
+    ASSERT_EQ(updated.n_failed, 0) << what << ": " << updated.first_failure;
+    ASSERT_EQ(dense.n_failed, 0) << what;
+    EXPECT_EQ(updated.modal_updates, updated.table.rows()) << what << ": every point by an update";
+    EXPECT_EQ(dense.modal_updates, 0) << what;
+    ASSERT_EQ(updated.columns, dense.columns);
+    double worst = 0.0;
+    for (Eigen::Index i = 0; i < dense.table.size(); ++i)
+      worst = std::max(worst, std::abs(updated.table.data()[i] - dense.table.data()[i]) /
+                                  std::max(std::abs(dense.table.data()[i]), 1e-300));
+    EXPECT_LT(worst, 1e-9) << what;
+  }
+}
+
 TEST(Sweep, TracksAModeThroughACrossing) {
   // Spur gears: axial modes are decoupled from torsion. As the engine coupling stiffens, the
   // engine's torsional mode rises through an axial mode: sorted frequencies swap curves at the

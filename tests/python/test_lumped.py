@@ -110,6 +110,15 @@ def test_sweep_equals_the_programs_table(run, tmp_path):
     s2 = gearvib.sweep(gearvib.read_scene(str(N3)), [("mesh[3].position_angle", np.arange(0.0, 181.0, 30.0))],
                        ["frequencies", "peak_force:1"], band=(1000, 2000), band_step=10, unit_error=True, damping=0.02)
     assert s2.table.tolist() == table.tolist()
+    # 1-D frequencies track the shapes, so every point is solved densely; without them the modes
+    # come by rank-one updates, the same to rounding as dense solves
+    assert s.modal_updates == 0
+    fast = gearvib.sweep(gearvib.read_scene(str(N3)), {"mesh[3].position_angle": "0:180:30"}, ["peak_force:1"],
+                         band=(1000, 2000), band_step=10, unit_error=True, damping=0.02)
+    dense = gearvib.sweep(gearvib.read_scene(str(N3)), {"mesh[3].position_angle": "0:180:30"}, ["peak_force:1"],
+                          band=(1000, 2000), band_step=10, unit_error=True, damping=0.02, dense_modes=True)
+    assert (fast.modal_updates, dense.modal_updates) == (7, 0)
+    assert np.allclose(fast.table, dense.table, rtol=1e-9, atol=0)
 
 
 def test_an_exception_in_the_progress_callback_stops_the_sweep():

@@ -98,9 +98,31 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
                                     const std::vector<Output>& outputs, const Eigen::VectorXd& x_hz,
                                     const ResponseOptions& options);
 
+/// The probes of a modal response in solved coordinates, n_dofs × (outputs + components): the
+/// row g_o of each output (output = factor(ω) g_o · U + its direct term), then the force F_c
+/// of each component's unit error.
+Eigen::MatrixXd response_probes(const System& system, const std::vector<ErrorComponent>& components,
+                                const std::vector<Output>& outputs);
+
+/// Σ |Y|² of every output (row) at every point (column), row-major so that each output's row is
+/// contiguous.
+using SquaredMagnitudes = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// The squares of response_magnitudes() by modes, from what it needs of them: the flexible
+/// modes' ω (rad/s) and the projections φ_rᵀ p of the probes on their mass-normalised shapes
+/// (modes × probes, the columns as response_probes() orders them). A sweep that updates its
+/// modes by rank one (docs/benchmarks.md) has the projections without the shapes.
+SquaredMagnitudes modal_squared_magnitudes(const System& system, const Eigen::VectorXd& omega,
+                                           const Eigen::MatrixXd& projections,
+                                           const std::vector<ErrorComponent>& components,
+                                           const std::vector<Output>& outputs, const Eigen::VectorXd& x_hz, double zeta);
+
 /// ∫ k |δ|² dx over the grid by the trapezoidal rule: the mesh power P_m,i of the paper
 /// in N·m·Hz = W, with |δ| the incoherent magnitude at each x.
 double band_power(const Eigen::VectorXd& x_hz, const Eigen::VectorXd& delta_magnitude, double stiffness);
+/// The same from |δ|² at each x.
+double band_power_of_squares(const Eigen::VectorXd& x_hz, const Eigen::Ref<const Eigen::RowVectorXd>& delta_squared,
+                             double stiffness);
 
 /// What one forced-response run of a scene asks for (`gearvib response`).
 struct ResponseRequest {

@@ -36,6 +36,11 @@ struct SweepOptions {
   int n_frequencies = 0;         ///< `frequencies`: the lowest this many flexible modes (0: all)
   int threads = 0;               ///< worker threads (0: all cores)
   ResponseMethod method = ResponseMethod::modal;
+  /// When the inner (or only) parameter moves one mesh spring and nothing needs the shapes
+  /// (modal response, no tracked frequencies): each point's modes by a rank-one update of the
+  /// modes without that spring, O(n²) instead of a dense O(n³) solve, the same to rounding
+  /// (docs/benchmarks.md). false solves every point densely.
+  bool rank_one_updates = true;
 };
 
 /// Seconds spent per stage, summed over threads.
@@ -58,16 +63,20 @@ struct SweepResult {
   /// With response measures: the modes of the scene as given (before any --set) that hold mesh
   /// strain energy and that the band does not reach (modes_outside()).
   std::vector<MeshMode> not_reached;
+  /// Points whose modes came by a rank-one update (SweepOptions::rank_one_updates); the others
+  /// were solved densely.
+  long modal_updates = 0;
 };
 
 /// The result as JSON: `columns`, `rows` (one array per point; NaN as null), `n_failed`,
 /// `first_failure`, `wall_seconds`, `timing` (thread-seconds per stage), `kernel`,
-/// `not_reached` ([{mode (1-based, rigid-body modes counted), hz, mesh_share}]) and `scene`.
+/// `modal_updates` (points whose modes came by rank-one updates), `not_reached` ([{mode (1-based, rigid-body modes counted), hz, mesh_share}]) and `scene`.
 std::string sweep_json(const SweepResult& result, const std::string& scene_path);
 
 /// Runs the study on all cores. Only what changes is redone: a transmission-error, damping or
-/// teeth key reuses the modes; mesh angles and stiffnesses re-add only the mesh springs;
-/// anything else rebuilds the model. `frequencies` in a 1-D sweep follows each mode across the
+/// teeth key reuses the modes; mesh angles and stiffnesses re-add only the mesh springs, and
+/// when the inner parameter moves one mesh's spring its points' modes come by rank-one updates
+/// (SweepOptions::rank_one_updates); anything else rebuilds the model. `frequencies` in a 1-D sweep follows each mode across the
 /// sweep by mass-weighted MAC and optimal assignment (crossings and veering), so it runs in
 /// order on one thread; in 2-D frequencies are sorted. Memory: the table plus one model per
 /// thread. `progress(done, total)` is called from the calling thread about 10 times a second.

@@ -67,8 +67,12 @@ Eigen::MatrixXd stiffness_without_meshes(const GearTrain& train);
 
 /// Replaces the mesh springs of `system` by those of `train` (same bodies, shafts and layout;
 /// only mesh angles or stiffnesses differ): K = `base` + Σ k_m,i (Tᵀw_i)(Tᵀw_i)ᵀ. The constraint
-/// rows are dropped, so solve_modes() falls back to counting rigid modes by eigenvalue.
-void set_meshes(System& system, const Eigen::MatrixXd& base, const GearTrain& train);
+/// rows are dropped, so solve_modes() falls back to counting rigid modes by eigenvalue. With
+/// `leave_out` ≥ 0 that mesh's spring is left out of K (its coupling and stiffness are set).
+void set_meshes(System& system, const Eigen::MatrixXd& base, const GearTrain& train, int leave_out = -1);
+/// Only the mesh springs' couplings and stiffnesses of `train`, K as it was (constraint rows
+/// dropped as by set_meshes()).
+void set_mesh_springs(System& system, const GearTrain& train);
 
 /// w_i of mesh i (0-based) on the full coordinates: zero outside pinion i and gear i.
 Eigen::VectorXd full_mesh_vector(const System& system, int mesh);
