@@ -42,6 +42,7 @@ void run(const char* study, const lumped::Scene& scene, lumped::SweepOptions o, 
   for (bool updates : {true, false}) {
     o.rank_one_updates = updates;
     const lumped::SweepResult r = lumped::sweep(scene, o);
+    if (r.n_failed) std::fprintf(stderr, "%s n = %d: %d failed, first: %s\n", study, scene.n_meshes(), r.n_failed, r.first_failure.c_str());
     std::printf("%s,%d,%d,%ld,%s,%.3f,%.3f,%.3f,%.3f,%.3f,%ld,%d\n", study, scene.n_meshes(), dofs,
                 static_cast<long>(r.table.rows()), updates ? "rank-one" : "dense", r.wall_seconds, r.timing.model,
                 r.timing.eigen, r.timing.response, r.timing.reduction, r.modal_updates, r.n_failed);
@@ -73,9 +74,10 @@ int main(int argc, char** argv) {
     lumped::Scene scene = test::generic_scene(n, so);
     scene.modal_ratio = 0.02;
     const int dofs = lumped::assemble(lumped::make_gear_train(scene)).n_dofs();
-    run("coordinates", scene,
-        map_options(n, {{"mesh[1].pressure_angle", lumped::parse_range("15:24:0.1")},
-                        {"mesh[" + std::to_string(n) + "].position_angle", lumped::parse_range("0:360:1")}}),
-        dofs);
+    // (n = 1 has no position angle to turn: mesh 1's defines the axes; 361 helix angles instead)
+    const lumped::SweepParameter inner =
+        n > 1 ? lumped::SweepParameter{"mesh[" + std::to_string(n) + "].position_angle", lumped::parse_range("0:360:1")}
+              : lumped::SweepParameter{"mesh[1].helix_angle", lumped::parse_range("0:36:0.1")};
+    run("coordinates", scene, map_options(n, {{"mesh[1].pressure_angle", lumped::parse_range("15:24:0.1")}, inner}), dofs);
   }
 }

@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -330,6 +331,8 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
   result.table = Eigen::MatrixXd::Constant(total, static_cast<Eigen::Index>(plan.columns.size()),
                                            std::numeric_limits<double>::quiet_NaN());
   std::mutex mutex;
+  std::condition_variable finished;
+  int finished_workers = 0;  // guarded by mutex
   std::atomic<long> next{0}, done{0};
 
   // Each worker takes the next point: the scene changed, its model and modes when the change
@@ -423,6 +426,8 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
     result.timing.response += timing.response;
     result.timing.reduction += timing.reduction;
     result.modal_updates += updates;
+    ++finished_workers;
+    finished.notify_all();
   };
 
   int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -432,8 +437,11 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
   // What the progress callback threw (a user's interrupt): the workers stop after their point,
   // and it reaches the caller once they are joined.
   std::exception_ptr stopped;
-  while (done.load() < total) {
+  // Woken by the last worker, so that the sweep returns when its points are done, not at the
+  // next tick of the progress clock.
+  for (std::unique_lock<std::mutex> lock(mutex); finished_workers < threads;) {
     if (progress) {
+      lock.unlock();
       try {
         progress(done.load(), total);
       } catch (...) {
@@ -441,8 +449,9 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
         next.store(total);
         break;
       }
+      lock.lock();
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    finished.wait_for(lock, std::chrono::milliseconds(100), [&] { return finished_workers >= threads; });
   }
   for (auto& t : pool) t.join();
   if (stopped) std::rethrow_exception(stopped);
