@@ -91,14 +91,15 @@ void extrapolate(Convergence& c, const compare::ModeSet& reference) {
     auto& l = c.limits[static_cast<std::size_t>(i)];
     auto& note = c.limit_notes[static_cast<std::size_t>(i)];
     if (!c.extrapolated) {
-      l = {reference.frequencies_hz(i), 0.0, false};
+      // one run has no spread to measure: the uncertainty is not available (NaN), not zero
+      l = {reference.frequencies_hz(i), 0.0, false, std::numeric_limits<double>::quiet_NaN()};
       note = "finest run";
       continue;
     }
     const double h[3] = {ladder[nl - 3]->h_rep, ladder[nl - 2]->h_rep, ladder[nl - 1]->h_rep};
     const double f[3] = {ladder[nl - 3]->frequency_hz(i), ladder[nl - 2]->frequency_hz(i), ladder[nl - 1]->frequency_hz(i)};
     if (std::isnan(f[0]) || std::isnan(f[1])) {
-      l = {f[2], 0.0, false};
+      l = {f[2], 0.0, false, std::numeric_limits<double>::quiet_NaN()};
       note = "finest run (no partner on a coarser size)";
       continue;
     }

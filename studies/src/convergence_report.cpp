@@ -128,13 +128,15 @@ std::string convergence_markdown(const Convergence& c) {
                                   " (clusters closer than " + g(100.0 * c.pairing.cluster_gap) + " % as subspaces)"
                             : std::string("matched by their order (no fitted coordinates)"))
      << ". Errors are (f - limit) / limit. Each limit's uncertainty is the spread between the extrapolation at the observed "
-     << "order and the one at order 2 from the two finest sizes (the step to the finest run where the order is assumed); "
+     << "order and the one at order 2 from the two finest sizes (the step to the finest run where the order is assumed; "
+     << "n/a where the finest run stands for the limit, as one run has no spread to measure); "
      << "a lumped error smaller than it is not resolved.\n\n"
      << "| mode | limit (Hz) | +/- (Hz) | order p | lumped (Hz) | weighted MAC | lumped error |\n| --- | --- | --- | --- | --- | --- | --- |\n";
   for (int i = 0; i < k; ++i) {
     const double lh = c.lumped ? c.lumped->hz[static_cast<std::size_t>(i)] : NAN;
     const auto& l = c.limits[static_cast<std::size_t>(i)];
-    md << "| " << i + 1 << " | " << io::format("%.2f", l.limit) << " | " << io::format("%.2g", l.uncertainty) << " | "
+    md << "| " << i + 1 << " | " << io::format("%.2f", l.limit) << " | "
+       << (std::isnan(l.uncertainty) ? std::string("n/a") : io::format("%.2g", l.uncertainty)) << " | "
        << c.limit_notes[static_cast<std::size_t>(i)] << " | " << (std::isnan(lh) ? std::string("no partner") : io::format("%.2f", lh))
        << " | " << (std::isnan(lh) ? std::string("-") : io::format("%.3f", c.lumped->mac[static_cast<std::size_t>(i)])) << " | "
        << (std::isnan(lh) ? std::string("-") : pct(c.relative_error(lh, i))) << " |\n";

@@ -61,7 +61,14 @@ TEST(ConvergenceStudy, TwoSizeLadderOnAFreeBeamApproachesTimoshenkoAndTakesTheFi
     EXPECT_GT(std::abs(coarse - beam), std::abs(c.limits[static_cast<std::size_t>(i)].limit - beam));
     EXPECT_NEAR(c.relative_error(coarse, i), (coarse - c.limits[static_cast<std::size_t>(i)].limit) / c.limits[static_cast<std::size_t>(i)].limit, 1e-15);
   }
+  // two sizes cannot be extrapolated: the finest run stands for the limit, and its uncertainty
+  // is not available, not zero
+  EXPECT_FALSE(c.extrapolated);
+  for (const auto& l : c.limits) EXPECT_TRUE(std::isnan(l.uncertainty));
   const std::string md = studies::convergence_markdown(c);
+  EXPECT_NE(md.find(" | n/a | finest run |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("| 0 | finest run"), std::string::npos) << md;
+  EXPECT_NE(studies::convergence_json(c).find("\"uncertainty_hz\": null"), std::string::npos);
   EXPECT_NE(md.find("matched by their order"), std::string::npos) << md;
   EXPECT_NE(md.find("| FE P2 | 50 |"), std::string::npos) << md;  // sizes in mm
   const std::string csv = studies::convergence_csv(c);

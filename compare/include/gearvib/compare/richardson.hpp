@@ -11,8 +11,9 @@ struct Extrapolation {
   double limit = 0.0, order = 0.0;
   bool observed = false;
   /// An uncertainty of `limit`, same unit: |limit − the two finest sizes' limit at
-  /// `assumed_order`|, the spread between the two extrapolations (0 when the order is assumed:
-  /// then it is |limit − f[2]|, the extrapolation step itself).
+  /// `assumed_order`|, the spread between the two extrapolations (when the order is assumed it
+  /// is |limit − f[2]|, the extrapolation step itself). NaN, not available, where a study takes
+  /// one run's value as the limit.
   double uncertainty = 0.0;
 };
 Extrapolation richardson(const double h[3], const double f[3], double assumed_order);
