@@ -41,7 +41,9 @@ void expect_matches_dense(const Eigen::MatrixXd& k0, const Eigen::VectorXd& mass
   for (Eigen::Index r = 0; r < n; ++r)
     EXPECT_NEAR(update.eigenvalues(r), dense.eigenvalues(r), 1e-13 * top) << what << ", mode " << r;
   // shapes: mass-orthonormal projections reproduce Σ_r (gᵀφ_r)² / ω_r² … at shifts between modes
-  for (double sigma : {-0.37 * top, 0.5 * (dense.eigenvalues(n / 2) + dense.eigenvalues(n / 2 + 1))}) {
+  const Eigen::Index a = (n - 1) / 2;  // a shift between two middle modes (below the only one for n = 1)
+  const double between = n >= 2 ? 0.5 * (dense.eigenvalues(a) + dense.eigenvalues(a + 1)) : 0.5 * dense.eigenvalues(0);
+  for (double sigma : {-0.37 * top, between}) {
     const Eigen::MatrixXd a = resolvent(update.eigenvalues, update.projections, sigma);
     const Eigen::MatrixXd b = resolvent(dense.eigenvalues, dense_projections, sigma);
     EXPECT_LT((a - b).norm(), 1e-10 * b.norm()) << what << ", shift " << sigma;
