@@ -39,9 +39,13 @@ bool rank_one_modes(const SpectralBase& base, double k, const Eigen::VectorXd& v
   Eigen::MatrixXd x = base.shapes.transpose() * probes;  // n × probes
   Eigen::VectorXd d = base.eigenvalues;
   const double norm = w.norm();
-  out.eigenvalues = d;
-  out.projections = x;
-  if (!(k > 0.0) || norm == 0.0) return true;
+  if (!(k > 0.0) || norm == 0.0) {
+    out.eigenvalues = d;
+    out.projections = x;
+    return true;
+  }
+  out.eigenvalues.resize(n);  // every row is written below
+  out.projections.resize(n, x.cols());
   Eigen::VectorXd z = w / norm;
   const double rho = k * norm * norm;
   const double tol = 8.0 * std::numeric_limits<double>::epsilon() * std::max(d.cwiseAbs().maxCoeff(), rho * z.cwiseAbs().maxCoeff());

@@ -205,6 +205,13 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
                                     const std::vector<ErrorComponent>& components,
                                     const std::vector<Output>& outputs, const Eigen::VectorXd& x_hz,
                                     const ResponseOptions& options) {
+  return response_squared_magnitudes(system, modes, components, outputs, x_hz, options).cwiseSqrt();
+}
+
+SquaredMagnitudes response_squared_magnitudes(const System& system, const ModalResult& modes,
+                                              const std::vector<ErrorComponent>& components,
+                                              const std::vector<Output>& outputs, const Eigen::VectorXd& x_hz,
+                                              const ResponseOptions& options) {
   const int n_out = static_cast<int>(outputs.size());
   const int n_x = static_cast<int>(x_hz.size());
   if (options.method == ResponseMethod::direct) {
@@ -238,7 +245,7 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
         }
       }
     }
-    return power.cwiseSqrt();
+    return power;
   }
   // Rigid-body modes are left out: a transmission-error force −k e w does no work on a motion
   // that does not deform the mesh (w · φ_rigid = 0), so their terms vanish.
@@ -248,8 +255,7 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
   for (int r = 0; r < n_modes; ++r) omega(r) = 2.0 * M_PI * modes.frequencies_hz(first + r);
   const Eigen::MatrixXd projections =
       modes.shapes.middleCols(first, n_modes).transpose() * response_probes(system, components, outputs);
-  return modal_squared_magnitudes(system, omega, projections, components, outputs, x_hz, options.damping_ratio)
-      .cwiseSqrt();
+  return modal_squared_magnitudes(system, omega, projections, components, outputs, x_hz, options.damping_ratio);
 }
 
 Eigen::MatrixXd response_probes(const System& system, const std::vector<ErrorComponent>& components,

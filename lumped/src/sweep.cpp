@@ -411,7 +411,7 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
           ResponseOptions ro;
           ro.method = o.method;
           ro.damping_ratio = zeta;
-          squared = response_magnitudes(system, *modes, components, plan.outputs, plan.band, ro).array().square().matrix();
+          squared = response_squared_magnitudes(system, *modes, components, plan.outputs, plan.band, ro);
         }
         timing.response += seconds_since(t);
       }

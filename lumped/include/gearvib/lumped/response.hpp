@@ -98,15 +98,21 @@ Eigen::MatrixXd response_magnitudes(const System& system, const ModalResult& mod
                                     const std::vector<Output>& outputs, const Eigen::VectorXd& x_hz,
                                     const ResponseOptions& options);
 
+/// Σ |Y|² of every output (row) at every point (column), row-major so that each output's row is
+/// contiguous.
+using SquaredMagnitudes = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// The squares Σ |Y|² of response_magnitudes(), what peaks and band powers are taken from.
+SquaredMagnitudes response_squared_magnitudes(const System& system, const ModalResult& modes,
+                                              const std::vector<ErrorComponent>& components,
+                                              const std::vector<Output>& outputs, const Eigen::VectorXd& x_hz,
+                                              const ResponseOptions& options);
+
 /// The probes of a modal response in solved coordinates, n_dofs × (outputs + components): the
 /// row g_o of each output (output = factor(ω) g_o · U + its direct term), then the force F_c
 /// of each component's unit error.
 Eigen::MatrixXd response_probes(const System& system, const std::vector<ErrorComponent>& components,
                                 const std::vector<Output>& outputs);
-
-/// Σ |Y|² of every output (row) at every point (column), row-major so that each output's row is
-/// contiguous.
-using SquaredMagnitudes = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 /// The squares of response_magnitudes() by modes, from what it needs of them: the flexible
 /// modes' ω (rad/s) and the projections φ_rᵀ p of the probes on their mass-normalised shapes
