@@ -93,4 +93,11 @@ void prepare_output_folder(const std::string& dir, const std::vector<std::string
   for (const auto& name : names) check_output_path((fs::path(dir) / name).string(), inputs);
 }
 
+void prepare_output_prefix(const std::string& prefix, const std::vector<std::string>& suffixes,
+                           const std::vector<std::string>& inputs) {
+  const auto slash = prefix.find_last_of('/');
+  if (slash != std::string::npos && slash > 0) prepare_output_folder(prefix.substr(0, slash), {}, inputs, "plot");
+  for (const auto& suffix : suffixes) check_output_path(prefix + suffix, inputs);
+}
+
 }  // namespace gearvib::io

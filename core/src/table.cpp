@@ -38,7 +38,8 @@ std::string Table::html() const {
   for (const auto& h : header) s << "<th>" << xml_escape(h) << "</th>";
   s << "</tr>\n";
   for (std::size_t i = 0; i < rows.size(); ++i) {
-    s << "<tr" << (i < highlight.size() && highlight[i] ? " class=\"bad\"" : "") << ">";
+    const bool bad = i < highlight.size() && highlight[i], noted = i < note.size() && note[i];
+    s << "<tr" << (bad ? " class=\"bad\"" : noted ? " class=\"note\"" : "") << ">";
     for (const auto& c : rows[i]) s << "<td>" << xml_escape(c) << "</td>";
     s << "</tr>\n";
   }

@@ -18,6 +18,7 @@
 #include "gearvib/core/status.hpp"
 #include "gearvib/core/table.hpp"
 #include "gearvib/core/text.hpp"
+#include "gearvib/core/vtk.hpp"
 
 namespace gearvib::io {
 namespace {
@@ -75,6 +76,11 @@ TEST(Table, OneSetOfCellsAsCsvMarkdownAndHtml) {
   EXPECT_EQ(t.html(),
             "<table><tr><th>mode</th><th>why</th></tr>\n<tr class=\"bad\"><td>7</td><td>a, b</td></tr>\n"
             "<tr><td>8</td><td>&lt;ok&gt;</td></tr>\n</table>\n");
+  // a noted row (a difference, not a failure) is amber; a failure wins over a note
+  t.note = {true, true};
+  EXPECT_EQ(t.html(),
+            "<table><tr><th>mode</th><th>why</th></tr>\n<tr class=\"bad\"><td>7</td><td>a, b</td></tr>\n"
+            "<tr class=\"note\"><td>8</td><td>&lt;ok&gt;</td></tr>\n</table>\n");
 }
 
 TEST(Output, WritesThroughATemporaryFileAndNeverOverAnInput) {
@@ -178,4 +184,51 @@ TEST(Status, NamesEveryOutcome) {
 }
 
 }  // namespace
+TEST(Vtk, AGridOfAHexahedronAndAWedgeAsParaViewReadsIt) {
+  VtuGrid g;
+  g.points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}, {2, 0, 0}, {2, 0, 1}};
+  g.cells = {{0, 1, 2, 3, 4, 5, 6, 7}, {1, 2, 8, 5, 6, 9}};
+  g.cell_body = {0, 3};
+  g.vectors = {{"displacement", std::vector<std::array<double, 3>>(10, {0.5, 0, -1})}};
+  g.fields = {{"frequency_hz", {21.9, 152.0}}};
+  const std::string t = vtu_text(g);
+  EXPECT_NE(t.find("<Piece NumberOfPoints=\"10\" NumberOfCells=\"2\">"), std::string::npos);
+  EXPECT_NE(t.find("Name=\"offsets\" format=\"ascii\">\n8\n14\n</DataArray>"), std::string::npos) << t;
+  EXPECT_NE(t.find("Name=\"types\" format=\"ascii\">\n12\n13\n</DataArray>"), std::string::npos) << t;
+  EXPECT_NE(t.find("<PointData Vectors=\"displacement\">"), std::string::npos);
+  EXPECT_NE(t.find("Name=\"frequency_hz\" NumberOfTuples=\"2\" format=\"ascii\">\n21.9 152\n"), std::string::npos) << t;
+  EXPECT_NE(t.find("Name=\"body\" format=\"ascii\">\n0\n3\n"), std::string::npos);
+  g.cells.push_back({0, 1, 2, 3});  // a tetrahedron is none of the two kinds
+  EXPECT_THROW(vtu_text(g), std::invalid_argument);
+  EXPECT_EQ(pvd_text({{6, "a_mode_06.vtu"}}),
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n<Collection>\n"
+            "<DataSet timestep=\"6\" group=\"\" part=\"0\" file=\"a_mode_06.vtu\"/>\n</Collection>\n</VTKFile>\n");
+}
+
+TEST(Vtk, AModeSeriesWritesOneFilePerModeBesideItsPvdAndRefusesAnotherExtension) {
+  const fs::path dir = fresh_folder("core_series");
+  const std::string pvd = (dir / "n1.pvd").string();
+  write_mode_series(pvd, {5, 6, 13}, [](int m) { return "mode " + std::to_string(m); }, {});
+  for (const char* name : {"n1_mode_06.vtu", "n1_mode_07.vtu", "n1_mode_14.vtu"}) EXPECT_TRUE(fs::exists(dir / name)) << name;
+  std::ifstream in(dir / "n1_mode_14.vtu");
+  std::string text;
+  std::getline(in, text);
+  EXPECT_EQ(text, "mode 13");
+  std::ifstream series(pvd);
+  const std::string collection((std::istreambuf_iterator<char>(series)), std::istreambuf_iterator<char>());
+  EXPECT_NE(collection.find("timestep=\"14\" group=\"\" part=\"0\" file=\"n1_mode_14.vtu\""), std::string::npos) << collection;
+  try {
+    write_mode_series((dir / "n1.vtu").string(), {5}, [](int) { return ""; }, {});
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir / "n1.vtu").string() + ": a mode series is a .pvd file (its .vtu files are written beside it)");
+  }
+  EXPECT_FALSE(fs::exists(dir / "n1_mode_06.vtu.tmp"));
+  // nothing is written when one of its files would be an input
+  std::ofstream(dir / "m_mode_06.vtu") << "a user's file";
+  EXPECT_THROW(write_mode_series((dir / "m.pvd").string(), {5}, [](int) { return "x"; }, {(dir / "m_mode_06.vtu").string()}),
+               InputError);
+  EXPECT_FALSE(fs::exists(dir / "m.pvd"));
+}
+
 }  // namespace gearvib::io

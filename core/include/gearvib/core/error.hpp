@@ -8,8 +8,9 @@
 
 namespace gearvib::io {
 
-/// Bad user input. Its text is one line that names the file, the line where known, the key
-/// path, the value and the violated rule; key_path() is the key alone (`mesh[2].pressure_angle`,
+/// Bad user input. Its text is one line per error (a scene reports all of its errors, at most
+/// 20) that names the file, the line where known, the key path, the value and the violated
+/// rule; key_path() is the (first) key alone (`mesh[2].pressure_angle`,
 /// `SolveOptions::modes`) where one is known, else "".
 class InputError : public std::runtime_error {
  public:

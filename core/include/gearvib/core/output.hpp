@@ -21,5 +21,9 @@ void write_output(const std::string& path, const std::string& content, const std
 /// file or cannot be created.
 void prepare_output_folder(const std::string& dir, const std::vector<std::string>& names,
                            const std::vector<std::string>& inputs, const std::string& what = "output");
+/// Creates the folder of the file prefix `prefix` ("plots/n1_" → plots/, "plots/" → plots/; none
+/// for "n1_"), as prepare_output_folder() does, and checks each file `prefix` + suffix.
+void prepare_output_prefix(const std::string& prefix, const std::vector<std::string>& suffixes,
+                           const std::vector<std::string>& inputs);
 
 }  // namespace gearvib::io

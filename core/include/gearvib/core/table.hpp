@@ -12,7 +12,8 @@ namespace gearvib::io {
 struct Table {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
-  std::vector<bool> highlight;  ///< per row (may be shorter): marked in HTML (class "bad")
+  std::vector<bool> highlight;  ///< per row (may be shorter): a failure, marked in HTML (class "bad", red)
+  std::vector<bool> note;       ///< per row (may be shorter): a difference to read, not a failure (class "note", amber)
 
   /// RFC 4180 CSV: a header line, then one line per row, fields quoted where needed.
   std::string csv() const;
