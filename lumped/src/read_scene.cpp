@@ -170,47 +170,64 @@ class SceneReader {
                               root.contains("load") || root.contains("countershaft");
     if (!transmission && content == SceneContent::transmission_or_material) {
       // A scene for the free elastic bodies of a mesh file: [material] and [fem] only.
-      allow(root, "", {"title", "material", "fem"});
+      attempt([&] { allow(root, "", {"title", "material", "fem"}); });
       scene.material_only = true;
     } else {
-      allow(root, "", {"title", "material", "engine", "load", "mesh", "countershaft", "damping",
-                       "operating", "fem", "calibration", "effective"});
+      attempt([&] {
+        allow(root, "", {"title", "material", "engine", "load", "mesh", "countershaft", "damping", "operating", "fem",
+                         "calibration", "effective"});
+      });
     }
-    if (const auto* title = root.get("title")) {
-      const auto* s = title->as_string();
-      if (!s) fail_type(*title, "title", "must be a string");
-      scene.title = s->get();
-    }
-    scene.material = material(required_table(root, "material", ""), "material");
-    if (const auto* t = optional_table(root, "fem", "")) scene.fem = fem(*t);
+    // Each table is read on its own, so that one run reports every table's error.
+    attempt([&] {
+      if (const auto* title = root.get("title")) {
+        const auto* s = title->as_string();
+        if (!s) fail_type(*title, "title", "must be a string");
+        scene.title = s->get();
+      }
+    });
+    attempt([&] { scene.material = material(required_table(root, "material", ""), "material"); });
+    attempt([&] {
+      if (const auto* t = optional_table(root, "fem", "")) scene.fem = fem(*t);
+    });
     if (scene.material_only) {
-      if (const auto issue = lumped::first_validation_issue(scene)) fail(line_of(issue->key_path), issue->sentence);
+      check(scene);
       return scene;
     }
-    scene.engine = rotor(required_table(root, "engine", ""), "engine");
-    scene.load = rotor(required_table(root, "load", ""), "load");
+    attempt([&] { scene.engine = rotor(required_table(root, "engine", ""), "engine"); });
+    attempt([&] { scene.load = rotor(required_table(root, "load", ""), "load"); });
 
-    const auto meshes = array_of_tables(root, "mesh", "", /*required=*/true);
+    std::vector<const toml::table*> meshes, shafts;
+    attempt([&] { meshes = array_of_tables(root, "mesh", "", /*required=*/true); });
+    // A mesh takes its rotation from the one before; after a mesh that failed to read, a stand-in
+    // (the scene is refused anyway), so that its error is not reported again as the next one's.
+    std::optional<lumped::Rotation> previous;
     for (std::size_t i = 0; i < meshes.size(); ++i) {
-      std::optional<lumped::Rotation> previous;
-      if (i > 0) previous = scene.meshes.back().rotation;
-      scene.meshes.push_back(mesh(*meshes[i], indexed("mesh", i), previous));
+      const std::size_t read = scene.meshes.size();
+      attempt([&] { scene.meshes.push_back(mesh(*meshes[i], indexed("mesh", i), previous)); });
+      previous = scene.meshes.size() > read ? scene.meshes.back().rotation : lumped::Rotation::cw;
     }
-    const auto shafts = array_of_tables(root, "countershaft", "", /*required=*/false);
+    attempt([&] { shafts = array_of_tables(root, "countershaft", "", /*required=*/false); });
     for (std::size_t i = 0; i < shafts.size(); ++i)
-      scene.countershafts.push_back(countershaft(*shafts[i], indexed("countershaft", i)));
+      attempt([&] { scene.countershafts.push_back(countershaft(*shafts[i], indexed("countershaft", i))); });
 
-    if (const auto* t = optional_table(root, "damping", "")) {
-      allow(*t, "damping", {"modal_ratio"});
-      scene.modal_ratio = required_number(*t, "modal_ratio", "damping", "modal damping ratio");
+    attempt([&] {
+      if (const auto* t = optional_table(root, "damping", "")) {
+        allow(*t, "damping", {"modal_ratio"});
+        scene.modal_ratio = required_number(*t, "modal_ratio", "damping", "modal damping ratio");
+      }
+    });
+    attempt([&] {
+      if (const auto* t = optional_table(root, "operating", "")) {
+        allow(*t, "operating", {"input_speed_rpm"});
+        scene.input_speed_rpm = required_number(*t, "input_speed_rpm", "operating", "pinion-1 shaft speed, rpm");
+      }
+    });
+    check(scene);
+    for (const auto& issue : lumped::plausibility_issues(scene)) {
+      const int at = line_of(issue.key_path);
+      scene.warnings.push_back(source_ + (at > 0 ? ":" + std::to_string(at) : std::string()) + ": " + issue.sentence);
     }
-    if (const auto* t = optional_table(root, "operating", "")) {
-      allow(*t, "operating", {"input_speed_rpm"});
-      scene.input_speed_rpm =
-          required_number(*t, "input_speed_rpm", "operating", "pinion-1 shaft speed, rpm");
-    }
-
-    if (const auto issue = lumped::first_validation_issue(scene)) fail(line_of(issue->key_path), issue->sentence);
     if (const auto* t = optional_table(root, "calibration", "")) calibration(*t, scene);
     if (const auto* t = optional_table(root, "effective", "")) effective(*t, scene);
     return scene;
@@ -219,6 +236,36 @@ class SceneReader {
  private:
   std::string source_;
   std::map<std::string, int> lines_;  // key path → line in the file
+  std::vector<std::string> errors_;   // every table's error so far, "FILE:LINE: sentence"
+  std::string first_key_;             // the first error's key path
+  static constexpr std::size_t kMaxErrors = 20;
+
+  /// Runs `read`, keeping its error (if any) for check() instead of stopping.
+  template <typename Read>
+  void attempt(const Read& read) {
+    try {
+      read();
+    } catch (const InputError& e) {
+      if (errors_.empty()) first_key_ = e.key_path();
+      errors_.push_back(e.what());
+    }
+  }
+  /// Throws InputError with every error found: the tables' own (a missing key, a wrong type,
+  /// an unknown key), else every rule of lumped::validation_issues(); one line each.
+  void check(const lumped::Scene& scene) {
+    if (errors_.empty())
+      for (const auto& issue : lumped::validation_issues(scene)) {
+        const int at = line_of(issue.key_path);
+        if (errors_.empty()) first_key_ = issue.key_path;
+        errors_.push_back(source_ + (at > 0 ? ":" + std::to_string(at) : std::string()) + ": " + issue.sentence);
+      }
+    if (errors_.empty()) return;
+    std::string text;
+    for (std::size_t k = 0; k < std::min(errors_.size(), kMaxErrors); ++k) text += (k ? "\n" : "") + errors_[k];
+    if (errors_.size() > kMaxErrors)
+      text += "\n" + source_ + ": and " + std::to_string(errors_.size() - kMaxErrors) + " more errors";
+    throw InputError(text, first_key_);
+  }
 
   [[noreturn]] void fail(int line, const std::string& sentence) const {
     std::string where = source_;

@@ -12,14 +12,19 @@ using io::format_number;
 
 namespace {
 
-/// Collects the first violated rule; every check is a no-op once one has been found.
+/// Collects every violated rule, one per key path, in the order of the checks. A check that
+/// needs earlier ones to have passed (a bore against the rim it must lie inside) guards itself
+/// with count().
 class Checker {
  public:
-  bool failed() const { return issue_.has_value(); }
-  std::optional<ValidationIssue> issue() const { return issue_; }
+  bool failed() const { return !issues_.empty(); }
+  std::size_t count() const { return issues_.size(); }
+  std::vector<ValidationIssue> issues() const { return issues_; }
 
   void fail(const std::string& path, const std::string& sentence) {
-    if (!issue_) issue_ = ValidationIssue{path, sentence};
+    for (const auto& i : issues_)
+      if (i.key_path == path) return;
+    issues_.push_back(ValidationIssue{path, sentence});
   }
   void fail_value(const std::string& path, double value, const std::string& rule) {
     fail(path, path + " = " + format_number(value) + ": " + rule);
@@ -53,7 +58,7 @@ class Checker {
   }
 
  private:
-  std::optional<ValidationIssue> issue_;
+  std::vector<ValidationIssue> issues_;
 };
 
 void check_material(Checker& c, const std::string& path, const Material& m) {
@@ -70,6 +75,7 @@ void check_rotor(Checker& c, const std::string& path, const Rotor& r) {
 
 void check_body(Checker& c, const std::string& path, const GearBody& b,
                 std::optional<double> shaft_radius, const std::string& shaft_path) {
+  const std::size_t before = c.count();
   if (b.teeth < 1)
     c.fail(path + ".teeth", path + ".teeth = " + std::to_string(b.teeth) + ": must be at least 1");
   c.positive(path + ".pitch_radius", b.pitch_radius, " m");
@@ -89,7 +95,7 @@ void check_body(Checker& c, const std::string& path, const GearBody& b,
   c.non_negative(path + ".bearing.z", b.bearing.z, " N/m");
   c.non_negative(path + ".bearing.tilt[1]", b.bearing.tilt[0], " N m/rad");
   c.non_negative(path + ".bearing.tilt[2]", b.bearing.tilt[1], " N m/rad");
-  if (c.failed()) return;
+  if (c.count() > before) return;
   // Sizes a gearbox cannot have: a pitch radius of tens of metres is millimetres given as metres.
   constexpr double kLargestPitchRadius = 10.0;
   if (b.pitch_radius > kLargestPitchRadius)
@@ -103,7 +109,7 @@ void check_body(Checker& c, const std::string& path, const GearBody& b,
     c.fail_value(path + ".outer_radius", *b.outer_radius,
                  "must reach the root circle " + io::format("%.4g", root) + " m of the pitch radius " + format_number(b.pitch_radius) +
                      " m and " + std::to_string(b.teeth) + " teeth (the teeth, where the mesh acts, stand on it)");
-  if (c.failed()) return;
+  if (c.count() > before) return;
   // The disc must have material between its bore and its rim, unless the user gave both its
   // mass and its inertia (then the disc dimensions are not used for them).
   if (b.mass && b.inertia) return;
@@ -143,10 +149,16 @@ static void check_fem(Checker& c, const FemSettings& f) {
 }
 
 std::optional<ValidationIssue> first_validation_issue(const Scene& scene) {
+  const auto all = validation_issues(scene);
+  if (all.empty()) return std::nullopt;
+  return all.front();
+}
+
+std::vector<ValidationIssue> validation_issues(const Scene& scene) {
   Checker c;
   check_material(c, "material", scene.material);
   check_fem(c, scene.fem);
-  if (scene.material_only) return c.issue();
+  if (scene.material_only) return c.issues();
   if (scene.meshes.empty()) c.fail("mesh", "mesh: required key is missing (at least one [[mesh]] table)");
   check_rotor(c, "engine", scene.engine);
   check_rotor(c, "load", scene.load);
@@ -157,13 +169,13 @@ std::optional<ValidationIssue> first_validation_issue(const Scene& scene) {
   if (n > kMaxMeshes)
     c.fail("mesh", "mesh: " + std::to_string(n) + " meshes given: at most " +
                        std::to_string(kMaxMeshes) + " are supported");
-  if (c.failed()) return c.issue();
+  if (c.failed()) return c.issues();
   if (static_cast<int>(scene.countershafts.size()) != n - 1)
     c.fail("countershaft", "countershaft: " + std::to_string(scene.countershafts.size()) +
                                " [[countershaft]] given for " + std::to_string(n) +
                                (n == 1 ? " mesh" : " meshes") +
                                ": must be n - 1 = " + std::to_string(n - 1));
-  if (c.failed()) return c.issue();
+  if (c.failed()) return c.issues();
 
   for (int i = 0; i < n; ++i) {
     const GearPair& m = scene.meshes[i];
@@ -199,10 +211,11 @@ std::optional<ValidationIssue> first_validation_issue(const Scene& scene) {
   for (std::size_t i = 0; i < scene.countershafts.size(); ++i) {
     const Countershaft& s = scene.countershafts[i];
     const std::string p = "countershaft[" + std::to_string(i + 1) + "]";
+    const std::size_t before = c.count();
     c.positive(p + ".length", s.length, " m");
     c.positive(p + ".diameter", s.diameter, " m");
     c.non_negative(p + ".bore_diameter", s.bore_diameter, " m");
-    if (!c.failed() && !(s.bore_diameter < s.diameter))
+    if (c.count() == before && !(s.bore_diameter < s.diameter))
       c.fail_value(p + ".bore_diameter", s.bore_diameter,
                    "must be smaller than the diameter " + format_number(s.diameter) + " m");
     constexpr int kMaxElements = 1000;
@@ -220,7 +233,28 @@ std::optional<ValidationIssue> first_validation_issue(const Scene& scene) {
       c.fail_value("damping.modal_ratio", z, "must lie in [0, 1)");
   }
   if (scene.input_speed_rpm) c.positive("operating.input_speed_rpm", *scene.input_speed_rpm, " rpm");
-  return c.issue();
+  return c.issues();
+}
+
+std::vector<ValidationIssue> plausibility_issues(const Scene& scene) {
+  std::vector<ValidationIssue> issues;
+  for (int i = 0; i < scene.n_meshes(); ++i) {
+    const GearPair& m = scene.meshes[static_cast<std::size_t>(i)];
+    // Two gears mesh only with one module: r_p / z_p = r_g / z_g on the operating pitch circles.
+    const double mp = 2.0 * m.pinion.pitch_radius / m.pinion.teeth, mg = 2.0 * m.gear.pitch_radius / m.gear.teeth;
+    if (std::abs(mp - mg) > 0.01 * std::max(mp, mg)) {
+      const std::string p = "mesh[" + std::to_string(i + 1) + "]";
+      issues.push_back({p + ".gear.pitch_radius",
+                        p + ": the pinion's " + std::to_string(m.pinion.teeth) + " teeth on pitch_radius " +
+                            format_number(m.pinion.pitch_radius) + " m (module " + io::format("%.4g", 1e3 * mp) +
+                            " mm) and the gear's " + std::to_string(m.gear.teeth) + " on " + format_number(m.gear.pitch_radius) +
+                            " m (module " + io::format("%.4g", 1e3 * mg) +
+                            " mm) cannot mesh: a pair has one module, so its pitch radii stand in the ratio of its teeth (the gear's " +
+                            io::format("%.4g", m.pinion.pitch_radius * m.gear.teeth / m.pinion.teeth) +
+                            " m for these teeth); the mesh frequencies follow the teeth, the model the radii"});
+    }
+  }
+  return issues;
 }
 
 std::string validation_error(const Scene& scene) {

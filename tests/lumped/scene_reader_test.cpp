@@ -1,5 +1,6 @@
 // Scene reading: every example scene loads; every kind of bad input is rejected with the exact
-// one-line sentence that names the file, the line, the key path, the value and the rule.
+// sentence that names the file, the line, the key path, the value and the rule, one line each.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -183,6 +184,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"diameter = 0.04", "diameter = 0.2",
                  "scene.toml:21: mesh[1].gear: the radius 0.1 m of countershaft[1] must be smaller "
                  "than the body's outer radius 0.075 m (give bore_radius, outer_radius, or mass "
+                 "and inertia)\n"
+                 "scene.toml:30: mesh[2].pinion: the radius 0.1 m of countershaft[1] must be smaller "
+                 "than the body's outer radius 0.075 m (give bore_radius, outer_radius, or mass "
                  "and inertia)"},
         BadScene{"  harmonic = 1\n", "  harmonic = 1\n  harmonic = 2\n",
                  "scene.toml:40: not valid TOML: Error while parsing key-value pair: cannot redefine existing integer 'harmonic'"},
@@ -246,7 +250,10 @@ TEST(SceneReader, ReadsFemSettingsAndResolvesTheMeshFileAgainstTheScene) {
 
 TEST(SceneReader, AMaterialOnlySceneIsRefusedWhereATransmissionIsNeeded) {
   const std::string text = "[material]\nyoungs_modulus = 2e11\npoisson_ratio = 0.3\ndensity = 7850\n";
-  EXPECT_EQ(error_of(text), "scene.toml: engine: required key is missing (a table [engine])");
+  EXPECT_EQ(error_of(text),
+            "scene.toml: engine: required key is missing (a table [engine])\n"
+            "scene.toml: load: required key is missing (a table [load])\n"
+            "scene.toml: mesh: required key is missing (at least one [[mesh]] table)");
   EXPECT_NO_THROW(io::parse_scene(text, "scene.toml", io::SceneContent::transmission_or_material));
   // A material-only scene takes nothing else.
   try {
@@ -260,8 +267,38 @@ TEST(SceneReader, AMaterialOnlySceneIsRefusedWhereATransmissionIsNeeded) {
 }
 
 TEST(SceneReader, NamesAMissingTopLevelTableWithoutALine) {
+  // every missing table in one run, one line each
   EXPECT_EQ(error_of("title = \"only a title\"\n"),
-            "scene.toml: material: required key is missing (a table [material])");
+            "scene.toml: material: required key is missing (a table [material])\n"
+            "scene.toml: engine: required key is missing (a table [engine])\n"
+            "scene.toml: load: required key is missing (a table [load])\n"
+            "scene.toml: mesh: required key is missing (at least one [[mesh]] table)");
+}
+
+TEST(SceneReader, ReportsEveryTablesErrorAndEveryRuleInOneRun) {
+  // A wrong type in [engine] and an unknown key in [load]: both, in the file's order of tables.
+  std::string text = replaced("inertia = 0.1\ntorsional_stiffness = 2.0e3\n[load]\ninertia = 0.1\n",
+                              "inertia = \"heavy\"\ntorsional_stiffness = 2.0e3\n[load]\ninertia = 0.1\nmass = 3\n");
+  std::string error = error_of(text);
+  EXPECT_EQ(std::count(error.begin(), error.end(), '\n'), 1) << error;
+  EXPECT_EQ(error.rfind("scene.toml:7: engine.inertia", 0), 0u) << error;
+  EXPECT_NE(error.find("\nscene.toml:11: load.mass: unknown key"), std::string::npos) << error;
+  // Two rules broken where every table reads: both named with their lines.
+  text = replaced("pressure_angle = 20.0\nstiffness = 4.0e8\n", "pressure_angle = 95.0\nstiffness = -4.0e8\n");
+  error = error_of(text);
+  EXPECT_EQ(error,
+            "scene.toml:14: mesh[1].pressure_angle = 95: must lie in (0, 90) degrees\n"
+            "scene.toml:15: mesh[1].stiffness = -4e+08: must be greater than 0 N/m")
+      << error;
+  // At most 20 lines, then a count of the rest.
+  std::string many = kBase;
+  many = many.substr(0, many.find("[[mesh]]"));
+  for (int i = 0; i < 25; ++i) many += "[[mesh]]\nbogus = 1\n";
+  error = error_of(many);
+  EXPECT_EQ(std::count(error.begin(), error.end(), '\n'), 20) << error;
+  EXPECT_NE(error.find("mesh[20].bogus: unknown key"), std::string::npos) << error;
+  EXPECT_EQ(error.find("mesh[21]"), std::string::npos) << error;
+  EXPECT_NE(error.find("\nscene.toml: and 5 more errors"), std::string::npos) << error;
 }
 
 TEST(SceneReader, NamesAMissingTableInAnArrayElementByTheHeaderTomlSpellsIt) {

@@ -146,6 +146,9 @@ struct Scene {
   std::optional<double> modal_ratio;       ///< ζ of every flexible mode, in [0, 1)
   std::optional<double> input_speed_rpm;   ///< pinion-1 shaft speed, rpm, > 0
   FemSettings fem;                         ///< the `[fem]` table (defaults when absent)
+  /// What io::read_scene() found valid but implausible (plausibility_issues()), one line each,
+  /// "FILE:LINE: sentence": the programs print them as warnings.
+  std::vector<std::string> warnings;
   /// `[calibration] stiffness_file`: an FE-calibrated stiffness (calibration.hpp) that replaces
   /// the counter-shafts' and gear bodies' stiffness of the lumped model; none when absent.
   std::shared_ptr<const Calibration> calibration;
@@ -166,8 +169,16 @@ struct ValidationIssue {
   std::string sentence;
 };
 
-/// The first rule that the scene violates, or nothing when it is valid. Checks every value's
-/// range and finiteness and the consistency between tables (counter-shaft count, bores).
+/// Every rule that the scene violates, one per key path, in the order of the file's tables
+/// (empty when it is valid). Checks every value's range and finiteness and the consistency
+/// between tables (counter-shaft count, bores); a rule that needs another to hold (a bore inside
+/// its rim) is checked only once that one holds, and a wrong counter-shaft count stops the
+/// checks of the meshes and shafts.
+std::vector<ValidationIssue> validation_issues(const Scene& scene);
+/// What a valid scene holds that no gearbox has, for a warning: a pinion and gear of unequal
+/// modules (pitch radii not in the ratio of their teeth, by more than 1 %).
+std::vector<ValidationIssue> plausibility_issues(const Scene& scene);
+/// The first of validation_issues(), or nothing when the scene is valid.
 std::optional<ValidationIssue> first_validation_issue(const Scene& scene);
 
 /// The sentence of first_validation_issue(), or "" when the scene is valid.
