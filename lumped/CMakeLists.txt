@@ -3,6 +3,7 @@ find_package(LAPACK REQUIRED)
 add_library(gearvib_lumped
   src/scene.cpp
   src/read_scene.cpp
+  src/scene_template.cpp
   src/mesh_spring.cpp
   src/timoshenko.cpp
   src/gear_train.cpp
@@ -15,6 +16,7 @@ add_library(gearvib_lumped
   src/rank_one.cpp
   src/plot_svg.cpp
   src/shape_svg.cpp
+  src/shape_vtu.cpp
   src/scene_path.cpp
   src/sweep.cpp
   src/calibration.cpp

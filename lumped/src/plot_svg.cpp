@@ -48,6 +48,25 @@ std::vector<double> ticks(double lo, double hi, int count) {
   return t;
 }
 
+/// Tick labels with just the digits that tell neighbours apart (22.4905, 22.491, not 22.49 twice).
+std::vector<std::string> tick_labels(const std::vector<double>& t) {
+  int digits = 4;
+  if (t.size() > 1) {
+    double largest = 0.0;
+    for (double v : t) largest = std::max(largest, std::abs(v));
+    const double step = std::abs(t[1] - t[0]);
+    if (step > 0.0 && largest > 0.0) {
+      // down to the step's digit; below 1e6 at least every digit before the point (300, not 3e+02)
+      const int lead = static_cast<int>(std::floor(std::log10(largest))), last = static_cast<int>(std::floor(std::log10(step)));
+      digits = std::clamp(lead - (largest < 1e6 ? std::min(last, 0) : last) + 1, 1, 12);
+    }
+  }
+  std::vector<std::string> labels;
+  const std::string spec = "%." + std::to_string(digits) + "g";
+  for (double v : t) labels.push_back(format(spec.c_str(), v));
+  return labels;
+}
+
 /// Font size that fits `text` into `width` pixels (about 0.56 em per character), at most `size`.
 double fitting_font(const std::string& text, double width, double size) {
   return std::max(8.0, std::min(size, width / (0.56 * std::max<std::size_t>(1, text.size()))));
@@ -68,24 +87,34 @@ std::vector<double> decades(double e0, double e1) {
   return t;
 }
 
+/// How axes() ticks: about this many ticks along x and y; grid lines across the plot, or short
+/// marks outside it (a heat map's cells carry their values).
+struct Ticks {
+  int x = 8, y = 6;
+  bool grid = true;
+};
+
 void axes(std::ostringstream& s, const Frame& f, const std::string& x_label, const std::string& y_label, double x0, double x1,
-          double y0, double y1, bool log_y, bool log_x = false, bool x_ticks = true) {
+          double y0, double y1, bool log_y, bool log_x = false, bool x_ticks = true, const Ticks& tick = {}) {
   const int w = f.w(), h = f.h();
   const int kLeft = f.left, kTop = f.top, kHeight = f.height;
   s << "<rect x=\"" << kLeft << "\" y=\"" << kTop << "\" width=\"" << w << "\" height=\"" << h
     << "\" fill=\"none\" stroke=\"black\"/>\n";
-  for (double t : !x_ticks ? std::vector<double>{} : log_x ? decades(x0, x1) : ticks(x0, x1, 8)) {
-    const double px = kLeft + (t - x0) / (x1 - x0) * w;
-    s << "<line x1=\"" << px << "\" y1=\"" << kTop << "\" x2=\"" << px << "\" y2=\"" << kTop + h
-      << "\" stroke=\"#ddd\"/><text x=\"" << px << "\" y=\"" << kTop + h + 18 << "\" text-anchor=\"middle\">"
-      << (log_x ? "1e" + number(t) : number(t)) << "</text>\n";
+  const std::vector<double> xt = !x_ticks ? std::vector<double>{} : log_x ? decades(x0, x1) : ticks(x0, x1, tick.x);
+  const std::vector<std::string> xl = tick_labels(xt);
+  for (std::size_t i = 0; i < xt.size(); ++i) {
+    const double px = kLeft + (xt[i] - x0) / (x1 - x0) * w;
+    s << "<line x1=\"" << px << "\" y1=\"" << (tick.grid ? kTop : kTop + h) << "\" x2=\"" << px << "\" y2=\"" << kTop + h + (tick.grid ? 0 : 5)
+      << "\" stroke=\"" << (tick.grid ? "#ddd" : "black") << "\"/><text x=\"" << px << "\" y=\"" << kTop + h + 18
+      << "\" text-anchor=\"middle\">" << (log_x ? "1e" + number(xt[i]) : xl[i]) << "</text>\n";
   }
-  const std::vector<double> yt = log_y ? decades(y0, y1) : ticks(y0, y1, 6);
-  for (double t : yt) {
-    const double py = kTop + h - (t - y0) / (y1 - y0) * h;
-    s << "<line x1=\"" << kLeft << "\" y1=\"" << py << "\" x2=\"" << kLeft + w << "\" y2=\"" << py
-      << "\" stroke=\"#ddd\"/><text x=\"" << kLeft - 6 << "\" y=\"" << py + 4 << "\" text-anchor=\"end\">"
-      << (log_y ? "1e" + number(t) : number(t)) << "</text>\n";
+  const std::vector<double> yt = log_y ? decades(y0, y1) : ticks(y0, y1, tick.y);
+  const std::vector<std::string> yl = tick_labels(yt);
+  for (std::size_t i = 0; i < yt.size(); ++i) {
+    const double py = kTop + h - (yt[i] - y0) / (y1 - y0) * h;
+    s << "<line x1=\"" << (tick.grid ? kLeft : kLeft - 5) << "\" y1=\"" << py << "\" x2=\"" << (tick.grid ? kLeft + w : kLeft)
+      << "\" y2=\"" << py << "\" stroke=\"" << (tick.grid ? "#ddd" : "black") << "\"/><text x=\"" << kLeft - 7 << "\" y=\""
+      << py + 4 << "\" text-anchor=\"end\">" << (log_y ? "1e" + number(yt[i]) : yl[i]) << "</text>\n";
   }
   s << "<text x=\"" << kLeft + w / 2 << "\" y=\"" << kHeight - 25 << "\" text-anchor=\"middle\">" << escape(x_label)
     << "</text>\n<text transform=\"translate(22," << kTop + h / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
@@ -131,22 +160,54 @@ std::string line_plot_svg(const std::string& title, const std::string& x_label, 
   if (log_y) y0 = std::floor(y0), y1 = std::ceil(y1);
   else { const double pad = 0.05 * (y1 - y0); y0 -= pad, y1 += pad; }
   if (log_x) x0 = std::floor(x0), x1 = std::ceil(x1);
-  const Frame f;
+  // the legend's margin as wide as its longest label (13 px font, 0.56 em a character)
+  std::size_t longest = std::max(options.marks_legend.size(), options.legend_chars);
+  for (const auto& c : series) longest = std::max(longest, c.label.size());
+  Frame f;
+  f.right = longest == 0 ? 40 : std::clamp(static_cast<int>(60 + 7.3 * static_cast<double>(longest)), 160, 440);
   const int kLeft = f.left, kTop = f.top, kWidth = f.width, kRight = f.right;
   std::ostringstream s;
   header(s, title, f);
   axes(s, f, x_label, y_label, x0, x1, y0, y1, log_y, log_x);
   const int w = f.w(), h = f.h();
+  const auto px_of = [&](double x) { return kLeft + (x - x0) / (x1 - x0) * w; };
+  const auto py_of = [&](double y) { return kTop + h - (y - y0) / (y1 - y0) * h; };
+  // the marks under the curves: a dashed grey line each, its label reading down from the top
+  double last_label = -INFINITY;
+  for (const Mark& m : options.marks) {
+    const double x = xv(m.x);
+    if (!std::isfinite(x) || x < x0 || x > x1) continue;
+    const double px = px_of(x);
+    s << "<line class=\"mark\" x1=\"" << number(px) << "\" y1=\"" << kTop << "\" x2=\"" << number(px) << "\" y2=\"" << kTop + h
+      << "\" stroke=\"#888\" stroke-dasharray=\"2,3\"/>\n";
+    if (m.label.empty() || px - last_label < 12.0) continue;
+    last_label = px;
+    s << "<text transform=\"translate(" << number(px + 3) << "," << kTop + 4 << ") rotate(90)\" font-size=\"10\" fill=\"#555\">"
+      << escape(m.label) << "</text>\n";
+  }
   int legend_row = 0;
+  const auto legend_text = [&](const std::string& label, int y_legend) {
+    // a long label shrinks to the margin instead of running off the picture
+    s << "<text x=\"" << kWidth - kRight + 46 << "\" y=\"" << y_legend + 4 << "\" font-size=\""
+      << number(fitting_font(label, kRight - 52, 13)) << "\">" << escape(label) << "</text>\n";
+  };
+  if (!options.marks_legend.empty() && !options.marks.empty()) {
+    const int y_legend = kTop + 12 + 20 * legend_row++;
+    s << "<line x1=\"" << kWidth - kRight + 15 << "\" y1=\"" << y_legend << "\" x2=\"" << kWidth - kRight + 40 << "\" y2=\""
+      << y_legend << "\" stroke=\"#888\" stroke-dasharray=\"2,3\"/>";
+    legend_text(options.marks_legend, y_legend);
+  }
   for (std::size_t k = 0; k < series.size(); ++k) {
     const auto& c = series[k];
     const char* colour = kColours[(c.colour >= 0 ? static_cast<std::size_t>(c.colour) : k) % 10];
     const bool markers = options.markers || !c.line;
     std::ostringstream points;
+    double end_x = NAN, end_y = NAN;
     for (Eigen::Index i = 0; i < c.x.size(); ++i) {
       const double y = yv(c.y(i)), x = xv(c.x(i));
       if (!std::isfinite(y) || !std::isfinite(x)) continue;
-      const double px = kLeft + (x - x0) / (x1 - x0) * w, py = kTop + h - (y - y0) / (y1 - y0) * h;
+      const double px = px_of(x), py = py_of(y);
+      end_x = px, end_y = py;
       points << number(px) << ',' << number(py) << ' ';
       if (markers && c.square)
         s << "<rect x=\"" << number(px - 4.5) << "\" y=\"" << number(py - 4.5) << "\" width=\"9\" height=\"9\" fill=\"" << colour
@@ -157,6 +218,13 @@ std::string line_plot_svg(const std::string& title, const std::string& x_label, 
     const char* dash = c.dashed ? "\" stroke-dasharray=\"6,4" : "";
     if (c.line)
       s << "<polyline fill=\"none\" stroke-width=\"1.5\" stroke=\"" << colour << dash << "\" points=\"" << points.str() << "\"/>\n";
+    if (!c.end_label.empty() && std::isfinite(end_x)) {
+      // inside the plot, ending at the curve's end: above it at the right edge, else below-left of it
+      const bool at_right = end_x >= kLeft + w - 1.0;
+      s << "<text class=\"end\" x=\"" << number(end_x - (at_right ? 4 : 6)) << "\" y=\""
+        << number(std::clamp(end_y + (at_right ? -5.0 : 12.0), kTop + 11.0, kTop + h - 3.0))
+        << "\" text-anchor=\"end\" font-size=\"11\" fill=\"" << colour << "\">" << escape(c.end_label) << "</text>\n";
+    }
     if (c.label.empty()) continue;
     const int y_legend = kTop + 12 + 20 * legend_row++;
     if (c.line)
@@ -167,9 +235,7 @@ std::string line_plot_svg(const std::string& title, const std::string& x_label, 
         << "\"/>";
     else
       s << "<circle cx=\"" << kWidth - kRight + 27 << "\" cy=\"" << y_legend << "\" r=\"4\" fill=\"" << colour << "\"/>";
-    // a long label shrinks to the margin instead of running off the picture
-    s << "<text x=\"" << kWidth - kRight + 46 << "\" y=\"" << y_legend + 4 << "\" font-size=\""
-      << number(fitting_font(c.label, kRight - 52, 13)) << "\">" << escape(c.label) << "</text>\n";
+    legend_text(c.label, y_legend);
   }
   s << "</svg>\n";
   return s.str();
@@ -178,26 +244,48 @@ std::string line_plot_svg(const std::string& title, const std::string& x_label, 
 std::string bar_chart_svg(const std::string& title, const std::string& y_label,
                           const std::vector<std::string>& labels, const Eigen::VectorXd& values,
                           const std::vector<double>& reference_lines, const std::vector<bool>& highlight) {
+  BarChartOptions options;
+  options.reference_lines = reference_lines;
+  options.highlight = highlight;
+  return bar_chart_svg(title, y_label, labels, values, options);
+}
+
+std::string bar_chart_svg(const std::string& title, const std::string& y_label,
+                          const std::vector<std::string>& labels, const Eigen::VectorXd& values,
+                          const BarChartOptions& options) {
+  const auto& highlight = options.highlight;
   // the labels go under the bars, rotated: the bottom margin fits the longest
   std::size_t longest = 0;
   for (const auto& l : labels) longest = std::max(longest, l.size());
   Frame f;
   f.right = 30;
   const int n = static_cast<int>(values.size());
-  const double slot = static_cast<double>(f.width - f.left - f.right) / std::max(n, 1);
+  // a bar is at most 60 px wide: few bars make a narrower picture (centred in it), not a screen-wide bar
+  constexpr double kMaxSlot = 60.0;
+  const double slot = std::min(kMaxSlot, static_cast<double>(f.w()) / std::max(n, 1));
+  if (n * slot < f.w()) f.width = std::max(480, f.left + f.right + static_cast<int>(std::ceil(n * slot)));
+  const double x_start = f.left + 0.5 * (f.w() - n * slot);
   // labels at 60° while neighbours stay a line apart (slot · sin 60° ≥ 12 px), else upright at 90°
   const bool steep = slot < 14.0;
   const double label_font = steep ? std::max(7.0, std::min(10.0, 0.8 * slot)) : 10.0;
   const double label_depth = 0.56 * label_font * static_cast<double>(longest) * (steep ? 1.0 : std::sin(M_PI / 3)) + 12;
   f.bottom = std::max(70, static_cast<int>(label_depth) + 16);
   f.height = kHeight - 70 + f.bottom;
+  if (!steep) {  // a 60° label reaches right of its bar by cos 60° of its length: the picture widens to hold the last
+    double reach = 0.0;
+    for (int i = 0; i < n && i < static_cast<int>(labels.size()); ++i)
+      reach = std::max(reach, x_start + slot * (i + 0.5) + 4 + 0.5 * 0.56 * label_font * labels[static_cast<std::size_t>(i)].size());
+    const int wider = static_cast<int>(std::ceil(reach)) + 8 - f.width;
+    if (wider > 0) f.width += wider, f.right += wider;  // the plot area stays where it is
+  }
   const int kLeft = f.left, kTop = f.top;
   std::ostringstream s;
   header(s, title, f);
+  const double clip = options.clip && *options.clip > 0.0 ? *options.clip : INFINITY;
   double y0 = 0.0, y1 = 0.0;
   for (Eigen::Index i = 0; i < values.size(); ++i)
-    if (std::isfinite(values(i))) y0 = std::min(y0, values(i)), y1 = std::max(y1, values(i));
-  for (double r : reference_lines) y0 = std::min(y0, r), y1 = std::max(y1, r);
+    if (std::isfinite(values(i))) y0 = std::min(y0, std::max(values(i), -clip)), y1 = std::max(y1, std::min(values(i), clip));
+  for (double r : options.reference_lines) y0 = std::min(y0, r), y1 = std::max(y1, r);
   if (!(y1 > y0)) y1 = y0 + 1.0;
   const double pad = 0.08 * (y1 - y0);
   y0 -= y0 < 0.0 ? pad : 0.0;
@@ -207,23 +295,33 @@ std::string bar_chart_svg(const std::string& title, const std::string& y_label,
   const auto py = [&](double v) { return kTop + h - (v - y0) / (y1 - y0) * h; };
   for (int i = 0; i < n; ++i) {
     const bool hot = i < static_cast<int>(highlight.size()) && highlight[static_cast<std::size_t>(i)];
+    const double x = x_start + slot * (i + 0.15), width = slot * 0.7;
     if (std::isfinite(values(i))) {
+      const double v = std::clamp(values(i), -clip, clip);
       // a bar at (or next to) 0 keeps 3 px, on the zero line's upper side, so it is seen and its colour read
-      double top = py(std::max(values(i), 0.0)), bottom = py(std::min(values(i), 0.0));
+      double top = py(std::max(v, 0.0)), bottom = py(std::min(v, 0.0));
       if (bottom - top < 3.0) top = std::min(top, bottom - 3.0);
-      s << "<rect x=\"" << number(kLeft + slot * (i + 0.15)) << "\" y=\"" << number(top) << "\" width=\""
-        << number(slot * 0.7) << "\" height=\"" << number(bottom - top) << "\" fill=\""
-        << (hot ? "#d62728" : "#1f77b4") << "\"/>\n";
+      s << "<rect x=\"" << number(x) << "\" y=\"" << number(top) << "\" width=\"" << number(width) << "\" height=\""
+        << number(bottom - top) << "\" fill=\"" << (hot ? "#d62728" : "#1f77b4") << "\"/>\n";
+      if (v != values(i)) {  // clipped: a white break near the bar's end, its value beyond it
+        const double end = v > 0.0 ? top : bottom, gap = v > 0.0 ? 14.0 : -14.0;
+        s << "<polyline class=\"break\" fill=\"none\" stroke=\"white\" stroke-width=\"3\" points=\"" << number(x - 1) << ","
+          << number(end + gap) << " " << number(x + width / 3) << "," << number(end + gap - 4) << " "
+          << number(x + 2 * width / 3) << "," << number(end + gap + 2) << " " << number(x + width + 1) << ","
+          << number(end + gap - 2) << "\"/>\n<text class=\"clipped\" x=\"" << number(x + width / 2) << "\" y=\""
+          << number(v > 0.0 ? end - 4 : end + 12) << "\" text-anchor=\"middle\" font-size=\"10\">" << format("%+.3g", values(i))
+          << "</text>\n";
+      }
     } else {  // no value (no partner, not checked): a cross on the zero line, so it is not a gap
-      s << "<text class=\"novalue\" x=\"" << number(kLeft + slot * (i + 0.5)) << "\" y=\"" << number(py(0.0) + 5)
+      s << "<text class=\"novalue\" x=\"" << number(x_start + slot * (i + 0.5)) << "\" y=\"" << number(py(0.0) + 5)
         << "\" text-anchor=\"middle\" font-size=\"14\" fill=\"" << (hot ? "#d62728" : "#7f7f7f") << "\">&#215;</text>\n";
     }
     if (i < static_cast<int>(labels.size()))
-      s << "<text transform=\"translate(" << number(kLeft + slot * (i + 0.5) - (steep ? 0.35 * label_font : -4)) << ","
+      s << "<text transform=\"translate(" << number(x_start + slot * (i + 0.5) - (steep ? 0.35 * label_font : -4)) << ","
         << kTop + h + 8 << ") rotate(" << (steep ? 90 : 60) << ")\" font-size=\"" << number(label_font) << "\">"
         << escape(labels[static_cast<std::size_t>(i)]) << "</text>\n";
   }
-  for (double r : reference_lines)
+  for (double r : options.reference_lines)
     s << "<line x1=\"" << kLeft << "\" y1=\"" << number(py(r)) << "\" x2=\"" << kLeft + w << "\" y2=\""
       << number(py(r)) << "\" stroke=\"#d62728\" stroke-dasharray=\"6,4\"/>\n";
   s << "<line x1=\"" << kLeft << "\" y1=\"" << number(py(0.0)) << "\" x2=\"" << kLeft + w << "\" y2=\"" << number(py(0.0))
@@ -233,20 +331,13 @@ std::string bar_chart_svg(const std::string& title, const std::string& y_label,
 
 std::string heat_map_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
                          const std::string& value_label, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
-                         const Eigen::MatrixXd& values) {
-  return heat_map_svg(title, x_label, y_label, value_label, x, y, values, std::nullopt);
-}
-
-std::string heat_map_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
-                         const std::string& value_label, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
-                         const Eigen::MatrixXd& values, const std::optional<std::pair<double, double>>& range) {
+                         const Eigen::MatrixXd& values, const HeatMapOptions& options) {
   Frame f;
   f.right = 170;  // colour bar, its ticks and its label
   const int kLeft = f.left, kTop = f.top, kWidth = f.width, kRight = f.right;
   std::ostringstream s;
   header(s, title, f);
-  const double x0 = x.minCoeff(), x1 = x.maxCoeff() > x0 ? x.maxCoeff() : x0 + 1;
-  const double y0 = y.minCoeff(), y1 = y.maxCoeff() > y0 ? y.maxCoeff() : y0 + 1;
+  const auto& range = options.range;
   const double lo = range ? range->first : values.minCoeff();
   const double hi = range ? range->second : values.maxCoeff() > lo ? values.maxCoeff() : lo + 1;
   const int w = f.w(), h = f.h();
@@ -254,24 +345,48 @@ std::string heat_map_svg(const std::string& title, const std::string& x_label, c
   // the CSV holds every point.
   const int nx = std::min<int>(100, static_cast<int>(x.size())), ny = std::min<int>(100, static_cast<int>(y.size()));
   const double cw = static_cast<double>(w) / nx, ch = static_cast<double>(h) / ny;
+  // the axes reach half a cell beyond the first and last grid values: cell i is centred on its value
+  const double dx = nx > 1 ? (x.maxCoeff() - x.minCoeff()) / (nx - 1) : 1.0, dy = ny > 1 ? (y.maxCoeff() - y.minCoeff()) / (ny - 1) : 1.0;
+  const double x0 = x.minCoeff() - 0.5 * (dx > 0 ? dx : 1.0), x1 = x.maxCoeff() + 0.5 * (dx > 0 ? dx : 1.0);
+  const double y0 = y.minCoeff() - 0.5 * (dy > 0 ? dy : 1.0), y1 = y.maxCoeff() + 0.5 * (dy > 0 ? dy : 1.0);
+  const auto grid_index = [](int i, Eigen::Index size, int drawn) {
+    return static_cast<int>(std::lround(i * (size - 1.0) / std::max(1, drawn - 1)));
+  };
+  const bool write_values = options.cell_values && cw >= 30.0 && ch >= 14.0;
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
-      const int ci = static_cast<int>(std::lround(i * (x.size() - 1.0) / std::max(1, nx - 1)));
-      const int cj = static_cast<int>(std::lround(j * (y.size() - 1.0) / std::max(1, ny - 1)));
+      const double v = values(grid_index(j, y.size(), ny), grid_index(i, x.size(), nx)), t = (v - lo) / (hi - lo);
       s << "<rect x=\"" << number(kLeft + i * cw) << "\" y=\"" << number(kTop + h - (j + 1) * ch) << "\" width=\""
-        << number(cw + 0.6) << "\" height=\"" << number(ch + 0.6) << "\" fill=\""
-        << colour((values(cj, ci) - lo) / (hi - lo)) << "\"/>\n";
+        << number(cw + 0.6) << "\" height=\"" << number(ch + 0.6) << "\" fill=\"" << colour(t) << "\"/>\n";
+      if (write_values)  // white on the dark half of the scale, black on the light
+        s << "<text class=\"cell\" x=\"" << number(kLeft + (i + 0.5) * cw) << "\" y=\"" << number(kTop + h - (j + 0.5) * ch + 4)
+          << "\" text-anchor=\"middle\" font-size=\"" << number(std::min(11.0, 0.6 * ch)) << "\" fill=\""
+          << (t < 0.55 ? "white" : "black") << "\">" << format("%.2f", v) << "</text>\n";
     }
-  axes(s, f, x_label, y_label, x0, x1, y0, y1, false);
+  for (const auto& [row, column] : options.marks) {
+    if (row < 0 || row >= y.size() || column < 0 || column >= x.size()) continue;
+    // the drawn cell nearest the grid point
+    const long i = std::lround(column * (nx - 1.0) / std::max<Eigen::Index>(1, x.size() - 1));
+    const long j = std::lround(row * (ny - 1.0) / std::max<Eigen::Index>(1, y.size() - 1));
+    s << "<rect class=\"mark\" x=\"" << number(kLeft + i * cw + 1.5) << "\" y=\"" << number(kTop + h - (j + 1) * ch + 1.5)
+      << "\" width=\"" << number(std::max(1.0, cw - 3)) << "\" height=\"" << number(std::max(1.0, ch - 3))
+      << "\" fill=\"none\" stroke=\"#d62728\" stroke-width=\"3\"/>\n";
+  }
+  // a tick for every cell while they are few (mode numbers 6, 7, 8), else about 16 and 12
+  Ticks tick;
+  tick.x = std::clamp(nx, 2, 16), tick.y = std::clamp(ny, 2, 12), tick.grid = false;
+  axes(s, f, x_label, y_label, x0, x1, y0, y1, false, false, true, tick);
   const int bx = kWidth - kRight + 30;
   for (int k = 0; k < 100; ++k)
     s << "<rect x=\"" << bx << "\" y=\"" << number(kTop + h - (k + 1) * h / 100.0) << "\" width=\"20\" height=\""
       << number(h / 100.0 + 0.6) << "\" fill=\"" << colour(k / 99.0) << "\"/>\n";
   std::size_t widest = 0;
-  for (double t : ticks(lo, hi, 6)) {
-    s << "<text x=\"" << bx + 26 << "\" y=\"" << number(kTop + h - (t - lo) / (hi - lo) * h + 4) << "\">" << number(t)
-      << "</text>\n";
-    widest = std::max(widest, number(t).size());
+  const std::vector<double> bar_ticks = ticks(lo, hi, 6);
+  const std::vector<std::string> bar_labels = tick_labels(bar_ticks);
+  for (std::size_t i = 0; i < bar_ticks.size(); ++i) {
+    s << "<text x=\"" << bx + 26 << "\" y=\"" << number(kTop + h - (bar_ticks[i] - lo) / (hi - lo) * h + 4) << "\">"
+      << bar_labels[i] << "</text>\n";
+    widest = std::max(widest, bar_labels[i].size());
   }
   // the label right beside the tick values
   s << "<text transform=\"translate(" << bx + 26 + 8 * static_cast<int>(widest) + 18 << "," << kTop + h / 2

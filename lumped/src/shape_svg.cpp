@@ -94,12 +94,22 @@ std::vector<std::string> outline_part_names(const lumped::GearTrain& train) {
   return names;
 }
 
-std::vector<Wire> lumped_wires(const lumped::GearTrain& train, const lumped::System& system, const Eigen::VectorXd& full) {
-  const auto rigid = [&](std::size_t b, const Eigen::Vector3d& p) -> Eigen::Vector3d {
+Eigen::Vector3d lumped_displacement(const lumped::GearTrain& train, const lumped::System& system, const Eigen::VectorXd& full,
+                                    int owner, const Eigen::Vector3d& p) {
+  const auto rigid = [&](std::size_t b) -> Eigen::Vector3d {
     const int o = system.body_offset[b];
     const Eigen::Vector3d u = full.segment<3>(o), theta = full.segment<3>(o + 3);
     return u + theta.cross(p - train.bodies[b].centre);
   };
+  const auto body = static_cast<std::size_t>(owner);
+  if (body < train.bodies.size()) return rigid(body);
+  const std::size_t i = body - train.bodies.size();
+  const Eigen::Vector3d a = train.bodies[2 * i + 1].centre, b = train.bodies[2 * i + 2].centre;
+  const double s = std::clamp((p.x() - a.x()) / (b.x() - a.x()), 0.0, 1.0);
+  return (1.0 - s) * rigid(2 * i + 1) + s * rigid(2 * i + 2);
+}
+
+std::vector<Wire> lumped_wires(const lumped::GearTrain& train, const lumped::System& system, const Eigen::VectorXd& full) {
   std::vector<int> owner;
   const auto curves = train_outline(train, owner);
   std::vector<Wire> wires;
@@ -107,17 +117,7 @@ std::vector<Wire> lumped_wires(const lumped::GearTrain& train, const lumped::Sys
     Wire w;
     w.points = curves[c];
     w.colour = owner[c];
-    const std::size_t body = static_cast<std::size_t>(owner[c]);
-    for (const auto& p : w.points) {
-      if (body < train.bodies.size()) {
-        w.displacement.push_back(rigid(body, p));
-        continue;
-      }
-      const std::size_t i = body - train.bodies.size();
-      const Eigen::Vector3d a = train.bodies[2 * i + 1].centre, b = train.bodies[2 * i + 2].centre;
-      const double s = std::clamp((p.x() - a.x()) / (b.x() - a.x()), 0.0, 1.0);
-      w.displacement.push_back((1.0 - s) * rigid(2 * i + 1, p) + s * rigid(2 * i + 2, p));
-    }
+    for (const auto& p : w.points) w.displacement.push_back(lumped_displacement(train, system, full, owner[c], p));
     wires.push_back(std::move(w));
   }
   return wires;

@@ -36,6 +36,13 @@ std::vector<std::vector<Eigen::Vector3d>> train_outline(const lumped::GearTrain&
 /// The name of each owner index of train_outline(): the bodies' names, then `countershaft1`, ….
 std::vector<std::string> outline_part_names(const lumped::GearTrain& train);
 
+/// The lumped model's displacement at point `p` of part `owner` (train_outline()'s numbering: a
+/// body, or bodies.size() + i for counter-shaft i) in the full-coordinate shape `full`: a body
+/// moves rigidly with its 6 coordinates; a counter-shaft's point blends linearly along X between
+/// the rigid motions of its two end bodies (the lumped shaft has no other position).
+Eigen::Vector3d lumped_displacement(const lumped::GearTrain& train, const lumped::System& system, const Eigen::VectorXd& full,
+                                    int owner, const Eigen::Vector3d& p);
+
 /// The lumped model's picture of one mode: every body's outline moving rigidly with its 6
 /// coordinates in `full` (one full-coordinate shape of `system`, System::body_offset), each
 /// counter-shaft's outline blended linearly along its length between the rigid motions of its
