@@ -172,11 +172,12 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
   c.weighted_mac = mac(l, f, w);
   c.cross_orthogonality = cross_orthogonality(l, f, w);
   c.band_max_hz = o.band_max_hz > 0.0 ? o.band_max_hz : (nl > 0 ? fl.maxCoeff() : 0.0);
+  c.band_min_hz = std::max(0.0, o.band_min_hz);
   c.reach_hz = nf > 0 ? ff.maxCoeff() / (1.0 + o.tolerance) : 0.0;
 
   std::vector<int> band;  // in the band and reached by the FE modes
   for (int i = 0; i < nl; ++i) {
-    if (fl(i) > c.band_max_hz) c.outside_band.push_back(i);
+    if (fl(i) > c.band_max_hz || fl(i) < c.band_min_hz) c.outside_band.push_back(i);
     else if (fl(i) > c.reach_hz) c.not_checked.push_back(i);
     else band.push_back(i);
   }
@@ -232,7 +233,7 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
     c.pairs.push_back(r);
   }
   for (int j = 0; j < nf; ++j)
-    if (!paired_fe[static_cast<std::size_t>(j)] && ff(j) <= c.band_max_hz) {
+    if (!paired_fe[static_cast<std::size_t>(j)] && ff(j) <= c.band_max_hz && ff(j) >= c.band_min_hz) {
       c.unpaired_fe.push_back(j);
       int nearest = -1;
       if (c.weighted_mac.rows() > 0) c.weighted_mac.col(j).maxCoeff(&nearest);
@@ -266,7 +267,8 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
   c.pass = c.rigid_counts_agree && all && c.not_checked.empty();
   const int n_pass = static_cast<int>(passing.size());
   const int n_band = p + static_cast<int>(c.not_checked.size());
-  c.summary = std::to_string(n_pass) + " of " + std::to_string(n_band) + " lumped modes up to " +
+  c.summary = std::to_string(n_pass) + " of " + std::to_string(n_band) + " lumped modes " +
+              (c.band_min_hz > 0.0 ? "from " + io::format("%.0f", c.band_min_hz) + " " : std::string()) + "up to " +
               io::format("%.0f", c.band_max_hz) + " Hz paired (weighted MAC >= " + io::format("%.2f", o.mac_floor) +
               ", frequency within +/-" + io::format("%.1f", 100.0 * o.tolerance) + " %)";
   if (!c.not_checked.empty())
@@ -274,7 +276,8 @@ Correlation correlate(const ModeSet& lumped, const ModeSet& fe, const Eigen::Mat
                  io::format("%.0f", c.reach_hz) + " Hz)";
   c.summary += "; " + std::to_string(c.unpaired_fe.size()) + " FE modes without a lumped partner";
   if (!c.outside_band.empty())
-    c.summary += "; " + std::to_string(c.outside_band.size()) + " lumped modes above the band";
+    c.summary += "; " + std::to_string(c.outside_band.size()) + " lumped modes " +
+                 (c.band_min_hz > 0.0 ? "outside" : "above") + " the band";
   if (!c.rigid_counts_agree)
     c.summary += "; rigid-body modes differ: lumped " + std::to_string(c.lumped_rigid) + ", FE " + std::to_string(c.fe_rigid);
   return c;

@@ -393,6 +393,23 @@ std::vector<MeshMode> modes_outside(const std::vector<MeshMode>& candidates, con
   return out;
 }
 
+std::vector<Resonance> resonances(const std::vector<MeshMode>& candidates, const std::vector<ErrorComponent>& components,
+                                  double x_from, double x_to) {
+  std::vector<Resonance> out;
+  for (const MeshMode& m : candidates)
+    for (const ErrorComponent& c : components) {
+      const double x = m.hz / c.frequency_ratio;
+      if (x < x_from || x > x_to) continue;
+      const auto same = std::find_if(out.begin(), out.end(), [&](const Resonance& r) {
+        return r.mode == m.mode && std::abs(r.x_hz - x) <= 1e-9 * x;
+      });
+      if (same == out.end()) out.push_back({m.mode, x, c.harmonic, c.mesh});
+      else if (std::make_pair(c.mesh, c.harmonic) < std::make_pair(same->mesh, same->harmonic)) same->mesh = c.mesh, same->harmonic = c.harmonic;
+    }
+  std::sort(out.begin(), out.end(), [](const Resonance& a, const Resonance& b) { return a.x_hz < b.x_hz; });
+  return out;
+}
+
 namespace {
 
 /// What a response request excites, checked: the scene with its errors, and its components.
@@ -432,7 +449,11 @@ ResponseCurves response_curves(const Scene& scene, const ResponseRequest& r) {
   c.system = assemble(make_gear_train(excited));
   c.modes = solve_modes(c.system);
   if (c.modes.status == Status::failed) return c;
-  if (r.x_hz.size() > 0) c.outside = modes_outside(mesh_modes(c.system, c.modes), components, r.x_hz(0), r.x_hz(r.x_hz.size() - 1));
+  if (r.x_hz.size() > 0) {
+    const auto candidates = mesh_modes(c.system, c.modes);
+    c.outside = modes_outside(candidates, components, r.x_hz(0), r.x_hz(r.x_hz.size() - 1));
+    c.resonances = resonances(candidates, components, r.x_hz(0), r.x_hz(r.x_hz.size() - 1));
+  }
   if (r.options.method == ResponseMethod::modal && r.options.n_modes != -1) {
     io::require(r.options.n_modes >= 1, "ResponseOptions", "n_modes", std::to_string(r.options.n_modes),
                 "must be >= 1 (the lowest N modes; -1 for all)");
@@ -466,12 +487,16 @@ ResponseCurves response_curves(const Scene& scene, const ResponseRequest& r) {
 
 Eigen::VectorXd frequency_grid(double from_hz, double to_hz, int points, double step_hz,
                                const std::array<std::string, 3>& names) {
-  if (!(from_hz > 0.0) || !(to_hz > from_hz))
-    throw io::InputError(names[0] + " " + io::format_number(from_hz) + " " + names[1] + " " + io::format_number(to_hz) +
-                         ": need 0 < from < to (Hz)");
+  if (!(from_hz > 0.0))
+    throw io::InputError(names[0] + " = " + io::format_number(from_hz) + ": must be > 0 Hz", names[0]);
+  if (!(to_hz > from_hz))
+    throw io::InputError(names[1] + " = " + io::format_number(to_hz) + ": must be above " + names[0] + " (" +
+                             io::format_number(from_hz) + " Hz)",
+                         names[1]);
   int n = points;
   if (step_hz > 0.0) n = static_cast<int>(std::floor((to_hz - from_hz) / step_hz + 1e-9)) + 1;
-  if (n < 2 || n > 10000000) throw io::InputError(names[2] + " " + std::to_string(n) + ": must lie in 2..10000000");
+  if (n < 2 || n > 10000000)
+    throw io::InputError(names[2] + " = " + std::to_string(n) + ": must lie in 2..10000000", names[2]);
   if (step_hz > 0.0) return Eigen::VectorXd::LinSpaced(n, from_hz, from_hz + (n - 1) * step_hz);
   return Eigen::VectorXd::LinSpaced(n, from_hz, to_hz);
 }

@@ -328,6 +328,7 @@ SweepResult sweep(const Scene& base, const SweepOptions& o, const std::function<
   const long total = static_cast<long>(n0 * n1);
   SweepResult result;
   result.columns = plan.columns;
+  result.n_rigid = plan.modes0.n_rigid;
   result.table = Eigen::MatrixXd::Constant(total, static_cast<Eigen::Index>(plan.columns.size()),
                                            std::numeric_limits<double>::quiet_NaN());
   std::mutex mutex;
@@ -487,6 +488,7 @@ std::string sweep_json(const SweepResult& result, const std::string& scene_path)
                   {"reduction", result.timing.reduction}}},
       {"kernel", result.kernel},
       {"modal_updates", result.modal_updates},
+      {"rigid_body_modes", result.n_rigid},
       {"not_reached", not_reached}};
   return j.dump(1) + "\n";
 }

@@ -27,6 +27,8 @@ struct CorrelationOptions {
   double cluster_gap = 0.02;       ///< relative gap below which neighbouring modes form a cluster
   /// Lumped modes above this are outside the band (0: every lumped flexible mode is in it).
   double band_max_hz = 0.0;
+  /// Lumped modes below this are outside the band (0: none).
+  double band_min_hz = 0.0;
   /// A mode of the second set whose ModeSet::rigidity is below this cannot be a partner on MAC
   /// alone: a disc mode's fitted rigid motion can match a rigid-body mode's shape exactly.
   double min_rigidity = 0.5;
@@ -65,11 +67,12 @@ struct Correlation {
   /// Lumped flexible modes in the band above reach_hz: the FE modes stop before them, so they
   /// are not checked, and the verdict fails.
   std::vector<int> not_checked;
-  std::vector<int> outside_band;   ///< lumped flexible modes above band_max_hz (listed, not judged)
+  std::vector<int> outside_band;   ///< lumped flexible modes below band_min_hz or above band_max_hz (listed, not judged)
   double reach_hz = 0.0;           ///< highest FE flexible mode / (1 + tolerance)
   std::vector<Cluster> clusters;
   Eigen::VectorXd comac;           ///< per coordinate over the passing pairs
   double band_max_hz = 0.0;
+  double band_min_hz = 0.0;        ///< the lowest judged lumped mode's bound (0: from the first)
   /// Rigid counts agree and every lumped mode in the band was checked and passes.
   bool pass = false;
   std::string summary;             ///< one sentence

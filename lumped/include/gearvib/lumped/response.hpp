@@ -157,6 +157,20 @@ std::vector<MeshMode> mesh_modes(const System& system, const ModalResult& modes,
 std::vector<MeshMode> modes_outside(const std::vector<MeshMode>& candidates, const std::vector<ErrorComponent>& components,
                                     double x_from, double x_to);
 
+/// Where on the x axis an error component excites a mesh mode: x = the mode's frequency over
+/// the component's frequency_ratio.
+struct Resonance {
+  int mode = 0;       ///< rigid-body modes counted (0-based)
+  double x_hz = 0.0;  ///< on the response's x axis
+  int harmonic = 1;   ///< k of the exciting component
+  int mesh = 0;       ///< its mesh, 0-based
+};
+
+/// The resonances of `candidates` with `components` inside [x_from, x_to], by x; a mode met at
+/// one x by several components once (the lowest mesh and harmonic).
+std::vector<Resonance> resonances(const std::vector<MeshMode>& candidates, const std::vector<ErrorComponent>& components,
+                                  double x_from, double x_to);
+
 /// The x up to which a response of `scene` (with `request`'s axis, excited meshes, harmonics and
 /// unit errors; its x grid unused) runs to reach every mesh mode with 20 % to spare, rounded up
 /// to 100 Hz and at least `floor_hz`. Throws as response_curves() does for a bad request.
@@ -175,6 +189,8 @@ struct ResponseCurves {
   double total_power = 0.0;        ///< W
   /// The mesh modes (mesh_modes()) that the x range does not reach.
   std::vector<MeshMode> outside;
+  /// Where the x range meets the mesh modes (resonances()): the marks of a plot.
+  std::vector<Resonance> resonances;
 };
 
 /// The x grid of a response: `points` values from `from_hz` to `to_hz`, or, when `step_hz` > 0,

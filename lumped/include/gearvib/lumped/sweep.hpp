@@ -66,11 +66,14 @@ struct SweepResult {
   /// Points whose modes came by a rank-one update (SweepOptions::rank_one_updates); the others
   /// were solved densely.
   long modal_updates = 0;
+  /// Rigid-body modes of the scene as given: the column f<k>_hz (flexible mode k) is mode
+  /// n_rigid + k as gearvib modes numbers it.
+  int n_rigid = 0;
 };
 
 /// The result as JSON: `columns`, `rows` (one array per point; NaN as null), `n_failed`,
 /// `first_failure`, `wall_seconds`, `timing` (thread-seconds per stage), `kernel`,
-/// `modal_updates` (points whose modes came by rank-one updates), `not_reached` ([{mode (1-based, rigid-body modes counted), hz, mesh_share}]) and `scene`.
+/// `modal_updates` (points whose modes came by rank-one updates), `rigid_body_modes`, `not_reached` ([{mode (1-based, rigid-body modes counted), hz, mesh_share}]) and `scene`.
 std::string sweep_json(const SweepResult& result, const std::string& scene_path);
 
 /// Runs the study on all cores. Only what changes is redone: a transmission-error, damping or
