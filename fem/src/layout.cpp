@@ -17,6 +17,16 @@ std::string body_group_name(int b) {
 
 std::string shaft_group_name(int i) { return "countershaft_" + std::to_string(i + 1); }
 
+std::string group_label(const std::string& group) {
+  for (const char* kind : {"pinion_", "gear_", "countershaft_"}) {
+    const std::string prefix = kind;
+    if (group.size() > prefix.size() && group.compare(0, prefix.size(), prefix) == 0 &&
+        group.find_first_not_of("0123456789", prefix.size()) == std::string::npos)
+      return prefix.substr(0, prefix.size() - 1) + group.substr(prefix.size());
+  }
+  return group;
+}
+
 double Layout::default_element_size() const {
   double thinnest = std::numeric_limits<double>::infinity();
   for (const Cylinder& c : bodies)

@@ -123,6 +123,9 @@ MeshedScene mesh_scene(const lumped::Scene& scene, const std::string& scene_sour
   if (mesh.n_second_order_cells > 0 && !mesh.curved())
     say("note: " + std::to_string(mesh.n_second_order_cells) + " 10-node tetrahedra used as straight-sided (corner nodes only: " +
         (scene.fem.order == 1 ? "P1" : "[fem] geometry = \"straight\"") + ")");
+  if (scene.fem.mesh_file && mesh.n_second_order_cells == 0 && curved_geometry(scene))
+    say("note: " + *scene.fem.mesh_file + " holds 4-node tetrahedra: P2 on straight-sided cells (every round face a polygon), "
+        "not the curved cells of the mesh gearvib makes from the scene; 'gearvib mesh --order 2' writes those");
   out.mesh_name = mesh_description(scene, scene_source);
   out.problem = make_problem(scene, std::move(mesh), scene_source);
   return out;

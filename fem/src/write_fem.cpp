@@ -15,6 +15,8 @@
 #include "gearvib/core/format.hpp"
 #include "gearvib/core/text.hpp"
 #include "gearvib/core/output.hpp"
+#include "gearvib/core/table.hpp"
+#include "gearvib/core/vtk.hpp"
 #include "gearvib/fem/layout.hpp"
 #include "discretisation.hpp"
 
@@ -91,6 +93,26 @@ std::string fem_json(const FemReport& report) {
   return j.dump(1) + "\n";
 }
 
+std::string fem_csv(const FemReport& report) {
+  const fem::Solution& s = *report.solution;
+  Table t;
+  t.header = {"mode", "frequency_hz", "digits", "rigid", "least_rigid_body", "least_rigidity"};
+  const bool rigidity = s.body_rigidity.rows() > 0 && s.body_rigidity.cols() == s.n_modes();
+  for (int m = 0; m < s.n_modes(); ++m) {
+    std::string body, least;
+    if (rigidity) {
+      Eigen::Index b = 0;
+      least = format_number(s.body_rigidity.col(m).minCoeff(&b));
+      if (static_cast<std::size_t>(b) < s.reference_group.size())
+        body = s.group_names[static_cast<std::size_t>(s.reference_group[static_cast<std::size_t>(b)])];
+    }
+    t.rows.push_back({std::to_string(m + 1), format_number(s.frequencies_hz(m)),
+                      m >= s.n_rigid && m < s.digits.size() ? format("%.1f", s.digits(m)) : std::string(),
+                      m < s.n_rigid ? "1" : "0", body, least});
+  }
+  return t.csv();
+}
+
 std::string fem_table(const FemReport& report, const std::vector<double>& body_radius,
                       bool all_coordinates) {
   const fem::Solution& s = *report.solution;
@@ -149,21 +171,19 @@ std::string fem_table(const FemReport& report, const std::vector<double>& body_r
   return out.str();
 }
 
-void write_vtu(const fem::Solution& solution, const std::string& path,
-               const std::vector<std::string>& inputs) {
-  namespace fs = std::filesystem;
-  if (!solution.fields) throw InputError(path + ": no mode shapes to write (the solve failed)");
-  const fem::Discretisation& f = *solution.fields;
+namespace {
+
+/// The VTU of `modes` (indices into the discretisation's modes, each as the vector field of its
+/// name) and the body of each cell, with each mode's frequency as field data (ParaView:
+/// Information panel, spreadsheet "Field Data"): frequency_hz[k] belongs to the k-th field, 0 for
+/// a rigid-body mode.
+std::string modes_vtu(const fem::Discretisation& f, const std::vector<std::pair<std::size_t, std::string>>& modes) {
   dealii::DataOut<3> out;
   out.attach_dof_handler(f.dof_handler);
   const std::vector<dealii::DataComponentInterpretation::DataComponentInterpretation> vector_field(
       3, dealii::DataComponentInterpretation::component_is_part_of_vector);
-  char name[32];
-  for (std::size_t m = 0; m < f.modes.size(); ++m) {
-    std::snprintf(name, sizeof name, "mode_%02zu", m + 1);
-    out.add_data_vector(f.modes[m], std::vector<std::string>(3, name),
-                        dealii::DataOut<3>::type_dof_data, vector_field);
-  }
+  for (const auto& [m, name] : modes)
+    out.add_data_vector(f.modes[m], std::vector<std::string>(3, name), dealii::DataOut<3>::type_dof_data, vector_field);
   dealii::Vector<float> body(f.triangulation.n_active_cells());
   for (const auto& cell : f.triangulation.active_cell_iterators())
     body[cell->active_cell_index()] = static_cast<float>(cell->material_id());
@@ -171,19 +191,38 @@ void write_vtu(const fem::Solution& solution, const std::string& path,
   out.build_patches(f.mapping());
   std::ostringstream text;
   out.write_vtu(text);
-  // Each mode's frequency as field data (ParaView: Information panel, spreadsheet "Field Data"):
-  // frequency_hz[m] belongs to mode_(m+1); 0 for a rigid-body mode.
   std::string vtu = text.str();
   std::ostringstream field;
-  field << "<FieldData>\n<DataArray type=\"Float64\" Name=\"frequency_hz\" NumberOfTuples=\"" << f.modes.size()
+  field << "<FieldData>\n<DataArray type=\"Float64\" Name=\"frequency_hz\" NumberOfTuples=\"" << modes.size()
         << "\" format=\"ascii\">\n";
-  for (std::size_t m = 0; m < f.modes.size(); ++m)
-    field << io::format("%.10g", m < static_cast<std::size_t>(f.frequencies_hz.size()) ? f.frequencies_hz(static_cast<Eigen::Index>(m)) : 0.0)
-          << (m + 1 < f.modes.size() ? " " : "\n");
+  for (std::size_t k = 0; k < modes.size(); ++k) {
+    const auto m = static_cast<Eigen::Index>(modes[k].first);
+    field << io::format("%.10g", m < f.frequencies_hz.size() ? f.frequencies_hz(m) : 0.0) << (k + 1 < modes.size() ? " " : "\n");
+  }
   field << "</DataArray>\n</FieldData>\n";
   const std::string grid = "<UnstructuredGrid>";
   if (const auto at = vtu.find(grid); at != std::string::npos) vtu.insert(at + grid.size() + 1, field.str());
-  write_output(path, vtu, inputs);
+  return vtu;
+}
+
+}  // namespace
+
+void write_vtu(const fem::Solution& solution, const std::string& path,
+               const std::vector<std::string>& inputs) {
+  if (!solution.fields) throw InputError(path + ": no mode shapes to write (the solve failed)");
+  const fem::Discretisation& f = *solution.fields;
+  std::vector<std::pair<std::size_t, std::string>> modes;
+  for (std::size_t m = 0; m < f.modes.size(); ++m) modes.emplace_back(m, io::format("mode_%02.0f", m + 1.0));
+  write_output(path, modes_vtu(f, modes), inputs);
+}
+
+void write_vtu_series(const fem::Solution& solution, const std::string& pvd_path, const std::vector<std::string>& inputs) {
+  if (!solution.fields) throw InputError(pvd_path + ": no mode shapes to write (the solve failed)");
+  const fem::Discretisation& f = *solution.fields;
+  std::vector<int> flexible;
+  for (int m = solution.n_rigid; m < static_cast<int>(f.modes.size()); ++m) flexible.push_back(m);
+  write_mode_series(pvd_path, flexible, [&](int m) { return modes_vtu(f, {{static_cast<std::size_t>(m), "displacement"}}); },
+                    inputs);
 }
 
 FemOutline fem_outline(const fem::Solution& solution, const lumped::GearTrain& train) {

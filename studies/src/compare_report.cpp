@@ -165,7 +165,8 @@ Table stiffness_table(const Comparison& run) {
     const std::string unit = is_translational(k.direction) ? " N/m" : " N m/rad";
     t.rows.push_back({k.component.name, to_string(k.direction), k.lumped ? f("%.4g", *k.lumped) + unit : "rigid", f("%.4g", k.fe) + unit,
                       k.lumped ? f("%.3f", k.ratio) : "rigid / " + f("%.4g", k.fe) + unit});
-    t.highlight.push_back(!k.lumped || std::abs(k.ratio - 1.0) > run.options.tolerance);
+    // a difference the verdict weighs, not a failure of its own: amber
+    t.note.push_back(!k.lumped || std::abs(k.ratio - 1.0) > run.options.tolerance);
   }
   return t;
 }
@@ -175,7 +176,7 @@ Table assumptions_table(const Comparison& run) {
   t.header = {"component", "lumped model", "FE model", "the models differ"};
   for (const auto& a : run.assumptions) {
     t.rows.push_back({a.component.name, a.lumped, a.fe, a.differs ? "yes" : "no"});
-    t.highlight.push_back(a.differs);
+    t.note.push_back(a.differs);
   }
   return t;
 }
@@ -491,7 +492,9 @@ std::string correlation_table(const Comparison& run) {
   if (!run.correlation.not_checked.empty())
     s << "not checked: lumped modes " << mode_list(run, run.correlation.not_checked) << ": " << not_checked_reason(run) << "\n";
   if (!run.correlation.outside_band.empty())
-    s << "outside the band (above " << f("%.0f Hz", run.correlation.band_max_hz)
+    s << "outside the band ("
+      << (run.correlation.band_min_hz > 0.0 ? f("%.0f", run.correlation.band_min_hz) + " to " + f("%.0f Hz", run.correlation.band_max_hz)
+                                            : "above " + f("%.0f Hz", run.correlation.band_max_hz))
       << "), not judged: lumped modes " << mode_list(run, run.correlation.outside_band) << "\n";
   for (std::size_t k = 0; k < run.correlation.unpaired_fe.size(); ++k) {
     const int j = run.correlation.unpaired_fe[k];
@@ -539,6 +542,7 @@ std::string correlation_json(const Comparison& run) {
   j["mac_floor"] = run.options.mac_floor;
   j["tolerance"] = run.options.tolerance;
   j["band_max_hz"] = c.band_max_hz;
+  j["band_min_hz"] = c.band_min_hz;
   j["reach_hz"] = c.reach_hz;
   auto assumptions = nlohmann::ordered_json::array();
   for (const auto& a : run.assumptions)
@@ -678,6 +682,14 @@ std::vector<std::string> compare_report_files() {
           "calibrated.csv", "calibrated_stiffness.toml", "attribution.csv"};
 }
 
+io::BarChartOptions delta_chart_options(double tolerance, std::vector<bool> failed) {
+  io::BarChartOptions options;
+  options.reference_lines = {100.0 * tolerance, -100.0 * tolerance};
+  options.highlight = std::move(failed);
+  options.clip = 1000.0 * tolerance;
+  return options;
+}
+
 namespace {
 
 /// The report's plots as SVG text: weighted MAC, Δf per pair, COMAC, stiffness ratios.
@@ -699,8 +711,13 @@ ReportPlots report_plots(const Comparison& run) {
       y(i) = c.pairs[static_cast<std::size_t>(i)].lumped + run.lumped.n_rigid + 1;
       for (int j = 0; j < cols; ++j) values(i, j) = c.weighted_mac(c.pairs[static_cast<std::size_t>(i)].lumped, j);
     }
-    plots.mac = io::heat_map_svg("Weighted MAC, lumped modes against FE modes", "FE mode", "lumped mode", "weighted MAC", x, y,
-                                 values, std::make_pair(0.0, 1.0));
+    io::HeatMapOptions options;
+    options.range = std::make_pair(0.0, 1.0);
+    options.cell_values = true;
+    for (int i = 0; i < rows; ++i)
+      if (const int j = c.pairs[static_cast<std::size_t>(i)].fe; j >= 0 && j < cols) options.marks.emplace_back(i, j);
+    plots.mac = io::heat_map_svg("Weighted MAC, lumped modes against FE modes (red outline: the pair chosen)", "FE mode",
+                                 "lumped mode", "weighted MAC", x, y, values, options);
   }
   {  // every lumped mode of the band (failed red, no partner or not checked a cross), then the unpaired FE modes
     std::vector<std::string> labels;
@@ -723,10 +740,11 @@ ReportPlots report_plots(const Comparison& run) {
       delta.push_back(NAN);
       failed.push_back(false);
     }
-    if (!delta.empty())
+    if (!delta.empty()) {
       plots.delta = io::bar_chart_svg("(lumped - FE) / FE: red fails, x no partner, grey x an unpaired FE mode", "delta f (%)", labels,
                                       Eigen::Map<const Eigen::VectorXd>(delta.data(), static_cast<Eigen::Index>(delta.size())),
-                                      {100.0 * run.options.tolerance, -100.0 * run.options.tolerance}, failed);
+                                      delta_chart_options(run.options.tolerance, failed));
+    }
   }
   {
     std::vector<std::string> labels;
@@ -791,7 +809,8 @@ io::Document report_document(const Comparison& run, const ReportPlots& plots, co
   }
   doc.paragraph("Scene: " + run.scene_path + ". Criteria: weighted MAC >= " + f("%g", run.options.mac_floor) +
                 " (mass-weighted with the lumped masses and inertias), |f_lumped - f_FE| / f_FE <= " +
-                f("%g", 100.0 * run.options.tolerance) + " %, for every lumped flexible mode up to " + f("%.0f Hz", c.band_max_hz) +
+                f("%g", 100.0 * run.options.tolerance) + " %, for every lumped flexible mode " +
+                (c.band_min_hz > 0.0 ? "from " + f("%.0f", c.band_min_hz) + " " : std::string()) + "up to " + f("%.0f Hz", c.band_max_hz) +
                 "; close modes (within " + f("%g", 100.0 * run.options.cluster_gap) + " %) are compared as subspaces (principal angles).");
   doc.heading(2, "FE-calibrated lumped model");
   doc.paragraph(calibration_note(run));
@@ -837,7 +856,7 @@ io::Document report_document(const Comparison& run, const ReportPlots& plots, co
 const char* report_style() {
   return
     "body{font-family:sans-serif;margin:2em auto;max-width:1200px;color:#222}table{border-collapse:collapse;margin:1em 0;font-size:13px}"
-    "td,th{border:1px solid #ccc;padding:3px 7px;text-align:left;vertical-align:top}th{background:#eee}tr.bad td{background:#fde0e0}"
+    "td,th{border:1px solid #ccc;padding:3px 7px;text-align:left;vertical-align:top}th{background:#eee}tr.bad td{background:#fde0e0}tr.note td{background:#fff3d6}"
     ".causes{font-size:15px}.verdict{font-size:20px;font-weight:bold;padding:.5em;border-radius:4px}.pass{background:#dff3df}.fail{background:#fde0e0}"
     "svg{max-width:100%;height:auto;border:1px solid #eee}";
 }

@@ -417,6 +417,8 @@ void ComparisonOptions::validate() const {
               "must lie in [0, 1]");
   io::require(c.band_max_hz >= 0.0, "CorrelationOptions", "band_max_hz", io::format_number(c.band_max_hz),
               "must be >= 0 Hz (0: what the FE modes cover)");
+  io::require(c.band_min_hz >= 0.0 && (c.band_max_hz == 0.0 || c.band_min_hz < c.band_max_hz), "CorrelationOptions",
+              "band_min_hz", io::format_number(c.band_min_hz), "must be >= 0 Hz and below the band's upper end");
   lumped.validate();
   fe.validate();
   diagnosis.validate();

@@ -110,7 +110,7 @@ void extrapolate(Convergence& c, const compare::ModeSet& reference) {
     const double p_max = 2.0 * c.top_order + 1.0;
     if (l.observed && (l.order < 1.0 || l.order > p_max)) {
       note += " (outside 1-" + g(p_max) + " that P" + std::to_string(c.top_order) + " allows: unreliable)";
-      c.warnings.push_back("mode " + std::to_string(i + 1) + ": observed order " + io::format("%.2g", l.order) + " outside 1-" +
+      c.warnings.push_back("mode " + std::to_string(c.mode_number(i)) + ": observed order " + io::format("%.2g", l.order) + " outside 1-" +
                            g(p_max) + ": the limit " + io::format("%.6g Hz", l.limit) + " is unreliable (+/- " +
                            io::format("%.2g Hz", l.uncertainty) + ")");
     }
@@ -193,6 +193,7 @@ Convergence converge(const Ladder& ladder, const ConvergenceOptions& o) {
   // ---- match every run's modes to the reference (highest order, finest size)
   const ConvergenceRun& ref = c.runs.back();
   c.modes = std::min<int>(o.modes, static_cast<int>(ref.flexible.frequencies_hz.size()));
+  c.n_rigid = ref.n_rigid;
   compare::ModeSet reference;
   reference.frequencies_hz = ref.flexible.frequencies_hz.head(c.modes);
   reference.shapes = ref.flexible.shapes.leftCols(c.modes);
@@ -305,7 +306,16 @@ Convergence scene_convergence(const lumped::Scene& scene, const std::string& sce
     s.fem.element_size = h;
     return fem::make_problem(s, fem::scene_mesh(s, scene_path), scene_path);
   };
-  return converge(ladder, o);
+  // A size above the thinnest part leaves under one element through it: run, and flagged.
+  const double thinnest = 2.0 * layout.default_element_size();
+  std::string coarse;
+  for (double h : o.sizes)
+    if (h > thinnest) coarse += (coarse.empty() ? "" : ", ") + io::format("%.3g mm", 1e3 * h);
+  Convergence c = converge(ladder, o);
+  if (!coarse.empty())
+    c.warnings.push_back("element sizes " + coarse + " exceed the thinnest part of the scene (" + io::format("%.3g mm", 1e3 * thinnest) +
+                         "): under one element through it, a mesh far from the converged limit (give sizes below it)");
+  return c;
 }
 
 }  // namespace gearvib::studies

@@ -63,7 +63,7 @@ std::string convergence_csv(const Convergence& c) {
     for (int i = 0; i < c.modes; ++i) {
       const double f = r.frequency_hz(i);
       t.rows.push_back({"fem", std::to_string(r.order), g(r.h), g(r.h_rep), std::to_string(r.cells), std::to_string(r.dofs),
-                        g(r.seconds), g(r.peak_mb), std::to_string(i + 1), g(f), g(r.match_mac[static_cast<std::size_t>(i)]),
+                        g(r.seconds), g(r.peak_mb), std::to_string(c.mode_number(i)), g(f), g(r.match_mac[static_cast<std::size_t>(i)]),
                         g(c.limits[static_cast<std::size_t>(i)].limit), g(c.relative_error(f, i))});
     }
   if (c.lumped)
@@ -71,7 +71,7 @@ std::string convergence_csv(const Convergence& c) {
       const double lh = c.lumped->hz[static_cast<std::size_t>(i)];
       if (std::isnan(lh)) continue;
       t.rows.push_back({"lumped", "", "", "", "", std::to_string(c.lumped->coordinates), g(c.lumped->seconds), "",
-                        std::to_string(i + 1), g(lh), g(c.lumped->mac[static_cast<std::size_t>(i)]),
+                        std::to_string(c.mode_number(i)), g(lh), g(c.lumped->mac[static_cast<std::size_t>(i)]),
                         g(c.limits[static_cast<std::size_t>(i)].limit), g(c.relative_error(lh, i))});
     }
   return t.csv();
@@ -85,7 +85,7 @@ std::string convergence_json(const Convergence& c) {
   auto limits = nlohmann::ordered_json::array();
   for (int i = 0; i < c.modes; ++i) {
     const auto& l = c.limits[static_cast<std::size_t>(i)];
-    limits.push_back({{"mode", i + 1}, {"limit_hz", l.limit}, {"uncertainty_hz", l.uncertainty}, {"order", l.order},
+    limits.push_back({{"mode", c.mode_number(i)}, {"flexible_mode", i + 1}, {"limit_hz", l.limit}, {"uncertainty_hz", l.uncertainty}, {"order", l.order},
                       {"observed", l.observed}, {"note", c.limit_notes[static_cast<std::size_t>(i)]}});
   }
   j["limits"] = limits;
@@ -121,7 +121,8 @@ std::string convergence_markdown(const Convergence& c) {
   std::ostringstream md;
   const int k = c.modes, top = c.top_order;
   md << "# gearvib convergence: " << (c.title.empty() ? c.source : c.title) << "\n\n"
-     << "Scene `" << c.source << "`" << (c.geometry.empty() ? "" : "; " + c.geometry) << ". Limit of each of the first " << k << " flexible modes: Richardson extrapolation "
+     << "Scene `" << c.source << "`" << (c.geometry.empty() ? "" : "; " + c.geometry) << ". Limit of each of the first " << k << " flexible modes (modes " << c.mode_number(0) << " to "
+     << c.mode_number(k - 1) << ", numbered with the " << c.n_rigid << " rigid-body modes counted, as gearvib modes and compare number them): Richardson extrapolation "
      << "of the P" << top << " frequencies on the three finest sizes (representative size (V / cells)^(1/3))"
      << (c.extrapolated ? "" : "; fewer than three decreasing sizes, so the finest run stands for the limit") << ". Modes are "
      << (c.matched_by_shape ? "matched to the finest P" + std::to_string(top) + " run by weighted MAC >= " + g(c.pairing.mac_floor) +
@@ -135,7 +136,7 @@ std::string convergence_markdown(const Convergence& c) {
   for (int i = 0; i < k; ++i) {
     const double lh = c.lumped ? c.lumped->hz[static_cast<std::size_t>(i)] : NAN;
     const auto& l = c.limits[static_cast<std::size_t>(i)];
-    md << "| " << i + 1 << " | " << io::format("%.2f", l.limit) << " | "
+    md << "| " << c.mode_number(i) << " | " << io::format("%.2f", l.limit) << " | "
        << (std::isnan(l.uncertainty) ? std::string("n/a") : io::format("%.2g", l.uncertainty)) << " | "
        << c.limit_notes[static_cast<std::size_t>(i)] << " | " << (std::isnan(lh) ? std::string("no partner") : io::format("%.2f", lh))
        << " | " << (std::isnan(lh) ? std::string("-") : io::format("%.3f", c.lumped->mac[static_cast<std::size_t>(i)])) << " | "
@@ -211,7 +212,7 @@ std::string convergence_modes_svg(const Convergence& c) {
       io::Series sr;
       sr.colour = i;
       sr.dashed = order != c.top_order;
-      if (order == c.top_order) sr.label = "mode " + std::to_string(i + 1) + " (" + g(c.limits[static_cast<std::size_t>(i)].limit) + " Hz)";
+      if (order == c.top_order) sr.label = "mode " + std::to_string(c.mode_number(i)) + " (" + g(c.limits[static_cast<std::size_t>(i)].limit) + " Hz)";
       for (const ConvergenceRun& r : c.runs) {
         const double f = r.frequency_hz(i);
         if (r.order != order || std::isnan(f)) continue;

@@ -24,7 +24,8 @@ std::string explain_fe_mode(const fem::Solution& fe, int mode, const DiagnosisOp
   // The body holding most of the kinetic energy, and whether it moves rigidly.
   int top = 0;
   fe.group_energy.col(mode).maxCoeff(&top);
-  const std::string& name = fe.group_names[static_cast<std::size_t>(top)];
+  const std::string& group = fe.group_names[static_cast<std::size_t>(top)];
+  const std::string name = fem::group_label(group);  // as the lumped model's sentences name it
   const double share = fe.group_energy(top, mode);
   // The least rigid gear body among those that carry a fair share of the energy.
   int soft = -1;
@@ -35,12 +36,12 @@ std::string explain_fe_mode(const fem::Solution& fe, int mode, const DiagnosisOp
     if (fe.body_rigidity(r, mode) < rigidity) rigidity = fe.body_rigidity(r, mode), soft = g;
   }
   if (soft >= 0 && rigidity < o.rigidity)
-    return fe.group_names[static_cast<std::size_t>(soft)] + " deforms: only " + io::percent(rigidity) +
+    return fem::group_label(fe.group_names[static_cast<std::size_t>(soft)]) + " deforms: only " + io::percent(rigidity) +
            " of its kinetic energy is rigid-body motion (a hub, web or disc mode the rigid gear body cannot have)";
   // the counter-shaft whose solid that body is (the layout names the groups, fem::shaft_group_name)
   int shaft = -1;
   for (int i = 0; i < static_cast<int>(fe.group_names.size()); ++i)
-    if (name == fem::shaft_group_name(i)) shaft = i;
+    if (group == fem::shaft_group_name(i)) shaft = i;
   if (shaft >= 0 && share > o.shaft_share) {
     std::string lumped_model;
     if (scene && static_cast<std::size_t>(shaft) < scene->countershafts.size()) {

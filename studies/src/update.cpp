@@ -38,6 +38,8 @@ void UpdateOptions::validate() const {
   io::require(mac_floor > 0.0 && mac_floor <= 1.0, "UpdateOptions", "mac_floor", number(mac_floor), "must lie in (0, 1]");
   io::require(min_rigidity >= 0.0 && min_rigidity <= 1.0, "UpdateOptions", "min_rigidity", number(min_rigidity), "must lie in [0, 1]");
   io::require(band_max_hz >= 0.0, "UpdateOptions", "band_max_hz", number(band_max_hz), "must be >= 0 (0: every mode)");
+  io::require(band_min_hz >= 0.0 && (band_max_hz == 0.0 || band_min_hz < band_max_hz), "UpdateOptions", "band_min_hz",
+              number(band_min_hz), "must be >= 0 Hz and below band_max_hz");
   io::require(max_iterations >= 1, "UpdateOptions", "max_iterations", std::to_string(max_iterations), "must be >= 1");
   io::require(max_rounds >= 1, "UpdateOptions", "max_rounds", std::to_string(max_rounds), "must be >= 1");
   io::require(deadband >= 0.0 && deadband < 1.0, "UpdateOptions", "deadband", number(deadband), "must lie in [0, 1)");
@@ -120,7 +122,9 @@ class Fit {
         compare::pair_modes(s.set, targets_, weight_, {o_.mac_floor, o_.cluster_gap, o_.min_rigidity, 0.1});
     std::vector<int> partner = match.partner;
     for (std::size_t k = 0; k < partner.size(); ++k)
-      if (banded && o_.band_max_hz > 0.0 && lumped_hz(s, static_cast<int>(k)) > o_.band_max_hz) partner[k] = -1;
+      if (banded && ((o_.band_max_hz > 0.0 && lumped_hz(s, static_cast<int>(k)) > o_.band_max_hz) ||
+                     lumped_hz(s, static_cast<int>(k)) < o_.band_min_hz))
+        partner[k] = -1;
     return partner;
   }
 
@@ -467,6 +471,7 @@ UpdateRun update_model(const lumped::Scene& scene, const std::string& scene_path
   fe.shapes = fe.shapes.leftCols(used).eval();
   if (fe.rigidity.size()) fe.rigidity = fe.rigidity.head(used).eval();
   o.band_max_hz = c.correlation.band_max_hz;
+  o.band_min_hz = c.correlation.band_min_hz;
   run.update = fit_parameters(scene, fe, c.fe.coordinates, c.weight, o);
   const auto t0 = std::chrono::steady_clock::now();
   // The same criteria as a compare of the updated scene: the user's band, or every mode.

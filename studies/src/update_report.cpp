@@ -126,7 +126,7 @@ std::string delta_svg(const compare::Correlation& c, int n_rigid, double toleran
   if (labels.empty()) return "";
   return io::bar_chart_svg(title, "delta f (%)", labels,
                            Eigen::Map<const Eigen::VectorXd>(delta.data(), static_cast<Eigen::Index>(delta.size())),
-                           {100.0 * tolerance, -100.0 * tolerance}, failed);
+                           delta_chart_options(tolerance, failed));
 }
 
 }  // namespace

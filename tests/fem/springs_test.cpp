@@ -63,6 +63,14 @@ Pair solve_pair(const char* surface) {
   return r;
 }
 
+TEST(FemLayout, AGroupIsNamedInSentencesAsTheLumpedModelNamesItsBody) {
+  EXPECT_EQ(fem::group_label(fem::body_group_name(2)), "pinion2");
+  EXPECT_EQ(fem::group_label(fem::body_group_name(1)), "gear1");
+  EXPECT_EQ(fem::group_label(fem::shaft_group_name(0)), "countershaft1");
+  // a mesh file's own names stay as they are
+  for (const char* own : {"hub", "pinion_", "gear_1a", "pinion2"}) EXPECT_EQ(fem::group_label(own), own);
+}
+
 TEST(FemSprings, AVeryStiffPairOnTheLumpedSpringsHasTheLumpedFrequenciesAndShapes) {
   const Pair r = solve_pair("rim");
   ASSERT_EQ(r.fe.status, gearvib::Status::success) << r.fe.message;

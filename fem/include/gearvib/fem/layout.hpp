@@ -41,6 +41,9 @@ struct Layout {
 std::string body_group_name(int b);
 /// `countershaft_1`, … for shaft i (0-based).
 std::string shaft_group_name(int i);
+/// A group's name as the lumped model spells the same body in sentences: `pinion_2` → `pinion2`,
+/// `countershaft_1` → `countershaft1`; any other name (a mesh file's own) as it is.
+std::string group_label(const std::string& group);
 
 /// The FE geometry of a valid transmission scene. Each disc is centred on its body's centre,
 /// `face_width` thick, from its bore (the lumped model's inner radius) to its outer radius;

@@ -23,6 +23,12 @@ struct FemReport {
 /// per mode in that order), `bodies` (group name and mass), `stages` (seconds and memory).
 std::string fem_json(const FemReport& report);
 
+/// CSV, one row per mode (rigid-body modes counted): `mode`, `frequency_hz`, `digits` (empty for
+/// a rigid-body mode), `rigid` (0/1), `least_rigid_body` and `least_rigidity` (the gear body
+/// whose fitted rigid motion carries the least of its kinetic energy, and that share; empty
+/// without fitted bodies).
+std::string fem_csv(const FemReport& report);
+
 /// A text table: one line per mode with its frequency and the largest fitted coordinates
 /// (rotations as arc lengths r·θ with r the body's radius), or every fitted coordinate when
 /// `all_coordinates`.
@@ -33,6 +39,9 @@ std::string fem_table(const FemReport& report, const std::vector<double>& body_r
 /// through a temporary file and a rename. Refuses to overwrite any of `inputs`.
 void write_vtu(const fem::Solution& solution, const std::string& path,
                const std::vector<std::string>& inputs);
+/// The flexible mode shapes as a series for ParaView (io::write_mode_series()): `pvd_path` and
+/// one VTU per mode beside it, each with its shape as the vector field `displacement`.
+void write_vtu_series(const fem::Solution& solution, const std::string& pvd_path, const std::vector<std::string>& inputs);
 
 /// Where the FE picture of a mode samples the solid: the outline of `train`'s bodies
 /// (io::train_outline()) with every point moved to the solid's node nearest it among the nodes of

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "gearvib/lumped/plot_svg.hpp"
 #include "gearvib/studies/comparison.hpp"
 
 namespace gearvib::studies {
@@ -17,6 +18,10 @@ std::string correlation_table(const Comparison& run);
 std::string correlation_json(const Comparison& run);
 /// The reports' HTML style sheet.
 const char* report_style();
+/// The marks of a Δf chart (percent): the ±`tolerance` lines, the `failed` bars red, and the
+/// axis ended at 10 tolerances, a longer bar broken with its value, so one outlier does not
+/// flatten the band. compare's and update's reports share it.
+io::BarChartOptions delta_chart_options(double tolerance, std::vector<bool> failed);
 /// The names of the files write_compare_report() writes, for checking the folder first.
 std::vector<std::string> compare_report_files();
 /// Writes compare_report_files() into the existing folder `dir` (io::write_output, refusing the

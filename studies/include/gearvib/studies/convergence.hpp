@@ -74,13 +74,16 @@ struct Convergence {
   std::vector<double> sizes;         ///< descending
   std::vector<int> orders;           ///< ascending, unique
   int modes = 0;                     ///< measured modes (the reference run may have fewer)
+  /// Rigid-body modes of the reference run: measured mode i (0-based, flexible) is mode
+  /// n_rigid + i + 1, as gearvib modes, fem and compare number it.
+  int n_rigid = 0;
   int top_order = 2;                 ///< the order whose three finest sizes give the limits
   bool extrapolated = false;         ///< three decreasing representative sizes existed
   bool matched_by_shape = true;      ///< false: no fitted coordinates, modes matched by order
   std::vector<compare::Extrapolation> limits;  ///< per measured mode
   std::vector<std::string> limit_notes;        ///< per mode: the order p, "(assumed)", or why it is a run's value
   /// About the extrapolation itself: an observed order outside what the element allows, a
-  /// ladder whose representative sizes barely differ.
+  /// ladder whose representative sizes barely differ, a size above the scene's thinnest part.
   std::vector<std::string> warnings;
   std::vector<ConvergenceRun> runs;            ///< in ladder order: orders ascending, sizes descending
   std::optional<LumpedEstimate> lumped;
@@ -88,6 +91,8 @@ struct Convergence {
   double lumped_tolerance = 0.0, fe_tolerance = 0.0;  ///< the health tolerances applied
   /// (hz − limit) / limit of measured mode `i` (NaN for NaN).
   double relative_error(double hz, int i) const;
+  /// The number of measured mode `i` with the rigid-body modes counted (n_rigid + i + 1).
+  int mode_number(int i) const { return n_rigid + i + 1; }
 };
 
 /// What a ladder refines.

@@ -43,6 +43,7 @@ struct UpdateOptions {
   double cluster_gap = 0.02;  ///< as compare::CorrelationOptions::cluster_gap
   double min_rigidity = 0.9;  ///< an FE mode is used when every gear body keeps this rigidity
   double band_max_hz = 0.0;   ///< lumped modes above are not used (0: every one)
+  double band_min_hz = 0.0;   ///< lumped modes below are not used (0: none left out)
   std::map<int, double> weights;  ///< per FE mode (1-based, rigid counted, as printed): its weight (default 1)
   int max_iterations = 200;   ///< Levenberg–Marquardt steps over all rounds
   int max_rounds = 6;         ///< re-pairings with the FE modes
