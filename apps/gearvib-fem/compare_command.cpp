@@ -11,28 +11,23 @@
 
 namespace gearvib::app {
 
-void add_compare_command(CLI::App& app, CompareOptions& o) {
-  auto* cmd = app.add_subcommand("compare", "correlate the lumped model with the FE model of the same scene: "
-                                            "MAC pairing, +/-3 % verdict (exit 0 pass, 1 fail), report");
-  cmd->add_option("scene", o.scene, "scene file (TOML)")->required();
-  cmd->add_option("--report", o.report, "write report.html, report.md, JSON, CSV and SVG into this folder");
-  cmd->add_option("--json", o.json, "write the correlation as JSON");
+void add_correlation_flags(CLI::App* cmd, CorrelationFlags& o, const std::string& band_use) {
   // their rules are the library's (studies::ComparisonOptions::validate), checked before any work
   cmd->add_option("--mac-floor", o.mac_floor, "weighted MAC a pair needs, in [0, 1] (default 0.9)");
   cmd->add_option("--tolerance", o.tolerance, "relative frequency tolerance, a fraction in (0, 1) (default 0.03, the paper's +/-3 %)");
-  cmd->add_option("--band", o.band_max, "judge the lumped modes up to this frequency, Hz (default: every lumped flexible mode)")
-      ->check(number_rule("must be > 0 Hz", [](double v) { return v > 0.0; }));
-  add_fem_overrides(cmd, o.fe);
-  cmd->add_flag("-q,--quiet", o.quiet, "no progress and no table, only the verdict line");
+  cmd->add_option("--band", o.band,
+                  "FROM:TO, Hz: " + band_use + " the lumped modes in this band; TO alone: up to TO (default: every lumped flexible mode)");
+  add_fem_overrides(cmd, o.fe, "at most this many FE flexible modes (default: as many as reach the band x (1 + tolerance))");
 }
 
-int run_compare(const CompareOptions& o) {
-  lumped::Scene scene = io::read_scene(o.scene);
-  apply_fem_overrides(o.fe, scene);
+studies::ComparisonOptions comparison_options(const CorrelationFlags& o, const std::string& scene) {
   studies::ComparisonOptions co;
   co.correlation.mac_floor = o.mac_floor;
   co.correlation.tolerance = o.tolerance;
-  co.correlation.band_max_hz = o.band_max;
+  if (!o.band.empty()) {
+    const auto [from, to] = band_of("--band", o.band, 0.0);
+    co.correlation.band_min_hz = from, co.correlation.band_max_hz = to;
+  }
   co.fe_modes = o.fe.modes;  // --modes: a cap; without it the FE request is sized to reach the band
   try {
     co.validate();
@@ -40,9 +35,27 @@ int run_compare(const CompareOptions& o) {
     static const std::map<std::string, std::string> flag_of{{"CorrelationOptions::mac_floor", "--mac-floor"},
                                                             {"CorrelationOptions::tolerance", "--tolerance"},
                                                             {"CorrelationOptions::band_max_hz", "--band"},
+                                                            {"CorrelationOptions::band_min_hz", "--band"},
                                                             {"ComparisonOptions::fe_modes", "--modes"}};
-    throw io::InputError(o.scene + ": " + io::with_flag(e, flag_of));
+    throw flag_error(e, flag_of, scene);
   }
+  return co;
+}
+
+void add_compare_command(CLI::App& app, CompareOptions& o) {
+  auto* cmd = app.add_subcommand("compare", "correlate the lumped model with the FE model of the same scene: "
+                                            "MAC pairing, +/-3 % verdict (exit 0 pass, 1 fail), report");
+  cmd->add_option("scene", o.scene, "scene file (TOML)")->required();
+  cmd->add_option("--report", o.report, "write report.html, report.md, JSON, CSV and SVG into this folder");
+  cmd->add_option("--json", o.json, "write the correlation as JSON");
+  add_correlation_flags(cmd, o.criteria, "judge");
+  cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors and warnings (the verdict is the exit status)");
+}
+
+int run_compare(const CompareOptions& o) {
+  lumped::Scene scene = load_scene(o.scene);
+  apply_fem_overrides(o.criteria.fe, scene);
+  studies::ComparisonOptions co = comparison_options(o.criteria, o.scene);
   std::vector<std::string> inputs{o.scene};
   if (scene.fem.mesh_file) inputs.push_back(*scene.fem.mesh_file);
   if (!o.json.empty()) io::check_output_path(o.json, inputs);
@@ -58,12 +71,13 @@ int run_compare(const CompareOptions& o) {
     return kExitFailure;
   }
   if (!o.json.empty()) io::write_output(o.json, studies::correlation_json(run), inputs);
+  say_wrote("compare", o.json, o.quiet);
   if (!o.report.empty()) {
     studies::write_compare_report(run, o.report);
-    co.progress("report: " + o.report + "/report.html");
+    say_wrote("compare", o.report + "/report.html", o.quiet);
   }
   if (!o.quiet) std::cout << studies::correlation_table(run);
-  std::cout << (run.correlation.pass ? "PASS: " : "FAIL: ") << run.correlation.summary << "\n";
+  if (!o.quiet) std::cout << (run.correlation.pass ? "PASS: " : "FAIL: ") << run.correlation.summary << "\n";
   return run.correlation.pass ? kExitSuccess : kExitFailure;
 }
 

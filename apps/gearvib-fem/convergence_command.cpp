@@ -17,17 +17,17 @@ void add_convergence_command(CLI::App& app, ConvergenceOptions& o) {
   cmd->add_option("scene", o.scene, "scene file (TOML)")->required();
   cmd->add_option("--sizes", o.sizes, "element sizes, m (default: the three coarsest of 2, 1.41, 1, 0.71, 0.5 x the scene's whose meshes differ by >= 15 %)")
       ->delimiter(',')->check(number_rule("must be > 0 m", [](double v) { return v > 0.0; }));
-  cmd->add_option("--orders", o.orders, "element orders (default 1,2)")->delimiter(',')->check(CLI::IsMember({1, 2}));
-  cmd->add_option("--modes", o.modes, "first flexible modes to measure (default 6)")->check(CLI::Range(1, 200));
+  cmd->add_option("--orders", o.orders, "element orders (default 1,2)")->delimiter(',')->check(one_of({"1", "2"}));
+  cmd->add_option("--modes", o.modes, "first flexible modes to measure (default 6)")->check(whole_number_in(1, 200));
   cmd->add_option("--out", o.out, "folder for convergence.csv, .json, .md and .svg (default convergence)");
   cmd->add_option("--geometry", o.geometry, "P2 cells curved on the true surfaces or straight-sided ([fem] geometry, default curved)")
-      ->check(CLI::IsMember(lumped::names<lumped::Geometry>()));
+      ->check(one_of(lumped::names<lumped::Geometry>()));
   add_corner_refinement_option(cmd, o.corner_refinement);
-  cmd->add_flag("-q,--quiet", o.quiet, "no progress");
+  cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors and warnings");
 }
 
 int run_convergence(const ConvergenceOptions& o) {
-  lumped::Scene scene = io::read_scene(o.scene);
+  lumped::Scene scene = load_scene(o.scene);
   if (const auto geometry = lumped::from_string<lumped::Geometry>(o.geometry)) scene.fem.geometry = *geometry;
   if (o.corner_refinement > 0) scene.fem.corner_refinement = o.corner_refinement;
   const std::vector<std::string> inputs{o.scene};
@@ -49,7 +49,8 @@ int run_convergence(const ConvergenceOptions& o) {
   }
   studies::write_convergence_report(c, o.out, inputs);
   for (const auto& w : c.warnings) std::cerr << "gearvib convergence: warning: " << w << "\n";
-  std::cout << studies::convergence_markdown(c);
+  say_wrote("convergence", o.out + "/convergence.md", o.quiet);
+  if (!o.quiet) std::cout << studies::convergence_markdown(c);
   return kExitSuccess;
 }
 

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "../gearvib/commands.hpp"
+#include "gearvib/core/vtk.hpp"
 #include "gearvib/fem/generate_mesh.hpp"
 #include "gearvib/fem/layout.hpp"
 #include "gearvib/fem/model.hpp"
@@ -16,18 +17,19 @@
 
 namespace gearvib::app {
 
-void add_fem_overrides(CLI::App* cmd, FemOverrides& o) {
+void add_fem_overrides(CLI::App* cmd, FemOverrides& o, const std::string& modes_help) {
   cmd->add_option("--mesh", o.mesh, "use this mesh (ASCII MSH 4.1 or 2.2) instead of [fem] mesh_file or Gmsh");
-  cmd->add_option("--modes", o.modes, "flexible modes to compute ([fem] modes, default 30)")->check(CLI::Range(1, 2000));
-  cmd->add_option("--order", o.order, "element order 1 or 2 ([fem] order, default 2)")->check(CLI::IsMember({1, 2}));
+  cmd->add_option("--modes", o.modes, modes_help.empty() ? "flexible modes to compute ([fem] modes, default 30)" : modes_help)
+      ->check(whole_number_in(1, 2000));
+  cmd->add_option("--order", o.order, "element order 1 or 2 ([fem] order, default 2)")->check(one_of({"1", "2"}));
   cmd->add_option("--element-size", o.element_size, "largest element edge, m ([fem] element_size)")
       ->check(number_rule("must be > 0 m", [](double v) { return v > 0.0; }));
   cmd->add_option("--shaft-ends", o.shaft_ends, "generated shafts end at the disc mid-planes or run through ([fem] shaft_ends)")
-      ->check(CLI::IsMember(lumped::names<lumped::ShaftEnds>()));
+      ->check(one_of(lumped::names<lumped::ShaftEnds>()));
   cmd->add_option("--coupling", o.coupling, "where each gear body's springs act ([fem] coupling_surface, default split: bearings on a hub node, the mesh at the teeth)")
-      ->check(CLI::IsMember(lumped::names<lumped::CouplingSurface>()));
+      ->check(one_of(lumped::names<lumped::CouplingSurface>()));
   cmd->add_option("--geometry", o.geometry, "P2 cells curved on the true surfaces or straight-sided ([fem] geometry, default curved)")
-      ->check(CLI::IsMember(lumped::names<lumped::Geometry>()));
+      ->check(one_of(lumped::names<lumped::Geometry>()));
   add_corner_refinement_option(cmd, o.corner_refinement);
 }
 
@@ -48,31 +50,36 @@ void add_fem_command(CLI::App& app, FemOptions& o) {
   cmd->add_option("--eigensolver", o.eigensolver,
                   "block (block Lanczos, the default on one process), lanczos (Spectra's single-vector Lanczos), both on "
                   "CHOLMOD's factor (MUMPS's under mpirun), or slepc (SLEPc Krylov-Schur on MUMPS, the default under mpirun)")
-      ->check(CLI::IsMember(fem::eigensolver_names()));
-  cmd->add_option("--block-size", o.block_size, "right-hand sides per solve of the block Lanczos (default 8)")->check(CLI::Range(1, 64));
+      ->check(one_of(fem::eigensolver_names()));
+  cmd->add_option("--block-size", o.block_size, "right-hand sides per solve of the block Lanczos (default 8)")->check(whole_number_in(1, 64));
   cmd->add_option("--json", o.json, "write frequencies, fitted shapes, health and cost as JSON");
-  cmd->add_option("--vtu", o.vtu, "write the mode shapes as VTU (ParaView)");
+  cmd->add_option("--csv", o.csv, "write the frequency table (mode, frequency, digits, least rigid body) as CSV");
+  cmd->add_option("--vtu", o.vtu, "write the mode shapes as VTU (ParaView): vector fields mode_NN");
+  cmd->add_option("--pvd", o.pvd, "write FILE.pvd and FILE_mode_NN.vtu per flexible mode (vector 'displacement'): "
+                                  "ParaView's time control steps from mode to mode");
   cmd->add_option("--write-mesh", o.write_mesh, "also write the mesh used (.msh)");
   cmd->add_flag("--shapes", o.shapes, "print every fitted coordinate of each mode");
-  cmd->add_flag("-q,--quiet", o.quiet, "no progress and no table");
+  cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors and warnings");
 }
 
 int run_fem(const FemOptions& o) {
   const auto progress = [&](const std::string& line) {
     if (!o.quiet) std::cerr << "gearvib fem: " << line << std::endl;
   };
-  lumped::Scene scene = io::read_scene(o.scene, io::SceneContent::transmission_or_material);
+  lumped::Scene scene = load_scene(o.scene, io::SceneContent::transmission_or_material);
   apply_fem_overrides(o.fe, scene);
   std::vector<std::string> inputs{o.scene};
   if (scene.fem.mesh_file) inputs.push_back(*scene.fem.mesh_file);
-  for (const auto* out : {&o.json, &o.vtu, &o.write_mesh})
+  for (const auto* out : {&o.json, &o.csv, &o.vtu, &o.write_mesh})
     if (!out->empty()) io::check_output_path(*out, inputs);
+  if (!o.pvd.empty()) io::check_mode_series_path(o.pvd, inputs);
 
   if (!o.write_mesh.empty()) {
     if (scene.fem.mesh_file || scene.material_only)
       throw io::InputError("--write-mesh " + o.write_mesh + ": only a generated mesh can be written");
     const fem::Layout layout = fem::make_layout(scene, o.scene);
     fem::write_mesh(layout, fem::scene_mesh_options(scene, layout), o.write_mesh);
+    say_wrote("fem", o.write_mesh, o.quiet);
   }
   fem::SolveOptions so;
   so.modes = scene.fem.modes;
@@ -93,7 +100,16 @@ int run_fem(const FemOptions& o) {
 
   io::FemReport report{scene.title, o.scene, mesh_name, &solution};
   if (!o.json.empty()) io::write_output(o.json, io::fem_json(report), inputs);
+  say_wrote("fem", o.json, o.quiet);
+  if (!o.csv.empty()) io::write_output(o.csv, io::fem_csv(report), inputs);
+  say_wrote("fem", o.csv, o.quiet);
   if (!o.vtu.empty()) io::write_vtu(solution, o.vtu, inputs);
+  say_wrote("fem", o.vtu, o.quiet);
+  if (!o.pvd.empty()) {
+    io::write_vtu_series(solution, o.pvd, inputs);
+    say_wrote("fem", o.pvd + " (and " + std::to_string(solution.frequencies_hz.size() - solution.n_rigid) + " .vtu files beside it)",
+              o.quiet);
+  }
   if (!o.quiet) {
     std::vector<double> radius;
     if (!scene.material_only)
@@ -109,19 +125,19 @@ void add_mesh_command(CLI::App& app, MeshCommandOptions& o) {
   cmd->add_option("scene", o.scene, "scene file (TOML)")->required();
   cmd->add_option("-o,--output", o.output, "mesh file: .msh (ASCII MSH 4.1) or .inp (Abaqus/CalculiX)")->required();
   cmd->add_option("--order", o.order, "element order: 1 (tet4) or 2 (tet10, mid-edge nodes on the curved surfaces)")
-      ->check(CLI::IsMember({1, 2}));
+      ->check(one_of({"1", "2"}));
   cmd->add_flag("--straight", o.straight, "with --order 2: mid-edge nodes at the edges' midpoints (straight-sided tet10)");
   cmd->add_option("--element-size", o.element_size, "largest element edge, m ([fem] element_size)")
       ->check(number_rule("must be > 0 m", [](double v) { return v > 0.0; }));
   cmd->add_option("--curvature-elements", o.curvature_elements,
                   "elements per full circle on curved faces ([fem] curvature_elements)")
-      ->check(CLI::Range(6, 360));
+      ->check(whole_number_in(6, 360));
   add_corner_refinement_option(cmd, o.corner_refinement);
   cmd->add_flag("-v,--verbose", o.verbose, "show Gmsh's log");
 }
 
 int run_mesh(const MeshCommandOptions& o) {
-  const lumped::Scene scene = io::read_scene(o.scene);
+  const lumped::Scene scene = load_scene(o.scene);
   io::check_output_path(o.output, {o.scene});
   const fem::Layout layout = fem::make_layout(scene, o.scene);
   fem::MeshOptions mo = fem::scene_mesh_options(scene, layout);
@@ -138,6 +154,10 @@ int run_mesh(const MeshCommandOptions& o) {
             << mo.order << (mo.order == 2 ? (mo.straight_edges ? ", straight" : ", curved") : "") << "): " << statistics.all.cells << " tetrahedra\n"
             << fem::mesh_statistics_table(statistics)
             << "  quality: mean ratio 12 (3V)^(2/3) / sum of squared edges, 1 for a regular tetrahedron\n";
+  if (mo.order == 1 && fem::curved_geometry(scene))
+    std::cout << "  note: 4-node tetrahedra: 'gearvib fem --mesh " << o.output
+              << "' solves P2 on straight-sided cells, not on the curved cells of the mesh gearvib fem makes itself; "
+                 "--order 2 writes those\n";
   if (o.element_size > 0 || scene.fem.element_size)
     if (const std::string w = fem::size_saturation_warning(mo.element_size, statistics); !w.empty())
       std::cerr << "gearvib: warning: " << o.scene << ": " << w << "\n";

@@ -15,9 +15,9 @@ namespace gearvib::app {
 /// The FE flags that fem, compare and convergence share (fem::FemOverrides); each, when given,
 /// overrides the scene's [fem] key.
 using fem::FemOverrides;
-/// Registers --mesh, --modes, --order, --element-size, --shaft-ends, --coupling, --geometry,
-/// --corner-refinement on `cmd`.
-void add_fem_overrides(CLI::App* cmd, FemOverrides& o);
+/// Registers --mesh, --modes (described by `modes_help`, default fem's), --order,
+/// --element-size, --shaft-ends, --coupling, --geometry, --corner-refinement on `cmd`.
+void add_fem_overrides(CLI::App* cmd, FemOverrides& o, const std::string& modes_help = "");
 /// Registers --corner-refinement ([fem] corner_refinement) on `cmd`, into `value` (0: not given).
 void add_corner_refinement_option(CLI::App* cmd, double& value);
 using fem::apply_fem_overrides;
@@ -28,7 +28,7 @@ struct FemOptions {
   double shift = 0.0;
   std::string eigensolver;
   int block_size = 0;
-  std::string json, vtu, write_mesh;
+  std::string json, csv, vtu, pvd, write_mesh;
   bool shapes = false, quiet = false;
 };
 void add_fem_command(CLI::App& app, FemOptions& options);

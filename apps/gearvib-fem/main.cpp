@@ -28,7 +28,7 @@ int run(int argc, char** argv) {
   gearvib::app::add_convergence_command(app, convergence_options);
   gearvib::app::UpdateCommandOptions update_options;
   gearvib::app::add_update_command(app, update_options);
-  if (const auto status = gearvib::app::parse_or_exit(app, argc, argv, "Run 'gearvib SUBCOMMAND --help' for usage."))
+  if (const auto status = gearvib::app::parse_or_exit(app, argc, argv))
     return *status;
   return gearvib::app::run_reporting_errors([&] {
     if (app.got_subcommand("fem")) return gearvib::app::run_fem(fem_options);

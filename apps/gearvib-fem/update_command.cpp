@@ -5,6 +5,7 @@
 
 #include "../gearvib/commands.hpp"
 #include "gearvib/core/output.hpp"
+#include "gearvib/core/text.hpp"
 #include "gearvib/lumped/read_scene.hpp"
 #include "gearvib/studies/update_report.hpp"
 
@@ -26,13 +27,9 @@ void add_update_command(CLI::App& app, UpdateCommandOptions& o) {
                   "relative frequency differences within +/- this are not fitted (the FE's own error; default 0.01)");
   cmd->add_option("--min-factor", o.min_factor, "lower bound of each factor on the stiffness as written (default 0.01)");
   cmd->add_option("--max-factor", o.max_factor, "upper bound of each factor (default 100)");
-  cmd->add_option("--mac-floor", o.mac_floor, "weighted MAC a pair needs, in [0, 1] (default 0.9)");
   cmd->add_option("--pair-floor", o.pair_floor, "weighted MAC an FE mode needs with a lumped mode to be fitted, in (0, 1] (default 0.8)");
-  cmd->add_option("--tolerance", o.tolerance, "relative frequency tolerance of the verdict (default 0.03)");
-  cmd->add_option("--band", o.band_max, "fit and judge the lumped modes up to this frequency, Hz (default: every lumped flexible mode)")
-      ->check(number_rule("must be > 0 Hz", [](double v) { return v > 0.0; }));
-  add_fem_overrides(cmd, o.fe);
-  cmd->add_flag("-q,--quiet", o.quiet, "no progress and no table, only the verdict line");
+  add_correlation_flags(cmd, o.criteria, "fit and judge");
+  cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors and warnings (the verdict is the exit status)");
 }
 
 namespace {
@@ -52,7 +49,7 @@ std::map<int, double> parse_weights(const UpdateCommandOptions& o) {
       used = 0;
     }
     if (eq == std::string::npos || used != eq || used_w != text.size() - eq - 1 || used == 0)
-      throw io::InputError(o.scene + ": --weight " + text + ": must be MODE=W (an FE mode number as printed, a weight >= 0)");
+      throw io::InputError("--weight: " + io::printable(text) + ": must be MODE=W (an FE mode number as printed, a weight >= 0)");
     weights[mode] = w;
   }
   return weights;
@@ -61,28 +58,21 @@ std::map<int, double> parse_weights(const UpdateCommandOptions& o) {
 }  // namespace
 
 int run_update(const UpdateCommandOptions& o) {
-  lumped::Scene scene = io::read_scene(o.scene);
-  apply_fem_overrides(o.fe, scene);
-  studies::ComparisonOptions co;
-  co.correlation.mac_floor = o.mac_floor;
-  co.correlation.tolerance = o.tolerance;
-  co.correlation.band_max_hz = o.band_max;
-  co.fe_modes = o.fe.modes;
+  lumped::Scene scene = load_scene(o.scene);
+  apply_fem_overrides(o.criteria.fe, scene);
+  studies::ComparisonOptions co = comparison_options(o.criteria, o.scene);
   studies::UpdateOptions uo;
   uo.parameters = o.parameters;
   uo.weights = parse_weights(o);
   uo.mac_floor = o.pair_floor, uo.regularisation = o.regularisation, uo.deadband = o.deadband, uo.min_factor = o.min_factor, uo.max_factor = o.max_factor;
   try {
-    co.validate();
     uo.validate();
   } catch (const io::InputError& e) {
     static const std::map<std::string, std::string> flag_of{
-        {"CorrelationOptions::mac_floor", "--mac-floor"},      {"CorrelationOptions::tolerance", "--tolerance"},
-        {"CorrelationOptions::band_max_hz", "--band"},         {"ComparisonOptions::fe_modes", "--modes"},
         {"UpdateOptions::regularisation", "--regularisation"}, {"UpdateOptions::min_factor", "--min-factor"},
         {"UpdateOptions::max_factor", "--max-factor"},         {"UpdateOptions::weights", "--weight"},
         {"UpdateOptions::mac_floor", "--pair-floor"},         {"UpdateOptions::deadband", "--deadband"}};
-    throw io::InputError(o.scene + ": " + io::with_flag(e, flag_of));
+    throw flag_error(e, flag_of, o.scene);
   }
   std::vector<std::string> inputs{o.scene};
   if (scene.fem.mesh_file) inputs.push_back(*scene.fem.mesh_file);
@@ -99,12 +89,14 @@ int run_update(const UpdateCommandOptions& o) {
     return kExitFailure;
   }
   const std::string updated = studies::write_update(run, o.out, inputs);
+  say_wrote("update", updated, o.quiet);
+  say_wrote("update", o.out + "/update.html", o.quiet);
   if (!o.quiet) std::cout << studies::update_table(run);
   if (run.update.status == gearvib::Status::failed) {
-    std::cout << "FAIL: the fit failed: " << run.update.message << "\n";
+    std::cerr << "gearvib: error: " << o.scene << ": the fit failed: " << run.update.message << "\n";
     return kExitFailure;
   }
-  std::cout << (run.after.pass ? "PASS: " : "FAIL: ") << "updated: " << run.after.summary << " (" << updated << ")\n";
+  if (!o.quiet) std::cout << (run.after.pass ? "PASS: " : "FAIL: ") << "updated: " << run.after.summary << " (" << updated << ")\n";
   return run.after.pass ? kExitSuccess : kExitFailure;
 }
 

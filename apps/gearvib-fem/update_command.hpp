@@ -6,15 +6,15 @@
 
 #include <CLI/CLI.hpp>
 
-#include "fem_commands.hpp"
+#include "compare_command.hpp"
 
 namespace gearvib::app {
 
 struct UpdateCommandOptions {
   std::string scene, out, from;
   std::vector<std::string> parameters, weights;
-  double mac_floor = 0.9, pair_floor = 0.8, tolerance = 0.03, band_max = 0.0, regularisation = 0.01, deadband = 0.01, min_factor = 0.01, max_factor = 100.0;
-  FemOverrides fe;
+  CorrelationFlags criteria;
+  double pair_floor = 0.8, regularisation = 0.01, deadband = 0.01, min_factor = 0.01, max_factor = 100.0;
   bool quiet = false;
 };
 void add_update_command(CLI::App& app, UpdateCommandOptions& options);

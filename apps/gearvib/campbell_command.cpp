@@ -3,6 +3,8 @@
 #include <iostream>
 #include <set>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
 #include "gearvib/core/format.hpp"
 #include "gearvib/core/output.hpp"
@@ -23,7 +25,9 @@ void add_campbell_command(CLI::App& app, CampbellOptions& o) {
   cmd->add_option("scene", o.scene, "scene file (TOML)")->required();
   cmd->add_option("--from-rpm", o.from_rpm, "lowest input speed, rpm (default 0)")
       ->check(number_rule("must be >= 0 rpm", [](double v) { return v >= 0.0; }));
-  cmd->add_option("--to-rpm", o.to_rpm, "highest input speed, rpm (default 1.5 x [operating] input_speed_rpm, else 6000)")
+  cmd->add_option("--to-rpm", o.to_rpm, "highest input speed, rpm (default 1.5 x the operating speed, --rpm or [operating] input_speed_rpm, else 6000)")
+      ->check(number_rule("must be > 0 rpm", [](double v) { return v > 0.0; }));
+  cmd->add_option("--rpm", o.rpm, "mark this operating speed, rpm, on the diagram (default [operating] input_speed_rpm)")
       ->check(number_rule("must be > 0 rpm", [](double v) { return v > 0.0; }));
   cmd->add_option("--harmonics", o.harmonics, "mesh harmonics k (default: the scene's transmission-error harmonics, else 1,2,3)")
       ->delimiter(',')
@@ -32,16 +36,19 @@ void add_campbell_command(CLI::App& app, CampbellOptions& o) {
                   "list and mark the crossings whose mesh holds at least this share of the mode's strain energy (default 0.05)")
       ->check(number_rule("must lie in [0, 1]", [](double v) { return v >= 0.0 && v <= 1.0; }));
   cmd->add_option("--csv", o.csv, "write every crossing as CSV");
+  cmd->add_option("--json", o.json, "write the modes, the meshes' harmonics and every crossing as JSON");
+  cmd->add_option("--set", o.sets, "PATH=VALUE: change a numeric scene key first (repeatable), e.g. mesh[1].stiffness=2e8");
   cmd->add_option("--svg", o.svg, "write the diagram as SVG");
   cmd->add_option("--shaft-model", o.shaft_model, "model every counter-shaft as this")
-      ->check(CLI::IsMember(lumped::names<lumped::ShaftModel>()));
-  cmd->add_flag("-q,--quiet", o.quiet, "do not print the crossings");
+      ->check(one_of(lumped::names<lumped::ShaftModel>()));
+  cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors and warnings");
 }
 
 int run_campbell(const CampbellOptions& o) {
-  for (const std::string& out : {o.csv, o.svg})
+  for (const std::string& out : {o.csv, o.json, o.svg})
     if (!out.empty()) io::check_output_path(out, {o.scene});
-  lumped::Scene scene = io::read_scene(o.scene);
+  lumped::Scene scene = load_scene(o.scene);
+  apply_sets(scene, o.sets);
   if (const auto model = lumped::from_string<lumped::ShaftModel>(o.shaft_model)) scene = lumped::with_shaft_model(scene, *model);
   const lumped::System system = lumped::assemble(lumped::make_gear_train(scene));
   const lumped::ModalResult modes = lumped::solve_modes(system);
@@ -54,12 +61,13 @@ int run_campbell(const CampbellOptions& o) {
       for (const auto& e : m.transmission_error) in_scene.insert(e.harmonic);
     harmonics = in_scene.empty() ? std::vector<int>{1, 2, 3} : std::vector<int>(in_scene.begin(), in_scene.end());
   }
-  const double to = o.to_rpm > 0.0 ? o.to_rpm : scene.input_speed_rpm ? 1.5 * *scene.input_speed_rpm : 6000.0;
+  const double rpm = o.rpm > 0.0 ? o.rpm : scene.input_speed_rpm.value_or(0.0);  // the operating speed, 0 none
+  const double to = o.to_rpm > 0.0 ? o.to_rpm : rpm > 0.0 ? 1.5 * rpm : 6000.0;
   lumped::Campbell c;
   try {
     c = lumped::campbell(scene, modes, classes, o.from_rpm, to, harmonics);
   } catch (const io::InputError& e) {
-    throw io::InputError(o.scene + ": " + with_flag(e, {{"CampbellOptions::to_rpm", "--to-rpm"}, {"CampbellOptions::harmonics", "--harmonics"}}));
+    throw flag_error(e, {{"CampbellOptions::to_rpm", "--to-rpm"}, {"CampbellOptions::harmonics", "--harmonics"}}, o.scene);
   }
 
   io::Table table;
@@ -68,6 +76,19 @@ int run_campbell(const CampbellOptions& o) {
     table.rows.push_back({io::format_number(x.rpm), std::to_string(x.mode + 1), io::format_number(x.frequency_hz),
                           std::to_string(x.mesh + 1), std::to_string(x.harmonic), io::format_number(x.mesh_energy_share)});
   if (!o.csv.empty()) io::write_output(o.csv, table.csv(), {o.scene});
+  say_wrote("campbell", o.csv, o.quiet);
+  if (!o.json.empty()) {
+    nlohmann::ordered_json modes_json = nlohmann::ordered_json::array(), crossings = nlohmann::ordered_json::array();
+    for (std::size_t r = 0; r < c.modes.size(); ++r) modes_json.push_back({{"mode", c.modes[r] + 1}, {"frequency_hz", c.frequencies_hz[r]}});
+    for (const auto& x : c.crossings)
+      crossings.push_back({{"speed_rpm", x.rpm}, {"mode", x.mode + 1}, {"frequency_hz", x.frequency_hz}, {"mesh", x.mesh + 1},
+                           {"harmonic", x.harmonic}, {"mesh_strain_energy_share", x.mesh_energy_share}});
+    const nlohmann::ordered_json j = {{"scene", o.scene},           {"from_rpm", c.from_rpm},   {"to_rpm", c.to_rpm},
+                                      {"harmonics", c.harmonics},   {"mesh_hz_per_rpm", c.mesh_hz_per_rpm},
+                                      {"min_share", o.min_share},   {"modes", modes_json},      {"crossings", crossings}};
+    io::write_output(o.json, j.dump(1) + "\n", {o.scene});
+    say_wrote("campbell", o.json, o.quiet);
+  }
   if (!o.svg.empty()) {
     std::vector<io::Series> series;
     const Eigen::Vector2d speeds(c.from_rpm, c.to_rpm);
@@ -76,18 +97,47 @@ int run_campbell(const CampbellOptions& o) {
       s.colour = 7;
       series.push_back(s);
     }
+    // One line per rate k f_m,j / rpm: lines of one rate (k f_m,1 = k' f_m,2) are drawn once and
+    // named for all, so that none hides another; each is named at its end too ("m1 2x",
+    // "m1,m2 2x", or "m1 2x = m2 1x" where the meshes' harmonics differ).
+    std::vector<double> rates;
+    std::vector<std::size_t> line_of;                     // series index of each rate
+    std::vector<std::vector<std::pair<int, int>>> on_line;  // its (mesh, harmonic) pairs
     for (std::size_t j = 0; j < c.mesh_hz_per_rpm.size(); ++j)
       for (std::size_t h = 0; h < c.harmonics.size(); ++h) {
         // each line ends at the top speed or where it leaves the diagram's top, whichever is first
         const int k = c.harmonics[h];
         const double rate = k * c.mesh_hz_per_rpm[j], end = std::min(c.to_rpm, c.max_hz / rate);
         if (end <= c.from_rpm) continue;  // wholly above the diagram
+        const std::string name = "mesh " + std::to_string(j + 1) + ", " + std::to_string(k) + " x f_m";
+        const auto same = std::find_if(rates.begin(), rates.end(), [&](double r) { return std::abs(r - rate) <= 1e-9 * rate; });
+        if (same != rates.end()) {
+          const auto line = static_cast<std::size_t>(same - rates.begin());
+          series[line_of[line]].label += " = " + name;
+          on_line[line].emplace_back(static_cast<int>(j), k);
+          continue;
+        }
         const Eigen::Vector2d line(c.from_rpm, end);
-        io::Series s{"mesh " + std::to_string(j + 1) + ", " + std::to_string(k) + " x f_m", line, line * rate};
+        io::Series s{name, line, line * rate};
         s.colour = static_cast<int>(j);
         s.dashed = h > 0;
+        rates.push_back(rate);
+        line_of.push_back(series.size());
+        on_line.push_back({{static_cast<int>(j), k}});
         series.push_back(s);
       }
+    for (std::size_t line = 0; line < rates.size(); ++line) {
+      const auto& pairs = on_line[line];
+      const bool one_k = std::all_of(pairs.begin(), pairs.end(), [&](const auto& p) { return p.second == pairs.front().second; });
+      std::string tag;
+      if (one_k) {  // "2x", "m1 2x", "m1,m2 2x"
+        for (const auto& [j, k] : pairs) tag += (tag.empty() ? "m" : ",m") + std::to_string(j + 1);
+        tag = (c.mesh_hz_per_rpm.size() > 1 ? tag + " " : std::string()) + std::to_string(pairs.front().second) + "x";
+      } else {  // "m1 2x = m2 1x"
+        for (const auto& [j, k] : pairs) tag += (tag.empty() ? "m" : " = m") + std::to_string(j + 1) + " " + std::to_string(k) + "x";
+      }
+      series[line_of[line]].end_label = tag;
+    }
     io::Series strong{"crossing: the mesh holds >= " + io::percent(o.min_share) + " of the mode's strain energy", {}, {}},
         weak{"other crossings", {}, {}};
     strong.line = weak.line = false;
@@ -107,10 +157,16 @@ int run_campbell(const CampbellOptions& o) {
     weak.y = Eigen::Map<const Eigen::VectorXd>(wy.data(), static_cast<Eigen::Index>(wy.size()));
     if (!wx.empty()) series.push_back(weak);
     if (!sx.empty()) series.push_back(strong);
+    io::PlotOptions plot;
+    if (rpm > 0.0) {
+      plot.marks.push_back({rpm, "operating speed " + io::format("%g", rpm) + " rpm"});
+      plot.marks_legend = "operating speed";
+    }
     io::write_output(o.svg,
                      io::line_plot_svg((scene.title.empty() ? o.scene : scene.title) + ": Campbell diagram",
-                                       "input speed (rpm)", "frequency (Hz)", series, false),
+                                       "input speed (rpm)", "frequency (Hz)", series, plot),
                      {o.scene});
+    say_wrote("campbell", o.svg, o.quiet);
   }
   if (!o.quiet) {
     int strong = 0;
@@ -129,7 +185,6 @@ int run_campbell(const CampbellOptions& o) {
       if (x.mesh_energy_share >= o.min_share)
         std::printf("%10.1f %5d %10.2f %5d %3d  %5.1f %%\n", x.rpm, x.mode + 1, x.frequency_hz, x.mesh + 1, x.harmonic,
                     100.0 * x.mesh_energy_share);
-    if (!o.csv.empty()) std::printf("(every crossing in %s)\n", o.csv.c_str());
   }
   return kExitSuccess;
 }

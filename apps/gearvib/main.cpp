@@ -64,6 +64,8 @@ int main(int argc, char** argv) {
   gearvib::app::add_sweep_command(app, sweep_options);
   gearvib::app::CampbellOptions campbell_options;
   gearvib::app::add_campbell_command(app, campbell_options);
+  gearvib::app::InitOptions init_options;
+  gearvib::app::add_init_command(app, init_options);
 
   // The FE commands, run by gearvib-fem (their options and --help are its own).
   const std::vector<std::pair<const char*, const char*>> fe_commands = {
@@ -79,8 +81,7 @@ int main(int argc, char** argv) {
     sub->allow_extras();
   }
 
-  if (const auto status = gearvib::app::parse_or_exit(app, argc, argv,
-                                                     "Run 'gearvib --help' or 'gearvib SUBCOMMAND --help' for usage."))
+  if (const auto status = gearvib::app::parse_or_exit(app, argc, argv))
     return *status;
 
   for (const auto& [name, description] : fe_commands)
@@ -91,6 +92,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("response")) return gearvib::app::run_response(response_options);
     if (app.got_subcommand("sweep")) return gearvib::app::run_sweep(sweep_options);
     if (app.got_subcommand("campbell")) return gearvib::app::run_campbell(campbell_options);
+    if (app.got_subcommand("init")) return gearvib::app::run_init(init_options);
     return gearvib::app::kExitFailure;
   });
 }

@@ -4,6 +4,8 @@
 #include <map>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
 #include "gearvib/core/format.hpp"
 #include "gearvib/lumped/plot_svg.hpp"
@@ -25,9 +27,9 @@ void add_response_command(CLI::App& app, ResponseCommandOptions& o) {
   cmd->add_option("--step", o.step, "x step, Hz (overrides --points)");
   cmd->add_option("--axis", o.axis, "x is the mesh-1 mesh frequency (mesh: harmonic k of mesh j at "
                                     "k f_m,j) or the excitation frequency of every component")
-      ->check(CLI::IsMember({"mesh", "excitation"}));
+      ->check(one_of({"mesh", "excitation"}));
   cmd->add_option("--method", o.method, "modal expansion or direct solution")
-      ->check(CLI::IsMember({"modal", "direct"}));
+      ->check(one_of({"modal", "direct"}));
   cmd->add_option("--modes", o.modes, "modal: keep the lowest N modes, rigid-body modes counted (default all)")
       ->check(count_at_least_one("the lowest N modes, rigid-body modes counted; omit it for all"));
   cmd->add_option("--output", o.outputs,
@@ -41,11 +43,12 @@ void add_response_command(CLI::App& app, ResponseCommandOptions& o) {
                 "harmonic 1 of every mesh");
   cmd->add_option("--damping", o.damping, "modal damping ratio (default the scene's [damping])");
   cmd->add_option("--csv", o.csv, "write x and every output's magnitude as CSV");
+  cmd->add_option("--json", o.json, "write x, every output's magnitude and peak, the mesh powers and the modes not reached as JSON");
   cmd->add_option("--svg", o.svg, "write a log-magnitude plot of the outputs");
   cmd->add_option("--set", o.sets, "PATH=VALUE: change a numeric scene key first (repeatable), "
                                   "e.g. mesh[2].transmission_error.phase=90 or rotation=-1");
   cmd->add_option("--family", o.family, "PATH=FROM:TO:STEP: one curve per value of a scene key");
-  cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors");
+  cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors and warnings");
 }
 
 namespace {
@@ -64,8 +67,9 @@ lumped::ResponseRequest response_request(const ResponseCommandOptions& o, lumped
   request.options.n_modes = o.modes;
   const double zeta = o.damping >= 0.0 ? o.damping : scene.modal_ratio.value_or(-1.0);
   if (!(zeta >= 0.0 && zeta < 1.0))
-    throw io::InputError(o.scene + ": damping: a forced response needs [damping] modal_ratio in the scene or "
-                         "--damping in [0, 1)");
+    throw io::InputError("--damping: " + (o.damping >= 0.0 ? io::format_number(o.damping) : std::string("none")) +
+                         ": a forced response needs a damping ratio in [0, 1), from --damping or [damping] modal_ratio in " +
+                         o.scene);
   request.options.damping_ratio = zeta;
   return request;
 }
@@ -83,15 +87,10 @@ double default_to(const ResponseCommandOptions& o, const lumped::Scene& base, lu
 }  // namespace
 
 int run_response(const ResponseCommandOptions& o) {
-  lumped::Scene base = io::read_scene(o.scene);
-  try {
-    for (const auto& set : o.sets) {
-      auto [key, value] = scene_key_and_value(base, "--set", set);
-      key.set(base, number_of("--set " + key.path + "=", value));
-    }
-  } catch (const std::invalid_argument& e) {
-    throw io::InputError(std::string("--set ") + e.what());
-  }
+  for (const std::string& out : {o.csv, o.json, o.svg})
+    if (!out.empty()) io::check_output_path(out, {o.scene});
+  lumped::Scene base = load_scene(o.scene);
+  apply_sets(base, o.sets);
   std::optional<lumped::SceneKey> family;
   std::vector<double> family_values{0.0};
   if (!o.family.empty()) {
@@ -100,17 +99,25 @@ int run_response(const ResponseCommandOptions& o) {
     try {
       family_values = lumped::parse_range(range);
     } catch (const std::invalid_argument& e) {
-      throw io::InputError("--family " + key.path + ": " + e.what());
+      throw io::InputError("--family: " + io::printable(o.family) + ": " + e.what());
     }
-    if (family_values.size() > 50) throw io::InputError("--family " + o.family + ": at most 50 curves");
+    if (family_values.size() > 50) throw io::InputError("--family: " + io::printable(o.family) + ": at most 50 curves");
   }
   const lumped::Axis axis = o.axis == "excitation" ? lumped::Axis::excitation : lumped::Axis::mesh_frequency;
   const double to = o.to > 0.0 ? o.to : default_to(o, base, axis);
-  const Eigen::VectorXd x = lumped::frequency_grid(o.from, to, o.points, o.step, {"--from", "--to", "--points"});
+  Eigen::VectorXd x;
+  try {
+    x = lumped::frequency_grid(o.from, to, o.points, o.step, {"--from", "--to", "--points"});
+  } catch (const io::InputError& e) {
+    throw flag_error(e, {}, "");
+  }
   const std::string x_name = axis == lumped::Axis::excitation ? "excitation frequency" : "mesh-1 mesh frequency";
   std::vector<io::Series> series;
   std::vector<std::string> units, series_unit;
   std::ostringstream summary;
+  nlohmann::ordered_json json_curves = nlohmann::ordered_json::array();
+  io::PlotOptions plot;  // log magnitude; the marks: where the mesh modes are excited (one curve: its scene's modes)
+  plot.log_y = true;
   double zeta = 0.0;
   for (std::size_t curve = 0; curve < family_values.size(); ++curve) {
     const double value = family_values[curve];
@@ -120,7 +127,7 @@ int run_response(const ResponseCommandOptions& o) {
       try {
         family->set(scene, value);
       } catch (const std::invalid_argument& e) {
-        throw io::InputError(std::string("--family ") + e.what());
+        throw io::InputError("--family: " + io::printable(o.family) + ": " + e.what());
       }
       suffix = " @ " + family->path + "=" + io::format_number(value);
     }
@@ -135,9 +142,16 @@ int run_response(const ResponseCommandOptions& o) {
           {"ResponseRequest::excite", "--excite"}, {"ResponseRequest::outputs", "--output"},
           {"ResponseRequest::unit_error", "--unit-error"}, {"ResponseOptions::damping_ratio", "--damping"},
           {"ResponseOptions::n_modes", "--modes"}};
-      throw io::InputError(o.scene + suffix + ": " + with_flag(e, flag_of));
+      throw flag_error(e, flag_of, o.scene + suffix);
     }
     if (!report_modal_status(curves.modes, o.scene + suffix)) return kExitFailure;
+    if (family_values.size() == 1) {
+      // harmonics 1 and 2 only: the higher ones crowd the low end of the axis
+      plot.marks_legend = "mesh modes met by harmonic k = 1, 2";
+      for (const lumped::Resonance& m : curves.resonances)
+        if (m.harmonic <= 2)
+          plot.marks.push_back({m.x_hz, "mode " + std::to_string(m.mode + 1) + (m.harmonic > 1 ? ", k = 2" : "")});
+    }
     char line[256];
     std::snprintf(line, sizeof line, "%d components, %d points from %g to %g Hz (%s), %s method, zeta = %g%s\n",
                   curves.n_components, static_cast<int>(x.size()), x(0), x(x.size() - 1), x_name.c_str(),
@@ -173,23 +187,54 @@ int run_response(const ResponseCommandOptions& o) {
     }
     std::snprintf(line, sizeof line, "  total mesh power P_m = %.4g %s\n", curves.total_power, power_unit.c_str());
     summary << line;
+    if (!o.json.empty()) {
+      nlohmann::ordered_json outputs = nlohmann::ordered_json::array(), outside = nlohmann::ordered_json::array();
+      for (std::size_t k = 0; k < curves.outputs.size(); ++k) {
+        const Eigen::VectorXd m = curves.magnitude.row(static_cast<Eigen::Index>(k)).transpose();
+        outputs.push_back({{"label", curves.outputs[k].label}, {"unit", unit_of(curves.outputs[k].unit)},
+                           {"peak", curves.peak[k]}, {"peak_hz", x(curves.peak_at[k])},
+                           {"magnitude", std::vector<double>(m.data(), m.data() + m.size())}});
+      }
+      for (const lumped::MeshMode& m : curves.outside) outside.push_back({{"mode", m.mode + 1}, {"hz", m.hz}, {"mesh_share", m.mesh_share}});
+      nlohmann::ordered_json curve;
+      if (family) curve[family->path] = value;
+      curve["outputs"] = outputs;
+      curve["mesh_power"] = curves.mesh_power;
+      curve["total_power"] = curves.total_power;
+      curve["power_unit"] = power_unit;
+      curve["not_reached"] = outside;
+      json_curves.push_back(curve);
+    }
   }
 
   if (!o.csv.empty()) {
     const char* x_column = axis == lumped::Axis::excitation ? "excitation_frequency_hz" : "mesh1_frequency_hz";
     io::write_output(o.csv, io::series_table(x_column, x, series).csv(), {o.scene});
+    say_wrote("response", o.csv, o.quiet);
+  }
+  if (!o.json.empty()) {
+    const nlohmann::ordered_json j = {{"scene", o.scene},
+                                      {"axis", o.axis},
+                                      {"method", o.method},
+                                      {"damping_ratio", zeta},
+                                      {"x_hz", std::vector<double>(x.data(), x.data() + x.size())},
+                                      {"curves", json_curves}};
+    io::write_output(o.json, j.dump(1) + "\n", {o.scene});
+    say_wrote("response", o.json, o.quiet);
   }
   if (!o.svg.empty()) {
     // one plot per unit, stacked: N and m/s^2 never share an axis
     const std::string title = (base.title.empty() ? o.scene : base.title) + " (zeta = " + io::format_number(zeta) + ")";
     std::vector<std::string> pictures;
+    for (const auto& s : series) plot.legend_chars = std::max(plot.legend_chars, s.label.size());  // one x axis for all
     for (const auto& unit : units) {
       std::vector<io::Series> same;
       for (std::size_t k = 0; k < series.size(); ++k)
         if (series_unit[k] == unit) same.push_back(series[k]);
-      pictures.push_back(io::line_plot_svg(title, x_name + " (Hz)", "magnitude (" + unit + ")", same, true));
+      pictures.push_back(io::line_plot_svg(title, x_name + " (Hz)", "magnitude (" + unit + ")", same, plot));
     }
     io::write_output(o.svg, io::stack_svg(pictures), {o.scene});
+    say_wrote("response", o.svg, o.quiet);
   }
   if (!o.quiet) std::cout << summary.str();
   return kExitSuccess;

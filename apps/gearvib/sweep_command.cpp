@@ -23,10 +23,10 @@ void add_sweep_command(CLI::App& app, SweepCommandOptions& o) {
       ->required();
   cmd->add_option("--measure", o.measures,
                   "frequencies, peak_force:I, power:I, power, peak:OUTPUT (repeatable)")->required();
-  cmd->add_option("--band", o.band, "FROM:TO band of the response measures, Hz (default 1000:3000)");
+  cmd->add_option("--band", o.band, "FROM:TO band of the response measures, Hz; TO alone: from --band-step to TO (default 1000:3000)");
   cmd->add_option("--band-step", o.band_step, "frequency resolution in the band, Hz (default 2)");
   cmd->add_option("--axis", o.axis, "band axis: excitation frequency (default) or mesh-1 mesh frequency")
-      ->check(CLI::IsMember({"mesh", "excitation"}));
+      ->check(one_of({"mesh", "excitation"}));
   cmd->add_option("--excite", o.excite, "excite mesh I alone (1-based; default all)")
       ->check(count_at_least_one("a mesh number, 1-based; omit it for all meshes"));
   cmd->add_option("--harmonics", o.harmonics, "only these harmonics")->delimiter(',');
@@ -38,11 +38,11 @@ void add_sweep_command(CLI::App& app, SweepCommandOptions& o) {
       ->check(count_at_least_one("worker threads; omit it for all cores"));
   cmd->add_option("--csv", o.csv, "write the result table as CSV");
   cmd->add_option("--json", o.json, "write the result table, the timing and the kernel that ran as JSON");
-  cmd->add_option("--plot", o.plot, "write PREFIX<measure>.svg: lines for 1-D, heat maps for 2-D");
+  cmd->add_option("--svg,--plot", o.plot, "write PREFIX<measure>.svg: lines for 1-D, heat maps for 2-D (the prefix's folder is created)");
   cmd->add_flag("--timing", o.timing, "print the time spent per stage and how many points' modes came by rank-one updates");
   cmd->add_flag("--dense-modes", o.dense_modes,
                 "solve every point's modes densely, not by rank-one updates (the same values; for comparisons)");
-  cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors");
+  cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors and warnings");
 }
 
 namespace {
@@ -64,11 +64,12 @@ std::string measure_label(const std::string& column, bool unit_error) {
 }
 
 /// The plots of --plot: one line plot per measure and one of the frequencies for 1-D, one heat map
-/// per measure for 2-D.
-void write_sweep_plots(const SweepCommandOptions& o, const lumped::Scene& scene, const lumped::SweepOptions& s,
+/// per measure for 2-D; returns how many files it wrote.
+int write_sweep_plots(const SweepCommandOptions& o, const lumped::Scene& scene, const lumped::SweepOptions& s,
                        const lumped::SweepResult& r) {
   const int n_par = static_cast<int>(s.parameters.size());
   const std::string title = scene.title.empty() ? o.scene : scene.title;
+  int files = 0;
   std::vector<std::string> axis;  // each parameter's path with its unit
   for (const auto& p : s.parameters) axis.push_back(lumped::axis_label(lumped::scene_key(scene, p.path)));
   if (n_par == 1) {
@@ -78,17 +79,20 @@ void write_sweep_plots(const SweepCommandOptions& o, const lumped::Scene& scene,
       const std::string& name = r.columns[c];
       if (name[0] == 'f' && name.find("_hz") != std::string::npos) {
         // f3_hz: the third flexible mode, followed across the sweep
-        freq.push_back({"mode " + name.substr(1, name.find("_hz") - 1), x, r.table.col(c)});
+        const int k = std::stoi(name.substr(1, name.find("_hz") - 1));
+        freq.push_back({"flexible mode " + std::to_string(k) + " (mode " + std::to_string(r.n_rigid + k) + ")", x, r.table.col(c)});
       } else {
         io::write_output(o.plot + name + ".svg",
                          io::line_plot_svg(title, axis[0], measure_label(name, o.unit_error), {{"", x, r.table.col(c)}}, true),
                          {o.scene});
+        ++files;
       }
     }
     if (!freq.empty())
       io::write_output(o.plot + "frequencies.svg",
                        io::line_plot_svg(title + ": natural frequencies, each flexible mode followed by its shape", axis[0],
-                                         "natural frequency (Hz)", freq, false), {o.scene});
+                                         "natural frequency (Hz)", freq, false), {o.scene}),
+      ++files;
   } else {
     const auto& p0 = s.parameters[0].values;
     const auto& p1 = s.parameters[1].values;
@@ -101,8 +105,10 @@ void write_sweep_plots(const SweepCommandOptions& o, const lumped::Scene& scene,
       io::write_output(o.plot + r.columns[c] + ".svg",
                        io::heat_map_svg(title, axis[1], axis[0], measure_label(r.columns[c], o.unit_error), x, y, grid),
                        {o.scene});
+      ++files;
     }
   }
+  return files;
 }
 
 }  // namespace
@@ -111,27 +117,23 @@ int run_sweep(const SweepCommandOptions& o) {
   // every output path before any work (the plots' names come from the measures; their folder is the prefix's)
   for (const std::string& out : {o.csv, o.json})
     if (!out.empty()) io::check_output_path(out, {o.scene});
-  if (!o.plot.empty())
-    for (const auto& measure : o.measures) io::check_output_path(o.plot + measure + ".svg", {o.scene});
-  const lumped::Scene scene = io::read_scene(o.scene);
+  if (!o.plot.empty()) {
+    std::vector<std::string> names;
+    for (const auto& measure : o.measures) names.push_back(measure + ".svg");
+    io::prepare_output_prefix(o.plot, names, {o.scene});
+  }
+  const lumped::Scene scene = load_scene(o.scene);
   lumped::SweepOptions s;
   try {
     for (const auto& set : o.sets) {
       const auto eq = set.find('=');
-      if (eq == std::string::npos) throw std::invalid_argument("--set " + set + ": expected PATH=FROM:TO:STEP");
+      if (eq == std::string::npos) throw std::invalid_argument(io::printable(set) + ": expected PATH=FROM:TO:STEP");
       s.parameters.push_back({set.substr(0, eq), lumped::parse_range(set.substr(eq + 1))});
     }
   } catch (const std::invalid_argument& e) {
     throw io::InputError(std::string("--set: ") + e.what());
   }
-  const auto colon = o.band.find(':');
-  try {
-    if (colon == std::string::npos) throw std::invalid_argument("");
-    s.band_from = std::stod(o.band.substr(0, colon));
-    s.band_to = std::stod(o.band.substr(colon + 1));
-  } catch (const std::exception&) {
-    throw io::InputError("--band " + o.band + ": expected FROM:TO in Hz");
-  }
+  std::tie(s.band_from, s.band_to) = band_of("--band", o.band, o.band_step);
   s.band_step = o.band_step;
   s.measures = o.measures;
   s.axis = o.axis == "mesh" ? lumped::Axis::mesh_frequency : lumped::Axis::excitation;
@@ -159,14 +161,19 @@ int run_sweep(const SweepCommandOptions& o) {
                                                             {"SweepOptions::measures", "--measure"},
                                                             {"SweepOptions::damping", "--damping"},
                                                             {"SweepOptions::unit_error", "--unit-error"}};
-    throw io::InputError(o.scene + ": " + with_flag(e, flag_of));
+    throw flag_error(e, flag_of, o.scene);
   } catch (const std::invalid_argument& e) {
     throw io::InputError(o.scene + ": " + e.what());
   }
 
   if (!o.csv.empty()) io::write_output(o.csv, io::matrix_table(r.columns, r.table).csv(), {o.scene});
+  say_wrote("sweep", o.csv, o.quiet);
   if (!o.json.empty()) io::write_output(o.json, lumped::sweep_json(r, o.scene), {o.scene});
-  if (!o.plot.empty()) write_sweep_plots(o, scene, s, r);
+  say_wrote("sweep", o.json, o.quiet);
+  if (!o.plot.empty()) {
+    const int files = write_sweep_plots(o, scene, s, r);
+    say_wrote("sweep", o.plot + "*.svg (" + std::to_string(files) + " files)", o.quiet);
+  }
   const int n_par = static_cast<int>(s.parameters.size());
   if (!o.quiet) {
     std::printf("%ld points in %.2f s wall (response kernel %s); %d failed\n", static_cast<long>(r.table.rows()), r.wall_seconds,
@@ -180,6 +187,8 @@ int run_sweep(const SweepCommandOptions& o) {
       for (int k = 0; k < n_par; ++k) at += (k ? ", " : "") + r.columns[k] + " = " + io::format_number(r.table(p, k));
       return at;
     };
+    if (std::find(r.columns.begin(), r.columns.end(), "f1_hz") != r.columns.end())
+      std::printf("  f<k>_hz is flexible mode k: mode %d + k as gearvib modes numbers it (%d rigid-body modes)\n", r.n_rigid, r.n_rigid);
     for (std::size_t c = n_par; c < r.columns.size(); ++c) {
       Eigen::Index lo = 0, hi = 0;
       const Eigen::VectorXd col = r.table.col(static_cast<Eigen::Index>(c));

@@ -130,6 +130,35 @@ TEST_F(FemCli, AMaterialOnlySceneSolvesTheFreeBodiesOfAMeshFile) {
   EXPECT_EQ(j["coordinates"].size(), 0u);
 }
 
+TEST_F(FemCli, AMeshOfLinearTetrahedraIsNotedAndTheShapesGoToParaViewAsASeries) {
+  // gearvib mesh writes 4-node tetrahedra by default: it says that fem --mesh then solves P2 on
+  // straight-sided cells, and fem says it again when it reads the file
+  auto r = run_gearvib("mesh " + kScenes + "n1_spur_pair.toml -o " + path("linear.msh") + " --element-size 0.015");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("note: 4-node tetrahedra: 'gearvib fem --mesh " + path("linear.msh") + "' solves P2 on straight-sided cells"),
+            std::string::npos)
+      << r.output;
+  r = run_gearvib("fem " + kScenes + "n1_spur_pair.toml --mesh " + path("linear.msh") + " --modes 3 --pvd " + path("n1.pvd"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("note: " + path("linear.msh") + " holds 4-node tetrahedra: P2 on straight-sided cells"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("gearvib fem: wrote " + path("n1.pvd") + " (and 3 .vtu files beside it)"), std::string::npos) << r.output;
+  // the series: one file per flexible mode (6, 7, 8), the mode number as the time
+  const std::string pvd = read(path("n1.pvd"));
+  for (const char* mode : {"06", "07", "08"}) {
+    EXPECT_NE(pvd.find(std::string("file=\"n1_mode_") + mode + ".vtu\""), std::string::npos) << pvd;
+    const std::string vtu = read(path(std::string("n1_mode_") + mode + ".vtu"));
+    EXPECT_NE(vtu.find("Name=\"displacement\""), std::string::npos);
+    EXPECT_NE(vtu.find("Name=\"frequency_hz\" NumberOfTuples=\"1\""), std::string::npos);
+  }
+  EXPECT_NE(pvd.find("<DataSet timestep=\"6\""), std::string::npos) << pvd;
+  EXPECT_FALSE(fs::exists(path("n1_mode_05.vtu")));
+  // a series is a .pvd file, refused before the solve otherwise
+  r = run_gearvib("fem " + kScenes + "n1_spur_pair.toml --mesh " + path("linear.msh") + " --pvd " + path("n1.vtu") + " -q");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.output, "gearvib: error: " + path("n1.vtu") + ": a mode series is a .pvd file (its .vtu files are written beside it)\n");
+}
+
 TEST_F(FemCli, BadInputExitsWithStatus2AndOneLineNamingTheFile) {
   std::string mesh = "$MeshFormat\n4.1 1 8\n$EndMeshFormat\n";
   const std::string binary = write("binary.msh", mesh);
@@ -214,13 +243,22 @@ TEST_F(FemCli, CompareFailsWhenTheFeModesStopBeforeTheBandAndNamesTheModesLeftOu
   r = run_gearvib("compare " + kScenes + "n1_spur_pair.toml --band 4000 -q --json " + path("band.json"));
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(nlohmann::json::parse(read(path("band.json")))["outside_band"], nlohmann::json::array({14}));
+  // FROM:TO leaves out the modes below FROM as well, and says so
+  r = run_gearvib("compare " + kScenes + "n1_spur_pair.toml --band 100:4000 --json " + path("range.json"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  const auto range = nlohmann::json::parse(read(path("range.json")));
+  EXPECT_EQ(range["outside_band"], nlohmann::json::array({6, 14}));
+  EXPECT_EQ(range["band_min_hz"], 100.0);
+  EXPECT_NE(r.output.find("outside the band (100 to 4000 Hz), not judged: lumped modes 6"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("lumped modes from 100 up to 4000 Hz paired"), std::string::npos) << r.output;
 }
 
 TEST_F(FemCli, CompareGatesACiJobWithItsExitStatusAndWritesTheReport) {
   const std::string stiff = write("stiff.toml", pair_scene(2.06e15));
-  auto r = run_gearvib("compare " + stiff + " -q --report " + path("report"));
+  auto r = run_gearvib("compare " + stiff + " --report " + path("report"));
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("PASS: 13 of 13 lumped modes"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("gearvib compare: wrote " + path("report") + "/report.html"), std::string::npos) << r.output;
   for (const char* name : {"report.html", "report.md", "correlation.json", "pairs.csv", "mac.svg", "delta_f.svg", "comac.svg"})
     EXPECT_TRUE(fs::exists(path("report/") + name)) << name;
   const auto j = nlohmann::json::parse(read(path("report/correlation.json")));
@@ -236,7 +274,11 @@ TEST_F(FemCli, CompareGatesACiJobWithItsExitStatusAndWritesTheReport) {
     cells.push_back(row.substr(at, next - at));
   ASSERT_EQ(cells.size(), 5u);
   EXPECT_LT(std::abs(std::stod(cells[4])), 3.0) << cells[4];
-  EXPECT_NE(read(path("report/report.html")).find("<svg"), std::string::npos);
+  const std::string html = read(path("report/report.html"));
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  // a passing report marks where the models differ in amber, and nothing in red
+  EXPECT_NE(html.find("<tr class=\"note\"><td>pinion1</td>"), std::string::npos);
+  EXPECT_EQ(html.find("class=\"bad\""), std::string::npos);
 
   // The calibrated stiffness round-trips through `gearvib modes`: the same frequencies.
   ASSERT_TRUE(fs::exists(path("report/calibrated_stiffness.toml")));
@@ -255,14 +297,30 @@ TEST_F(FemCli, CompareGatesACiJobWithItsExitStatusAndWritesTheReport) {
 
   // The FE gear made soft (E / 1e6, a rubber hub): only the FE side changes, and it fails.
   const std::string soft = write("soft.toml", pair_scene(2.06e9));
-  r = run_gearvib("compare " + soft + " -q");
+  r = run_gearvib("compare " + soft);
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("FAIL: "), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("PASS: "), std::string::npos) << r.output;
+  // its sentences name the FE bodies as the lumped model does (gear1, not the mesh group gear_1)
+  EXPECT_NE(r.output.find("gear1"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("gear_1"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("pinion_1"), std::string::npos) << r.output;
+  // -q: the verdict is the exit status alone; nothing but errors and warnings is printed
+  r = run_gearvib("compare " + soft + " -q");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_EQ(r.output.find("FAIL: "), std::string::npos) << r.output;
 
   r = run_gearvib("compare " + stiff + " --tolerance 2");
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("--tolerance = 2: must lie in (0, 1): a fraction of f_FE"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("gearvib: error: --tolerance: 2: must lie in (0, 1): a fraction of f_FE"), std::string::npos) << r.output;
+  // --band takes a range, as sweep's does; a single value stays the upper limit
+  r = run_gearvib("compare " + stiff + " --band 3000:1000");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("gearvib: error: --band: 3000:1000: need 0 <= FROM < TO (Hz)"), std::string::npos) << r.output;
+  r = run_gearvib("compare " + stiff + " --modes 0");
+  EXPECT_NE(r.output.find("gearvib: error: --modes: 0: must lie in 1..2000\nRun 'gearvib compare --help' for usage."),
+            std::string::npos)
+      << r.output;
   r = run_gearvib("compare " + stiff + " --report " + stiff);
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("the report folder is a file"), std::string::npos) << r.output;
@@ -278,9 +336,15 @@ TEST_F(FemCli, ConvergenceExtrapolatesTowardsAFinerMeshAndPlacesTheLumpedModel) 
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* name : {"convergence.csv", "convergence.json", "convergence.md", "convergence.svg", "convergence_modes.svg"})
     EXPECT_TRUE(fs::exists(path("conv/") + name)) << name;
-  EXPECT_NE(r.output.find("| lumped |"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("## Numerical health"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("| lumped |"), std::string::npos) << r.output;  // -q: the report is in the folder only
+  const std::string md = read(path("conv/convergence.md"));
+  EXPECT_NE(md.find("| lumped |"), std::string::npos) << md;
+  EXPECT_NE(md.find("## Numerical health"), std::string::npos) << md;
   const auto j = nlohmann::json::parse(read(path("conv/convergence.json")));
+  // measured modes are numbered as gearvib modes numbers them: n = 1's first flexible mode is 6
+  EXPECT_EQ(j["limits"][0]["mode"], 6);
+  EXPECT_EQ(j["limits"][0]["flexible_mode"], 1);
+  EXPECT_NE(md.find("(modes 6 to 9, numbered with the 5 rigid-body modes counted"), std::string::npos) << md;
   ASSERT_EQ(j["runs"].size(), 6u);  // P1 and P2 at three sizes
   ASSERT_EQ(j["limits"].size(), 4u);
   for (int k = 0; k < 6; ++k) {
@@ -313,6 +377,15 @@ TEST_F(FemCli, ConvergenceExtrapolatesTowardsAFinerMeshAndPlacesTheLumpedModel) 
     EXPECT_LT(std::abs(j["lumped"]["relative_errors"][i].get<double>()), 0.01) << "mode " << i + 1;
     EXPECT_GT(j["lumped"]["weighted_mac"][i].get<double>(), 0.99) << "mode " << i + 1;
   }
+
+  // A size above the scene's thinnest part (20 mm here) runs, with a warning in the output and the report.
+  r = run_gearvib("convergence " + scene + " --sizes 0.05 --orders 1 --modes 2 -q --out " + path("coarse"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("gearvib convergence: warning: element sizes 50 mm exceed the thinnest part of the scene (20 mm)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(read(path("coarse/convergence.md")).find("- warning: element sizes 50 mm exceed"), std::string::npos);
+  EXPECT_EQ(md.find("exceed the thinnest part"), std::string::npos);
 
   // Bad input: exit 2 with one line naming what is wrong.
   r = run_gearvib("convergence " + scene + " --orders 3 -q --out " + path("conv"));
@@ -425,7 +498,9 @@ TEST_F(FemCli, HostileMeshFilesExitTwoWithOneLineNamingTheFile) {
   fem::MeshData overlap = hostile::with_copy_of(mesh, "gear_1", Eigen::Vector3d(0, -0.1125, 0), true);
   const fem::MeshData n2_mesh = generated(n2, 0.02);
   std::string stale_scene = read(n1);
+  // both radii grown alike (module 3.33 mm): a scene that meshes, and not the one of the file
   stale_scene.replace(stale_scene.find("pitch_radius = 0.045"), 20, "pitch_radius = 0.050");
+  stale_scene.replace(stale_scene.find("pitch_radius = 0.0675"), 21, "pitch_radius = 0.0750");
   const std::string stale = write("stale.toml", stale_scene);
   std::vector<Case> cases = {
       {"nan.msh", node_text(5, "nan 0 0"), n1, ":16: a node coordinate = 'nan': must be a finite number"},
