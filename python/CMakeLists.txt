@@ -39,10 +39,12 @@ if(GEARVIB_HAVE_FEM)
   set_target_properties(gearvib_python_fem PROPERTIES OUTPUT_NAME _fem LIBRARY_OUTPUT_DIRECTORY ${package_dir})
   list(APPEND modules gearvib_python_fem)
 endif()
+# The interpreter the modules are built for, for the message of an import that fails elsewhere.
+configure_file(gearvib/_build.py.in ${package_dir}/_build.py @ONLY)
 # The pure-Python part, copied beside the modules at every build.
 add_custom_target(gearvib_python_package ALL
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/gearvib/__init__.py ${package_dir}/__init__.py
   DEPENDS ${modules} VERBATIM)
 
 install(TARGETS ${modules} LIBRARY DESTINATION ${GEARVIB_PYTHON_INSTALL_DIR}/gearvib)
-install(FILES gearvib/__init__.py DESTINATION ${GEARVIB_PYTHON_INSTALL_DIR}/gearvib)
+install(FILES gearvib/__init__.py ${package_dir}/_build.py DESTINATION ${GEARVIB_PYTHON_INSTALL_DIR}/gearvib)

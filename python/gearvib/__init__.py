@@ -27,8 +27,18 @@ import difflib as _difflib  # noqa: E402
 import functools as _functools  # noqa: E402
 import inspect as _inspect  # noqa: E402
 
-from ._lumped import (InputError, Modes, Response, Scene, SolveError, Sweep,  # noqa: E402
-                      modes, parse_scene, read_scene, response, sweep)
+try:
+    import numpy as _numpy  # noqa: F401,E402  (the results are numpy arrays: without it nothing works)
+    from ._lumped import (InputError, Modes, Response, Scene, SolveError, Sweep,  # noqa: E402
+                          modes, parse_scene, read_scene, response, scene_template, sweep)
+except ImportError as _error:  # another interpreter than the one it was built for, or its numpy missing
+    import sys as _sys
+    from . import _build
+    raise ImportError("gearvib's compiled module does not load in %s (Python %s): %s. It was built for %s "
+                      "(Python %s) and its numpy: run that interpreter (e.g. %s -c 'import gearvib'), or rebuild "
+                      "with -DPython3_EXECUTABLE=%s" % (
+                          _sys.executable, _sys.version.split()[0], _error, _build.python_executable,
+                          _build.python_version, _build.python_executable, _sys.executable)) from _error
 
 
 def _parameter_names(function):
@@ -72,12 +82,12 @@ def _keywords_checked(function):
     return call
 
 
-modes, response, sweep, read_scene, parse_scene = (_keywords_checked(f) for f in (modes, response, sweep, read_scene,
-                                                                                  parse_scene))
+modes, response, sweep, read_scene, parse_scene, scene_template = (
+    _keywords_checked(f) for f in (modes, response, sweep, read_scene, parse_scene, scene_template))
 
 __version__ = "0.1.0"
 __all__ = ["InputError", "SolveError", "Scene", "Modes", "Response", "Sweep", "Fem", "Comparison",
-           "read_scene", "parse_scene", "modes", "response", "sweep", "fem", "compare", "Update", "update", "has_fem"]
+           "read_scene", "parse_scene", "scene_template", "modes", "response", "sweep", "fem", "compare", "Update", "update", "has_fem"]
 
 
 def _dict(self):
@@ -238,7 +248,7 @@ class Update:
 def compare(scene, *, mac_floor=0.9, tolerance=0.03, band=None, mesh=None, modes=None, order=None,
             element_size=None, coupling=None, shaft_ends=None, geometry=None, corner_refinement=None, progress=None):
     """The lumped model against the FE model (`gearvib compare`): the keywords are its flags
-    (band is --band in Hz, modes the cap --modes). A FAIL verdict is a result, not an exception."""
+    (band is --band in Hz: TO, or (FROM, TO); modes the cap --modes). A FAIL verdict is a result, not an exception."""
     return Comparison(_fem_module().compare(scene, mac_floor=mac_floor, tolerance=tolerance, band=band,
                                             mesh=None if mesh is None else str(mesh), modes=modes, order=order,
                                             element_size=element_size, coupling=coupling,

@@ -44,6 +44,7 @@ const std::map<std::string, std::string>& keyword_of() {
       {"SolveOptions::shift", "shift"},         {"SolveOptions::block_size", "block_size"},
       {"SolveOptions::modes", "modes"},         {"CorrelationOptions::mac_floor", "mac_floor"},
       {"CorrelationOptions::tolerance", "tolerance"}, {"CorrelationOptions::band_max_hz", "band"},
+      {"CorrelationOptions::band_min_hz", "band"},
       {"UpdateOptions::regularisation", "regularisation"}, {"UpdateOptions::min_factor", "min_factor"},
       {"UpdateOptions::max_factor", "max_factor"},   {"UpdateOptions::weights", "weights"},
       {"UpdateOptions::mac_floor", "pair_floor"},   {"UpdateOptions::deadband", "deadband"}};
@@ -61,6 +62,37 @@ lumped::Scene with_overrides(const PyScene& s, const fem::FemOverrides& o) {
   if (!scene.material_only)
     if (const auto issue = lumped::first_validation_issue(scene)) throw io::InputError(s.path + ": " + issue->sentence);
   return scene;
+}
+
+/// compare()'s and update()'s shared keywords as the library's options: `band` is None (every
+/// lumped flexible mode), TO or (FROM, TO) in Hz, as `--band`.
+studies::ComparisonOptions comparison_options(double mac_floor, double tolerance, const py::object& band,
+                                              std::optional<int> modes, const py::object& progress) {
+  if (modes && *modes < 1) throw io::InputError("modes = " + std::to_string(*modes) + ": must lie in 1..2000");
+  studies::ComparisonOptions co;
+  co.correlation.mac_floor = mac_floor;
+  co.correlation.tolerance = tolerance;
+  if (!band.is_none()) {
+    double from = 0.0, to = 0.0;
+    if (py::isinstance<py::float_>(band) || py::isinstance<py::int_>(band)) {
+      to = band.cast<double>();
+    } else {
+      const auto pair = band.cast<std::vector<double>>();
+      if (pair.size() != 2) throw io::InputError("band: expected TO or (FROM, TO) in Hz");
+      from = pair[0], to = pair[1];
+    }
+    if (!(from >= 0.0) || !(to > from))
+      throw io::InputError("band = (" + io::format_number(from) + ", " + io::format_number(to) + "): need 0 <= FROM < TO (Hz)");
+    co.correlation.band_min_hz = from, co.correlation.band_max_hz = to;
+  }
+  co.fe_modes = modes.value_or(0);
+  co.progress = gil_callback<const std::string&>(progress);
+  try {
+    co.validate();
+  } catch (const io::InputError& e) {
+    throw io::InputError(io::with_flag(e, keyword_of()), e.key_path());
+  }
+  return co;
 }
 
 fem::FemOverrides overrides(std::optional<std::string> mesh, std::optional<int> modes, std::optional<int> order,
@@ -186,20 +218,13 @@ PYBIND11_MODULE(_fem, m) {
 
   m.def(
       "compare",
-      [](const PyScene& s, double mac_floor, double tolerance, std::optional<double> band, std::optional<std::string> mesh,
+      [](const PyScene& s, double mac_floor, double tolerance, const py::object& band, std::optional<std::string> mesh,
          std::optional<int> modes, std::optional<int> order, std::optional<double> element_size, std::optional<std::string> coupling,
          std::optional<std::string> shaft_ends, std::optional<std::string> geometry, std::optional<double> corner_refinement,
          const py::object& progress) {
         const lumped::Scene scene = with_overrides(s, overrides(std::move(mesh), std::nullopt, order, element_size, coupling,
                                                                 shaft_ends, geometry, corner_refinement));
-        if (modes && *modes < 1) throw io::InputError("modes = " + std::to_string(*modes) + ": must lie in 1..2000");
-        studies::ComparisonOptions co;
-        co.correlation.mac_floor = mac_floor;
-        co.correlation.tolerance = tolerance;
-        if (band && !(*band > 0.0)) throw io::InputError("band = " + io::format_number(*band) + ": must be > 0 Hz");
-        co.correlation.band_max_hz = band.value_or(0.0);
-        co.fe_modes = modes.value_or(0);
-        co.progress = gil_callback<const std::string&>(progress);
+        studies::ComparisonOptions co = comparison_options(mac_floor, tolerance, band, modes, progress);
         auto run = std::make_unique<studies::Comparison>();
         {
           py::gil_scoped_release release;
@@ -239,18 +264,13 @@ PYBIND11_MODULE(_fem, m) {
   m.def(
       "update",
       [](const PyScene& s, std::vector<std::string> parameters, std::map<int, double> weights, double regularisation, double deadband, double pair_floor,
-         double min_factor, double max_factor, double mac_floor, double tolerance, std::optional<double> band,
+         double min_factor, double max_factor, double mac_floor, double tolerance, const py::object& band,
          std::optional<std::string> mesh, std::optional<int> modes, std::optional<int> order, std::optional<double> element_size,
          std::optional<std::string> coupling, std::optional<std::string> shaft_ends, std::optional<std::string> geometry,
          std::optional<double> corner_refinement, const std::string& from_json, const py::object& progress) {
         const lumped::Scene scene = with_overrides(s, overrides(std::move(mesh), std::nullopt, order, element_size, coupling,
                                                                 shaft_ends, geometry, corner_refinement));
-        if (modes && *modes < 1) throw io::InputError("modes = " + std::to_string(*modes) + ": must lie in 1..2000");
-        if (band && !(*band > 0.0)) throw io::InputError("band = " + io::format_number(*band) + ": must be > 0 Hz");
-        studies::ComparisonOptions co;
-        co.correlation.mac_floor = mac_floor, co.correlation.tolerance = tolerance, co.correlation.band_max_hz = band.value_or(0.0);
-        co.fe_modes = modes.value_or(0);
-        co.progress = gil_callback<const std::string&>(progress);
+        studies::ComparisonOptions co = comparison_options(mac_floor, tolerance, band, modes, progress);
         studies::UpdateOptions uo;
         uo.parameters = std::move(parameters), uo.weights = std::move(weights), uo.regularisation = regularisation;
         uo.deadband = deadband;

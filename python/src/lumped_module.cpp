@@ -18,6 +18,7 @@
 #include "gearvib/lumped/gear_train.hpp"
 #include "gearvib/lumped/modes.hpp"
 #include "gearvib/lumped/read_scene.hpp"
+#include "gearvib/lumped/scene_template.hpp"
 #include "gearvib/lumped/response.hpp"
 #include "gearvib/lumped/scene_path.hpp"
 #include "gearvib/lumped/sweep.hpp"
@@ -178,20 +179,43 @@ PYBIND11_MODULE(_lumped, m) {
         return "<gearvib.Scene '" + s.scene.title + "' from " + s.path + ", n = " + std::to_string(s.scene.n_meshes()) + ">";
       });
 
+  // A valid scene that no gearbox has (lumped::plausibility_issues()) warns, as the programs do.
+  const auto warned = [](PyScene s) {
+    for (const auto& w : s.scene.warnings)
+      if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 2) < 0) throw py::error_already_set();
+    return s;
+  };
   m.def(
       "read_scene",
-      [](const std::string& path, bool free_bodies) {
-        return PyScene{io::read_scene(path, free_bodies ? io::SceneContent::transmission_or_material : io::SceneContent::transmission),
-                       path};
+      [warned](const std::string& path, bool free_bodies) {
+        return warned(PyScene{io::read_scene(path, free_bodies ? io::SceneContent::transmission_or_material : io::SceneContent::transmission),
+                              path});
       },
-      py::arg("path"), py::arg("free_bodies") = false);
+      py::arg("path"), py::arg("free_bodies") = false,
+      "read_scene(path, free_bodies=False) -> Scene: reads and checks the scene file at `path` (docs/scene.md), as every "
+      "program does; every error of the file in one InputError, one line each. A valid scene that no gearbox has (unequal "
+      "modules on a mesh) warns with a UserWarning. free_bodies=True also takes [material] alone, as `gearvib fem --mesh`.");
   m.def(
       "parse_scene",
-      [](const std::string& text, const std::string& name, bool free_bodies) {
-        return PyScene{io::parse_scene(text, name, free_bodies ? io::SceneContent::transmission_or_material : io::SceneContent::transmission),
-                       name};
+      [warned](const std::string& text, const std::string& name, bool free_bodies) {
+        return warned(PyScene{io::parse_scene(text, name, free_bodies ? io::SceneContent::transmission_or_material : io::SceneContent::transmission),
+                              name});
       },
-      py::arg("text"), py::arg("name") = "<string>", py::arg("free_bodies") = false);
+      py::arg("text"), py::arg("name") = "<string>", py::arg("free_bodies") = false,
+      "parse_scene(text, name='<string>', free_bodies=False) -> Scene: as read_scene(), from TOML text; `name` stands for "
+      "the file in messages.");
+  m.def(
+      "scene_template",
+      [](int meshes) {
+        try {
+          return lumped::scene_template(meshes);
+        } catch (const io::InputError& e) {
+          throw io::InputError(e.what(), e.key_path());
+        }
+      },
+      py::arg("meshes") = 1,
+      "scene_template(meshes=1) -> str: the annotated scene `gearvib init --meshes N` writes (every key with its unit, "
+      "default and rule as a comment); parse_scene() reads it.");
 
   py::class_<PyModes>(m, "Modes", "Natural frequencies and mode shapes of the lumped model (gearvib modes)")
       .def_property_readonly("frequencies_hz", [](const PyModes& r) -> const Eigen::VectorXd& { return r.modes.frequencies_hz; },
@@ -206,6 +230,16 @@ PYBIND11_MODULE(_lumped, m) {
       .def_property_readonly("labels", [](const PyModes& r) { return labels(r.system.coordinates); })
       .def_property_readonly("full_labels", [](const PyModes& r) { return labels(r.system.full_coordinates); })
       .def_property_readonly("n_rigid", [](const PyModes& r) { return r.modes.n_rigid; })
+      .def("__repr__",
+           [](const PyModes& r) {
+             const auto& f = r.modes.frequencies_hz;
+             const int n = static_cast<int>(f.size()), rigid = r.modes.n_rigid;
+             return "<gearvib.Modes " + std::to_string(n) + " modes (" + std::to_string(rigid) + " rigid), " +
+                    (n > rigid ? "mode " + std::to_string(rigid + 1) + " at " + io::format("%.6g", f(rigid)) + " Hz to mode " +
+                                     std::to_string(n) + " at " + io::format("%.6g", f(n - 1)) + " Hz"
+                               : std::string("no flexible mode")) +
+                    ", " + to_string(r.modes.status) + ">";
+           })
       .def_property_readonly("classification",
                              [](const PyModes& r) {
                                py::list out;
@@ -230,7 +264,10 @@ PYBIND11_MODULE(_lumped, m) {
         const lumped::ModalResult& modes = r->modes;
         return modal_status_checked(py::cast(std::move(r)), modes, scene.path);
       },
-      py::arg("scene"), py::arg("shaft_model") = py::none(), py::arg("raw_entries") = false);
+      py::arg("scene"), py::arg("shaft_model") = py::none(), py::arg("raw_entries") = false,
+      "modes(scene, shaft_model=None, raw_entries=False) -> Modes: the lumped model's natural frequencies, mode shapes and "
+      "Table-1 classification, as `gearvib modes` (shaft_model 'timoshenko' or 'rigid' is --shaft-model). A failed solve "
+      "raises SolveError; an inaccurate one warns.");
   // The C++ chain that modes() calls, timed in a loop (the Python-overhead benchmark).
   m.def(
       "_time_modes",
@@ -270,6 +307,16 @@ PYBIND11_MODULE(_lumped, m) {
       .def_property_readonly("mesh_power", [](const PyResponse& r) { return r.curves.mesh_power; }, "W per mesh over the x range")
       .def_property_readonly("total_power", [](const PyResponse& r) { return r.curves.total_power; })
       .def_property_readonly("n_components", [](const PyResponse& r) { return r.curves.n_components; })
+      .def("__repr__",
+           [](const PyResponse& r) {
+             std::string peaks;
+             for (std::size_t k = 0; k < r.curves.outputs.size() && k < 4; ++k)
+               peaks += (k ? "; " : "") + r.curves.outputs[k].label + " peak " + io::format("%.4g", r.curves.peak[k]) + " " +
+                        r.curves.outputs[k].unit + " at " + io::format("%.2f", r.x_hz(r.curves.peak_at[k])) + " Hz";
+             if (r.curves.outputs.size() > 4) peaks += "; ...";
+             return "<gearvib.Response " + std::to_string(r.x_hz.size()) + " points " + io::format("%g", r.x_hz(0)) + "-" +
+                    io::format("%g", r.x_hz(r.x_hz.size() - 1)) + " Hz (" + r.axis + "): " + peaks + ">";
+           })
       .def_property_readonly(
           "not_reached",
           [](const PyResponse& r) { return mesh_mode_list(r.curves.outside); },
@@ -321,7 +368,9 @@ PYBIND11_MODULE(_lumped, m) {
       py::arg("scene"), py::kw_only(), py::arg("from_hz") = 10.0, py::arg("to_hz") = py::none(), py::arg("points") = 1000,
       py::arg("step_hz") = 0.0, py::arg("axis") = "mesh", py::arg("method") = "modal", py::arg("modes") = py::none(),
       py::arg("outputs") = std::vector<std::string>{}, py::arg("excite") = py::none(), py::arg("harmonics") = std::vector<int>{},
-      py::arg("unit_error") = false, py::arg("damping") = py::none());
+      py::arg("unit_error") = false, py::arg("damping") = py::none(),
+      "response(scene, from_hz=10, to_hz=None, ...) -> Response: the forced response to transmission error, as `gearvib "
+      "response` (the keywords are its flags; to_hz=None reaches every mode holding mesh strain energy).");
 
   py::class_<lumped::SweepResult>(m, "Sweep", "A 1-D or 2-D study over scene keys (gearvib sweep)")
       .def_readonly("columns", &lumped::SweepResult::columns)
@@ -339,9 +388,18 @@ PYBIND11_MODULE(_lumped, m) {
                     "the instruction set the response kernel ran on: x86-64, avx2+fma or avx512 (chosen for this CPU)")
       .def_readonly("modal_updates", &lumped::SweepResult::modal_updates,
                     "points whose modes came by rank-one updates (the others were solved densely)")
+      .def_readonly("rigid_body_modes", &lumped::SweepResult::n_rigid,
+                    "rigid-body modes of the scene as given: column f<k>_hz is flexible mode k, mode rigid_body_modes + k")
       .def_property_readonly("timing", [](const lumped::SweepResult& r) {
         return std::map<std::string, double>{{"model", r.timing.model}, {"eigen", r.timing.eigen},
                                              {"response", r.timing.response}, {"reduction", r.timing.reduction}};
+      })
+      .def("__repr__", [](const lumped::SweepResult& r) {
+        std::string columns;
+        for (std::size_t c = 0; c < r.columns.size() && c < 6; ++c) columns += (c ? ", " : "") + r.columns[c];
+        if (r.columns.size() > 6) columns += ", ...";
+        return "<gearvib.Sweep " + std::to_string(r.table.rows()) + " points [" + columns + "], " + std::to_string(r.n_failed) +
+               " failed, " + io::format("%.2f", r.wall_seconds) + " s>";
       });
 
   m.def(
@@ -401,5 +459,8 @@ PYBIND11_MODULE(_lumped, m) {
       py::arg("band_step") = 2.0, py::arg("axis") = "excitation", py::arg("excite") = py::none(),
       py::arg("harmonics") = std::vector<int>{}, py::arg("unit_error") = false, py::arg("damping") = py::none(),
       py::arg("frequencies") = py::none(), py::arg("threads") = py::none(), py::arg("dense_modes") = false,
-      py::arg("progress") = py::none());
+      py::arg("progress") = py::none(),
+      "sweep(scene, sets, measures, ...) -> Sweep: a 1-D or 2-D study over scene keys, as `gearvib sweep` (sets is "
+      "{path: 'FROM:TO:STEP'} or [(path, values)]; the keywords are its flags). progress(done, total) is called about 10 "
+      "times a second. Failed points warn and leave NaN rows.");
 }

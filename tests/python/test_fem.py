@@ -141,8 +141,13 @@ def test_fe_errors_are_the_programs(run, tmp_path):
             gearvib.fem(scene, **keywords)
     with pytest.raises(gearvib.InputError, match="mac_floor = 2"):
         gearvib.compare(scene, mac_floor=2.0)
-    with pytest.raises(gearvib.InputError, match="band = -5: must be > 0 Hz"):
+    with pytest.raises(gearvib.InputError, match=r"band = \(0, -5\): need 0 <= FROM < TO \(Hz\)"):
         gearvib.compare(scene, band=-5.0)
+    # a range, as the program's --band FROM:TO
+    with pytest.raises(gearvib.InputError, match=r"band = \(3000, 1000\): need 0 <= FROM < TO \(Hz\)"):
+        gearvib.compare(scene, band=(3000, 1000))
+    with pytest.raises(gearvib.InputError, match=r"band: expected TO or \(FROM, TO\) in Hz"):
+        gearvib.update(scene, band=(1, 2, 3))
     # the tolerance is a fraction, by the same rule as the program's --tolerance
     with pytest.raises(gearvib.InputError, match=r"tolerance = 3: must lie in \(0, 1\): a fraction of f_FE"):
         gearvib.compare(scene, tolerance=3)
@@ -159,7 +164,7 @@ SOFT_GEAR = ROOT / "examples" / "attribution" / "soft_gear_pair.toml"
 
 
 def test_update_equals_the_program_and_its_scene_reads_back(run, tmp_path):
-    status, out, err = run("update", SOFT_GEAR, "--out", tmp_path / "cli", "-q")
+    status, out, err = run("update", SOFT_GEAR, "--out", tmp_path / "cli")  # not -q: its verdict line is checked below
     cli = json.loads((tmp_path / "cli" / "update.json").read_text())
     u = gearvib.update(gearvib.read_scene(str(SOFT_GEAR)))
     volatile = VOLATILE | {"fe_seconds", "fit_seconds", "verdict_seconds", "fraction_of_fe", "updated_scene"}
@@ -194,4 +199,4 @@ def test_update_errors_are_the_programs(run, tmp_path):
     with pytest.raises(gearvib.InputError, match="regularisation = -1"):
         gearvib.update(gearvib.read_scene(str(SOFT_GEAR)), regularisation=-1.0)
     status, _, err = run("update", SOFT_GEAR, "--out", tmp_path / "o", "--weight", "3:2")
-    assert status == 2 and "--weight 3:2: must be MODE=W" in err
+    assert status == 2 and "--weight: 3:2: must be MODE=W" in err

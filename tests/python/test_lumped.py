@@ -198,7 +198,7 @@ def test_bad_keys_and_options_name_what_is_wrong():
         gearvib.response(scene, excite=2, damping=0.02)
     with pytest.raises(gearvib.InputError, match=r"axis = 'sideways': must be one of mesh, excitation"):
         gearvib.response(scene, axis="sideways", damping=0.02)
-    with pytest.raises(gearvib.InputError, match=r"from_hz 50 to_hz 10: need 0 < from < to"):
+    with pytest.raises(gearvib.InputError, match=r"to_hz = 10: must be above from_hz \(50 Hz\)"):
         gearvib.response(scene, from_hz=50, to_hz=10, damping=0.02)
     with pytest.raises(gearvib.InputError, match=r"damping"):
         gearvib.response(scene, damping=1.5)
@@ -220,8 +220,10 @@ def test_the_response_errors_match_the_programs(run):
     assert status == 2
     with pytest.raises(gearvib.InputError) as e:
         gearvib.response(gearvib.read_scene(str(N1)), excite=2, damping=0.02)
-    # the same sentence; the flag is called by its keyword
-    assert err.strip() == "gearvib: error: " + str(e.value).replace("excite", "--excite", 1)
+    # the same rule from the same check: the program names its flag, Python its keyword
+    rule = "must be a mesh 1..1"
+    assert err.strip() == "gearvib: error: --excite: 2: %s (%s)" % (rule, N1)
+    assert str(e.value) == "%s: excite = 2: %s" % (N1, rule)
 
 
 def test_importing_and_solving_the_lumped_model_never_loads_deal_ii():
@@ -253,3 +255,46 @@ def test_a_misspelt_keyword_is_an_input_error_naming_the_nearest_one():
         gearvib.compare(scene, tolerence=0.03)
     # the keywords that exist still reach the function
     assert gearvib.response(scene, to_hz=3000, damping=0.02).x_hz[-1] == 3000.0
+
+
+def test_the_scene_template_is_a_scene_of_n_meshes_and_the_results_say_what_they_hold():
+    for n in (1, 2, 3):
+        text = gearvib.scene_template(meshes=n)
+        m = gearvib.modes(gearvib.parse_scene(text, "template.toml"))
+        assert len(m.frequencies_hz) == 12 * n + 2
+        assert m.n_rigid == 5
+    with pytest.raises(gearvib.InputError, match=r"meshes = 0: must lie in 1\.\.200"):
+        gearvib.scene_template(meshes=0)
+    scene = gearvib.read_scene(str(N1))
+    m = gearvib.modes(scene)
+    assert repr(m) == "<gearvib.Modes 14 modes (5 rigid), mode 6 at %.6g Hz to mode 14 at %.6g Hz, success>" % (
+        m.frequencies_hz[5], m.frequencies_hz[13])
+    r = gearvib.response(scene, from_hz=100, to_hz=4000, points=50, damping=0.02)
+    assert repr(r).startswith("<gearvib.Response 50 points 100-4000 Hz (")
+    s = gearvib.sweep(scene, {"mesh[1].pressure_angle": "15:25:5"}, ["frequencies"])
+    assert repr(s).startswith("<gearvib.Sweep 3 points [mesh[1].pressure_angle, f1_hz, ")
+    assert s.rigid_body_modes == 5
+    for f in (gearvib.read_scene, gearvib.parse_scene, gearvib.scene_template, gearvib.modes, gearvib.response,
+              gearvib.sweep, gearvib.fem, gearvib.compare, gearvib.update):
+        assert f.__doc__ and len(f.__doc__) > 40, f
+
+
+def test_a_pair_of_two_modules_warns_and_every_error_of_a_scene_is_raised_at_once():
+    text = gearvib.scene_template(1).replace("pitch_radius = 0.0675", "pitch_radius = 0.0800")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        gearvib.parse_scene(text, "two.toml")
+    assert [str(w.message) for w in caught if issubclass(w.category, UserWarning)] and \
+        "cannot mesh" in str(caught[0].message) and str(caught[0].message).startswith("two.toml:")
+    with pytest.raises(gearvib.InputError) as e:
+        gearvib.parse_scene('title = "x"\n', "bare.toml")
+    assert str(e.value).count("\n") == 3 and "bare.toml: load: required key is missing" in str(e.value)
+
+
+def test_an_interpreter_without_numpy_is_told_which_one_the_module_was_built_for():
+    # numpy made unimportable: the compiled module's import fails, and the message names both interpreters
+    code = "import sys; sys.modules['numpy'] = None; import gearvib"
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode != 0
+    assert "gearvib's compiled module does not load in " + sys.executable in r.stderr, r.stderr
+    assert "It was built for " in r.stderr and "-DPython3_EXECUTABLE=" in r.stderr
