@@ -18,8 +18,13 @@ $g sweep $s/n3_trihelical.toml -q --set "mesh[3].position_angle=0:360:10" --meas
 $g sweep $s/n3_trihelical.toml -q --set "mesh[2].position_angle=0:360:30" \
   --set "mesh[3].position_angle=0:360:30" --measure power --plot "$out/sweep2d_"
 $g campbell $s/n2_dual_mesh.toml -q --to-rpm 6000 --svg "$out/campbell_n2.svg"
+$g campbell $s/n3_trihelical.toml -q --rpm 1200 --svg "$out/campbell_n3.svg"
+$g response $s/n2_dual_mesh.toml -q --svg "$out/response_n2_marks.svg"
+$g sweep $s/n2_dual_mesh.toml -q --set "mesh[2].position_angle=0:360:10" --set "mesh[1].pressure_angle=15:30:1" \
+  --measure frequencies --frequencies 1 --plot "$out/sweep2d_n2_"
 if [ -x build/apps/gearvib/gearvib-fem ]; then
   $g compare $s/n1_spur_pair.toml -q --report "$out/compare_n1" || true  # a FAIL still writes the report
+  $g compare examples/attribution/soft_gear_pair.toml -q --report "$out/compare_soft_gear" || true  # clipped bars
 fi
 if ! command -v chromium >/dev/null 2>&1; then
   echo "render-plots: SVGs in $out; install chromium to render them to PNG" >&2
@@ -27,7 +32,8 @@ if ! command -v chromium >/dev/null 2>&1; then
 fi
 find "$out" -name '*.svg' | while read -r svg; do
   height=$(sed -n 's/.*<svg[^>]* height="\([0-9.]*\)".*/\1/p' "$svg" | head -n 1)
-  chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --window-size=1100,"${height:-520}" \
+  width=$(sed -n 's/.*<svg[^>]* width="\([0-9.]*\)".*/\1/p' "$svg" | head -n 1)  # a bar chart widens for its labels
+  chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --window-size="${width:-1100}","${height:-520}" \
     --screenshot="${svg%.svg}.png" "file://$(realpath "$svg")" >/dev/null 2>&1
 done
 echo "render-plots: SVGs and PNGs in $out"
