@@ -6,6 +6,7 @@
 #include <iostream>
 #include <limits>
 #include <sstream>
+#include <variant>
 
 #include "gearvib/core/text.hpp"
 #include "gearvib/lumped/read_scene.hpp"
@@ -164,38 +165,41 @@ std::string explain(CLI::App& app, int argc, char** argv, const CLI::ParseError&
 
 }  // namespace
 
-CLI::Validator count_at_least_one(const std::string& meaning) {
+namespace {
+
+/// A whole number from a flag's text, or the sentence that says it is none.
+std::variant<long long, std::string> whole_number(const std::string& text) {
+  std::size_t used = 0;
+  long long v = 0;
+  try {
+    v = std::stoll(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || text.empty()) return io::printable(text) + ": not a whole number";
+  return v;
+}
+
+/// A validator of whole numbers that `ok` accepts, with `rule` after the value where it refuses.
+CLI::Validator whole_number_rule(const std::function<bool(long long)>& ok, const std::string& rule, const std::string& name) {
   return CLI::Validator(
-      [meaning](std::string& text) -> std::string {
-        std::size_t used = 0;
-        long long v = 0;
-        try {
-          v = std::stoll(text, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used != text.size() || text.empty()) return io::printable(text) + ": not a whole number";
-        if (v < 1) return text + ": must be >= 1 (" + meaning + ")";
-        return std::string();
+      [ok, rule](std::string& text) -> std::string {
+        const auto v = whole_number(text);
+        if (const auto* error = std::get_if<std::string>(&v)) return *error;
+        return ok(std::get<long long>(v)) ? std::string() : text + ": " + rule;
       },
-      "INT >= 1");
+      name);
+}
+
+}  // namespace
+
+CLI::Validator count_at_least_one(const std::string& meaning) {
+  return whole_number_rule([](long long v) { return v >= 1; }, "must be >= 1 (" + meaning + ")", "INT >= 1");
 }
 
 CLI::Validator whole_number_in(long long lo, long long hi) {
-  return CLI::Validator(
-      [lo, hi](std::string& text) -> std::string {
-        std::size_t used = 0;
-        long long v = 0;
-        try {
-          v = std::stoll(text, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used != text.size() || text.empty()) return io::printable(text) + ": not a whole number";
-        if (v < lo || v > hi) return text + ": must lie in " + std::to_string(lo) + ".." + std::to_string(hi);
-        return std::string();
-      },
-      "INT in " + std::to_string(lo) + ".." + std::to_string(hi));
+  const std::string range = std::to_string(lo) + ".." + std::to_string(hi);
+  return whole_number_rule([lo, hi](long long v) { return v >= lo && v <= hi; }, "must lie in " + range, "INT in " + range);
 }
 
 CLI::Validator one_of(const std::vector<std::string>& names) {
