@@ -22,7 +22,7 @@ struct Series {
   bool dashed = false;
   bool line = true;    ///< false: markers only
   bool square = false; ///< square markers instead of dots
-  std::string end_label;  ///< written at the curve's last point, in its colour (a line named on the plot)
+  std::string end_label = {};  ///< written at the curve's last point, in its colour (a line named on the plot)
 };
 
 /// A vertical dashed line at `x` (a natural frequency, an operating speed), `label` at its top.
