@@ -44,6 +44,56 @@ void add_campbell_command(CLI::App& app, CampbellOptions& o) {
   cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors and warnings");
 }
 
+namespace {
+
+/// The meshes' harmonic lines of the diagram, one per rate k f_m,j / rpm: lines of one rate
+/// (k f_m,1 = k' f_m,2) are drawn once and named for all, so that none hides another; each is
+/// named at its end too ("m1 2x", "m1,m2 2x", or "m1 2x = m2 1x" where the meshes' harmonics
+/// differ). Each ends at the top speed or where it leaves the diagram's top, whichever is first.
+std::vector<io::Series> harmonic_lines(const lumped::Campbell& c) {
+  struct Line {
+    double rate;
+    io::Series series;
+    std::vector<std::pair<int, int>> on_it;  // (mesh, harmonic)
+  };
+  std::vector<Line> lines;
+  for (std::size_t j = 0; j < c.mesh_hz_per_rpm.size(); ++j)
+    for (std::size_t h = 0; h < c.harmonics.size(); ++h) {
+      const int k = c.harmonics[h];
+      const double rate = k * c.mesh_hz_per_rpm[j], end = std::min(c.to_rpm, c.max_hz / rate);
+      if (end <= c.from_rpm) continue;  // wholly above the diagram
+      const std::string name = "mesh " + std::to_string(j + 1) + ", " + std::to_string(k) + " x f_m";
+      const auto same = std::find_if(lines.begin(), lines.end(), [&](const Line& l) { return std::abs(l.rate - rate) <= 1e-9 * rate; });
+      if (same != lines.end()) {
+        same->series.label += " = " + name;
+        same->on_it.emplace_back(static_cast<int>(j), k);
+        continue;
+      }
+      const Eigen::Vector2d speeds(c.from_rpm, end);
+      io::Series s{name, speeds, speeds * rate};
+      s.colour = static_cast<int>(j);
+      s.dashed = h > 0;
+      lines.push_back({rate, s, {{static_cast<int>(j), k}}});
+    }
+  std::vector<io::Series> out;
+  for (Line& line : lines) {
+    const auto& pairs = line.on_it;
+    const bool one_k = std::all_of(pairs.begin(), pairs.end(), [&](const auto& p) { return p.second == pairs.front().second; });
+    std::string tag;
+    if (one_k) {  // "2x", "m1 2x", "m1,m2 2x"
+      for (const auto& [j, k] : pairs) tag += (tag.empty() ? "m" : ",m") + std::to_string(j + 1);
+      tag = (c.mesh_hz_per_rpm.size() > 1 ? tag + " " : std::string()) + std::to_string(pairs.front().second) + "x";
+    } else {  // "m1 2x = m2 1x"
+      for (const auto& [j, k] : pairs) tag += (tag.empty() ? "m" : " = m") + std::to_string(j + 1) + " " + std::to_string(k) + "x";
+    }
+    line.series.end_label = tag;
+    out.push_back(std::move(line.series));
+  }
+  return out;
+}
+
+}  // namespace
+
 int run_campbell(const CampbellOptions& o) {
   for (const std::string& out : {o.csv, o.json, o.svg})
     if (!out.empty()) io::check_output_path(out, {o.scene});
@@ -97,47 +147,7 @@ int run_campbell(const CampbellOptions& o) {
       s.colour = 7;
       series.push_back(s);
     }
-    // One line per rate k f_m,j / rpm: lines of one rate (k f_m,1 = k' f_m,2) are drawn once and
-    // named for all, so that none hides another; each is named at its end too ("m1 2x",
-    // "m1,m2 2x", or "m1 2x = m2 1x" where the meshes' harmonics differ).
-    std::vector<double> rates;
-    std::vector<std::size_t> line_of;                     // series index of each rate
-    std::vector<std::vector<std::pair<int, int>>> on_line;  // its (mesh, harmonic) pairs
-    for (std::size_t j = 0; j < c.mesh_hz_per_rpm.size(); ++j)
-      for (std::size_t h = 0; h < c.harmonics.size(); ++h) {
-        // each line ends at the top speed or where it leaves the diagram's top, whichever is first
-        const int k = c.harmonics[h];
-        const double rate = k * c.mesh_hz_per_rpm[j], end = std::min(c.to_rpm, c.max_hz / rate);
-        if (end <= c.from_rpm) continue;  // wholly above the diagram
-        const std::string name = "mesh " + std::to_string(j + 1) + ", " + std::to_string(k) + " x f_m";
-        const auto same = std::find_if(rates.begin(), rates.end(), [&](double r) { return std::abs(r - rate) <= 1e-9 * rate; });
-        if (same != rates.end()) {
-          const auto line = static_cast<std::size_t>(same - rates.begin());
-          series[line_of[line]].label += " = " + name;
-          on_line[line].emplace_back(static_cast<int>(j), k);
-          continue;
-        }
-        const Eigen::Vector2d line(c.from_rpm, end);
-        io::Series s{name, line, line * rate};
-        s.colour = static_cast<int>(j);
-        s.dashed = h > 0;
-        rates.push_back(rate);
-        line_of.push_back(series.size());
-        on_line.push_back({{static_cast<int>(j), k}});
-        series.push_back(s);
-      }
-    for (std::size_t line = 0; line < rates.size(); ++line) {
-      const auto& pairs = on_line[line];
-      const bool one_k = std::all_of(pairs.begin(), pairs.end(), [&](const auto& p) { return p.second == pairs.front().second; });
-      std::string tag;
-      if (one_k) {  // "2x", "m1 2x", "m1,m2 2x"
-        for (const auto& [j, k] : pairs) tag += (tag.empty() ? "m" : ",m") + std::to_string(j + 1);
-        tag = (c.mesh_hz_per_rpm.size() > 1 ? tag + " " : std::string()) + std::to_string(pairs.front().second) + "x";
-      } else {  // "m1 2x = m2 1x"
-        for (const auto& [j, k] : pairs) tag += (tag.empty() ? "m" : " = m") + std::to_string(j + 1) + " " + std::to_string(k) + "x";
-      }
-      series[line_of[line]].end_label = tag;
-    }
+    for (io::Series& line : harmonic_lines(c)) series.push_back(std::move(line));
     io::Series strong{"crossing: the mesh holds >= " + io::percent(o.min_share) + " of the mode's strain energy", {}, {}},
         weak{"other crossings", {}, {}};
     strong.line = weak.line = false;

@@ -55,7 +55,6 @@ std::pair<double, double> band_of(const std::string& flag, const std::string& te
 /// `text` as a number (all of it); io::InputError naming `option` otherwise.
 double number_of(const std::string& option, const std::string& text);
 
-using io::with_flag;
 
 /// A CLI11 check: a whole number >= 1, else "N: must be >= 1 (`meaning`)".
 CLI::Validator count_at_least_one(const std::string& meaning);

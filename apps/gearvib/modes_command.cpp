@@ -7,6 +7,7 @@
 #include "gearvib/lumped/modes.hpp"
 #include "gearvib/core/format.hpp"
 #include "gearvib/core/output.hpp"
+#include "gearvib/core/vtk.hpp"
 #include "gearvib/lumped/read_scene.hpp"
 #include "gearvib/lumped/shape_svg.hpp"
 #include "gearvib/lumped/shape_vtu.hpp"
@@ -37,7 +38,7 @@ void add_modes_command(CLI::App& app, ModesOptions& o) {
 }
 
 /// The file `gearvib modes --plot PREFIX` writes for mode m (0-based, rigid modes counted).
-std::string mode_plot_path(const std::string& prefix, int m) { return prefix + io::format("mode_%02.0f.svg", m + 1.0); }
+std::string mode_plot_path(const std::string& prefix, int m) { return prefix + io::mode_name(m) + ".svg"; }
 
 /// --vtu and --pvd: the lumped shapes as solids, each mode's frequency as field data.
 void write_shape_solids(const ModesOptions& o, const lumped::GearTrain& train, const lumped::System& system,
@@ -48,7 +49,7 @@ void write_shape_solids(const ModesOptions& o, const lumped::GearTrain& train, c
   if (!o.vtu.empty()) {  // every mode, rigid-body ones too: mode_NN and frequency_hz[NN - 1] as in the FE's VTU
     io::VtuGrid g = solids;
     for (int m = 0; m < n; ++m)
-      g.vectors.emplace_back(io::format("mode_%02.0f", m + 1.0), io::lumped_grid_displacement(solids, train, system, full.col(m)));
+      g.vectors.emplace_back(io::mode_name(m), io::lumped_grid_displacement(solids, train, system, full.col(m)));
     g.fields.emplace_back("frequency_hz", std::vector<double>(modes.frequencies_hz.data(), modes.frequencies_hz.data() + n));
     io::write_output(o.vtu, io::vtu_text(g), {o.scene});
     say_wrote("modes", o.vtu, o.quiet);

@@ -84,6 +84,45 @@ double default_to(const ResponseCommandOptions& o, const lumped::Scene& base, lu
   }
 }
 
+/// A result's unit with --unit-error: per metre of error amplitude.
+std::string per_error(const std::string& unit, bool unit_error) {
+  if (!unit_error) return unit;
+  return (unit.find('/') == std::string::npos ? unit : "(" + unit + ")") + "/m";
+}
+/// The mesh powers' unit: W, or per square metre of error amplitude with --unit-error.
+const char* power_unit(bool unit_error) { return unit_error ? "W/m^2" : "W"; }
+
+/// One curve of --json: `family` (the key and its value) when there is one, every output's
+/// magnitude and peak, the mesh powers and the mesh modes the x range does not reach.
+nlohmann::ordered_json curve_json(const lumped::ResponseCurves& curves, const Eigen::VectorXd& x, bool unit_error,
+                                  const std::optional<std::pair<std::string, double>>& family) {
+  nlohmann::ordered_json outputs = nlohmann::ordered_json::array(), outside = nlohmann::ordered_json::array();
+  for (std::size_t k = 0; k < curves.outputs.size(); ++k) {
+    const Eigen::VectorXd m = curves.magnitude.row(static_cast<Eigen::Index>(k)).transpose();
+    outputs.push_back({{"label", curves.outputs[k].label}, {"unit", per_error(curves.outputs[k].unit, unit_error)},
+                       {"peak", curves.peak[k]}, {"peak_hz", x(curves.peak_at[k])},
+                       {"magnitude", std::vector<double>(m.data(), m.data() + m.size())}});
+  }
+  for (const lumped::MeshMode& m : curves.outside) outside.push_back({{"mode", m.mode + 1}, {"hz", m.hz}, {"mesh_share", m.mesh_share}});
+  nlohmann::ordered_json curve;
+  if (family) curve[family->first] = family->second;
+  curve["outputs"] = outputs;
+  curve["mesh_power"] = curves.mesh_power;
+  curve["total_power"] = curves.total_power;
+  curve["power_unit"] = power_unit(unit_error);
+  curve["not_reached"] = outside;
+  return curve;
+}
+
+/// The plot's marks: each mesh mode where harmonic 1 or 2 meets it (the higher ones crowd the
+/// low end of the axis).
+std::vector<io::Mark> resonance_marks(const lumped::ResponseCurves& curves) {
+  std::vector<io::Mark> marks;
+  for (const lumped::Resonance& m : curves.resonances)
+    if (m.harmonic <= 2) marks.push_back({m.x_hz, "mode " + std::to_string(m.mode + 1) + (m.harmonic > 1 ? ", k = 2" : "")});
+  return marks;
+}
+
 }  // namespace
 
 int run_response(const ResponseCommandOptions& o) {
@@ -146,11 +185,8 @@ int run_response(const ResponseCommandOptions& o) {
     }
     if (!report_modal_status(curves.modes, o.scene + suffix)) return kExitFailure;
     if (family_values.size() == 1) {
-      // harmonics 1 and 2 only: the higher ones crowd the low end of the axis
       plot.marks_legend = "mesh modes met by harmonic k = 1, 2";
-      for (const lumped::Resonance& m : curves.resonances)
-        if (m.harmonic <= 2)
-          plot.marks.push_back({m.x_hz, "mode " + std::to_string(m.mode + 1) + (m.harmonic > 1 ? ", k = 2" : "")});
+      plot.marks = resonance_marks(curves);
     }
     char line[256];
     std::snprintf(line, sizeof line, "%d components, %d points from %g to %g Hz (%s), %s method, zeta = %g%s\n",
@@ -163,15 +199,9 @@ int run_response(const ResponseCommandOptions& o) {
                     m.mode + 1, m.hz, 100.0 * m.mesh_share, x(x.size() - 1));
       summary << line;
     }
-    // with --unit-error every result is per metre of error amplitude (powers per square metre)
-    const auto unit_of = [&](const std::string& unit) {
-      if (!o.unit_error) return unit;
-      return (unit.find('/') == std::string::npos ? unit : "(" + unit + ")") + "/m";
-    };
-    const std::string power_unit = o.unit_error ? "W/m^2" : "W";
     for (std::size_t k = 0; k < curves.outputs.size(); ++k) {
       const lumped::Output& out = curves.outputs[k];
-      const std::string unit = unit_of(out.unit);
+      const std::string unit = per_error(out.unit, o.unit_error);
       series.push_back({out.label + suffix + " [" + unit + "]", x, curves.magnitude.row(static_cast<Eigen::Index>(k)).transpose()});
       series.back().colour = static_cast<int>((k + curves.outputs.size() * curve) % 10);  // one colour per curve across the stacked plots
       series_unit.push_back(unit);
@@ -182,29 +212,14 @@ int run_response(const ResponseCommandOptions& o) {
     }
     for (std::size_t i = 0; i < curves.mesh_power.size(); ++i) {
       std::snprintf(line, sizeof line, "  mesh power P_m,%d = %.4g %s over the x range\n", static_cast<int>(i + 1),
-                    curves.mesh_power[i], power_unit.c_str());
+                    curves.mesh_power[i], power_unit(o.unit_error));
       summary << line;
     }
-    std::snprintf(line, sizeof line, "  total mesh power P_m = %.4g %s\n", curves.total_power, power_unit.c_str());
+    std::snprintf(line, sizeof line, "  total mesh power P_m = %.4g %s\n", curves.total_power, power_unit(o.unit_error));
     summary << line;
-    if (!o.json.empty()) {
-      nlohmann::ordered_json outputs = nlohmann::ordered_json::array(), outside = nlohmann::ordered_json::array();
-      for (std::size_t k = 0; k < curves.outputs.size(); ++k) {
-        const Eigen::VectorXd m = curves.magnitude.row(static_cast<Eigen::Index>(k)).transpose();
-        outputs.push_back({{"label", curves.outputs[k].label}, {"unit", unit_of(curves.outputs[k].unit)},
-                           {"peak", curves.peak[k]}, {"peak_hz", x(curves.peak_at[k])},
-                           {"magnitude", std::vector<double>(m.data(), m.data() + m.size())}});
-      }
-      for (const lumped::MeshMode& m : curves.outside) outside.push_back({{"mode", m.mode + 1}, {"hz", m.hz}, {"mesh_share", m.mesh_share}});
-      nlohmann::ordered_json curve;
-      if (family) curve[family->path] = value;
-      curve["outputs"] = outputs;
-      curve["mesh_power"] = curves.mesh_power;
-      curve["total_power"] = curves.total_power;
-      curve["power_unit"] = power_unit;
-      curve["not_reached"] = outside;
-      json_curves.push_back(curve);
-    }
+    if (!o.json.empty())
+      json_curves.push_back(curve_json(curves, x, o.unit_error,
+                                       family ? std::make_optional(std::make_pair(family->path, value)) : std::nullopt));
   }
 
   if (!o.csv.empty()) {

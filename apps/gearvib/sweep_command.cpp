@@ -88,11 +88,12 @@ int write_sweep_plots(const SweepCommandOptions& o, const lumped::Scene& scene, 
         ++files;
       }
     }
-    if (!freq.empty())
+    if (!freq.empty()) {
       io::write_output(o.plot + "frequencies.svg",
                        io::line_plot_svg(title + ": natural frequencies, each flexible mode followed by its shape", axis[0],
-                                         "natural frequency (Hz)", freq, false), {o.scene}),
+                                         "natural frequency (Hz)", freq, false), {o.scene});
       ++files;
+    }
   } else {
     const auto& p0 = s.parameters[0].values;
     const auto& p1 = s.parameters[1].values;

@@ -12,6 +12,8 @@
 
 namespace gearvib::io {
 
+std::string mode_name(int mode) { return format("mode_%02.0f", mode + 1.0); }
+
 std::string vtu_text(const VtuGrid& g) {
   constexpr int kHexahedron = 12, kWedge = 13;
   std::ostringstream s;
@@ -86,7 +88,7 @@ void write_mode_series(const std::string& pvd_path, const std::vector<int>& mode
   std::vector<std::pair<double, std::string>> steps;
   std::vector<std::string> paths;
   for (const int m : modes) {
-    const std::string name = pvd.stem().string() + format("_mode_%02.0f.vtu", m + 1.0);
+    const std::string name = pvd.stem().string() + "_" + mode_name(m) + ".vtu";
     steps.emplace_back(m + 1.0, name);
     paths.push_back((pvd.parent_path() / name).string());
   }

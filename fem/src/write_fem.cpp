@@ -212,7 +212,7 @@ void write_vtu(const fem::Solution& solution, const std::string& path,
   if (!solution.fields) throw InputError(path + ": no mode shapes to write (the solve failed)");
   const fem::Discretisation& f = *solution.fields;
   std::vector<std::pair<std::size_t, std::string>> modes;
-  for (std::size_t m = 0; m < f.modes.size(); ++m) modes.emplace_back(m, io::format("mode_%02.0f", m + 1.0));
+  for (std::size_t m = 0; m < f.modes.size(); ++m) modes.emplace_back(m, mode_name(static_cast<int>(m)));
   write_output(path, modes_vtu(f, modes), inputs);
 }
 

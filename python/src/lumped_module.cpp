@@ -206,13 +206,7 @@ PYBIND11_MODULE(_lumped, m) {
       "the file in messages.");
   m.def(
       "scene_template",
-      [](int meshes) {
-        try {
-          return lumped::scene_template(meshes);
-        } catch (const io::InputError& e) {
-          throw io::InputError(e.what(), e.key_path());
-        }
-      },
+      [](int meshes) { return lumped::scene_template(meshes); },
       py::arg("meshes") = 1,
       "scene_template(meshes=1) -> str: the annotated scene `gearvib init --meshes N` writes (every key with its unit, "
       "default and rule as a comment); parse_scene() reads it.");

@@ -121,10 +121,10 @@ class Fit {
     const compare::ModePairing match =
         compare::pair_modes(s.set, targets_, weight_, {o_.mac_floor, o_.cluster_gap, o_.min_rigidity, 0.1});
     std::vector<int> partner = match.partner;
-    for (std::size_t k = 0; k < partner.size(); ++k)
-      if (banded && ((o_.band_max_hz > 0.0 && lumped_hz(s, static_cast<int>(k)) > o_.band_max_hz) ||
-                     lumped_hz(s, static_cast<int>(k)) < o_.band_min_hz))
-        partner[k] = -1;
+    for (std::size_t k = 0; banded && k < partner.size(); ++k) {
+      const double hz = lumped_hz(s, static_cast<int>(k));
+      if ((o_.band_max_hz > 0.0 && hz > o_.band_max_hz) || hz < o_.band_min_hz) partner[k] = -1;
+    }
     return partner;
   }
 

@@ -25,6 +25,11 @@ struct VtuGrid {
   std::vector<std::pair<std::string, std::vector<double>>> fields;
 };
 
+/// `mode_NN`, the name of mode `mode` (0-based, rigid-body modes counted; NN numbers it from 1,
+/// as the tables do) in every VTU field and file name: the FE's and the lumped model's files
+/// name a mode alike, so that ParaView shows them side by side.
+std::string mode_name(int mode);
+
 /// The grid as an ASCII VTK XML UnstructuredGrid (.vtu), every number in shortest round-trip form.
 std::string vtu_text(const VtuGrid& grid);
 
