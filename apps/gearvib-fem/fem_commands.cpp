@@ -87,6 +87,7 @@ int run_fem(const FemOptions& o) {
   if (!o.eigensolver.empty()) so.eigensolver = fem::eigensolver_from_name(o.eigensolver);
   if (o.block_size > 0) so.block_size = o.block_size;
   so.progress = progress;
+  so.keep_fields = !o.vtu.empty() || !o.pvd.empty();  // the mode fields on the mesh only for the files that draw them
   const fem::SceneSolution run = fem::solve_scene(
       scene, o.scene, so, [&](const std::string& w) { std::cerr << "gearvib: warning: " << o.scene << ": " << w << "\n"; });
   const fem::Solution& solution = run.solution;

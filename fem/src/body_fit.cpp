@@ -1,30 +1,60 @@
 // The bodies' fitted rigid motions and the fit operator, on one integrator (body_fit.hpp).
 #include "body_fit.hpp"
 
+#include <algorithm>
+#include <climits>
 #include <future>
 
 #include <deal.II/base/quadrature_lib.h>
 
+#include "gearvib/fem/mpi.hpp"
+#include "mpi_messages.hpp"
+#include "mpi_runtime.hpp"
+#include "pencil.hpp"
+#include "row_assembly.hpp"
+
 namespace gearvib::fem {
 
-BodyQuadrature::BodyQuadrature(const Problem& problem, const DofMap& dofs) : problem_(problem), dofs_(dofs) {
-  body_of_group_.assign(problem.mesh.groups.size(), -1);
-  for (std::size_t r = 0; r < problem.references.size(); ++r)
-    body_of_group_[static_cast<std::size_t>(problem.references[r].group)] = static_cast<int>(r);
+FitBodies fit_bodies(const Problem& problem) {
+  FitBodies b;
+  b.body_of_group.assign(problem.mesh.groups.size(), -1);
+  for (const auto& m : problem.materials) b.density.push_back(m.density);
+  for (std::size_t r = 0; r < problem.references.size(); ++r) {
+    b.body_of_group[static_cast<std::size_t>(problem.references[r].group)] = static_cast<int>(r);
+    for (int d = 0; d < 3; ++d) b.centres.push_back(problem.references[r].centre(d));
+  }
+  return b;
+}
+
+namespace {
+
+std::vector<unsigned> local_components(const dealii::FESystem<3>& fe) {
+  std::vector<unsigned> out(fe.n_dofs_per_cell());
+  for (unsigned i = 0; i < out.size(); ++i) out[i] = fe.system_to_component_index(i).first;
+  return out;
+}
+
+}  // namespace
+
+BodyQuadrature::BodyQuadrature(const Problem& problem, const DofMap& dofs)
+    : bodies_(fit_bodies(problem)), fields_(*dofs.fields), local_component_(dofs.local_component) {
   cells_.reserve(dofs.fields->dof_handler.get_triangulation().n_active_cells());
   for (const auto& cell : dofs.fields->dof_handler.active_cell_iterators()) cells_.push_back(cell);
 }
 
+BodyQuadrature::BodyQuadrature(FitBodies bodies, const Discretisation& fields, std::vector<Cell> cells)
+    : bodies_(std::move(bodies)), fields_(fields), cells_(std::move(cells)), local_component_(local_components(fields.fe)) {}
+
 std::unique_ptr<dealii::FEValues<3>> BodyQuadrature::make_values() const {
   using namespace dealii;
-  return std::make_unique<FEValues<3>>(dofs_.fields->mapping(), dofs_.fields->fe, dofs_.fields->quadrature(),
+  return std::make_unique<FEValues<3>>(fields_.mapping(), fields_.fe, fields_.quadrature(),
                                        update_values | update_quadrature_points | update_JxW_values);
 }
 
 void fit_operator(const BodyQuadrature& quadrature, const DofMap& dofs, Eigen::SparseMatrix<double, Eigen::RowMajor>& g,
                   std::vector<Eigen::Matrix<double, 6, 6>>& gram) {
   using Index = DofMap::Index;
-  const unsigned n_local = dofs.fields->fe.n_dofs_per_cell();
+  const unsigned n_local = quadrature.dofs_per_cell();
   const std::size_t n_ref = quadrature.bodies();
   gram.assign(n_ref, Eigen::Matrix<double, 6, 6>::Zero());
   std::vector<Eigen::Matrix<double, 6, 1>> b(dofs.n_fe, Eigen::Matrix<double, 6, 1>::Zero());
@@ -41,7 +71,7 @@ void fit_operator(const BodyQuadrature& quadrature, const DofMap& dofs, Eigen::S
       [&](unsigned q, double w, const Eigen::Matrix<double, 3, 6>* gq) {
         gram[static_cast<std::size_t>(r)].noalias() += w * gq->transpose() * *gq;
         for (unsigned i = 0; i < n_local; ++i) {
-          b[local[i]].noalias() += w * values->shape_value(i, q) * gq->row(dofs.local_component[i]).transpose();
+          b[local[i]].noalias() += w * values->shape_value(i, q) * gq->row(quadrature.local_component()[i]).transpose();
           owner[local[i]] = r;
         }
       },
@@ -63,62 +93,183 @@ void fit_operator(const BodyQuadrature& quadrature, const DofMap& dofs, Eigen::S
   g.setFromTriplets(triplets.begin(), triplets.end());
 }
 
-/// One pass over the cells: each group's kinetic energy ∫ρ|u|² per mode, and for the bodies
-/// with a reference node the mass-weighted least-squares rigid motion about their centre.
-void fit_rigid_motions(const Problem& problem, const DofMap& dofs, const Eigen::MatrixXd& extra_values, Solution& s) {
-  using Index = DofMap::Index;
-  const BodyQuadrature quadrature(problem, dofs);
-  const auto& modes = dofs.fields->modes;
-  const int count = static_cast<int>(modes.size());
-  const unsigned n_local = dofs.fields->fe.n_dofs_per_cell();
-  const int n_groups = static_cast<int>(problem.mesh.groups.size());
-  const std::size_t n_ref = quadrature.bodies();
-  // The sums of one run of cells.
-  struct Sums {
-    std::vector<Eigen::Matrix<double, 6, 6>> a;
-    std::vector<Eigen::MatrixXd> b;
-    Eigen::MatrixXd energy;
-  };
-  const auto sum_cells = [&](std::size_t begin, std::size_t end) {
-    Sums out{std::vector<Eigen::Matrix<double, 6, 6>>(n_ref, Eigen::Matrix<double, 6, 6>::Zero()),
-             std::vector<Eigen::MatrixXd>(n_ref, Eigen::MatrixXd::Zero(6, count)), Eigen::MatrixXd::Zero(n_groups, count)};
-    const auto values = quadrature.make_values();
-    // Each shape function has one component, so u(x_q) = Σ_i N_i(x_q) u_i e_comp(i) is summed
-    // row by row (no 3 × dofs shape matrix and no general product per point).
-    using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-    RowMatrix u_cell(n_local, count), u_q(3, count);
-    Eigen::MatrixXd p_cell(6, n_local);
-    std::vector<Index> local(n_local);
-    int group = -1, r = -1;
-    quadrature.integrate(
-        begin, end, true, *values,
-        [&](std::size_t c, int cell_group, int body) {
-          group = cell_group, r = body;
-          quadrature.cells()[c]->get_dof_indices(local);
-          for (unsigned i = 0; i < n_local; ++i)
-            for (int j = 0; j < count; ++j) u_cell(i, j) = modes[static_cast<std::size_t>(j)][local[i]];
-          p_cell.setZero();
-        },
-        [&](unsigned q, double w, const Eigen::Matrix<double, 3, 6>* g) {
-          u_q.setZero();
-          for (unsigned i = 0; i < n_local; ++i) u_q.row(dofs.local_component[i]) += values->shape_value(i, q) * u_cell.row(i);
-          out.energy.row(group) += w * u_q.colwise().squaredNorm();
-          if (!g) return;
-          out.a[static_cast<std::size_t>(r)].noalias() += w * g->transpose() * *g;
-          for (unsigned i = 0; i < n_local; ++i) p_cell.col(i) += (w * values->shape_value(i, q)) * g->row(dofs.local_component[i]).transpose();
-        },
-        [&](int body) {
-          if (body >= 0) out.b[static_cast<std::size_t>(body)].noalias() += p_cell * u_cell;
-        });
-    return out;
-  };
-  // Two fixed halves, summed in order: the same sums on every run and any number of cores.
+namespace {
+
+/// The sums of the fit over some cells: per body A = ∫ρ GᵀG and B = ∫ρ Gᵀu (6 × modes), per group
+/// the kinetic energy ∫ρ|u|² of each mode.
+struct FitSums {
+  FitSums(std::size_t bodies, std::size_t groups, int count)
+      : a(bodies, Eigen::Matrix<double, 6, 6>::Zero()), b(bodies, Eigen::MatrixXd::Zero(6, count)),
+        energy(Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(groups), count)) {}
+  std::vector<Eigen::Matrix<double, 6, 6>> a;
+  std::vector<Eigen::MatrixXd> b;
+  Eigen::MatrixXd energy;
+
+  void add(const FitSums& o) {
+    for (std::size_t r = 0; r < a.size(); ++r) a[r] += o.a[r], b[r] += o.b[r];
+    energy += o.energy;
+  }
+  /// Every number, for a reduction over the ranks, in one order.
+  template <typename Visit>
+  void numbers(Visit&& visit) {
+    for (auto& m : a) visit(m.data(), static_cast<int>(m.size()));
+    for (auto& m : b) visit(m.data(), static_cast<int>(m.size()));
+    visit(energy.data(), static_cast<int>(energy.size()));
+  }
+};
+
+/// The sums over cells [begin, end) of `quadrature`: cell c's local coordinate i moves as
+/// Σ weight · values(index, mode) over its entries in `maps` (solved coordinates, or rows of a
+/// rank's values).
+FitSums sum_cells(const BodyQuadrature& quadrature, const CellMaps& maps, const Eigen::MatrixXd& values, std::size_t begin, std::size_t end) {
+  const int count = static_cast<int>(values.cols());
+  const unsigned n_local = quadrature.dofs_per_cell();
+  const std::vector<unsigned>& component = quadrature.local_component();
+  FitSums out(quadrature.bodies(), quadrature.groups(), count);
+  const auto fe_values = quadrature.make_values();
+  // Each shape function has one component, so u(x_q) = Σ_i N_i(x_q) u_i e_comp(i) is summed
+  // row by row (no 3 × dofs shape matrix and no general product per point).
+  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  RowMatrix u_cell(n_local, count), u_q(3, count);
+  Eigen::MatrixXd p_cell(6, n_local);
+  int group = -1, r = -1;
+  quadrature.integrate(
+      begin, end, true, *fe_values,
+      [&](std::size_t c, int cell_group, int body) {
+        group = cell_group, r = body;
+        for (unsigned i = 0; i < n_local; ++i) {
+          const std::size_t at = c * n_local + i;
+          for (int j = 0; j < count; ++j) {
+            double u = 0.0;  // as AffineConstraints::distribute() sums a constraint line
+            for (int e = maps.start[at]; e < maps.start[at + 1]; ++e)
+              u += values(maps.index[static_cast<std::size_t>(e)], j) * maps.weight[static_cast<std::size_t>(e)];
+            u_cell(i, j) = u;
+          }
+        }
+        p_cell.setZero();
+      },
+      [&](unsigned q, double w, const Eigen::Matrix<double, 3, 6>* g) {
+        u_q.setZero();
+        for (unsigned i = 0; i < n_local; ++i) u_q.row(component[i]) += fe_values->shape_value(i, q) * u_cell.row(i);
+        out.energy.row(group) += w * u_q.colwise().squaredNorm();
+        if (!g) return;
+        out.a[static_cast<std::size_t>(r)].noalias() += w * g->transpose() * *g;
+        for (unsigned i = 0; i < n_local; ++i) p_cell.col(i) += (w * fe_values->shape_value(i, q)) * g->row(component[i]).transpose();
+      },
+      [&](int body) {
+        if (body >= 0) out.b[static_cast<std::size_t>(body)].noalias() += p_cell * u_cell;
+      });
+  return out;
+}
+
+/// Two fixed halves on two threads, summed in order: the same sums on every run and any number
+/// of cores.
+FitSums sum_on_threads(const BodyQuadrature& quadrature, const CellMaps& maps, const Eigen::MatrixXd& values) {
   const std::size_t half = quadrature.cells().size() / 2;
-  auto second = std::async(std::launch::async, sum_cells, half, quadrature.cells().size());
-  Sums sums = sum_cells(0, half);
-  const Sums rest = second.get();
-  for (std::size_t r = 0; r < n_ref; ++r) sums.a[r] += rest.a[r], sums.b[r] += rest.b[r];
-  sums.energy += rest.energy;
+  auto second = std::async(std::launch::async, [&] { return sum_cells(quadrature, maps, values, half, quadrature.cells().size()); });
+  FitSums sums = sum_cells(quadrature, maps, values, 0, half);
+  sums.add(second.get());
+  return sums;
+}
+
+template <typename Archive, typename Bodies>
+void bodies_fields(Archive& a, Bodies& b) {
+  a.array(b.body_of_group), a.array(b.density), a.array(b.centres);
+}
+
+/// The sums over a batch of cells (an empty one: zeros), `values` the rows its maps name.
+FitSums sum_batch(const FitBodies& bodies, int count, const CellBatch& batch, const Eigen::MatrixXd& values) {
+  if (batch.group.empty()) return FitSums(bodies.bodies(), bodies.groups(), count);
+  Discretisation fields(batch.order);
+  std::vector<BodyQuadrature::Cell> cells = separate_cells(batch, fields);
+  const BodyQuadrature quadrature(bodies, fields, std::move(cells));
+  return sum_on_threads(quadrature, batch.maps, values);
+}
+
+/// The solved coordinates a batch's maps name, once each, ascending: the rows of the values rank 0
+/// sends with it.
+std::vector<int> rows_named(const CellBatch& batch) {
+  std::vector<int> rows = batch.maps.index;
+  std::sort(rows.begin(), rows.end());
+  rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+  return rows;
+}
+
+/// Every rank's sums added on rank 0 (the others' are left as they were).
+void reduce_onto_rank_0(FitSums& sums) {
+  const bool root = mpi_rank() == 0;
+  sums.numbers([&](double* data, int size) {
+    MPI_Reduce(root ? MPI_IN_PLACE : data, data, size, MPI_DOUBLE, MPI_SUM, 0, solve_communicator());
+  });
+}
+
+/// Rank 0's side of the fit under mpirun: to each rank the bodies, the cells it counted in the
+/// assembly and the mode values of the coordinates they touch; its own cells' sums; the sum over
+/// the ranks.
+FitSums fit_on_ranks(const FitBodies& bodies, const Pencil& pencil, const Eigen::MatrixXd& phi) {
+  const int count = static_cast<int>(phi.cols());
+  // A rank's values are at most all rows: checked before any rank starts, as no rank may be left
+  // waiting in the reduction for a message that is not sent.
+  if (static_cast<long long>(phi.rows()) * count + count > INT_MAX)
+    throw std::runtime_error("the fit's mode values are more than 2^31 numbers per rank: use more ranks or fewer modes");
+  Command fit;
+  fit.kind = CommandKind::fit, fit.columns = count;
+  broadcast_command(fit);
+  for (int r = 1; r < mpi_ranks(); ++r) {
+    Pack message;
+    bodies_fields(message, bodies);
+    send_message(message, r, kFitBodiesTag, "the bodies of the fit");
+    const CellBatch batch = pencil.counted_cells(r);
+    send_cells(batch, r);
+    const std::vector<int> rows = rows_named(batch);
+    Pack values;
+    values.reals.reserve(rows.size() * static_cast<std::size_t>(count) + static_cast<std::size_t>(count));
+    std::vector<double> column(rows.size());
+    for (int j = 0; j < count; ++j) {
+      for (std::size_t k = 0; k < rows.size(); ++k) column[k] = phi(rows[k], j);
+      values.array(column);
+    }
+    send_message(values, r, kFitValuesTag, "the mode values of rank " + std::to_string(r));
+  }
+  FitSums sums = sum_batch(bodies, count, pencil.counted_cells(0), phi);
+  reduce_onto_rank_0(sums);
+  return sums;
+}
+
+}  // namespace
+
+void fit_on_this_rank(int count) {
+  FitBodies bodies;
+  {
+    Unpack message = receive_message(0, kFitBodiesTag);
+    bodies_fields(message, bodies);
+  }
+  CellBatch batch = receive_cells();
+  const std::vector<int> rows = rows_named(batch);
+  for (int& i : batch.maps.index) i = static_cast<int>(std::lower_bound(rows.begin(), rows.end(), i) - rows.begin());
+  Eigen::MatrixXd values(static_cast<Eigen::Index>(rows.size()), count);
+  {
+    Unpack message = receive_message(0, kFitValuesTag);
+    std::vector<double> column;
+    for (int j = 0; j < count; ++j) {
+      message.array(column);
+      if (column.size() != rows.size()) throw std::logic_error("fit_on_this_rank: mode values of the wrong length");
+      values.col(j) = Eigen::Map<const Eigen::VectorXd>(column.data(), static_cast<Eigen::Index>(column.size()));
+    }
+  }
+  FitSums sums = sum_batch(bodies, count, batch, values);
+  reduce_onto_rank_0(sums);
+}
+
+void fit_rigid_motions(const Problem& problem, const DofMap& dofs, const Pencil& pencil, const Eigen::MatrixXd& phi,
+                       const Eigen::MatrixXd& extra_values, Solution& s) {
+  const int count = static_cast<int>(phi.cols());
+  const std::size_t n_ref = problem.references.size();
+  const FitSums sums = [&] {
+    if (mpi_ranks() > 1) return fit_on_ranks(fit_bodies(problem), pencil, phi);
+    const BodyQuadrature quadrature(problem, dofs);
+    return sum_on_threads(quadrature, dofs.cell_maps(), phi);
+  }();
   const std::vector<Eigen::Matrix<double, 6, 6>>& a = sums.a;
   const std::vector<Eigen::MatrixXd>& b = sums.b;
   const Eigen::MatrixXd& energy = sums.energy;

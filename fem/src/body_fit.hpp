@@ -14,6 +14,10 @@
 #include "dof_map.hpp"
 
 namespace gearvib::fem {
+class Pencil;
+}
+
+namespace gearvib::fem {
 
 /// Rigid motion at offset d from a centre: u = a + θ × d = G(d) [a; θ] with G = [I, −[d]×].
 inline Eigen::Matrix<double, 3, 6> rigid_motion(const Eigen::Vector3d& d) {
@@ -24,14 +28,32 @@ inline Eigen::Matrix<double, 3, 6> rigid_motion(const Eigen::Vector3d& d) {
   return g;
 }
 
-/// The cells of a problem's FE mesh with their body (the reference node of their group, −1
-/// none), and the quadrature of the fit over them.
+/// What the fit knows of the bodies, on every rank of an MPI run: the body of each group (the
+/// index of its reference node, −1 none), each group's density, each body's centre.
+struct FitBodies {
+  std::vector<int> body_of_group;
+  std::vector<double> density;  ///< kg/m³, per group
+  std::vector<double> centres;  ///< 3 per body
+  std::size_t bodies() const { return centres.size() / 3; }
+  std::size_t groups() const { return body_of_group.size(); }
+};
+FitBodies fit_bodies(const Problem& problem);
+
+/// Cells with their body, and the quadrature of the fit over them: every cell of a problem's
+/// mesh, or a batch of them on one rank of an MPI run (row_assembly.hpp).
 class BodyQuadrature {
  public:
   using Cell = dealii::DoFHandler<3>::active_cell_iterator;
+  /// Every cell of the mesh of `dofs`.
   BodyQuadrature(const Problem& problem, const DofMap& dofs);
+  /// `cells` of `fields`.
+  BodyQuadrature(FitBodies bodies, const Discretisation& fields, std::vector<Cell> cells);
   const std::vector<Cell>& cells() const { return cells_; }
-  std::size_t bodies() const { return problem_.references.size(); }
+  std::size_t bodies() const { return bodies_.bodies(); }
+  std::size_t groups() const { return bodies_.groups(); }
+  /// The displacement component of each cell-local coordinate.
+  const std::vector<unsigned>& local_component() const { return local_component_; }
+  unsigned dofs_per_cell() const { return fields_.fe.n_dofs_per_cell(); }
   /// FEValues for integrate(), one per thread.
   std::unique_ptr<dealii::FEValues<3>> make_values() const;
   /// For each cell c in [begin, end) of cells() (bodies' cells only unless `every_cell`), after
@@ -44,20 +66,20 @@ class BodyQuadrature {
     for (std::size_t c = begin; c < end; ++c) {
       const Cell& cell = cells_[c];
       const int group = static_cast<int>(cell->material_id());
-      const int body = body_of_group_[static_cast<std::size_t>(group)];
+      const int body = bodies_.body_of_group[static_cast<std::size_t>(group)];
       if (body < 0 && !every_cell) continue;
-      const double rho = problem_.materials[static_cast<std::size_t>(group)].density;
+      const double rho = bodies_.density[static_cast<std::size_t>(group)];
       values.reinit(cell);
       on_cell(c, group, body);
-      const ReferenceNode* ref = body < 0 ? nullptr : &problem_.references[static_cast<std::size_t>(body)];
+      const double* centre = body < 0 ? nullptr : bodies_.centres.data() + 3 * body;
       for (unsigned q = 0; q < points; ++q) {
         const double w = rho * values.JxW(q);
-        if (!ref) {
+        if (!centre) {
           on_point(q, w, static_cast<const Eigen::Matrix<double, 3, 6>*>(nullptr));
           continue;
         }
         const dealii::Point<3>& x = values.quadrature_point(q);
-        const Eigen::Matrix<double, 3, 6> g = rigid_motion(Eigen::Vector3d(x[0] - ref->centre.x(), x[1] - ref->centre.y(), x[2] - ref->centre.z()));
+        const Eigen::Matrix<double, 3, 6> g = rigid_motion(Eigen::Vector3d(x[0] - centre[0], x[1] - centre[1], x[2] - centre[2]));
         on_point(q, w, &g);
       }
       on_done(body);
@@ -65,10 +87,10 @@ class BodyQuadrature {
   }
 
  private:
-  const Problem& problem_;
-  const DofMap& dofs_;
+  FitBodies bodies_;
+  const Discretisation& fields_;
   std::vector<Cell> cells_;
-  std::vector<int> body_of_group_;
+  std::vector<unsigned> local_component_;
 };
 
 /// The fit operator on the solved coordinates: per body b the rows 6b … 6b+5 of
@@ -76,10 +98,16 @@ class BodyQuadrature {
 void fit_operator(const BodyQuadrature& quadrature, const DofMap& dofs, Eigen::SparseMatrix<double, Eigen::RowMajor>& g,
                   std::vector<Eigen::Matrix<double, 6, 6>>& gram);
 
-/// For the modes of `dofs.fields`: each body's fitted rigid motion (into s.fitted, at its
-/// reference offset), the share of its kinetic energy that motion carries (s.body_rigidity), and
-/// each group's share of the mode's kinetic energy (s.group_energy; `extra_values` the extra
-/// coordinates × modes, whose inertias `problem.extra_mass` count in the total).
-void fit_rigid_motions(const Problem& problem, const DofMap& dofs, const Eigen::MatrixXd& extra_values, Solution& s);
+/// For the modes `phi` (solved coordinates × modes, signed as reported): each body's fitted rigid
+/// motion (into s.fitted, at its reference offset), the share of its kinetic energy that motion
+/// carries (s.body_rigidity), and each group's share of the mode's kinetic energy (s.group_energy;
+/// `extra_values` the extra coordinates × modes, whose inertias `problem.extra_mass` count in the
+/// total). Under mpirun every rank integrates the cells it counted in `pencil`'s assembly, which
+/// rank 0 sends it with the mode values of the coordinates they touch (those alone), and the
+/// sums are reduced onto rank 0.
+void fit_rigid_motions(const Problem& problem, const DofMap& dofs, const Pencil& pencil, const Eigen::MatrixXd& phi,
+                       const Eigen::MatrixXd& extra_values, Solution& s);
+/// On a worker rank: its part of rank 0's fit_rigid_motions() of `count` modes.
+void fit_on_this_rank(int count);
 
 }  // namespace gearvib::fem

@@ -278,23 +278,25 @@ CellMaps DofMap::cell_maps() const {
   maps.index.reserve(entries);
   maps.weight.reserve(entries);
   std::vector<Index> local(maps.dofs);
-  for (const auto& cell : fields->dof_handler.active_cell_iterators()) {
-    cell->get_dof_indices(local);
-    for (const Index i : local) {
-      if (reduced[i] >= 0) {
-        maps.index.push_back(reduced[i]);
-        maps.weight.push_back(1.0);
-      } else if (const auto* line = constraints.get_constraint_entries(i)) {
-        for (const auto& [column, weight] : *line) {
-          if (reduced[column] < 0) throw std::logic_error("cell_maps: coordinate " + std::to_string(i) + " is tied to a constrained one");
-          maps.index.push_back(reduced[column]);
-          maps.weight.push_back(weight);
-        }
-      }
-      maps.start.push_back(static_cast<int>(maps.index.size()));
-    }
-  }
+  for (const auto& cell : fields->dof_handler.active_cell_iterators()) append_cell_map(cell, local, maps);
   return maps;
+}
+
+void DofMap::append_cell_map(const dealii::DoFHandler<3>::active_cell_iterator& cell, std::vector<Index>& local, CellMaps& maps) const {
+  cell->get_dof_indices(local);
+  for (const Index i : local) {
+    if (reduced[i] >= 0) {
+      maps.index.push_back(reduced[i]);
+      maps.weight.push_back(1.0);
+    } else if (const auto* line = constraints.get_constraint_entries(i)) {
+      for (const auto& [column, weight] : *line) {
+        if (reduced[column] < 0) throw std::logic_error("cell_maps: coordinate " + std::to_string(i) + " is tied to a constrained one");
+        maps.index.push_back(reduced[column]);
+        maps.weight.push_back(weight);
+      }
+    }
+    maps.start.push_back(static_cast<int>(maps.index.size()));
+  }
 }
 
 

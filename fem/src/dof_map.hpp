@@ -43,6 +43,8 @@ class DofMap {
   std::vector<int> row_split() const;
   /// How the local coordinates of each cell enter the solved ones (row_assembly.hpp).
   CellMaps cell_maps() const;
+  /// The same for one cell, appended to `into` (`local`: room for its DoF indices).
+  void append_cell_map(const dealii::DoFHandler<3>::active_cell_iterator& cell, std::vector<Index>& local, CellMaps& into) const;
   /// The rigid-body modes of each connected piece of free elastic bodies on the solved
   /// coordinates (solved coordinates × 6 pieces), not yet M-orthonormal.
   Eigen::MatrixXd free_body_motions() const;

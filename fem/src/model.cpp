@@ -19,6 +19,7 @@
 #include "dof_map.hpp"
 #include "eigensolvers.hpp"
 #include "discretisation.hpp"
+#include "mpi_runtime.hpp"
 #include "pencil.hpp"
 #include "shifted_factor.hpp"
 #include "slepc_eigensolver.hpp"
@@ -124,9 +125,12 @@ class ModalSolver {
     pencil.release();  // the ranks' K and M go before the fit
     select_modes(accuracy, dofs.n);
     check_accuracy(accuracy, pencil, lambda_, phi_, options_, s_, warnings_);
-    reconstruct_fields(dofs);
-    fit_rigid_motions(problem_, dofs, extra_values_, s_);
-    clock_.done("fit", "rigid-body motion of " + std::to_string(problem_.references.size()) + " bodies fitted");
+    orient_modes(dofs);
+    if (options_.keep_fields) reconstruct_fields(dofs);
+    fit_rigid_motions(problem_, dofs, pencil, phi_, extra_values_, s_);
+    clock_.done("fit", "rigid-body motion of " + std::to_string(problem_.references.size()) + " bodies fitted" +
+                           (mpi_ranks() > 1 ? " on " + std::to_string(mpi_ranks()) + " MPI ranks" : ""));
+    s_.peak_rss_mb_per_rank = gather_peak_rss_mb();
     finish();
     return s_;
   }
@@ -140,6 +144,7 @@ class ModalSolver {
   void not_factored(const std::string& why);
   void condense_onto_lumped(const DofMap& dofs, const Pencil& pencil, const ShiftedFactor& factor);
   void select_modes(Accuracy& accuracy, int n);
+  void orient_modes(const DofMap& dofs);
   void reconstruct_fields(const DofMap& dofs);
   void finish();
 
@@ -323,31 +328,46 @@ void ModalSolver::select_modes(Accuracy& accuracy, int n) {
   for (int j = 0; j < count; ++j) s_.frequencies_hz(j) = j < n_rigid ? 0.0 : std::sqrt(std::max(lambda_(j), 0.0)) / (2.0 * M_PI);
 }
 
-/// Full fields (constraints.distribute) with a fixed sign: the largest displacement component
-/// of each mode is positive.
+/// Each mode's sign fixed: its largest displacement component over the FE coordinates (a tied one
+/// through its constraint line, as AffineConstraints::distribute() sums it) is positive. Then the
+/// extra coordinates' values, which the fitted motions start from.
+void ModalSolver::orient_modes(const DofMap& dofs) {
+  const int count = static_cast<int>(lambda_.size());
+  const auto value = [&](DofMap::Index i, int j) {
+    if (dofs.reduced[i] >= 0) return phi_(dofs.reduced[i], j);
+    double v = dofs.constraints.get_inhomogeneity(i);
+    if (const auto* line = dofs.constraints.get_constraint_entries(i))
+      for (const auto& [column, weight] : *line) v += phi_(dofs.reduced[column], j) * weight;
+    return v;
+  };
+  extra_values_.resize(dofs.n_extra, count);
+  for (int j = 0; j < count; ++j) {
+    double largest = 0.0;
+    for (DofMap::Index i = 0; i < dofs.n_fe; ++i)
+      if (const double v = value(i, j); std::abs(v) > std::abs(largest)) largest = v;
+    if (largest < 0.0) phi_.col(j) *= -1.0;
+    for (int a = 0; a < dofs.n_extra; ++a) extra_values_(a, j) = value(dofs.n_fe + static_cast<DofMap::Index>(a), j);
+  }
+  const auto fitted = problem_.extra.size() - 6 * problem_.teeth_nodes.size();
+  s_.coordinates.assign(problem_.extra.begin(), problem_.extra.begin() + static_cast<std::ptrdiff_t>(fitted));
+  s_.fitted = extra_values_.topRows(static_cast<Eigen::Index>(fitted));
+}
+
+/// The mode fields on the whole mesh (constraints.distribute), for the outputs.
 void ModalSolver::reconstruct_fields(const DofMap& dofs) {
   const int count = static_cast<int>(lambda_.size());
   using namespace dealii;
   dofs.fields->modes.resize(static_cast<std::size_t>(count));
-  extra_values_.resize(dofs.n_extra, count);
   for (int j = 0; j < count; ++j) {
     Vector<double> full(dofs.n_total);
     for (DofMap::Index i = 0; i < dofs.n_total; ++i)
       if (dofs.reduced[i] >= 0) full[i] = phi_(dofs.reduced[i], j);
     dofs.constraints.distribute(full);
-    double largest = 0.0;
-    for (DofMap::Index i = 0; i < dofs.n_fe; ++i)
-      if (std::abs(full[i]) > std::abs(largest)) largest = full[i];
-    if (largest < 0.0) full *= -1.0;
     Vector<double>& fe_part = dofs.fields->modes[static_cast<std::size_t>(j)];
     fe_part.reinit(dofs.n_fe);
     for (DofMap::Index i = 0; i < dofs.n_fe; ++i) fe_part[i] = full[i];
-    for (int a = 0; a < dofs.n_extra; ++a) extra_values_(a, j) = full[dofs.n_fe + a];
   }
   dofs.fields->frequencies_hz = s_.frequencies_hz;
-  const auto fitted = problem_.extra.size() - 6 * problem_.teeth_nodes.size();
-  s_.coordinates.assign(problem_.extra.begin(), problem_.extra.begin() + static_cast<std::ptrdiff_t>(fitted));
-  s_.fitted = extra_values_.topRows(static_cast<Eigen::Index>(fitted));
   s_.fields = dofs.fields;
 }
 

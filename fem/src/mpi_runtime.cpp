@@ -2,6 +2,7 @@
 #include "mpi_runtime.hpp"
 
 #include "gearvib/fem/mpi.hpp"
+#include "gearvib/fem/solution.hpp"
 #include "mpi_messages.hpp"
 
 #include <sched.h>
@@ -119,6 +120,19 @@ void stop_mpi_workers(int status) {
   stop.kind = CommandKind::stop;
   stop.status = status;
   broadcast_command(stop);
+}
+
+std::vector<double> gather_peak_rss_mb() {
+  const double mine = peak_rss_mb();
+  if (g_ranks <= 1) return {mine};
+  std::vector<double> all(g_rank == 0 ? static_cast<std::size_t>(g_ranks) : 0);
+  if (g_rank == 0) {
+    Command ask;
+    ask.kind = CommandKind::peak_memory;
+    broadcast_command(ask);
+  }
+  MPI_Gather(&mine, 1, MPI_DOUBLE, all.data(), 1, MPI_DOUBLE, 0, PETSC_COMM_WORLD);
+  return all;
 }
 
 int serve_mpi_workers() {

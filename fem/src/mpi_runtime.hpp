@@ -4,6 +4,7 @@
 // A command is one broadcast message (Command, its fields listed once in command_fields());
 // the collective PETSc calls that follow it are the SLEPc solver's (slepc_eigensolver.cpp).
 #include <type_traits>
+#include <vector>
 
 #include <mpi.h>
 
@@ -19,12 +20,12 @@ MPI_Comm solve_communicator();
 int mpi_rank();
 
 /// What rank 0 asks the other ranks to do next.
-enum class CommandKind : int { assemble = 1, factor, eigenpairs, solve, residual_sums, times, gather, destroy, stop };
+enum class CommandKind : int { assemble = 1, factor, eigenpairs, solve, residual_sums, times, gather, destroy, fit, peak_memory, stop };
 
 /// One command and its numbers; the fields a kind does not use stay 0.
 struct Command {
   CommandKind kind = CommandKind::stop;
-  int columns = 0;     ///< solve, residual_sums, times: the columns of the block
+  int columns = 0;     ///< solve, residual_sums, times: the columns of the block; fit: the modes
   int which = 0;       ///< times, gather: 0 = K, 1 = M
   int nev = 0;         ///< eigenpairs: the eigenvalues asked for
   int ncv = 0;         ///< eigenpairs: the basis vectors
@@ -44,6 +45,10 @@ void command_fields(Archive& a, C& c) {
   a.value(c.value);
 }
 
+/// Every rank's peak resident memory (MB, getrusage), in rank order on rank 0; on one process its
+/// own. On rank 0 it asks the other ranks, which call it in turn (and get nothing back).
+/// Collective under mpirun.
+std::vector<double> gather_peak_rss_mb();
 /// On rank 0: sends `command` to every other rank (nothing on one process).
 void broadcast_command(const Command& command);
 /// On a worker rank: runs one command other than stop (defined with the SLEPc solver).

@@ -17,6 +17,12 @@ namespace gearvib::fem {
 namespace {
 
 /// The springs and inertias of the extra coordinates, as solved entries (symmetric).
+std::vector<Solid> solids_of(const Problem& problem) {
+  std::vector<Solid> solids;
+  for (const lumped::Material& m : problem.materials) solids.push_back({m.youngs_modulus, m.poisson_ratio, m.density});
+  return solids;
+}
+
 void extra_entries(const Problem& problem, const DofMap& dofs, Entries& k, Entries& m) {
   for (int a = 0; a < dofs.n_extra; ++a) {
     const int ra = dofs.extra_row(a);
@@ -41,8 +47,7 @@ Pencil::Pencil(const Problem& problem, const DofMap& dofs, double sigma, Solutio
   const CellMaps maps = dofs.cell_maps();
   Entries extra_k, extra_m;
   extra_entries(problem_, dofs_, extra_k, extra_m);
-  std::vector<Solid> solids;
-  for (const lumped::Material& m : problem_.materials) solids.push_back({m.youngs_modulus, m.poisson_ratio, m.density});
+  const std::vector<Solid> solids = solids_of(problem_);
   std::vector<dealii::DoFHandler<3>::active_cell_iterator> cells;
   for (const auto& cell : dofs.fields->dof_handler.active_cell_iterators()) cells.push_back(cell);
   AssembledRows totals;
@@ -132,34 +137,12 @@ AssembledRows Pencil::assemble_on_ranks(const std::vector<dealii::DoFHandler<3>:
   }
   s.cells_on_several_ranks = shared;
   detail += " (" + io::with_commas(shared) + " of " + io::with_commas(static_cast<long long>(cells.size())) + " on two or more)";
+  counted_.assign(static_cast<std::size_t>(ranks), {});
+  for (int r = 0; r < ranks; ++r)
+    for (const auto& [c, counted] : cells_of[static_cast<std::size_t>(r)])
+      if (counted) counted_[static_cast<std::size_t>(r)].push_back(c);
   const auto batch = [&](int r) {
-    CellBatch b;
-    b.order = problem_.order;
-    b.curved = dofs_.fields->curved != nullptr;
-    b.solids = solids;
-    b.reference_first = reference_first;
-    b.maps.dofs = dofs;
-    std::vector<DofMap::Index> local(dofs);
-    for (const auto& [c, counted] : cells_of[static_cast<std::size_t>(r)]) {
-      const auto& cell = cells[static_cast<std::size_t>(c)];
-      b.group.push_back(static_cast<int>(cell->material_id()));
-      b.cell_index.push_back(c);
-      b.counted.push_back(counted);
-      for (unsigned v = 0; v < 4; ++v)
-        for (unsigned d = 0; d < 3; ++d) b.corners.push_back(cell->vertex(v)[d]);
-      if (b.curved) {
-        cell->get_dof_indices(local);
-        for (const DofMap::Index i : local) b.positions.push_back(dofs_.fields->positions[i]);
-      }
-      for (unsigned i = 0; i < dofs; ++i) {
-        const auto at = static_cast<std::size_t>(c) * dofs + i;
-        for (int e = maps.start[at]; e < maps.start[at + 1]; ++e) {
-          b.maps.index.push_back(maps.index[static_cast<std::size_t>(e)]);
-          b.maps.weight.push_back(maps.weight[static_cast<std::size_t>(e)]);
-        }
-        b.maps.start.push_back(static_cast<int>(b.maps.index.size()));
-      }
-    }
+    CellBatch b = batch_of(cells_of[static_cast<std::size_t>(r)]);
     const auto rows_of_rank = [&](const Entries& all, Entries& into) {
       for (std::size_t p = 0; p < all.row.size(); ++p)
         if (rank_of(all.row[p]) == r) into.row.push_back(all.row[p]), into.column.push_back(all.column[p]), into.value.push_back(all.value[p]);
@@ -194,6 +177,39 @@ AssembledRows Pencil::assemble_on_ranks(const std::vector<dealii::DoFHandler<3>:
   return assemble_batch(batch(0), n_, first, count);
 }
 
+
+CellBatch Pencil::batch_of(const std::vector<std::pair<int, char>>& list) const {
+  CellBatch b;
+  b.order = problem_.order;
+  b.curved = dofs_.fields->curved != nullptr;
+  b.solids = solids_of(problem_);
+  b.reference_first = n_ - dofs_.n_extra;
+  b.maps.dofs = dofs_.fields->fe.n_dofs_per_cell();
+  std::vector<DofMap::Index> local(b.maps.dofs);
+  auto cell = dofs_.fields->dof_handler.begin_active();
+  int at = 0;
+  for (const auto& [c, counted] : list) {
+    std::advance(cell, c - at);  // the lists ascend
+    at = c;
+    b.group.push_back(static_cast<int>(cell->material_id()));
+    b.cell_index.push_back(c);
+    b.counted.push_back(counted);
+    for (unsigned v = 0; v < 4; ++v)
+      for (unsigned d = 0; d < 3; ++d) b.corners.push_back(cell->vertex(v)[d]);
+    if (b.curved) {
+      cell->get_dof_indices(local);
+      for (const DofMap::Index i : local) b.positions.push_back(dofs_.fields->positions[i]);
+    }
+    dofs_.append_cell_map(cell, local, b.maps);
+  }
+  return b;
+}
+
+CellBatch Pencil::counted_cells(int r) const {
+  std::vector<std::pair<int, char>> list;
+  for (const int c : counted_.at(static_cast<std::size_t>(r))) list.emplace_back(c, 1);
+  return batch_of(list);
+}
 
 Eigen::MatrixXd Pencil::stiffness_times(const Eigen::MatrixXd& x) const {
   if (ranks_) return ranks_->stiffness_times(x);

@@ -47,6 +47,9 @@ class Pencil {
   ResidualSums residual_sums(const Eigen::MatrixXd& phi, const ShiftedFactor& factor) const;
   /// Drops the ranks' copies (after the last solve that needs them; before the fit).
   void release() { ranks_.reset(); }
+  /// Under mpirun: the cells that rank r counted in the assembly (each cell of the mesh counts on
+  /// one rank), as the batch that rank 0 sends it, for the fit of the modes (body_fit.hpp).
+  CellBatch counted_cells(int r) const;
 
   double k_norm = 0.0, m_norm = 0.0;  ///< the 1-norms of K and M, for the residual check
   long long k_entries = 0;            ///< entries of K
@@ -57,9 +60,13 @@ class Pencil {
                                   const std::vector<Solid>& solids, const Entries& extra_k, const Entries& extra_m, int first,
                                   int count, Solution& s);
 
+  /// The batch of cells `list` (index, counted) of the mesh: corners, positions, maps.
+  CellBatch batch_of(const std::vector<std::pair<int, char>>& list) const;
+
   const Problem& problem_;
   const DofMap& dofs_;
   int n_ = 0;
+  std::vector<std::vector<int>> counted_;  ///< under mpirun: the cells each rank counted
   SpMat K_, M_;
   std::unique_ptr<SlepcShiftInvert> ranks_;
 };

@@ -371,10 +371,6 @@ void send_cells(const CellBatch& b, int to) {
   send_message(message, to, kCellsTag, "the cells of rank " + std::to_string(to));
 }
 
-namespace {
-
-/// A batch's cells as a triangulation of separate cells in `fields`, in the batch's order; none
-/// for an empty batch (rows of extra coordinates alone: deal.II has no empty triangulation).
 std::vector<dealii::DoFHandler<3>::active_cell_iterator> separate_cells(const CellBatch& b, Discretisation& fields) {
   using namespace dealii;
   const std::size_t cells = b.group.size();
@@ -412,8 +408,6 @@ std::vector<dealii::DoFHandler<3>::active_cell_iterator> separate_cells(const Ce
   }
   return list;
 }
-
-}  // namespace
 
 AssembledRows assemble_batch(const CellBatch& b, int n, int first, int count) {
   Discretisation fields(b.order);
@@ -479,31 +473,32 @@ void merge_reference_rows(AssembledRows& mine, const ReferenceEntries& reference
   mine.k_entries = static_cast<long long>(mine.k.columns.size());
 }
 
+CellBatch receive_cells() {
+  Unpack message = receive_message(0, kCellsTag);  // rank 0 sent none: it reports why
+  CellBatch b;
+  struct View {
+    int& order;
+    bool& curved;
+    int& reference_first;
+    CellMaps& maps;
+    std::vector<double> solid_values;
+    std::vector<int>& group;
+    std::vector<int>& cell_index;
+    std::vector<char>& counted;
+    std::vector<double>& corners;
+    std::vector<double>& positions;
+    Entries& extra_k;
+    Entries& extra_m;
+  } view{b.order, b.curved, b.reference_first, b.maps, {}, b.group, b.cell_index, b.counted, b.corners, b.positions, b.extra_k, b.extra_m};
+  batch_fields(message, view);
+  if (!message.done() || view.solid_values.size() % 3 != 0) throw std::logic_error("receive_cells: a batch of the wrong length");
+  for (std::size_t s = 0; s < view.solid_values.size(); s += 3)
+    b.solids.push_back({view.solid_values[s], view.solid_values[s + 1], view.solid_values[s + 2]});
+  return b;
+}
+
 AssembledRows receive_and_assemble(int n, int first, int count) {
-  AssembledRows out;
-  {
-    Unpack message = receive_message(0, kCellsTag);  // rank 0 sent none: it reports why
-    CellBatch b;
-    struct View {
-      int& order;
-      bool& curved;
-      int& reference_first;
-      CellMaps& maps;
-      std::vector<double> solid_values;
-      std::vector<int>& group;
-      std::vector<int>& cell_index;
-      std::vector<char>& counted;
-      std::vector<double>& corners;
-      std::vector<double>& positions;
-      Entries& extra_k;
-      Entries& extra_m;
-    } view{b.order, b.curved, b.reference_first, b.maps, {}, b.group, b.cell_index, b.counted, b.corners, b.positions, b.extra_k, b.extra_m};
-    batch_fields(message, view);
-    if (!message.done() || view.solid_values.size() % 3 != 0) throw std::logic_error("receive_and_assemble: a batch of the wrong length");
-    for (std::size_t s = 0; s < view.solid_values.size(); s += 3)
-      b.solids.push_back({view.solid_values[s], view.solid_values[s + 1], view.solid_values[s + 2]});
-    out = assemble_batch(b, n, first, count);
-  }
+  AssembledRows out = assemble_batch(receive_cells(), n, first, count);
   reduce_totals(out);
   return out;
 }

@@ -13,6 +13,10 @@
 #include "assembled_rows.hpp"
 
 namespace gearvib::fem {
+struct Discretisation;
+}
+
+namespace gearvib::fem {
 
 /// How each cell-local coordinate of a list of cells enters the solved coordinates: local
 /// coordinate i of cell c has the entries [start[c dofs + i], start[c dofs + i + 1]) of `index`
@@ -86,6 +90,13 @@ void send_no_cells(int to);
 /// assembles this way, rank 0 included, so that both triangles of K and M come out of the same
 /// arithmetic. Collective.
 AssembledRows assemble_batch(const CellBatch& batch, int n, int first, int count);
+/// On a worker rank: the batch rank 0 sends it (send_cells()); throws std::runtime_error when rank
+/// 0 sent none (send_no_cells()).
+CellBatch receive_cells();
+/// A batch's cells as a triangulation of separate cells in `fields` (made for the batch's order),
+/// in the batch's order; none for an empty batch (rows of extra coordinates alone: deal.II has no
+/// empty triangulation).
+std::vector<dealii::DoFHandler<3>::active_cell_iterator> separate_cells(const CellBatch& batch, Discretisation& fields);
 /// The last rank's reference rows completed from the other ranks' ReferenceEntries, added in rank
 /// order; each other rank sends its own. Entry (R, j) of another rank's column j is that rank's
 /// (j, R), and the block among the reference coordinates adds each rank's part in rank order,

@@ -16,6 +16,7 @@
 
 #include "gearvib/fem/mpi.hpp"
 #include "mpi_runtime.hpp"
+#include "body_fit.hpp"
 
 #include <algorithm>
 #include <climits>
@@ -582,6 +583,8 @@ void run_worker_command(const Command& c) {
     case CommandKind::times: impl->times(c.which, c.columns, nullptr, nullptr); break;
     case CommandKind::gather: impl->gather(c.which, nullptr); break;
     case CommandKind::destroy: impl.reset(); break;
+    case CommandKind::fit: fit_on_this_rank(c.columns); break;
+    case CommandKind::peak_memory: gather_peak_rss_mb(); break;
     case CommandKind::stop: break;
   }
 }

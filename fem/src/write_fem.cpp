@@ -45,6 +45,7 @@ std::string fem_json(const FemReport& report) {
     j["cells_per_rank"] = s.cells_per_rank;
     j["cells_on_two_or_more_ranks"] = s.cells_on_several_ranks;
   }
+  if (!s.peak_rss_mb_per_rank.empty()) j["peak_rss_mb_per_rank"] = s.peak_rss_mb_per_rank;
   j["shift_rad2_per_s2"] = s.shift;
   j["flexible_modes_asked"] = s.n_asked;
   j["modes_requested"] = s.n_requested;
@@ -209,7 +210,7 @@ std::string modes_vtu(const fem::Discretisation& f, const std::vector<std::pair<
 
 void write_vtu(const fem::Solution& solution, const std::string& path,
                const std::vector<std::string>& inputs) {
-  if (!solution.fields) throw InputError(path + ": no mode shapes to write (the solve failed)");
+  if (!solution.fields) throw InputError(path + ": no mode shapes to write (the solve failed, or kept no mode fields: SolveOptions::keep_fields)");
   const fem::Discretisation& f = *solution.fields;
   std::vector<std::pair<std::size_t, std::string>> modes;
   for (std::size_t m = 0; m < f.modes.size(); ++m) modes.emplace_back(m, mode_name(static_cast<int>(m)));
@@ -217,7 +218,7 @@ void write_vtu(const fem::Solution& solution, const std::string& path,
 }
 
 void write_vtu_series(const fem::Solution& solution, const std::string& pvd_path, const std::vector<std::string>& inputs) {
-  if (!solution.fields) throw InputError(pvd_path + ": no mode shapes to write (the solve failed)");
+  if (!solution.fields) throw InputError(pvd_path + ": no mode shapes to write (the solve failed, or kept no mode fields: SolveOptions::keep_fields)");
   const fem::Discretisation& f = *solution.fields;
   std::vector<int> flexible;
   for (int m = solution.n_rigid; m < static_cast<int>(f.modes.size()); ++m) flexible.push_back(m);

@@ -48,6 +48,7 @@ ConvergenceRun solve_run(const Ladder& ladder, const ConvergenceOptions& o, int 
   const double h_rep = fem::representative_size(problem.mesh);
   fem::SolveOptions so = o.fe;
   so.modes = o.modes + o.extra_modes;
+  so.keep_fields = false;  // a ladder compares frequencies and fitted shapes
   so.progress = [&](const std::string& line) {
     if (o.progress) o.progress(run_name + ": " + line);
   };
@@ -172,6 +173,7 @@ Convergence converge(const Ladder& ladder, const ConvergenceOptions& o) {
   if (o.warm_up) {
     fem::SolveOptions so = o.fe;
     so.modes = 1;
+    so.keep_fields = false;
     fem::solve(ladder.problem(c.orders.front(), c.sizes.front()), so);
   }
   const std::size_t n_runs = c.orders.size() * c.sizes.size();

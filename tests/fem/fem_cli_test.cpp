@@ -118,6 +118,13 @@ TEST_F(FemCli, FemSolvesTheExampleAndWritesJsonAndVtu) {
     values >> v;
     EXPECT_NEAR(v, f.get<double>(), 1e-8 * std::max(1.0, f.get<double>()));
   }
+  // Without --vtu no mode field is built on the mesh: the fit starts from the eigenvectors and
+  // gives the same numbers, bit for bit (but the times and the memory).
+  const auto again = run_gearvib("fem " + kScenes + "n1_spur_pair.toml --order 1 --element-size 0.01 --modes 8 -q --json " + path("no_vtu.json"));
+  ASSERT_EQ(again.status, 0) << again.output;
+  auto with = j, without = nlohmann::json::parse(read(path("no_vtu.json")));
+  for (auto* result : {&with, &without}) result->erase("stages"), result->erase("peak_rss_mb_per_rank");
+  EXPECT_EQ(without, with);
 }
 
 TEST_F(FemCli, AMaterialOnlySceneSolvesTheFreeBodiesOfAMeshFile) {
@@ -587,7 +594,11 @@ class FemMpi : public FemCli {
   }
 };
 
-/// Frequencies to 1e-8 relative and fitted shapes to MAC > 0.999999 (the "identical" of docs/scale.md).
+/// Frequencies to 1e-8 relative, fitted shapes to MAC > 0.999999 (the "identical" of
+/// docs/scale.md), and each flexible mode's energy shares and body rigidities, which the ranks'
+/// fit sums over their own cells, to 1e-4: they are quadratic in the shapes, whose two solves
+/// differ by up to 5e-5 in them on n = 1 (a cell missed or counted twice moves them by far more:
+/// the subdomains' interface alone is 7 % of the cells).
 void expect_identical(const nlohmann::json& one, const nlohmann::json& two) {
   ASSERT_EQ(one["frequencies_hz"].size(), two["frequencies_hz"].size());
   ASSERT_EQ(one["rigid_body_modes"], two["rigid_body_modes"]);
@@ -601,7 +612,19 @@ void expect_identical(const nlohmann::json& one, const nlohmann::json& two) {
       const Eigen::Map<Eigen::VectorXd> a(u.data(), static_cast<Eigen::Index>(u.size())), b(v.data(), static_cast<Eigen::Index>(v.size()));
       EXPECT_GT(compare::mac(a, b)(0, 0), 0.999999) << "mode " << j + 1;
     }
+    for (const char* key : {"energy_share", "body_rigidity"}) {
+      const auto x = one[key][j].get<std::vector<double>>(), y = two[key][j].get<std::vector<double>>();
+      ASSERT_EQ(x.size(), y.size()) << key;
+      for (std::size_t k = 0; k < x.size(); ++k) EXPECT_NEAR(y[k], x[k], 1e-4) << key << " of mode " << j + 1 << ", entry " << k;
+    }
   }
+}
+
+/// Every process's peak memory, in rank order: one entry per MPI rank (one on one process).
+void expect_peaks(const nlohmann::json& result, std::size_t processes) {
+  const auto peaks = result["peak_rss_mb_per_rank"].get<std::vector<double>>();
+  EXPECT_EQ(peaks.size(), processes) << result["peak_rss_mb_per_rank"];
+  for (const double mb : peaks) EXPECT_GT(mb, 10.0) << result["peak_rss_mb_per_rank"];
 }
 
 TEST_F(FemMpi, TwoAndThreeRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFreeBodies) {
@@ -661,6 +684,9 @@ TEST_F(FemMpi, TwoAndThreeRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFre
     EXPECT_EQ(one["ranks"], 1);
     EXPECT_EQ(two["ranks"], 2);
     EXPECT_EQ(two_block["ranks"], 2);
+    expect_peaks(one, 1);
+    expect_peaks(two, 2);
+    expect_peaks(three, 3);
     // the serial default's iteration (the block Lanczos, or Spectra's after it) on the other factor
     std::string block_on_mumps = block["solver"].get<std::string>();
     const std::string cholmod = "CHOLMOD supernodal Cholesky";

@@ -14,7 +14,7 @@ pytestmark = pytest.mark.skipif(not gearvib.has_fem(), reason="gearvib was built
 N1 = ROOT / "scenes" / "n1_spur_pair.toml"
 
 # What differs between two runs of the same computation: wall times and memory.
-VOLATILE = {"seconds", "peak_rss_mb", "wall_seconds"}
+VOLATILE = {"seconds", "peak_rss_mb", "wall_seconds", "peak_rss_mb_per_rank"}
 
 
 def without_volatile(value):

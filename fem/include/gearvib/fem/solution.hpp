@@ -73,6 +73,8 @@ struct Solution {
   /// the cells integrated on two or more ranks (along the subdomains' interfaces). Empty on one
   /// process.
   std::vector<int> rows_per_rank;
+  /// Each rank's peak resident memory by the end of the solve, MB (one entry on one process).
+  std::vector<double> peak_rss_mb_per_rank;
   std::vector<long long> cells_per_rank;
   long long cells_on_several_ranks = 0;
   /// With SolveOptions::keep_matrices: K and M of the solved coordinates (n_dofs × n_dofs), in
@@ -159,7 +161,7 @@ struct Solution {
   /// web mode the lumped model cannot have).
   Eigen::MatrixXd body_rigidity;
   std::vector<int> reference_group;  ///< the mesh group of each reference node (row of body_rigidity)
-  std::shared_ptr<const Discretisation> fields;
+  std::shared_ptr<const Discretisation> fields;  ///< with SolveOptions::keep_fields
 
   int n_modes() const { return static_cast<int>(eigenvalues.size()); }
 };

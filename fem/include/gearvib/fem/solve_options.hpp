@@ -28,6 +28,10 @@ struct SolveOptions {
   /// Keep the assembled K and M of the solved coordinates in Solution::stiffness and ::mass
   /// (for an independent solve of the same pencil, as the stability suite does).
   bool keep_matrices = false;
+  /// Keep the mode fields on the FE mesh (Solution::fields, for write_vtu() and the report's
+  /// pictures). Without them the solve fits the bodies' motions from the modes as the eigensolver
+  /// gives them, and no process builds the fields on the whole mesh.
+  bool keep_fields = true;
   /// Also condense the structure's stiffness onto the extra coordinates (Solution::condensed_stiffness).
   bool condense = false;
   /// The iterative eigensolver on the one factor of K − σM: `block` (thick-restart block
