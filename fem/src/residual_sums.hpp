@@ -49,7 +49,7 @@ ResidualSums residual_sums(const Eigen::MatrixXd& phi, Eigen::Index first, Eigen
   const Eigen::Index n = phi.rows();
   ResidualSums s;
   s.resize(n_modes);
-  Eigen::MatrixXd r(count, n_modes), m_phi(count, n_modes);
+  Eigen::MatrixXd r(count, n_modes);
   for (Eigen::Index k = 0; k < count; ++k) {
     int entries = 0;
     row(0, first + k, [&](Eigen::Index, double) { ++entries; });
@@ -83,6 +83,12 @@ ResidualSums residual_sums(const Eigen::MatrixXd& phi, Eigen::Index first, Eigen
     };
     product(0, kx, abs_k);
     product(1, mx, abs_m);
+    // Φᵀ M φ of the group's modes, here: M φ is not held for every mode through the solve
+    Eigen::MatrixXd m_phi(count, w);
+    for (int t = 0; t < w; ++t)
+      for (Eigen::Index i = 0; i < count; ++i) m_phi(i, t) = static_cast<double>(mx[static_cast<std::size_t>(kGroup * i + t)]);
+    s.phi_m_phi.middleCols(j0, w) = phi.middleRows(first, count).transpose() * m_phi;
+    m_phi.resize(0, 0);
     Long quotients[2 * kGroup] = {};  // φᵀKφ, then φᵀMφ, of the group's modes
     for (int t = 0; t < w; ++t)
       for (Eigen::Index i = 0; i < count; ++i) {
@@ -98,7 +104,6 @@ ResidualSums residual_sums(const Eigen::MatrixXd& phi, Eigen::Index first, Eigen
       for (Eigen::Index i = 0; i < count; ++i) {
         const Long k_x = kx[static_cast<std::size_t>(kGroup * i + t)], m_x = mx[static_cast<std::size_t>(kGroup * i + t)];
         r(i, j) = static_cast<double>(k_x - q * m_x);
-        m_phi(i, j) = static_cast<double>(m_x);
         r_r += r(i, j) * r(i, j);
         k_k += static_cast<double>(k_x) * static_cast<double>(k_x);
       }
@@ -107,8 +112,6 @@ ResidualSums residual_sums(const Eigen::MatrixXd& phi, Eigen::Index first, Eigen
       s.abs_k(j) = abs_k[t], s.abs_m(j) = abs_m[t], s.r_r(j) = r_r, s.k_k(j) = k_k;
     }
   });
-  s.phi_m_phi = phi.middleRows(first, count).transpose() * m_phi;
-  m_phi.resize(0, 0);  // not held through the solve
   const Eigen::MatrixXd z = solve(r);
   for (int j = 0; j < n_modes; ++j) s.r_z(j) = r.col(j).dot(z.col(j));
   return s;

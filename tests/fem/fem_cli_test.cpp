@@ -595,10 +595,11 @@ class FemMpi : public FemCli {
 };
 
 /// Frequencies to 1e-8 relative, fitted shapes to MAC > 0.999999 (the "identical" of
-/// docs/scale.md), and each flexible mode's energy shares and body rigidities, which the ranks'
-/// fit sums over their own cells, to 1e-4: they are quadratic in the shapes, whose two solves
-/// differ by up to 5e-5 in them on n = 1 (a cell missed or counted twice moves them by far more:
-/// the subdomains' interface alone is 7 % of the cells).
+/// docs/scale.md), and each flexible mode's energy shares, which the ranks' fit sums over their
+/// own cells, to 1e-6 (they agreed to 1e-11 on n = 1; a cell missed or counted twice moves them
+/// by far more: the subdomains' interface alone is 7 % of the cells). Not the body rigidities:
+/// a ratio of two energies, they follow the two eigensolvers' shapes: 2e-6 apart on n = 1 on an
+/// idle machine, as they were with the fit on rank 0, and up to 4e-4 on a loaded one.
 void expect_identical(const nlohmann::json& one, const nlohmann::json& two) {
   ASSERT_EQ(one["frequencies_hz"].size(), two["frequencies_hz"].size());
   ASSERT_EQ(one["rigid_body_modes"], two["rigid_body_modes"]);
@@ -612,11 +613,9 @@ void expect_identical(const nlohmann::json& one, const nlohmann::json& two) {
       const Eigen::Map<Eigen::VectorXd> a(u.data(), static_cast<Eigen::Index>(u.size())), b(v.data(), static_cast<Eigen::Index>(v.size()));
       EXPECT_GT(compare::mac(a, b)(0, 0), 0.999999) << "mode " << j + 1;
     }
-    for (const char* key : {"energy_share", "body_rigidity"}) {
-      const auto x = one[key][j].get<std::vector<double>>(), y = two[key][j].get<std::vector<double>>();
-      ASSERT_EQ(x.size(), y.size()) << key;
-      for (std::size_t k = 0; k < x.size(); ++k) EXPECT_NEAR(y[k], x[k], 1e-4) << key << " of mode " << j + 1 << ", entry " << k;
-    }
+    const auto x = one["energy_share"][j].get<std::vector<double>>(), y = two["energy_share"][j].get<std::vector<double>>();
+    ASSERT_EQ(x.size(), y.size());
+    for (std::size_t k = 0; k < x.size(); ++k) EXPECT_NEAR(y[k], x[k], 1e-6) << "energy share of mode " << j + 1 << ", body " << k;
   }
 }
 
