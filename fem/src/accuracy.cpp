@@ -8,6 +8,7 @@
 
 #include "gearvib/core/format.hpp"
 #include "pencil.hpp"
+#include "rank_modes.hpp"
 #include "shifted_factor.hpp"
 
 namespace gearvib::fem {
@@ -64,6 +65,8 @@ Accuracy bound_errors(const Pencil& pencil, const ShiftedFactor& factor, double 
   // order, so that it needs no second pass over K and M.
   const Eigen::VectorXd before = lambda;
   phi = phi * by_rho;
+  if (phi.rows() == 0 && modes_on_ranks()) reorder_kept_modes(std::vector<int>(order.data(), order.data() + n_modes), std::vector<double>(static_cast<std::size_t>(n_modes), 1.0));
+  out.mode_norm = by_rho.transpose() * sums.x_x.cwiseSqrt();
   bound = by_rho.transpose() * bound;
   out.phi_m_phi = by_rho.transpose() * sums.phi_m_phi * by_rho;
   out.residual_norm.resize(n_modes);
@@ -84,7 +87,8 @@ void check_accuracy(const Accuracy& accuracy, const Pencil& pencil, const Eigen:
   // |K φ − λ M φ| and Φᵀ M Φ from bound_errors() (its products in long double)
   s.residuals.resize(count);
   for (int j = 0; j < count; ++j) {
-    const double eta = accuracy.residual_norm(j) / ((k_norm + std::abs(lambda(j)) * m_norm) * phi.col(j).norm());
+    const double norm = phi.rows() > 0 ? phi.col(j).norm() : accuracy.mode_norm(j);  // no rows: the modes on the ranks
+    const double eta = accuracy.residual_norm(j) / ((k_norm + std::abs(lambda(j)) * m_norm) * norm);
     s.residuals(j) = eta;
     s.max_residual = std::max(s.max_residual, eta);
   }

@@ -19,11 +19,13 @@ struct Accuracy {
   Eigen::VectorXd bound;          ///< on |λ − λ_exact|, rad²/s²
   Eigen::VectorXd residual_norm;  ///< |K φ − λ M φ|
   Eigen::MatrixXd phi_m_phi;      ///< Φᵀ M Φ
+  Eigen::VectorXd mode_norm;      ///< |φ|
 };
 
 /// Bounds the error of each pair (`lambda`, `phi`) and replaces each λ by its Rayleigh quotient,
 /// the pairs sorted by it; `n` is the pencil's size (the top pair of fewer than n has no known
-/// gap above it).
+/// gap above it). A `phi` of no rows stands for the modes kept on the ranks (rank_modes.hpp),
+/// which are sorted there.
 Accuracy bound_errors(const Pencil& pencil, const ShiftedFactor& factor, double sigma, Eigen::VectorXd& lambda, Eigen::MatrixXd& phi);
 
 /// The first lambda.size() modes' residuals, digits and M-orthogonality into `s`, and a warning

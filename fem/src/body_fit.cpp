@@ -11,6 +11,7 @@
 #include "mpi_messages.hpp"
 #include "mpi_runtime.hpp"
 #include "pencil.hpp"
+#include "rank_modes.hpp"
 #include "row_assembly.hpp"
 
 namespace gearvib::fem {
@@ -203,17 +204,41 @@ void reduce_onto_rank_0(FitSums& sums) {
   });
 }
 
-/// Rank 0's side of the fit under mpirun: to each rank the bodies, the cells it counted in the
-/// assembly and the mode values of the coordinates they touch; its own cells' sums; the sum over
-/// the ranks.
+/// A rank's sums over its batch: the batch's maps renumbered onto the rows they name, whose values
+/// come from the ranks that keep the modes (rank_modes.hpp), or else in rank 0's message.
+FitSums sum_rank_batch(const FitBodies& bodies, int count, CellBatch batch, bool kept) {
+  const std::vector<int> rows = rows_named(batch);
+  for (int& i : batch.maps.index) i = static_cast<int>(std::lower_bound(rows.begin(), rows.end(), i) - rows.begin());
+  Eigen::MatrixXd values;
+  if (kept) {
+    values = kept_values(rows);
+  } else {
+    values.resize(static_cast<Eigen::Index>(rows.size()), count);
+    Unpack message = receive_message(0, kFitValuesTag);
+    std::vector<double> column;
+    for (int j = 0; j < count; ++j) {
+      message.array(column);
+      if (column.size() != rows.size()) throw std::logic_error("fit: mode values of the wrong length");
+      values.col(j) = Eigen::Map<const Eigen::VectorXd>(column.data(), static_cast<Eigen::Index>(column.size()));
+    }
+  }
+  return sum_batch(bodies, count, batch, values);
+}
+
+/// Rank 0's side of the fit under mpirun: to each rank the bodies and the cells it counted in
+/// the assembly, and (for modes rank 0 holds whole, `phi`) the values of the coordinates those
+/// cells touch; its own cells' sums; the sum over the ranks. Modes kept on the ranks (`phi` of
+/// no rows) reach each rank's cells from the ranks that hold them.
 FitSums fit_on_ranks(const FitBodies& bodies, const Pencil& pencil, const Eigen::MatrixXd& phi) {
   const int count = static_cast<int>(phi.cols());
+  const bool kept = phi.rows() == 0 && modes_on_ranks();
   // A rank's values are at most all rows: checked before any rank starts, as no rank may be left
   // waiting in the reduction for a message that is not sent.
-  if (static_cast<long long>(phi.rows()) * count + count > INT_MAX)
+  const int n = kept ? kept_modes().firsts.back() : static_cast<int>(phi.rows());
+  if (static_cast<long long>(n) * count + count > INT_MAX)
     throw std::runtime_error("the fit's mode values are more than 2^31 numbers per rank: use more ranks or fewer modes");
   Command fit;
-  fit.kind = CommandKind::fit, fit.columns = count;
+  fit.kind = CommandKind::fit, fit.columns = count, fit.which = kept ? 1 : 0;
   broadcast_command(fit);
   for (int r = 1; r < mpi_ranks(); ++r) {
     Pack message;
@@ -221,6 +246,7 @@ FitSums fit_on_ranks(const FitBodies& bodies, const Pencil& pencil, const Eigen:
     send_message(message, r, kFitBodiesTag, "the bodies of the fit");
     const CellBatch batch = pencil.counted_cells(r);
     send_cells(batch, r);
+    if (kept) continue;
     const std::vector<int> rows = rows_named(batch);
     Pack values;
     values.reals.reserve(rows.size() * static_cast<std::size_t>(count) + static_cast<std::size_t>(count));
@@ -231,33 +257,20 @@ FitSums fit_on_ranks(const FitBodies& bodies, const Pencil& pencil, const Eigen:
     }
     send_message(values, r, kFitValuesTag, "the mode values of rank " + std::to_string(r));
   }
-  FitSums sums = sum_batch(bodies, count, pencil.counted_cells(0), phi);
+  FitSums sums = kept ? sum_rank_batch(bodies, count, pencil.counted_cells(0), true) : sum_batch(bodies, count, pencil.counted_cells(0), phi);
   reduce_onto_rank_0(sums);
   return sums;
 }
 
 }  // namespace
 
-void fit_on_this_rank(int count) {
+void fit_on_this_rank(int count, bool kept) {
   FitBodies bodies;
   {
     Unpack message = receive_message(0, kFitBodiesTag);
     bodies_fields(message, bodies);
   }
-  CellBatch batch = receive_cells();
-  const std::vector<int> rows = rows_named(batch);
-  for (int& i : batch.maps.index) i = static_cast<int>(std::lower_bound(rows.begin(), rows.end(), i) - rows.begin());
-  Eigen::MatrixXd values(static_cast<Eigen::Index>(rows.size()), count);
-  {
-    Unpack message = receive_message(0, kFitValuesTag);
-    std::vector<double> column;
-    for (int j = 0; j < count; ++j) {
-      message.array(column);
-      if (column.size() != rows.size()) throw std::logic_error("fit_on_this_rank: mode values of the wrong length");
-      values.col(j) = Eigen::Map<const Eigen::VectorXd>(column.data(), static_cast<Eigen::Index>(column.size()));
-    }
-  }
-  FitSums sums = sum_batch(bodies, count, batch, values);
+  FitSums sums = sum_rank_batch(bodies, count, receive_cells(), kept);
   reduce_onto_rank_0(sums);
 }
 

@@ -103,11 +103,12 @@ void fit_operator(const BodyQuadrature& quadrature, const DofMap& dofs, Eigen::S
 /// carries (s.body_rigidity), and each group's share of the mode's kinetic energy (s.group_energy;
 /// `extra_values` the extra coordinates × modes, whose inertias `problem.extra_mass` count in the
 /// total). Under mpirun every rank integrates the cells it counted in `pencil`'s assembly, which
-/// rank 0 sends it with the mode values of the coordinates they touch (those alone), and the
+/// rank 0 sends it, with the mode values of the coordinates they touch (those alone: from the
+/// ranks that keep the modes when `phi` has no rows, rank_modes.hpp, else from rank 0), and the
 /// sums are reduced onto rank 0.
 void fit_rigid_motions(const Problem& problem, const DofMap& dofs, const Pencil& pencil, const Eigen::MatrixXd& phi,
                        const Eigen::MatrixXd& extra_values, Solution& s);
-/// On a worker rank: its part of rank 0's fit_rigid_motions() of `count` modes.
-void fit_on_this_rank(int count);
+/// On a worker rank: its part of rank 0's fit_rigid_motions() of `count` modes (`kept`: on the ranks).
+void fit_on_this_rank(int count, bool kept);
 
 }  // namespace gearvib::fem

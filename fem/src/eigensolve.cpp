@@ -139,9 +139,13 @@ RitzPairs iterate(SolveOptions::Eigensolver solver, const ShiftedFactor& factor,
   // The deflated rigid-body modes (λ = 0) go before the iterated ones.
   Eigen::VectorXd all_lambda(n_deflated + out.lambda.size());
   all_lambda << Eigen::VectorXd::Zero(n_deflated), out.lambda;
+  out.lambda = std::move(all_lambda);
+  if (out.vectors.rows() == 0) {  // kept on the ranks, the rigid-body modes first (rank_modes.hpp)
+    out.vectors.resize(0, out.lambda.size());
+    return out;
+  }
   Eigen::MatrixXd all_phi(plan.rigid.rows(), n_deflated + out.vectors.cols());
   all_phi << plan.rigid, out.vectors;
-  out.lambda = std::move(all_lambda);
   out.vectors = std::move(all_phi);
   return out;
 }

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "gearvib/core/error.hpp"
 #include "gearvib/core/format.hpp"
@@ -20,6 +21,7 @@
 #include "eigensolvers.hpp"
 #include "discretisation.hpp"
 #include "mpi_runtime.hpp"
+#include "rank_modes.hpp"
 #include "pencil.hpp"
 #include "shifted_factor.hpp"
 #include "slepc_eigensolver.hpp"
@@ -104,6 +106,7 @@ class ModalSolver {
         clock_(s_, options.progress) {}
 
   Solution run() {
+    if (modes_on_ranks()) drop_kept_modes();  // a solve before this one that stopped early
     clock_.start();
     describe_problem();
     const DofMap dofs(problem_, s_.curved);  // the input checks of the coupling geometry, before any assembly
@@ -128,6 +131,7 @@ class ModalSolver {
     orient_modes(dofs);
     if (options_.keep_fields) reconstruct_fields(dofs);
     fit_rigid_motions(problem_, dofs, pencil, phi_, extra_values_, s_);
+    if (modes_on_ranks()) drop_kept_modes();
     clock_.done("fit", "rigid-body motion of " + std::to_string(problem_.references.size()) + " bodies fitted" +
                            (mpi_ranks() > 1 ? " on " + std::to_string(mpi_ranks()) + " MPI ranks" : ""));
     s_.peak_rss_mb_per_rank = gather_peak_rss_mb();
@@ -322,31 +326,74 @@ void ModalSolver::select_modes(Accuracy& accuracy, int n) {
   lambda_.conservativeResize(count);
   accuracy.bound.conservativeResize(count);
   phi_.conservativeResize(Eigen::NoChange, count);
+  if (modes_on_ranks()) {  // phi_ has no rows: the modes are on the ranks
+    std::vector<int> first(static_cast<std::size_t>(count));
+    std::iota(first.begin(), first.end(), 0);
+    reorder_kept_modes(first, std::vector<double>(first.size(), 1.0));
+  }
   s_.eigenvalues = lambda_;
-  if (options_.keep_matrices) s_.vectors = phi_;
+  if (options_.keep_matrices) s_.vectors = modes_on_ranks() ? gather_kept_modes() : phi_;
   s_.frequencies_hz.resize(count);
   for (int j = 0; j < count; ++j) s_.frequencies_hz(j) = j < n_rigid ? 0.0 : std::sqrt(std::max(lambda_(j), 0.0)) / (2.0 * M_PI);
 }
 
 /// Each mode's sign fixed: its largest displacement component over the FE coordinates (a tied one
-/// through its constraint line, as AffineConstraints::distribute() sums it) is positive. Then the
-/// extra coordinates' values, which the fitted motions start from.
+/// through its constraint line, as AffineConstraints::distribute() sums it; the first in the FE
+/// numbering on a tie) is positive. Then the extra coordinates' values, which the fitted motions
+/// start from. With the modes on the ranks, each rank gives its largest free value and the last
+/// rank the reference and extra rows, from which rank 0 makes the tied ones: the same rule.
 void ModalSolver::orient_modes(const DofMap& dofs) {
+  using Index = DofMap::Index;
   const int count = static_cast<int>(lambda_.size());
-  const auto value = [&](DofMap::Index i, int j) {
-    if (dofs.reduced[i] >= 0) return phi_(dofs.reduced[i], j);
+  const bool on_ranks = modes_on_ranks();
+  const int limit = dofs.n - dofs.n_extra;  // the reference and extra rows, numbered last
+  ModeExtremes extremes;
+  if (on_ranks) extremes = kept_extremes(limit);
+  const auto solved = [&](int row, int j) {
+    if (!on_ranks) return phi_(row, j);
+    if (row < limit) throw std::logic_error("orient_modes: a tie to a coordinate of the FE rows");
+    return extremes.tail(row - limit, j);
+  };
+  const auto value = [&](Index i, int j) {
+    if (dofs.reduced[i] >= 0) return solved(dofs.reduced[i], j);
     double v = dofs.constraints.get_inhomogeneity(i);
     if (const auto* line = dofs.constraints.get_constraint_entries(i))
-      for (const auto& [column, weight] : *line) v += phi_(dofs.reduced[column], j) * weight;
+      for (const auto& [column, weight] : *line) v += solved(dofs.reduced[column], j) * weight;
     return v;
   };
-  extra_values_.resize(dofs.n_extra, count);
+  std::vector<Index> fe_of_row;  // the FE coordinate of each solved row of the ranks' largest values
+  if (on_ranks) {
+    fe_of_row.assign(static_cast<std::size_t>(dofs.n), 0);
+    for (Index i = 0; i < dofs.n_fe; ++i)
+      if (dofs.reduced[i] >= 0) fe_of_row[static_cast<std::size_t>(dofs.reduced[i])] = i;
+  }
+  std::vector<double> sign(static_cast<std::size_t>(count), 1.0);
   for (int j = 0; j < count; ++j) {
     double largest = 0.0;
-    for (DofMap::Index i = 0; i < dofs.n_fe; ++i)
-      if (const double v = value(i, j); std::abs(v) > std::abs(largest)) largest = v;
-    if (largest < 0.0) phi_.col(j) *= -1.0;
-    for (int a = 0; a < dofs.n_extra; ++a) extra_values_(a, j) = value(dofs.n_fe + static_cast<DofMap::Index>(a), j);
+    if (!on_ranks) {
+      for (Index i = 0; i < dofs.n_fe; ++i)
+        if (const double v = value(i, j); std::abs(v) > std::abs(largest)) largest = v;
+    } else {
+      largest = extremes.value[static_cast<std::size_t>(j)];
+      const int row = extremes.row[static_cast<std::size_t>(j)];
+      Index at = row < 0 ? dofs.n_fe : fe_of_row[static_cast<std::size_t>(row)];
+      for (Index i = 0; i < dofs.n_fe; ++i) {
+        if (dofs.reduced[i] >= 0) continue;  // a free one: on the ranks
+        const double v = value(i, j);
+        if (std::abs(v) > std::abs(largest) || (std::abs(v) == std::abs(largest) && i < at)) largest = v, at = i;
+      }
+    }
+    if (largest < 0.0) sign[static_cast<std::size_t>(j)] = -1.0;
+  }
+  extra_values_.resize(dofs.n_extra, count);
+  for (int j = 0; j < count; ++j)
+    for (int a = 0; a < dofs.n_extra; ++a) extra_values_(a, j) = sign[static_cast<std::size_t>(j)] * value(dofs.n_fe + static_cast<Index>(a), j);
+  if (on_ranks) {
+    std::vector<int> same(static_cast<std::size_t>(count));
+    std::iota(same.begin(), same.end(), 0);
+    reorder_kept_modes(same, sign);
+  } else {
+    for (int j = 0; j < count; ++j) phi_.col(j) *= sign[static_cast<std::size_t>(j)];
   }
   const auto fitted = problem_.extra.size() - 6 * problem_.teeth_nodes.size();
   s_.coordinates.assign(problem_.extra.begin(), problem_.extra.begin() + static_cast<std::ptrdiff_t>(fitted));
@@ -356,6 +403,8 @@ void ModalSolver::orient_modes(const DofMap& dofs) {
 /// The mode fields on the whole mesh (constraints.distribute), for the outputs.
 void ModalSolver::reconstruct_fields(const DofMap& dofs) {
   const int count = static_cast<int>(lambda_.size());
+  const bool gathered = phi_.rows() == 0 && modes_on_ranks();
+  if (gathered) phi_ = gather_kept_modes();  // an output asks for them: the one gather
   using namespace dealii;
   dofs.fields->modes.resize(static_cast<std::size_t>(count));
   for (int j = 0; j < count; ++j) {
@@ -369,6 +418,7 @@ void ModalSolver::reconstruct_fields(const DofMap& dofs) {
   }
   dofs.fields->frequencies_hz = s_.frequencies_hz;
   s_.fields = dofs.fields;
+  if (gathered) phi_.resize(0, count);  // the ranks keep theirs for the fit
 }
 
 void ModalSolver::finish() {

@@ -20,13 +20,17 @@ MPI_Comm solve_communicator();
 int mpi_rank();
 
 /// What rank 0 asks the other ranks to do next.
-enum class CommandKind : int { assemble = 1, factor, eigenpairs, solve, residual_sums, times, gather, destroy, fit, peak_memory, stop };
+enum class CommandKind : int {
+  assemble = 1, factor, eigenpairs, solve, residual_sums, times, gather, destroy, fit, peak_memory,
+  reorder_modes, mode_extremes, gather_modes, drop_modes,  // the kept modes (rank_modes.hpp)
+  stop
+};
 
 /// One command and its numbers; the fields a kind does not use stay 0.
 struct Command {
   CommandKind kind = CommandKind::stop;
   int columns = 0;     ///< solve, residual_sums, times: the columns of the block; fit: the modes
-  int which = 0;       ///< times, gather: 0 = K, 1 = M
+  int which = 0;       ///< times, gather: 0 = K, 1 = M; residual_sums, fit: 1 = of the modes kept on the ranks
   int nev = 0;         ///< eigenpairs: the eigenvalues asked for
   int ncv = 0;         ///< eigenpairs: the basis vectors
   int n_rigid = 0;     ///< eigenpairs: the rigid-body vectors deflated

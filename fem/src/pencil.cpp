@@ -243,7 +243,7 @@ ResidualSums Pencil::residual_sums(const Eigen::MatrixXd& phi, const ShiftedFact
   };
   const auto here = [](long double*, int) {};
   const auto solve = [&](const Eigen::MatrixXd& r) -> Eigen::MatrixXd { return factor.solve(r); };
-  return fem::residual_sums(phi, 0, n_, row, on_threads, here, solve);
+  return fem::residual_sums(ModeRows(phi, 0, n_), row, on_threads, here, solve);
 }
 
 }  // namespace gearvib::fem

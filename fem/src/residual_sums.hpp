@@ -8,6 +8,8 @@
 #include <cmath>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include <Eigen/Dense>
 
 namespace gearvib::fem {
@@ -22,17 +24,29 @@ struct ResidualSums {
   Eigen::VectorXd r_r;        ///< |r|²
   Eigen::VectorXd k_k;        ///< |K φ|² (the residual of a deflated rigid-body mode, whose λ is 0)
   Eigen::VectorXd r_z;        ///< rᵀ (K − σM)⁻¹ r
+  Eigen::VectorXd x_x;        ///< |φ|², for modes no process holds whole (rank_modes.hpp)
   Eigen::MatrixXd phi_m_phi;  ///< Φᵀ M Φ
   double row_nnz = 1;         ///< most entries in one row of K
 
   void resize(int modes) {
-    for (Eigen::VectorXd* v : {&rho, &x_m_x, &abs_k, &abs_m, &r_r, &k_k, &r_z}) v->setZero(modes);
+    for (Eigen::VectorXd* v : {&rho, &x_m_x, &abs_k, &abs_m, &r_r, &k_k, &r_z, &x_x}) v->setZero(modes);
     phi_m_phi.setZero(modes, modes);
   }
 };
 
-/// The sums over rows [first, first + count) of K and M, for the columns of `phi` (all n rows,
-/// on every process that calls this).
+/// The modes as one process sees them: its rows [first, first + local.rows()) of the n, and the
+/// rows outside them that its rows of K and M reach (`ghost_rows`, ascending, with their values
+/// `ghost`). On one process `local` is every row and there are no ghosts.
+struct ModeRows {
+  using Block = Eigen::Ref<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
+  ModeRows(Block l, Eigen::Index f, Eigen::Index all) : local(l), first(f), n(all) {}
+  Block local;
+  Eigen::Index first = 0, n = 0;
+  std::vector<int> ghost_rows;
+  Eigen::MatrixXd ghost;
+};
+
+/// The sums over the rows [first, first + count) of K and M that `phi` holds (ModeRows).
 /// - `row(a, k, visit)` calls visit(column, value) for each entry of row k of matrix a (0: K,
 ///   1: M), columns ascending;
 /// - `for_groups(groups, body)` runs body(g) for each group of four modes, in any order and on
@@ -42,11 +56,10 @@ struct ResidualSums {
 /// - `solve(r)` is (K − σM)⁻¹ r for the same rows.
 /// The other sums are this process's part; the caller adds them over the processes.
 template <typename Row, typename ForGroups, typename Reduce, typename Solve>
-ResidualSums residual_sums(const Eigen::MatrixXd& phi, Eigen::Index first, Eigen::Index count, const Row& row,
-                           const ForGroups& for_groups, const Reduce& reduce, const Solve& solve) {
+ResidualSums residual_sums(const ModeRows& phi, const Row& row, const ForGroups& for_groups, const Reduce& reduce, const Solve& solve) {
   using Long = long double;
-  const int n_modes = static_cast<int>(phi.cols());
-  const Eigen::Index n = phi.rows();
+  const Eigen::Index first = phi.first, count = phi.local.rows(), n = phi.n;
+  const int n_modes = static_cast<int>(phi.local.cols());
   ResidualSums s;
   s.resize(n_modes);
   Eigen::MatrixXd r(count, n_modes);
@@ -61,10 +74,13 @@ ResidualSums residual_sums(const Eigen::MatrixXd& phi, Eigen::Index first, Eigen
   for_groups(groups, [&](int group) {
     std::vector<Long> kx(static_cast<std::size_t>(kGroup * count)), mx(kx.size());
     // the group's modes interleaved, so that one row's kGroup entries share a cache line
-    std::vector<double> x4(static_cast<std::size_t>(kGroup * n));
+    std::vector<double> x4(static_cast<std::size_t>(kGroup * n), 0.0);
     const int j0 = group * kGroup, w = std::min(kGroup, n_modes - j0);
-    for (Eigen::Index i = 0; i < n; ++i)
-      for (int t = 0; t < kGroup; ++t) x4[static_cast<std::size_t>(kGroup * i + t)] = t < w ? phi(i, j0 + t) : 0.0;
+    for (Eigen::Index i = 0; i < count; ++i)
+      for (int t = 0; t < w; ++t) x4[static_cast<std::size_t>(kGroup * (first + i) + t)] = phi.local(i, j0 + t);
+    for (std::size_t g = 0; g < phi.ghost_rows.size(); ++g)
+      for (int t = 0; t < w; ++t)
+        x4[static_cast<std::size_t>(kGroup * phi.ghost_rows[g] + t)] = phi.ghost(static_cast<Eigen::Index>(g), j0 + t);
     double abs_k[kGroup] = {}, abs_m[kGroup] = {};
     // Each row's entries against x, summed in a register in ascending column order.
     const auto product = [&](int a, std::vector<Long>& y, double* abs) {
@@ -87,12 +103,12 @@ ResidualSums residual_sums(const Eigen::MatrixXd& phi, Eigen::Index first, Eigen
     Eigen::MatrixXd m_phi(count, w);
     for (int t = 0; t < w; ++t)
       for (Eigen::Index i = 0; i < count; ++i) m_phi(i, t) = static_cast<double>(mx[static_cast<std::size_t>(kGroup * i + t)]);
-    s.phi_m_phi.middleCols(j0, w) = phi.middleRows(first, count).transpose() * m_phi;
+    s.phi_m_phi.middleCols(j0, w) = phi.local.transpose() * m_phi;
     m_phi.resize(0, 0);
     Long quotients[2 * kGroup] = {};  // φᵀKφ, then φᵀMφ, of the group's modes
     for (int t = 0; t < w; ++t)
       for (Eigen::Index i = 0; i < count; ++i) {
-        const Long x = phi(first + i, j0 + t);
+        const Long x = phi.local(i, j0 + t);
         quotients[t] += x * kx[static_cast<std::size_t>(kGroup * i + t)];
         quotients[kGroup + t] += x * mx[static_cast<std::size_t>(kGroup * i + t)];
       }
@@ -110,6 +126,7 @@ ResidualSums residual_sums(const Eigen::MatrixXd& phi, Eigen::Index first, Eigen
       s.rho(j) = static_cast<double>(q);
       s.x_m_x(j) = static_cast<double>(quotients[kGroup + t]);
       s.abs_k(j) = abs_k[t], s.abs_m(j) = abs_m[t], s.r_r(j) = r_r, s.k_k(j) = k_k;
+      s.x_x(j) = phi.local.col(j).squaredNorm();
     }
   });
   const Eigen::MatrixXd z = solve(r);

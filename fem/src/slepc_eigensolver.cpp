@@ -17,6 +17,7 @@
 #include "gearvib/fem/mpi.hpp"
 #include "mpi_runtime.hpp"
 #include "body_fit.hpp"
+#include "rank_modes.hpp"
 
 #include <algorithm>
 #include <climits>
@@ -318,7 +319,21 @@ struct SlepcShiftInvert::Impl {
     if (!out.converged) out.reason = EPSConvergedReasons[why];
     const int count = std::min<int>(nev, static_cast<int>(converged));
     out.lambda.resize(count);
-    out.vectors.resize(rows.rank == 0 ? rows.n : 0, count);  // gathered on rank 0
+    // Under mpirun each rank keeps its rows (rank_modes.hpp), the deflated rigid-body modes
+    // first; on one process they are whole.
+    const bool keep = rows.ranks > 1;
+    out.vectors.resize(rows.rank == 0 && !keep ? rows.n : 0, count);
+    RankModes& kept = kept_modes();
+    if (keep) {
+      kept.firsts = rows.firsts;
+      kept.local.resize(rows.local(), n_rigid + count);
+      for (int j = 0; j < n_rigid; ++j) {
+        const PetscScalar* x = nullptr;
+        GEARVIB_PETSC(VecGetArrayRead(deflation[static_cast<std::size_t>(j)], &x));
+        std::copy_n(x, rows.local(), kept.local.col(j).data());
+        GEARVIB_PETSC(VecRestoreArrayRead(deflation[static_cast<std::size_t>(j)], &x));
+      }
+    }
     Vec xr = nullptr, m_x = nullptr;
     GEARVIB_PETSC(MatCreateVecs(K, &xr, &m_x));
     // EPS_TARGET_MAGNITUDE sorts by |λ − σ|: ascending λ, all above σ
@@ -333,7 +348,10 @@ struct SlepcShiftInvert::Impl {
       GEARVIB_PETSC(VecScale(xr, 1.0 / std::sqrt(x_m_x)));
       const PetscScalar* x = nullptr;
       GEARVIB_PETSC(VecGetArrayRead(xr, &x));
-      rows.gather(x, rows.rank == 0 ? out.vectors.col(j).data() : nullptr);
+      if (keep)
+        std::copy_n(x, rows.local(), kept.local.col(n_rigid + j).data());
+      else
+        rows.gather(x, rows.rank == 0 ? out.vectors.col(j).data() : nullptr);
       GEARVIB_PETSC(VecRestoreArrayRead(xr, &x));
     }
     VecDestroy(&xr);
@@ -371,11 +389,30 @@ struct SlepcShiftInvert::Impl {
   /// The bounds' sums of `columns` modes (rank 0's `phi`, n × columns; null on the others),
   /// each rank over its rows of K and M: rank 0 broadcasts the modes, each rank forms its rows
   /// of r = Kφ − ρMφ and solves them, and the sums are added on rank 0.
-  ResidualSums residual_sums(PetscInt columns, const Eigen::MatrixXd* phi) const {
-    Eigen::MatrixXd received;
-    const Eigen::MatrixXd& modes = broadcast_columns(columns, phi, received);
+  ResidualSums residual_sums(PetscInt columns, const Eigen::MatrixXd* phi, bool kept) const {
     const PetscInt first = rows.first(rows.rank);
     const LocalRows local_rows[2] = {LocalRows(K, first), LocalRows(M, first)};
+    // the columns outside this rank's rows that its rows of K and M reach
+    std::vector<int> ghosts;
+    for (const LocalRows& a : local_rows)
+      for (PetscInt k = 0; k < rows.local(); ++k)
+        a.visit(k, [&](PetscInt column, double) {
+          if (column < first || column >= first + rows.local()) ghosts.push_back(static_cast<int>(column));
+        });
+    std::sort(ghosts.begin(), ghosts.end());
+    ghosts.erase(std::unique(ghosts.begin(), ghosts.end()), ghosts.end());
+    Eigen::MatrixXd received;
+    const auto local_part = [&]() -> ModeRows {
+      if (kept) return ModeRows(kept_modes().local, first, rows.n);
+      const Eigen::MatrixXd& all = broadcast_columns(columns, phi, received);
+      ModeRows m(all.middleRows(first, rows.local()), first, rows.n);
+      m.ghost.resize(static_cast<Eigen::Index>(ghosts.size()), all.cols());
+      for (std::size_t g = 0; g < ghosts.size(); ++g) m.ghost.row(static_cast<Eigen::Index>(g)) = all.row(ghosts[g]);
+      return m;
+    };
+    ModeRows modes = local_part();
+    if (kept) modes.ghost = kept_values(ghosts);  // from the ranks that hold them
+    modes.ghost_rows = std::move(ghosts);
     const auto row = [&](int a, Eigen::Index k, const auto& visit) { local_rows[a].visit(static_cast<PetscInt>(k - first), visit); };
     const auto in_order = [](int groups, const auto& body) {  // a rank to a core: no threads
       for (int g = 0; g < groups; ++g) body(g);
@@ -388,17 +425,18 @@ struct SlepcShiftInvert::Impl {
       solve_rows(static_cast<PetscInt>(r.cols()), const_cast<double*>(r.data()), x.data(), kBoundsSolveBlock);  // KSPMatSolve only reads B
       return x;
     };
-    ResidualSums s = gearvib::fem::residual_sums(modes, first, rows.local(), row, in_order, add, solve_mine);
+    ResidualSums s = gearvib::fem::residual_sums(modes, row, in_order, add, solve_mine);
     // ρ and φᵀMφ are whole on every rank already; the other sums are added on rank 0
     std::vector<double> partial;
-    for (const Eigen::VectorXd* v : {&s.abs_k, &s.abs_m, &s.r_r, &s.k_k, &s.r_z}) partial.insert(partial.end(), v->data(), v->data() + v->size());
+    for (const Eigen::VectorXd* v : {&s.abs_k, &s.abs_m, &s.r_r, &s.k_k, &s.r_z, &s.x_x})
+      partial.insert(partial.end(), v->data(), v->data() + v->size());
     partial.insert(partial.end(), s.phi_m_phi.data(), s.phi_m_phi.data() + s.phi_m_phi.size());
     const bool root = rows.rank == 0;
     MPI_Reduce(root ? MPI_IN_PLACE : partial.data(), partial.data(), static_cast<int>(partial.size()), MPI_DOUBLE, MPI_SUM, 0,
                PETSC_COMM_WORLD);
     MPI_Reduce(root ? MPI_IN_PLACE : &s.row_nnz, &s.row_nnz, 1, MPI_DOUBLE, MPI_MAX, 0, PETSC_COMM_WORLD);
     const double* p = partial.data();
-    for (Eigen::VectorXd* v : {&s.abs_k, &s.abs_m, &s.r_r, &s.k_k, &s.r_z}) {
+    for (Eigen::VectorXd* v : {&s.abs_k, &s.abs_m, &s.r_r, &s.k_k, &s.r_z, &s.x_x}) {
       std::copy_n(p, v->size(), v->data());
       p += v->size();
     }
@@ -526,8 +564,9 @@ Eigen::MatrixXd SlepcShiftInvert::solve(const Eigen::MatrixXd& b) const {
 }
 
 ResidualSums SlepcShiftInvert::residual_sums(const Eigen::MatrixXd& phi) const {
-  broadcast_command(command(CommandKind::residual_sums, static_cast<int>(phi.cols())));
-  return impl_->residual_sums(static_cast<PetscInt>(phi.cols()), &phi);
+  const bool kept = phi.rows() == 0 && modes_on_ranks();
+  broadcast_command(command(CommandKind::residual_sums, static_cast<int>(phi.cols()), kept ? 1 : 0));
+  return impl_->residual_sums(static_cast<PetscInt>(phi.cols()), &phi, kept);
 }
 
 Eigen::MatrixXd SlepcShiftInvert::times(int which, const Eigen::MatrixXd& x) const {
@@ -579,11 +618,15 @@ void run_worker_command(const Command& c) {
     }
     case CommandKind::eigenpairs: impl->eigenpairs(c.nev, c.ncv, c.value, c.n_rigid, nullptr); break;
     case CommandKind::solve: impl->solve(c.columns, nullptr, nullptr); break;
-    case CommandKind::residual_sums: impl->residual_sums(c.columns, nullptr); break;
+    case CommandKind::residual_sums: impl->residual_sums(c.columns, nullptr, c.which == 1); break;
     case CommandKind::times: impl->times(c.which, c.columns, nullptr, nullptr); break;
     case CommandKind::gather: impl->gather(c.which, nullptr); break;
     case CommandKind::destroy: impl.reset(); break;
-    case CommandKind::fit: fit_on_this_rank(c.columns); break;
+    case CommandKind::fit: fit_on_this_rank(c.columns, c.which == 1); break;
+    case CommandKind::reorder_modes:
+    case CommandKind::mode_extremes:
+    case CommandKind::gather_modes:
+    case CommandKind::drop_modes: run_rank_modes_command(c); break;
     case CommandKind::peak_memory: gather_peak_rss_mb(); break;
     case CommandKind::stop: break;
   }

@@ -57,8 +57,9 @@ class SlepcShiftInvert {
   double factor_entries() const;
   /// (K − σM)⁻¹ b with the factor (KSPMatSolve: MUMPS solves the block at once).
   Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const;
-  /// The accuracy bounds' sums of the modes `phi` (rank 0's), each rank over its rows of K and
-  /// M (residual_sums.hpp), added on rank 0.
+  /// The accuracy bounds' sums of the modes `phi` (rank 0's; with no rows, those kept on the
+  /// ranks, rank_modes.hpp), each rank over its rows of K and M (residual_sums.hpp), added on
+  /// rank 0.
   ResidualSums residual_sums(const Eigen::MatrixXd& phi) const;
   /// K x on rank 0, each rank over its rows of the PETSc matrix: the products of an MPI run,
   /// whose rank 0 holds no K.
