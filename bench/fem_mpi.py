@@ -13,11 +13,14 @@ For each element size h it
      the largest relative difference of the flexible frequencies, and the smallest MAC of the
      fitted shapes, reported as 1 − MAC (each two-rank mode against the span of the other run's
      modes within 1e-6 of its frequency, so that a repeated pair counts as the plane it spans).
+With --weak H it also runs the serial default on a mesh of size H (about half the coordinates
+of the last size, for weak scaling: one process at N against two ranks at 2N).
 Wall time and peak memory of each rank come from /usr/bin/time; stage times and the assembly's
 split (rows and cells per rank, cells integrated on two or more ranks) from rank 0's JSON.
-It writes OUT (CSV: one row per run) and prints a Markdown table.
+It writes OUT (CSV: one row per run) and prints a Markdown table, then each size's two ranks
+against the serial default (time and peak memory ratios) and the weak scaling.
 
-usage: bench/fem_mpi.py [--scene S] [--sizes 0.02,0.007] [--modes 30] [--pairs 2] [--out CSV]
+usage: bench/fem_mpi.py [--scene S] [--sizes 0.02,0.007] [--modes 30] [--pairs 2] [--weak H] [--out CSV]
 """
 import argparse
 import csv
@@ -102,18 +105,21 @@ def main():
     ap.add_argument("--sizes", default="0.02,0.007")
     ap.add_argument("--modes", type=int, default=30)
     ap.add_argument("--pairs", type=int, default=2)
+    ap.add_argument("--weak", type=float, default=0.0, help="also the serial default at this element size (m)")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "benchmarks", "fem_mpi.csv"))
     o = ap.parse_args()
     if not os.path.exists(GEARVIB):
         sys.exit("build gearvib first (bash scripts/build.sh): " + GEARVIB + " is missing")
     rows = []
     work = tempfile.mkdtemp(prefix="gearvib-mpi-")
-    for h in [float(s) for s in o.sizes.split(",")]:
+    for h in [float(s) for s in o.sizes.split(",")] + ([o.weak] if o.weak else []):
         mesh = os.path.join(work, "h%g.msh" % h)
         run([GEARVIB, "mesh", o.scene, "--element-size", str(h), "--order", "2", "-o", mesh], os.path.join(work, "mesh.log"))
         base = [o.scene, "--mesh", mesh, "--modes", str(o.modes)]
         results = {}
         runs = [("slepc", ranks, pair) for pair in range(1, o.pairs + 1) for ranks in (1, 2)] + [("block", 1, 1), ("block", 2, 1)]
+        if h == o.weak:
+            runs = [("block", 1, 1)]
         for solver, ranks, pair in runs:
             tag = "h%g_%s_np%d_%d" % (h, solver, ranks, pair)
             print("bench/fem_mpi.py: h = %g m, %s, %d rank(s), run %d" % (h, solver, ranks, pair), flush=True)
@@ -131,6 +137,8 @@ def main():
                 if st["stage"] == "assembly":  # the highest rank 0 had reached by the end of assembly
                     row["rank0_peak_after_assembly_mb"] = round(st["peak_rss_mb"])
             rows.append(row)
+        if h == o.weak:
+            continue
         two = results[("slepc", 2, 1)]
         df1, mac1 = agreement(results[("slepc", 1, 1)], two)
         df2, mac2 = agreement(results[("block", 1, 1)], two)
@@ -143,16 +151,18 @@ def main():
               "one_minus_mac_vs_one_rank", "df_vs_block", "one_minus_mac_vs_block", "rows_per_rank", "cells_per_rank",
               "cells_on_two_or_more_ranks"]
     with open(o.out, "w", newline="") as f:
-        f.write("# bench/fem_mpi.py --scene %s --sizes %s --modes %d --pairs %d; %s, %d cores; stage seconds from rank 0's "
+        f.write("# bench/fem_mpi.py --scene %s --sizes %s --modes %d --pairs %d%s; %s, %d cores; stage seconds from rank 0's "
                 "JSON, wall and peak memory per rank from /usr/bin/time\n"
-                % (os.path.relpath(o.scene, ROOT), o.sizes, o.modes, o.pairs, machine(), os.cpu_count()))
+                % (os.path.relpath(o.scene, ROOT), o.sizes, o.modes, o.pairs, " --weak %g" % o.weak if o.weak else "", machine(),
+                   os.cpu_count()))
         w = csv.DictWriter(f, fieldnames=fields, restval="")
         w.writeheader()
         w.writerows(rows)
     print("| h (mm) | coordinates | SLEPc, one rank (s) | SLEPc, two ranks (s) | speed-up | peak MB rank 0 / 1 (one rank) | "
           "block Lanczos, one rank / two ranks (s) | two vs one: max Δf/f, 1 − MAC | two vs block: max Δf/f, 1 − MAC |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    for h in sorted({r["h_mm"] for r in rows}, reverse=True):
+    sizes = sorted({r["h_mm"] for r in rows if r["h_mm"] != round(1e3 * o.weak, 3)}, reverse=True)
+    for h in sizes:
         pick = lambda solver, ranks: [r for r in rows if r["h_mm"] == h and r["eigensolver"] == solver and r["ranks"] == ranks]
         one, two = pick("slepc", 1), pick("slepc", 2)
         first = two[0]
@@ -161,6 +171,21 @@ def main():
             ", ".join("%.2f×" % (a["wall_s"] / b["wall_s"]) for a, b in zip(one, two)), first["rank0_peak_mb"],
             first["rank1_peak_mb"], one[0]["rank0_peak_mb"], pick("block", 1)[0]["wall_s"], pick("block", 2)[0]["wall_s"],
             first["df_vs_one_rank"], first["one_minus_mac_vs_one_rank"], first["df_vs_block"], first["one_minus_mac_vs_block"]))
+    print()
+    print("Against the serial default (the block Lanczos on CHOLMOD, one process), the same run:")
+    for h in sizes:
+        serial = [r for r in rows if r["h_mm"] == h and r["eigensolver"] == "block" and r["ranks"] == 1][0]
+        for solver in ("slepc", "block"):
+            two = [r for r in rows if r["h_mm"] == h and r["eigensolver"] == solver and r["ranks"] == 2][0]
+            print("  h = %g mm, two ranks (%s): %.2f s against %.2f s (%.2f of it); peaks %d and %d MB against %d MB (%.2f and %.2f)" % (
+                h, solver, two["wall_s"], serial["wall_s"], two["wall_s"] / serial["wall_s"], two["rank0_peak_mb"], two["rank1_peak_mb"],
+                serial["rank0_peak_mb"], two["rank0_peak_mb"] / serial["rank0_peak_mb"], two["rank1_peak_mb"] / serial["rank0_peak_mb"]))
+    if o.weak:
+        one = [r for r in rows if r["h_mm"] == round(1e3 * o.weak, 3)][0]
+        two = [r for r in rows if r["h_mm"] == sizes[-1] and r["eigensolver"] == "slepc" and r["ranks"] == 2][0]
+        print("Weak scaling: one process at %d coordinates (h = %g mm) %.2f s, peak %d MB; two ranks at %d (%.2f times as many) "
+              "%.2f s, peaks %d and %d MB" % (one["coordinates"], one["h_mm"], one["wall_s"], one["rank0_peak_mb"], two["coordinates"],
+                                              two["coordinates"] / one["coordinates"], two["wall_s"], two["rank0_peak_mb"], two["rank1_peak_mb"]))
     print("wrote " + o.out)
 
 
