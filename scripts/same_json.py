@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Compares two JSON files key for key, timings aside (scripts/same-outputs.sh).
 
-Keys that hold wall time or memory (`seconds`, `*_seconds`, `peak_rss_mb`, `*_peak_mb`, ...)
+Keys that hold wall time or memory (`seconds`, `*_seconds`, `peak_rss_mb`, `peak_rss_mb_per_rank`, `*_peak_mb`, ...)
 are not compared. A list of timed stages (objects with `stage` and `seconds`) is compared as
 the set of its stage names: a change may run the same stages in another order. Numbers must
 agree to --tolerance relative (0: exactly); strings, booleans, nulls and key sets exactly.
@@ -13,7 +13,7 @@ import math
 import re
 import sys
 
-TIMING = re.compile(r"(^|_)(seconds|peak_rss_mb|peak_mb|wall_s|time_s)$")
+TIMING = re.compile(r"(^|_)(seconds|peak_rss_mb|peak_rss_mb_per_rank|peak_mb|wall_s|time_s)$")
 
 
 def is_stage_list(v):
