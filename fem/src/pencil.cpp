@@ -16,13 +16,14 @@ namespace gearvib::fem {
 
 namespace {
 
-/// The springs and inertias of the extra coordinates, as solved entries (symmetric).
+/// The groups' materials, as the assembly takes them.
 std::vector<Solid> solids_of(const Problem& problem) {
   std::vector<Solid> solids;
   for (const lumped::Material& m : problem.materials) solids.push_back({m.youngs_modulus, m.poisson_ratio, m.density});
   return solids;
 }
 
+/// The springs and inertias of the extra coordinates, as solved entries (symmetric).
 void extra_entries(const Problem& problem, const DofMap& dofs, Entries& k, Entries& m) {
   for (int a = 0; a < dofs.n_extra; ++a) {
     const int ra = dofs.extra_row(a);

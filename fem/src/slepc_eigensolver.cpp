@@ -6,7 +6,7 @@
 // the whole of either. The PETSc matrices and every Krylov vector are split over the ranks by
 // contiguous, rank-ascending blocks of rows (Rows; the reference coordinates, numbered last,
 // fall on the last rank): rank 0 scatters the deflation vectors and right-hand sides before they
-// are used, and gathers the eigenvectors and solutions. So SLEPc's orthogonalization and products
+// are used, and gathers the solutions; the eigenvectors stay on the ranks (rank_modes.hpp). So SLEPc's orthogonalization and products
 // with M run on every rank, as MUMPS's factorization and solves do, and so do the products of
 // the rigid-body deflation and the accuracy bounds (times(), residual_sums()) and of the
 // condensation. The other ranks wait in serve_mpi_workers() (mpi_runtime.cpp) for rank 0's
@@ -386,9 +386,11 @@ struct SlepcShiftInvert::Impl {
     for (std::ptrdiff_t j = 0; j < columns; ++j) rows.gather(x_mine.data() + j * local, x ? x + j * n : nullptr);
   }
 
-  /// The bounds' sums of `columns` modes (rank 0's `phi`, n × columns; null on the others),
-  /// each rank over its rows of K and M: rank 0 broadcasts the modes, each rank forms its rows
-  /// of r = Kφ − ρMφ and solves them, and the sums are added on rank 0.
+  /// The bounds' sums of `columns` modes (rank 0's `phi`, n × columns; null on the others), or
+  /// of the modes kept on the ranks (`kept`), each rank over its rows of K and M: each rank takes
+  /// its own rows of the modes and the rows outside them that its rows reach (broadcast by rank
+  /// 0, or fetched from the ranks that keep them), forms its rows of r = Kφ − ρMφ and solves
+  /// them, and the sums are added on rank 0.
   ResidualSums residual_sums(PetscInt columns, const Eigen::MatrixXd* phi, bool kept) const {
     const PetscInt first = rows.first(rows.rank);
     const LocalRows local_rows[2] = {LocalRows(K, first), LocalRows(M, first)};
