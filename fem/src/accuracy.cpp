@@ -65,7 +65,8 @@ Accuracy bound_errors(const Pencil& pencil, const ShiftedFactor& factor, double 
   // order, so that it needs no second pass over K and M.
   const Eigen::VectorXd before = lambda;
   phi = phi * by_rho;
-  if (phi.rows() == 0 && modes_on_ranks()) reorder_kept_modes(std::vector<int>(order.data(), order.data() + n_modes), std::vector<double>(static_cast<std::size_t>(n_modes), 1.0));
+  if (phi.rows() == 0 && modes_on_ranks())  // the modes on the ranks, sorted there
+    reorder_kept_modes(std::vector<int>(order.data(), order.data() + n_modes), std::vector<double>(static_cast<std::size_t>(n_modes), 1.0));
   out.mode_norm = by_rho.transpose() * sums.x_x.cwiseSqrt();
   bound = by_rho.transpose() * bound;
   out.phi_m_phi = by_rho.transpose() * sums.phi_m_phi * by_rho;

@@ -1,6 +1,7 @@
 #pragma once
 // K and M of the solved coordinates as blocks of compressed rows, the form in which each process
 // assembles its own rows (row_assembly.hpp) and PETSc takes them (private header, no deal.II).
+#include <algorithm>
 #include <vector>
 
 namespace gearvib::fem {
@@ -14,6 +15,11 @@ inline std::vector<int> even_row_split(int fe_rows, int n, int ranks) {
   std::vector<int> firsts(static_cast<std::size_t>(ranks) + 1, n);
   for (int r = 0; r < ranks; ++r) firsts[static_cast<std::size_t>(r)] = static_cast<int>((static_cast<long long>(fe_rows) * r) / ranks);
   return firsts;
+}
+
+/// The rank whose rows hold `row`, under the split `firsts`.
+inline int rank_of_row(const std::vector<int>& firsts, int row) {
+  return static_cast<int>(std::upper_bound(firsts.begin(), firsts.end(), row) - firsts.begin()) - 1;
 }
 
 /// Rows [first, first + pointers.size() − 1) of a matrix of the solved coordinates: each row's

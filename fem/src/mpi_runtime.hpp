@@ -29,7 +29,7 @@ enum class CommandKind : int {
 /// One command and its numbers; the fields a kind does not use stay 0.
 struct Command {
   CommandKind kind = CommandKind::stop;
-  int columns = 0;     ///< solve, residual_sums, times: the columns of the block; fit: the modes
+  int columns = 0;     ///< solve, residual_sums, times: the columns of the block; fit: the modes; mode_extremes: the first reference row
   int which = 0;       ///< times, gather: 0 = K, 1 = M; residual_sums, fit: 1 = of the modes kept on the ranks
   int nev = 0;         ///< eigenpairs: the eigenvalues asked for
   int ncv = 0;         ///< eigenpairs: the basis vectors

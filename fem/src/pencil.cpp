@@ -104,7 +104,7 @@ AssembledRows Pencil::assemble_on_ranks(const std::vector<dealii::DoFHandler<3>:
   const unsigned dofs = maps.dofs;
   const std::vector<int> firsts = dofs_.row_split();
   const int reference_first = n_ - dofs_.n_extra;  // the reference and extra coordinates: the last rank's rows
-  const auto rank_of = [&](int row) { return static_cast<int>(std::upper_bound(firsts.begin(), firsts.end(), row) - firsts.begin()) - 1; };
+  const auto rank_of = [&](int row) { return rank_of_row(firsts, row); };
   std::vector<std::vector<std::pair<int, char>>> cells_of(static_cast<std::size_t>(ranks));  // (cell, counted here)
   std::vector<int> touched;
   long long shared = 0;

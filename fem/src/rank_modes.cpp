@@ -8,6 +8,7 @@
 #include <string>
 
 #include "gearvib/fem/mpi.hpp"
+#include "assembled_rows.hpp"
 
 namespace gearvib::fem {
 
@@ -19,10 +20,6 @@ Command command(CommandKind kind, int columns = 0) {
   Command c;
   c.kind = kind, c.columns = columns;
   return c;
-}
-
-int owner(const std::vector<int>& firsts, int row) {
-  return static_cast<int>(std::upper_bound(firsts.begin(), firsts.end(), row) - firsts.begin()) - 1;
 }
 
 /// The order and signs of a reorder, from rank 0 to every rank.
@@ -146,7 +143,7 @@ Eigen::MatrixXd kept_values(const std::vector<int>& rows) {
   const MPI_Comm comm = solve_communicator();
   // the rows asked of each rank (ascending rows: grouped by their owner, ranks ascending)
   std::vector<int> asked(static_cast<std::size_t>(ranks), 0), asked_at(asked.size(), 0);
-  for (const int r : rows) ++asked[static_cast<std::size_t>(owner(g_modes.firsts, r))];
+  for (const int r : rows) ++asked[static_cast<std::size_t>(rank_of_row(g_modes.firsts, r))];
   for (int r = 1; r < ranks; ++r) asked_at[static_cast<std::size_t>(r)] = asked_at[static_cast<std::size_t>(r) - 1] + asked[static_cast<std::size_t>(r) - 1];
   std::vector<int> given(asked.size()), given_at(asked.size(), 0);
   MPI_Alltoall(asked.data(), 1, MPI_INT, given.data(), 1, MPI_INT, comm);
@@ -164,10 +161,8 @@ Eigen::MatrixXd kept_values(const std::vector<int>& rows) {
     for (int& c : *v) c *= modes;
   std::vector<double> values(rows.size() * static_cast<std::size_t>(modes));
   MPI_Alltoallv(answers.data(), given.data(), given_at.data(), MPI_DOUBLE, values.data(), asked.data(), asked_at.data(), MPI_DOUBLE, comm);
-  Eigen::MatrixXd out(static_cast<Eigen::Index>(rows.size()), modes);
-  for (std::size_t k = 0; k < rows.size(); ++k)
-    for (int j = 0; j < modes; ++j) out(static_cast<Eigen::Index>(k), j) = values[k * static_cast<std::size_t>(modes) + static_cast<std::size_t>(j)];
-  return out;
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  return Eigen::Map<const RowMajor>(values.data(), static_cast<Eigen::Index>(rows.size()), modes);
 }
 
 void reorder_kept_modes(const std::vector<int>& order, const std::vector<double>& sign) {

@@ -8,8 +8,6 @@
 #include <cmath>
 #include <vector>
 
-#include <Eigen/Core>
-
 #include <Eigen/Dense>
 
 namespace gearvib::fem {

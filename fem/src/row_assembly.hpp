@@ -13,10 +13,8 @@
 #include "assembled_rows.hpp"
 
 namespace gearvib::fem {
-struct Discretisation;
-}
 
-namespace gearvib::fem {
+struct Discretisation;  // discretisation.hpp
 
 /// How each cell-local coordinate of a list of cells enters the solved coordinates: local
 /// coordinate i of cell c has the entries [start[c dofs + i], start[c dofs + i + 1]) of `index`

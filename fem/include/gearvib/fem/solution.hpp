@@ -73,8 +73,6 @@ struct Solution {
   /// the cells integrated on two or more ranks (along the subdomains' interfaces). Empty on one
   /// process.
   std::vector<int> rows_per_rank;
-  /// Each rank's peak resident memory by the end of the solve, MB (one entry on one process).
-  std::vector<double> peak_rss_mb_per_rank;
   std::vector<long long> cells_per_rank;
   long long cells_on_several_ranks = 0;
   /// With SolveOptions::keep_matrices: K and M of the solved coordinates (n_dofs × n_dofs), in
@@ -87,6 +85,9 @@ struct Solution {
   /// right-hand sides per solve) + CHOLMOD supernodal Cholesky", …).
   std::string solver;
   int ranks = 1;           ///< MPI ranks that factored and solved (gearvib/fem/mpi.hpp)
+  /// Each process's peak resident memory by the end of the solve, MB, in rank order (one entry on
+  /// one process; every MPI rank, also when the dense solve ran on rank 0 alone).
+  std::vector<double> peak_rss_mb_per_rank;
   /// Values stored in the factor of K − σM (its fill: MUMPS's INFOG(29) over all ranks, or
   /// CHOLMOD's supernodes; 0 for the dense solve).
   double factor_entries = 0.0;
