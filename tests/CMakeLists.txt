@@ -56,6 +56,9 @@ if(GEARVIB_HAVE_FEM)
     LIBS gearvib::fem gearvib::compare)
   # the private header of the MPI messages (fem/src/mpi_messages.hpp) for their unit test
   target_include_directories(fem_tests PRIVATE ${PROJECT_SOURCE_DIR}/fem/src)
+  # zlib, to read the compressed arrays of the VTU files the FE writes (deal.II's own dependency)
+  find_package(ZLIB REQUIRED)
+  target_link_libraries(fem_tests PRIVATE ZLIB::ZLIB)
   # mpirun for the MPI runs (FemMpi.*): scripts/install-deps.sh installs OpenMPI's
   find_program(GEARVIB_MPIEXEC NAMES mpirun mpiexec)
   target_compile_definitions(fem_tests PRIVATE GEARVIB_EXECUTABLE="$<TARGET_FILE:gearvib>"

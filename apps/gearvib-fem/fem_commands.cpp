@@ -54,7 +54,8 @@ void add_fem_command(CLI::App& app, FemOptions& o) {
   cmd->add_option("--block-size", o.block_size, "right-hand sides per solve of the block Lanczos (default 8)")->check(whole_number_in(1, 64));
   cmd->add_option("--json", o.json, "write frequencies, fitted shapes, health and cost as JSON");
   cmd->add_option("--csv", o.csv, "write the frequency table (mode, frequency, digits, least rigid body) as CSV");
-  cmd->add_option("--vtu", o.vtu, "write the mode shapes as VTU (ParaView): vector fields mode_NN");
+  cmd->add_option("--vtu", o.vtu, "write the mode shapes as VTU (ParaView): vector fields mode_NN; FILE.pvtu: pieces FILE_R.vtu beside "
+                                  "it, one per MPI rank, each written by its rank");
   cmd->add_option("--pvd", o.pvd, "write FILE.pvd and FILE_mode_NN.vtu per flexible mode (vector 'displacement'): "
                                   "ParaView's time control steps from mode to mode");
   cmd->add_option("--write-mesh", o.write_mesh, "also write the mesh used (.msh)");
@@ -70,8 +71,9 @@ int run_fem(const FemOptions& o) {
   apply_fem_overrides(o.fe, scene);
   std::vector<std::string> inputs{o.scene};
   if (scene.fem.mesh_file) inputs.push_back(*scene.fem.mesh_file);
-  for (const auto* out : {&o.json, &o.csv, &o.vtu, &o.write_mesh})
+  for (const auto* out : {&o.json, &o.csv, &o.write_mesh})
     if (!out->empty()) io::check_output_path(*out, inputs);
+  if (!o.vtu.empty()) io::check_vtu_path(o.vtu, inputs, fem::mpi_ranks());
   if (!o.pvd.empty()) io::check_mode_series_path(o.pvd, inputs);
 
   if (!o.write_mesh.empty()) {
@@ -88,6 +90,8 @@ int run_fem(const FemOptions& o) {
   if (o.block_size > 0) so.block_size = o.block_size;
   so.progress = progress;
   so.keep_fields = !o.vtu.empty() || !o.pvd.empty();  // the mode fields on the mesh only for the files that draw them
+  // a .pvtu alone: under mpirun each rank keeps and writes its piece, and no rank gathers the modes
+  so.field_pieces = io::is_pvtu_path(o.vtu) && o.pvd.empty();
   const fem::SceneSolution run = fem::solve_scene(
       scene, o.scene, so, [&](const std::string& w) { std::cerr << "gearvib: warning: " << o.scene << ": " << w << "\n"; });
   const fem::Solution& solution = run.solution;

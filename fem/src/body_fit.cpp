@@ -8,6 +8,7 @@
 #include <deal.II/base/quadrature_lib.h>
 
 #include "gearvib/fem/mpi.hpp"
+#include "field_pieces.hpp"
 #include "mpi_messages.hpp"
 #include "mpi_runtime.hpp"
 #include "pencil.hpp"
@@ -119,6 +120,16 @@ struct FitSums {
   }
 };
 
+/// The value in mode j of local coordinate `at` (cell · dofs per cell + i) of `maps`' cells: the sum
+/// of weight · values(index, j) over its entries, as AffineConstraints::distribute() sums a
+/// constraint line.
+double cell_value(const CellMaps& maps, const Eigen::MatrixXd& values, std::size_t at, int j) {
+  double u = 0.0;
+  for (int e = maps.start[at]; e < maps.start[at + 1]; ++e)
+    u += values(maps.index[static_cast<std::size_t>(e)], j) * maps.weight[static_cast<std::size_t>(e)];
+  return u;
+}
+
 /// The sums over cells [begin, end) of `quadrature`: cell c's local coordinate i moves as
 /// Σ weight · values(index, mode) over its entries in `maps` (solved coordinates, or rows of a
 /// rank's values).
@@ -138,15 +149,8 @@ FitSums sum_cells(const BodyQuadrature& quadrature, const CellMaps& maps, const 
       begin, end, true, *fe_values,
       [&](std::size_t c, int cell_group, int body) {
         group = cell_group, r = body;
-        for (unsigned i = 0; i < n_local; ++i) {
-          const std::size_t at = c * n_local + i;
-          for (int j = 0; j < count; ++j) {
-            double u = 0.0;  // as AffineConstraints::distribute() sums a constraint line
-            for (int e = maps.start[at]; e < maps.start[at + 1]; ++e)
-              u += values(maps.index[static_cast<std::size_t>(e)], j) * maps.weight[static_cast<std::size_t>(e)];
-            u_cell(i, j) = u;
-          }
-        }
+        for (unsigned i = 0; i < n_local; ++i)
+          for (int j = 0; j < count; ++j) u_cell(i, j) = cell_value(maps, values, c * n_local + i, j);
         p_cell.setZero();
       },
       [&](unsigned q, double w, const Eigen::Matrix<double, 3, 6>* g) {
@@ -196,6 +200,24 @@ std::vector<int> rows_named(const CellBatch& batch) {
   return rows;
 }
 
+/// The batch's cells as one connected piece of the mesh, with the mode fields of `values` (the rows
+/// its maps name) on it; null for a batch without cells.
+std::unique_ptr<Discretisation> piece_of_batch(const CellBatch& batch, const Eigen::MatrixXd& values) {
+  if (batch.group.empty()) return nullptr;
+  auto piece = std::make_unique<Discretisation>(batch.order);
+  const auto cells = separate_cells(batch, *piece, true);
+  const unsigned n_local = batch.maps.dofs;
+  const int count = static_cast<int>(values.cols());
+  piece->modes.assign(static_cast<std::size_t>(count), dealii::Vector<double>(piece->dof_handler.n_dofs()));
+  std::vector<dealii::types::global_dof_index> local(n_local);
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    cells[c]->get_dof_indices(local);
+    for (unsigned i = 0; i < n_local; ++i)
+      for (int j = 0; j < count; ++j) piece->modes[static_cast<std::size_t>(j)][local[i]] = cell_value(batch.maps, values, c * n_local + i, j);
+  }
+  return piece;
+}
+
 /// Every rank's sums added on rank 0 (the others' are left as they were).
 void reduce_onto_rank_0(FitSums& sums) {
   const bool root = mpi_rank() == 0;
@@ -205,8 +227,9 @@ void reduce_onto_rank_0(FitSums& sums) {
 }
 
 /// A rank's sums over its batch: the batch's maps renumbered onto the rows they name, whose values
-/// come from the ranks that keep the modes (rank_modes.hpp), or else in rank 0's message.
-FitSums sum_rank_batch(const FitBodies& bodies, int count, CellBatch batch, bool kept) {
+/// come from the ranks that keep the modes (rank_modes.hpp), or else in rank 0's message. With
+/// `piece`, also the batch's piece of the mode fields.
+FitSums sum_rank_batch(const FitBodies& bodies, int count, CellBatch batch, bool kept, std::unique_ptr<Discretisation>* piece) {
   const std::vector<int> rows = rows_named(batch);
   for (int& i : batch.maps.index) i = static_cast<int>(std::lower_bound(rows.begin(), rows.end(), i) - rows.begin());
   Eigen::MatrixXd values;
@@ -222,6 +245,7 @@ FitSums sum_rank_batch(const FitBodies& bodies, int count, CellBatch batch, bool
       values.col(j) = Eigen::Map<const Eigen::VectorXd>(column.data(), static_cast<Eigen::Index>(column.size()));
     }
   }
+  if (piece) *piece = piece_of_batch(batch, values);
   return sum_batch(bodies, count, batch, values);
 }
 
@@ -229,7 +253,7 @@ FitSums sum_rank_batch(const FitBodies& bodies, int count, CellBatch batch, bool
 /// the assembly, and (for modes rank 0 holds whole, `phi`) the values of the coordinates those
 /// cells touch; its own cells' sums; the sum over the ranks. Modes kept on the ranks (`phi` of
 /// no rows) reach each rank's cells from the ranks that hold them.
-FitSums fit_on_ranks(const FitBodies& bodies, const Pencil& pencil, const Eigen::MatrixXd& phi) {
+FitSums fit_on_ranks(const FitBodies& bodies, const Pencil& pencil, const Eigen::MatrixXd& phi, std::unique_ptr<Discretisation>* piece) {
   const int count = static_cast<int>(phi.cols());
   const bool kept = phi.rows() == 0 && modes_on_ranks();
   // A rank's values are at most all rows: checked before any rank starts, as no rank may be left
@@ -238,7 +262,7 @@ FitSums fit_on_ranks(const FitBodies& bodies, const Pencil& pencil, const Eigen:
   if (static_cast<long long>(n) * count + count > INT_MAX)
     throw std::runtime_error("the fit's mode values are more than 2^31 numbers per rank: use more ranks or fewer modes");
   Command fit;
-  fit.kind = CommandKind::fit, fit.columns = count, fit.which = kept ? 1 : 0;
+  fit.kind = CommandKind::fit, fit.columns = count, fit.which = kept ? 1 : 0, fit.nev = piece ? 1 : 0;
   broadcast_command(fit);
   for (int r = 1; r < mpi_ranks(); ++r) {
     Pack message;
@@ -257,29 +281,40 @@ FitSums fit_on_ranks(const FitBodies& bodies, const Pencil& pencil, const Eigen:
     }
     send_message(values, r, kFitValuesTag, "the mode values of rank " + std::to_string(r));
   }
-  FitSums sums = kept ? sum_rank_batch(bodies, count, pencil.counted_cells(0), true) : sum_batch(bodies, count, pencil.counted_cells(0), phi);
+  FitSums sums = [&] {
+    if (kept) return sum_rank_batch(bodies, count, pencil.counted_cells(0), true, piece);
+    const CellBatch batch = pencil.counted_cells(0);
+    if (piece) *piece = piece_of_batch(batch, phi);
+    return sum_batch(bodies, count, batch, phi);
+  }();
   reduce_onto_rank_0(sums);
   return sums;
 }
 
 }  // namespace
 
-void fit_on_this_rank(int count, bool kept) {
+std::unique_ptr<Discretisation>& kept_piece() {
+  static std::unique_ptr<Discretisation> piece;
+  return piece;
+}
+
+void fit_on_this_rank(int count, bool kept, bool piece) {
   FitBodies bodies;
   {
     Unpack message = receive_message(0, kFitBodiesTag);
     bodies_fields(message, bodies);
   }
-  FitSums sums = sum_rank_batch(bodies, count, receive_cells(), kept);
+  kept_piece().reset();  // an earlier solve's
+  FitSums sums = sum_rank_batch(bodies, count, receive_cells(), kept, piece ? &kept_piece() : nullptr);
   reduce_onto_rank_0(sums);
 }
 
 void fit_rigid_motions(const Problem& problem, const DofMap& dofs, const Pencil& pencil, const Eigen::MatrixXd& phi,
-                       const Eigen::MatrixXd& extra_values, Solution& s) {
+                       const Eigen::MatrixXd& extra_values, Solution& s, std::unique_ptr<Discretisation>* piece) {
   const int count = static_cast<int>(phi.cols());
   const std::size_t n_ref = problem.references.size();
   const FitSums sums = [&] {
-    if (mpi_ranks() > 1) return fit_on_ranks(fit_bodies(problem), pencil, phi);
+    if (mpi_ranks() > 1) return fit_on_ranks(fit_bodies(problem), pencil, phi, piece);
     const BodyQuadrature quadrature(problem, dofs);
     return sum_on_threads(quadrature, dofs.cell_maps(), phi);
   }();

@@ -105,10 +105,13 @@ void fit_operator(const BodyQuadrature& quadrature, const DofMap& dofs, Eigen::S
 /// total). Under mpirun every rank integrates the cells it counted in `pencil`'s assembly, which
 /// rank 0 sends it, with the mode values of the coordinates they touch (those alone: from the
 /// ranks that keep the modes when `phi` has no rows, rank_modes.hpp, else from rank 0), and the
-/// sums are reduced onto rank 0.
+/// sums are reduced onto rank 0. Under mpirun with `piece`: every rank also keeps its cells of
+/// the fit, connected, with the mode fields on them (this rank's into *piece, the others' in
+/// kept_piece()): the mesh in one piece per rank, each cell in one, for write_vtu()'s .pvtu.
 void fit_rigid_motions(const Problem& problem, const DofMap& dofs, const Pencil& pencil, const Eigen::MatrixXd& phi,
-                       const Eigen::MatrixXd& extra_values, Solution& s);
-/// On a worker rank: its part of rank 0's fit_rigid_motions() of `count` modes (`kept`: on the ranks).
-void fit_on_this_rank(int count, bool kept);
+                       const Eigen::MatrixXd& extra_values, Solution& s, std::unique_ptr<Discretisation>* piece = nullptr);
+/// On a worker rank: its part of rank 0's fit_rigid_motions() of `count` modes (`kept`: on the
+/// ranks; `piece`: it keeps its piece of the mode fields, else none).
+void fit_on_this_rank(int count, bool kept, bool piece);
 
 }  // namespace gearvib::fem

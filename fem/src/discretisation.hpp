@@ -34,6 +34,9 @@ struct Discretisation {
   std::unique_ptr<dealii::MappingFEField<3, 3, dealii::Vector<double>>> curved;
   std::vector<dealii::Vector<double>> modes;  ///< the FE displacement of each mode
   Eigen::VectorXd frequencies_hz;
+  /// 1: the whole mesh. Under mpirun with SolveOptions::field_pieces, the ranks whose pieces of the
+  /// mesh these fields (rank 0's, none without cells) are one of (field_pieces.hpp).
+  int pieces = 1;
 
   const dealii::Mapping<3>& mapping() const {
     if (curved) return *curved;

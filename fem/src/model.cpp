@@ -129,8 +129,11 @@ class ModalSolver {
     select_modes(accuracy, dofs.n);
     check_accuracy(accuracy, pencil, lambda_, phi_, options_, s_, warnings_);
     orient_modes(dofs);
-    if (options_.keep_fields) reconstruct_fields(dofs);
-    fit_rigid_motions(problem_, dofs, pencil, phi_, extra_values_, s_);
+    const bool pieces = options_.keep_fields && options_.field_pieces && mpi_ranks() > 1;
+    if (options_.keep_fields && !pieces) reconstruct_fields(dofs);
+    std::unique_ptr<Discretisation> piece;
+    fit_rigid_motions(problem_, dofs, pencil, phi_, extra_values_, s_, pieces ? &piece : nullptr);
+    if (pieces) keep_piece(std::move(piece));
     if (modes_on_ranks()) drop_kept_modes();
     clock_.done("fit", "rigid-body motion of " + std::to_string(problem_.references.size()) + " bodies fitted" +
                            (mpi_ranks() > 1 ? " on " + std::to_string(mpi_ranks()) + " MPI ranks" : ""));
@@ -150,6 +153,7 @@ class ModalSolver {
   void select_modes(Accuracy& accuracy, int n);
   void orient_modes(const DofMap& dofs);
   void reconstruct_fields(const DofMap& dofs);
+  void keep_piece(std::unique_ptr<Discretisation> piece);
   void finish();
 
   const Problem& problem_;
@@ -419,6 +423,15 @@ void ModalSolver::reconstruct_fields(const DofMap& dofs) {
   dofs.fields->frequencies_hz = s_.frequencies_hz;
   s_.fields = dofs.fields;
   if (gathered) phi_.resize(0, count);  // the ranks keep theirs for the fit
+}
+
+/// Rank 0's piece of the mode fields as the solution's (field_pieces.hpp; an empty one when rank 0
+/// has no cells), the other ranks keeping theirs.
+void ModalSolver::keep_piece(std::unique_ptr<Discretisation> piece) {
+  if (!piece) piece = std::make_unique<Discretisation>(problem_.order);
+  piece->frequencies_hz = s_.frequencies_hz;
+  piece->pieces = mpi_ranks();
+  s_.fields = std::move(piece);
 }
 
 void ModalSolver::finish() {

@@ -23,6 +23,7 @@ int mpi_rank();
 enum class CommandKind : int {
   assemble = 1, factor, eigenpairs, solve, residual_sums, times, gather, destroy, fit, peak_memory,
   reorder_modes, mode_extremes, gather_modes, drop_modes,  // the kept modes (rank_modes.hpp)
+  write_piece,  // each rank's piece of the mode fields (write_fem.hpp's write_vtu() of a .pvtu)
   stop
 };
 
@@ -31,7 +32,7 @@ struct Command {
   CommandKind kind = CommandKind::stop;
   int columns = 0;     ///< solve, residual_sums, times: the columns of the block; fit: the modes; mode_extremes: the first reference row
   int which = 0;       ///< times, gather: 0 = K, 1 = M; residual_sums, fit: 1 = of the modes kept on the ranks
-  int nev = 0;         ///< eigenpairs: the eigenvalues asked for
+  int nev = 0;         ///< eigenpairs: the eigenvalues asked for; fit: 1 = each rank keeps its piece of the mode fields
   int ncv = 0;         ///< eigenpairs: the basis vectors
   int n_rigid = 0;     ///< eigenpairs: the rigid-body vectors deflated
   int status = 0;      ///< stop: the exit status the workers return

@@ -371,18 +371,22 @@ void send_cells(const CellBatch& b, int to) {
   send_message(message, to, kCellsTag, "the cells of rank " + std::to_string(to));
 }
 
-std::vector<dealii::DoFHandler<3>::active_cell_iterator> separate_cells(const CellBatch& b, Discretisation& fields) {
+std::vector<dealii::DoFHandler<3>::active_cell_iterator> separate_cells(const CellBatch& b, Discretisation& fields, bool shared_corners) {
   using namespace dealii;
   const std::size_t cells = b.group.size();
   std::vector<DoFHandler<3>::active_cell_iterator> list;
   if (cells == 0) return list;
-  std::vector<Point<3>> vertices(4 * cells);
+  std::vector<Point<3>> vertices;
+  vertices.reserve(4 * cells);
+  std::map<std::array<double, 3>, unsigned> vertex_at;  // shared_corners: each corner once, by its exact position
   std::vector<CellData<3>> data(cells, CellData<3>(4));
   for (std::size_t c = 0; c < cells; ++c) {
     for (unsigned v = 0; v < 4; ++v) {
       const double* x = b.corners.data() + 12 * c + 3 * v;
-      vertices[4 * c + v] = Point<3>(x[0], x[1], x[2]);
-      data[c].vertices[v] = static_cast<unsigned>(4 * c + v);
+      auto vertex = static_cast<unsigned>(vertices.size());
+      if (shared_corners) vertex = vertex_at.emplace(std::array<double, 3>{{x[0], x[1], x[2]}}, vertex).first->second;
+      if (vertex == vertices.size()) vertices.emplace_back(x[0], x[1], x[2]);
+      data[c].vertices[v] = vertex;
     }
     data[c].material_id = static_cast<types::material_id>(b.group[c]);
   }
@@ -393,8 +397,9 @@ std::vector<dealii::DoFHandler<3>::active_cell_iterator> separate_cells(const Ce
   list.reserve(cells);
   for (const auto& cell : fields.dof_handler.active_cell_iterators()) {
     const auto c = static_cast<std::size_t>(cell->active_cell_index());
-    if (c != list.size() || cell->vertex_index(0) != 4 * c || cell->vertex_index(3) != 4 * c + 3)
-      throw std::logic_error("assemble_batch: deal.II reordered the cells or their corners");
+    bool same = c == list.size();
+    for (unsigned v = 0; v < 4 && same; ++v) same = cell->vertex_index(v) == data[c].vertices[v];
+    if (!same) throw std::logic_error("separate_cells: deal.II reordered the cells or their corners");
     list.push_back(cell);
   }
   if (b.curved) {

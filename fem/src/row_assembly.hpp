@@ -93,8 +93,10 @@ AssembledRows assemble_batch(const CellBatch& batch, int n, int first, int count
 CellBatch receive_cells();
 /// A batch's cells as a triangulation of separate cells in `fields` (made for the batch's order),
 /// in the batch's order; none for an empty batch (rows of extra coordinates alone: deal.II has no
-/// empty triangulation).
-std::vector<dealii::DoFHandler<3>::active_cell_iterator> separate_cells(const CellBatch& batch, Discretisation& fields);
+/// empty triangulation). With `shared_corners`, cells whose corners lie at the same position share
+/// that vertex (and the DoFs on it): the batch's piece of the mesh, connected as in the mesh.
+std::vector<dealii::DoFHandler<3>::active_cell_iterator> separate_cells(const CellBatch& batch, Discretisation& fields,
+                                                                        bool shared_corners = false);
 /// The last rank's reference rows completed from the other ranks' ReferenceEntries, added in rank
 /// order; each other rank sends its own. Entry (R, j) of another rank's column j is that rank's
 /// (j, R), and the block among the reference coordinates adds each rank's part in rank order,

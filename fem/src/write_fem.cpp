@@ -19,6 +19,9 @@
 #include "gearvib/core/vtk.hpp"
 #include "gearvib/fem/layout.hpp"
 #include "discretisation.hpp"
+#include "field_pieces.hpp"
+#include "mpi_messages.hpp"
+#include "mpi_runtime.hpp"
 
 namespace gearvib::io {
 
@@ -206,20 +209,102 @@ std::string modes_vtu(const fem::Discretisation& f, const std::vector<std::pair<
   return vtu;
 }
 
+/// Every mode of the fields, each as mode_NN.
+std::vector<std::pair<std::size_t, std::string>> all_modes(const fem::Discretisation& f) {
+  std::vector<std::pair<std::size_t, std::string>> modes;
+  for (std::size_t m = 0; m < f.modes.size(); ++m) modes.emplace_back(m, mode_name(static_cast<int>(m)));
+  return modes;
+}
+
+/// This process's piece of the .pvtu at `pvtu_path` (rank `rank`'s file); false, and no file,
+/// for a piece without cells.
+bool write_own_piece(const fem::Discretisation& f, const std::string& pvtu_path, int rank) {
+  if (f.triangulation.n_active_cells() == 0) return false;
+  write_output(fem::piece_path(pvtu_path, rank), modes_vtu(f, all_modes(f)), {});
+  return true;
+}
+
+/// The .pvtu record of `pieces` (files beside it): the arrays of modes_vtu()'s pieces, `modes`
+/// vectors mode_NN and the scalar body. Each piece carries the frequencies as its field data.
+std::string pvtu_record(std::size_t modes, const std::vector<std::string>& pieces) {
+  std::ostringstream out;
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      << "<PUnstructuredGrid GhostLevel=\"0\">\n<PPointData Scalars=\"body\">\n";
+  for (std::size_t m = 0; m < modes; ++m)
+    out << "<PDataArray type=\"Float32\" Name=\"" << mode_name(static_cast<int>(m)) << "\" NumberOfComponents=\"3\" format=\"binary\"/>\n";
+  out << "<PDataArray type=\"Float32\" Name=\"body\" format=\"binary\"/>\n</PPointData>\n"
+      << "<PPoints>\n<PDataArray type=\"Float32\" NumberOfComponents=\"3\" format=\"binary\"/>\n</PPoints>\n";
+  for (const std::string& piece : pieces) out << "<Piece Source=\"" << piece << "\"/>\n";
+  out << "</PUnstructuredGrid>\n</VTKFile>\n";
+  return out.str();
+}
+
+/// The fields as a .pvtu: one piece per process that holds cells (under mpirun each rank writes
+/// its own, field_pieces.hpp; on one process the whole mesh is the one piece), then the record.
+/// Every path is checked before any rank writes; a rank that fails still answers, and the first
+/// failure is thrown after all have.
+void write_pvtu(const fem::Discretisation& f, const std::string& path, const std::vector<std::string>& inputs) {
+  check_vtu_path(path, inputs, f.pieces);
+  if (f.pieces > 1) {
+    fem::Command write;
+    write.kind = fem::CommandKind::write_piece;
+    fem::broadcast_command(write);
+    fem::Pack message;
+    message.array(std::vector<char>(path.begin(), path.end()));
+    message.array(std::vector<double>(f.frequencies_hz.data(), f.frequencies_hz.data() + f.frequencies_hz.size()));
+    for (int r = 1; r < f.pieces; ++r) fem::send_message(message, r, fem::kPiecePathTag, "the path of the mode fields' pieces");
+  }
+  std::string failure;
+  std::vector<std::string> pieces;
+  const auto file_name = [&](int r) { return std::filesystem::path(fem::piece_path(path, r)).filename().string(); };
+  try {
+    if (write_own_piece(f, path, 0)) pieces.push_back(file_name(0));
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  for (int r = 1; r < f.pieces; ++r) {
+    fem::Unpack reply = fem::receive_message(r, fem::kPieceReplyTag);
+    int status = 0;
+    std::vector<char> what;
+    reply.value(status);
+    reply.array(what);
+    if (status > 0) pieces.push_back(file_name(r));
+    if (status < 0 && failure.empty()) failure = std::string(what.begin(), what.end());
+  }
+  if (!failure.empty()) throw InputError(failure);
+  write_output(path, pvtu_record(f.modes.size(), pieces), inputs);
+}
+
+/// Fields in pieces serve a .pvtu alone.
+void require_whole(const fem::Discretisation& f, const std::string& path) {
+  if (f.pieces > 1)
+    throw InputError(path + ": the mode fields are in one piece per MPI rank (SolveOptions::field_pieces), which only a .pvtu "
+                     "writes: name the file FILE.pvtu");
+}
+
 }  // namespace
 
 void write_vtu(const fem::Solution& solution, const std::string& path,
                const std::vector<std::string>& inputs) {
   if (!solution.fields) throw InputError(path + ": no mode shapes to write (the solve failed, or kept no mode fields: SolveOptions::keep_fields)");
   const fem::Discretisation& f = *solution.fields;
-  std::vector<std::pair<std::size_t, std::string>> modes;
-  for (std::size_t m = 0; m < f.modes.size(); ++m) modes.emplace_back(m, mode_name(static_cast<int>(m)));
-  write_output(path, modes_vtu(f, modes), inputs);
+  if (is_pvtu_path(path)) return write_pvtu(f, path, inputs);
+  require_whole(f, path);
+  write_output(path, modes_vtu(f, all_modes(f)), inputs);
+}
+
+bool is_pvtu_path(const std::string& path) { return path.size() > 5 && path.compare(path.size() - 5, 5, ".pvtu") == 0; }
+
+void check_vtu_path(const std::string& path, const std::vector<std::string>& inputs, int processes) {
+  check_output_path(path, inputs);
+  if (is_pvtu_path(path))
+    for (int r = 0; r < processes; ++r) check_output_path(fem::piece_path(path, r), inputs);
 }
 
 void write_vtu_series(const fem::Solution& solution, const std::string& pvd_path, const std::vector<std::string>& inputs) {
   if (!solution.fields) throw InputError(pvd_path + ": no mode shapes to write (the solve failed, or kept no mode fields: SolveOptions::keep_fields)");
   const fem::Discretisation& f = *solution.fields;
+  require_whole(f, pvd_path);
   std::vector<int> flexible;
   for (int m = solution.n_rigid; m < static_cast<int>(f.modes.size()); ++m) flexible.push_back(m);
   write_mode_series(pvd_path, flexible, [&](int m) { return modes_vtu(f, {{static_cast<std::size_t>(m), "displacement"}}); },
@@ -230,6 +315,7 @@ FemOutline fem_outline(const fem::Solution& solution, const lumped::GearTrain& t
   FemOutline out;
   if (!solution.fields) return out;
   const fem::Discretisation& f = *solution.fields;
+  require_whole(f, "the mode pictures");
   const auto& vertices = f.triangulation.get_vertices();
   // per vertex its 3 displacement coordinates, per group its vertices
   std::vector<std::array<long long, 3>> vertex_dofs(vertices.size(), {{-1, -1, -1}});
@@ -292,3 +378,33 @@ std::vector<Wire> fem_mode_wires(const fem::Solution& solution, const FemOutline
 }
 
 }  // namespace gearvib::io
+
+namespace gearvib::fem {
+
+std::string piece_path(const std::string& pvtu_path, int r) {
+  return pvtu_path.substr(0, pvtu_path.size() - 5) + "_" + std::to_string(r) + ".vtu";
+}
+
+void write_piece_on_this_rank() {
+  Unpack message = receive_message(0, kPiecePathTag);
+  std::vector<char> path;
+  std::vector<double> frequencies;
+  message.array(path);
+  message.array(frequencies);
+  int status = 0;
+  std::string what;
+  try {
+    if (Discretisation* piece = kept_piece().get()) {
+      piece->frequencies_hz = Eigen::Map<const Eigen::VectorXd>(frequencies.data(), static_cast<Eigen::Index>(frequencies.size()));
+      status = io::write_own_piece(*piece, std::string(path.begin(), path.end()), mpi_rank()) ? 1 : 0;
+    }
+  } catch (const std::exception& e) {
+    status = -1, what = e.what();
+  }
+  Pack reply;
+  reply.value(status);
+  reply.array(std::vector<char>(what.begin(), what.end()));
+  send_message(reply, 0, kPieceReplyTag, "the answer of rank " + std::to_string(mpi_rank()) + " to the write of its piece");
+}
+
+}  // namespace gearvib::fem

@@ -8,10 +8,14 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <cstring>
+#include <map>
+#include <regex>
 #include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <zlib.h>
 
 #include "../apps/run_command.hpp"
 #include "fem_test_support.hpp"
@@ -715,6 +719,126 @@ TEST_F(FemMpi, TwoAndThreeRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFre
 /// A model of a few thousand coordinates with most of its modes asked for is solved whole by the
 /// dense solver. Under mpirun the ranks assemble K and M and rank 0 gathers them for it: the
 /// same modes as one process, which assembles them itself.
+/// The binary arrays of a VTU as deal.II writes them (vtkZLibDataCompressor, UInt32 header): each
+/// array's name ("points" for the points) and its numbers. Base64 and zlib decoded here, not by
+/// gearvib's code: the header (block count, sizes, compressed sizes) is one base64 run, the
+/// compressed blocks the next.
+std::map<std::string, std::vector<double>> vtu_arrays(const std::string& text) {
+  const auto base64 = [](const std::string& in) {
+    std::string out;
+    int bits = 0, value = 0;
+    for (const char c : in) {
+      const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+      const char* at = std::strchr(table, c);
+      if (c == '=' || !at || c == '\0') continue;
+      value = (value << 6) | static_cast<int>(at - table), bits += 6;
+      if (bits >= 8) bits -= 8, out.push_back(static_cast<char>((value >> bits) & 0xff));
+    }
+    return out;
+  };
+  std::map<std::string, std::vector<double>> arrays;
+  const std::regex array("<DataArray type=\"(\\w+)\"(?: Name=\"(\\w+)\")?[^>]* format=\"binary\">\\s*(\\S+)\\s*</DataArray>");
+  for (std::sregex_iterator m(text.begin(), text.end(), array), end; m != end; ++m) {
+    const std::string type = (*m)[1], name = (*m)[2].matched ? std::string((*m)[2]) : "points", data = (*m)[3];
+    std::uint32_t blocks = 0;
+    std::memcpy(&blocks, base64(data.substr(0, 8)).data(), 4);
+    const std::size_t header_chars = 4 * ((4 * (3 + blocks) + 2) / 3);
+    const std::string header = base64(data.substr(0, header_chars)), packed = base64(data.substr(header_chars));
+    std::vector<std::uint32_t> sizes(3 + blocks);
+    std::memcpy(sizes.data(), header.data(), 4 * sizes.size());
+    std::string raw;
+    std::size_t at = 0;
+    for (std::uint32_t b = 0; b < blocks; ++b) {
+      std::string block(b + 1 < blocks ? sizes[1] : sizes[2], '\0');
+      uLongf length = block.size();
+      EXPECT_EQ(uncompress(reinterpret_cast<Bytef*>(block.data()), &length, reinterpret_cast<const Bytef*>(packed.data() + at), sizes[3 + b]), Z_OK);
+      raw += block.substr(0, length);
+      at += sizes[3 + b];
+    }
+    std::vector<double>& out = arrays[name];
+    if (type == "Float32") {
+      std::vector<float> v(raw.size() / 4);
+      std::memcpy(v.data(), raw.data(), 4 * v.size());
+      out.assign(v.begin(), v.end());
+    }
+  }
+  return arrays;
+}
+
+/// Each point of the VTU files `texts` with the values of every mode_NN there and its body: a
+/// point shared by cells, or by two pieces, once.
+std::map<std::array<double, 3>, std::vector<double>> point_values(const std::vector<std::string>& texts, std::size_t& cells) {
+  std::map<std::array<double, 3>, std::vector<double>> out;
+  cells = 0;
+  for (const std::string& text : texts) {
+    const auto at = text.find("NumberOfCells=\"");
+    if (at != std::string::npos) cells += std::stoul(text.substr(at + 15));
+    auto a = vtu_arrays(text);
+    const std::vector<double>& x = a["points"];
+    for (std::size_t i = 0; 3 * i + 2 < x.size(); ++i) {
+      std::vector<double> values;
+      for (const auto& [name, v] : a)
+        if (name.rfind("mode_", 0) == 0) values.insert(values.end(), v.begin() + 3 * i, v.begin() + 3 * i + 3);
+      values.push_back(a["body"].at(i));
+      out[{x[3 * i], x[3 * i + 1], x[3 * i + 2]}] = values;
+    }
+  }
+  return out;
+}
+
+/// --vtu FILE.pvtu: under mpirun each rank writes its cells of the fit as its piece, with the mode
+/// fields of the ranks' kept modes, and no rank gathers them. The pieces hold every cell once and,
+/// point by point, the values of one file of the whole mesh that rank 0 writes from the gathered
+/// modes of the same solve (the same numbers: a run on two ranks repeats itself). A rank without
+/// cells writes no piece; a piece's path that cannot be written stops the run before the solve.
+TEST_F(FemMpi, AModeFieldPvtuHasOnePiecePerRankWithTheValuesOfTheWholeFile) {
+  ASSERT_FALSE(std::string(GEARVIB_MPIEXEC).empty()) << "no mpirun: scripts/install-deps.sh installs openmpi-bin";
+  const std::string fem = std::string(GEARVIB_EXECUTABLE) + " fem " + kScenes + "n1_spur_pair.toml --mesh " + coarse_n1_mesh() + " -q --vtu ";
+  auto r = run_command(mpirun(2) + fem + path("whole.vtu"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run_command(mpirun(2) + fem + path("pieces.pvtu"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string record = read(path("pieces.pvtu"));
+  EXPECT_NE(record.find("<Piece Source=\"pieces_0.vtu\"/>\n<Piece Source=\"pieces_1.vtu\"/>"), std::string::npos) << record;
+  EXPECT_NE(record.find("Name=\"mode_01\" NumberOfComponents=\"3\""), std::string::npos) << record;
+  std::size_t whole_cells = 0, piece_cells = 0;
+  const auto whole = point_values({read(path("whole.vtu"))}, whole_cells);
+  const auto pieces = point_values({read(path("pieces_0.vtu")), read(path("pieces_1.vtu"))}, piece_cells);
+  EXPECT_GT(whole_cells, 100u);
+  EXPECT_EQ(piece_cells, whole_cells);
+  ASSERT_EQ(pieces.size(), whole.size());
+  double largest = 0.0, difference = 0.0;
+  for (const auto& [x, values] : whole) {
+    const auto other = pieces.find(x);
+    ASSERT_NE(other, pieces.end());
+    ASSERT_EQ(other->second.size(), values.size());
+    ASSERT_GT(values.size(), 4u);
+    for (std::size_t k = 0; k < values.size(); ++k)
+      largest = std::max(largest, std::abs(values[k])), difference = std::max(difference, std::abs(values[k] - other->second[k]));
+  }
+  EXPECT_GT(largest, 0.1);
+  EXPECT_LE(difference, 1e-6 * largest);
+  // On one process the whole mesh is the one piece.
+  r = run_command(mpi_leak_stacks() + fem + path("one.pvtu"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(read(path("one.pvtu")).find("<Piece Source=\"one_0.vtu\"/>\n</PUnstructuredGrid>"), std::string::npos);
+  EXPECT_FALSE(fs::exists(path("one_1.vtu")));
+  // Three ranks of which two have no rows and no cells: the last rank's piece alone.
+  const std::string body = write("body.toml", read(kScenes + "n1_spur_pair.toml") + "\n[fem]\ncoupling_surface = \"body\"\nmodes = 10\n");
+  r = run_command(mpirun(3) + GEARVIB_EXECUTABLE + " fem " + body + " --mesh " + path("coarse.msh") + " -q --vtu " + path("body.pvtu"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string tied = read(path("body.pvtu"));
+  EXPECT_NE(tied.find("<Piece Source=\"body_2.vtu\"/>\n</PUnstructuredGrid>"), std::string::npos) << tied;
+  EXPECT_FALSE(fs::exists(path("body_0.vtu")));
+  EXPECT_FALSE(fs::exists(path("body_1.vtu")));
+  // A piece that is a folder: the error names it, before any solve.
+  fs::create_directory(path("bad_1.vtu"));
+  r = run_command(mpirun(2) + fem + path("bad.pvtu"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find(path("bad_1.vtu")), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(path("bad.pvtu")));
+}
+
 TEST_F(FemMpi, ASmallModelAssembledOnTheRanksIsGatheredWholeForTheDenseSolve) {
   ASSERT_FALSE(std::string(GEARVIB_MPIEXEC).empty()) << "no mpirun: scripts/install-deps.sh installs openmpi-bin";
   const auto [one, two] = one_and_on_ranks(kScenes + "n1_spur_pair.toml --mesh " + coarse_n1_mesh() + " --order 1 --modes 400", 2);

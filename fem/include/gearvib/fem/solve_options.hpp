@@ -32,6 +32,11 @@ struct SolveOptions {
   /// pictures). Without them the solve fits the bodies' motions from the modes as the eigensolver
   /// gives them, and no process builds the fields on the whole mesh.
   bool keep_fields = true;
+  /// With keep_fields under mpirun: the fields in one piece of the mesh per rank, kept by the
+  /// ranks, for write_vtu() of a .pvtu; no process gathers the modes or holds the whole fields.
+  /// Solution::fields is then rank 0's piece, which serves write_vtu() of a .pvtu alone, until the
+  /// next solve (whose fit replaces the ranks' pieces).
+  bool field_pieces = false;
   /// Also condense the structure's stiffness onto the extra coordinates (Solution::condensed_stiffness).
   bool condense = false;
   /// The iterative eigensolver on the one factor of K − σM: `block` (thick-restart block

@@ -36,9 +36,17 @@ std::string fem_table(const FemReport& report, const std::vector<double>& body_r
                       bool all_coordinates);
 
 /// The mode shapes (vector fields `mode_01`, …) and the body of each cell, as one VTU file,
-/// through a temporary file and a rename. Refuses to overwrite any of `inputs`.
+/// through a temporary file and a rename. Refuses to overwrite any of `inputs`. A `path` ending in
+/// .pvtu is a ParaView record of pieces beside it, FILE_R.vtu, one per process that holds cells:
+/// under mpirun with SolveOptions::field_pieces each rank writes its own (each cell of the mesh is
+/// in one piece), else the whole mesh is the one piece FILE_0.vtu.
 void write_vtu(const fem::Solution& solution, const std::string& path,
                const std::vector<std::string>& inputs);
+/// Whether write_vtu() writes `path` as a .pvtu record and its pieces.
+bool is_pvtu_path(const std::string& path);
+/// Checks `path` for write_vtu() as check_output_path() does, and for a .pvtu the files of its
+/// pieces on `processes` processes too.
+void check_vtu_path(const std::string& path, const std::vector<std::string>& inputs, int processes);
 /// The flexible mode shapes as a series for ParaView (io::write_mode_series()): `pvd_path` and
 /// one VTU per mode beside it, each with its shape as the vector field `displacement`.
 void write_vtu_series(const fem::Solution& solution, const std::string& pvd_path, const std::vector<std::string>& inputs);
