@@ -22,6 +22,14 @@ inline int rank_of_row(const std::vector<int>& firsts, int row) {
   return static_cast<int>(std::upper_bound(firsts.begin(), firsts.end(), row) - firsts.begin()) - 1;
 }
 
+/// How many rows each rank holds under the split `firsts`: MPI_Gatherv's and MPI_Scatterv's counts
+/// for a column of the rows, whose displacements are firsts itself.
+inline std::vector<int> rows_of_each_rank(const std::vector<int>& firsts) {
+  std::vector<int> counts(firsts.size() - 1);
+  for (std::size_t r = 0; r < counts.size(); ++r) counts[r] = firsts[r + 1] - firsts[r];
+  return counts;
+}
+
 /// Rows [first, first + pointers.size() − 1) of a matrix of the solved coordinates: each row's
 /// columns ascending, its entries in [pointers[k], pointers[k + 1]) (numbered from 0 in this block).
 struct CompressedRows {

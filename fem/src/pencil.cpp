@@ -127,9 +127,9 @@ AssembledRows Pencil::assemble_on_ranks(const std::vector<dealii::DoFHandler<3>:
   s.rows_per_rank.clear(), s.cells_per_rank.clear();
   detail = ", on " + std::to_string(ranks) + " MPI ranks (" + (dofs_.subdomain_first.empty() ? "rows split evenly" : "METIS subdomains") +
                      "): rows per rank";
-  for (int r = 0; r < ranks; ++r) {
-    s.rows_per_rank.push_back(firsts[static_cast<std::size_t>(r) + 1] - firsts[static_cast<std::size_t>(r)]);
-    detail += " " + io::with_commas(s.rows_per_rank.back());
+  for (const int rows : rows_of_each_rank(firsts)) {
+    s.rows_per_rank.push_back(rows);
+    detail += " " + io::with_commas(rows);
   }
   detail += ", cells per rank";
   for (const auto& list : cells_of) {

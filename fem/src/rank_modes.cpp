@@ -118,17 +118,14 @@ ModeExtremes extremes_here(int limit) {
 
 /// This rank's part of gather_kept_modes().
 Eigen::MatrixXd gather_here() {
-  const int ranks = mpi_ranks(), modes = static_cast<int>(g_modes.local.cols());
+  const int modes = static_cast<int>(g_modes.local.cols());
   const bool root = mpi_rank() == 0;
   const int n = g_modes.firsts.back();
   Eigen::MatrixXd all(root ? n : 0, modes);
-  std::vector<int> counts(static_cast<std::size_t>(ranks)), starts(counts.size());
-  for (int r = 0; r < ranks; ++r)
-    starts[static_cast<std::size_t>(r)] = g_modes.firsts[static_cast<std::size_t>(r)],
-    counts[static_cast<std::size_t>(r)] = g_modes.firsts[static_cast<std::size_t>(r) + 1] - g_modes.firsts[static_cast<std::size_t>(r)];
+  const std::vector<int> counts = rows_of_each_rank(g_modes.firsts);
   for (int j = 0; j < modes; ++j)
     MPI_Gatherv(g_modes.local.col(j).data(), static_cast<int>(g_modes.local.rows()), MPI_DOUBLE, root ? all.col(j).data() : nullptr,
-                counts.data(), starts.data(), MPI_DOUBLE, 0, solve_communicator());
+                counts.data(), g_modes.firsts.data(), MPI_DOUBLE, 0, solve_communicator());
   return all;
 }
 

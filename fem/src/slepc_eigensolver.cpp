@@ -78,25 +78,14 @@ struct Rows {
   std::vector<int> firsts{0, 0};
   PetscInt first(int r) const { return static_cast<PetscInt>(firsts[static_cast<std::size_t>(r)]); }
   PetscInt local() const { return first(rank + 1) - first(rank); }
-  /// counts and displacements of every rank's block, for MPI_Scatterv and MPI_Gatherv
-  std::vector<int> counts() const {
-    std::vector<int> c(static_cast<std::size_t>(ranks));
-    for (int r = 0; r < ranks; ++r) c[static_cast<std::size_t>(r)] = static_cast<int>(first(r + 1) - first(r));
-    return c;
-  }
-  std::vector<int> displacements() const {
-    std::vector<int> d(static_cast<std::size_t>(ranks));
-    for (int r = 0; r < ranks; ++r) d[static_cast<std::size_t>(r)] = static_cast<int>(first(r));
-    return d;
-  }
   /// This rank's rows of `full` (rank 0's whole vector; null on the others) into `mine`.
   void scatter(const double* full, double* mine) const {
     if (ranks == 1) {
       std::copy(full, full + n, mine);
       return;
     }
-    const std::vector<int> c = counts(), d = displacements();
-    MPI_Scatterv(full, c.data(), d.data(), MPI_DOUBLE, mine, static_cast<int>(local()), MPI_DOUBLE, 0, PETSC_COMM_WORLD);
+    const std::vector<int> c = rows_of_each_rank(firsts);
+    MPI_Scatterv(full, c.data(), firsts.data(), MPI_DOUBLE, mine, static_cast<int>(local()), MPI_DOUBLE, 0, PETSC_COMM_WORLD);
   }
   /// Every rank's rows into rank 0's whole vector `full` (null on the others).
   void gather(const double* mine, double* full) const {
@@ -104,8 +93,8 @@ struct Rows {
       std::copy(mine, mine + n, full);
       return;
     }
-    const std::vector<int> c = counts(), d = displacements();
-    MPI_Gatherv(mine, static_cast<int>(local()), MPI_DOUBLE, full, c.data(), d.data(), MPI_DOUBLE, 0, PETSC_COMM_WORLD);
+    const std::vector<int> c = rows_of_each_rank(firsts);
+    MPI_Gatherv(mine, static_cast<int>(local()), MPI_DOUBLE, full, c.data(), firsts.data(), MPI_DOUBLE, 0, PETSC_COMM_WORLD);
   }
 };
 
@@ -499,8 +488,8 @@ struct SlepcShiftInvert::Impl {
       out->resizeNonZeros(static_cast<Eigen::Index>(total));
     }
     std::vector<int> all_lengths(root ? static_cast<std::size_t>(rows.n) : 0);
-    const std::vector<int> row_counts = rows.counts(), row_starts = rows.displacements();
-    MPI_Gatherv(lengths.data(), static_cast<int>(local), MPI_INT, all_lengths.data(), row_counts.data(), row_starts.data(), MPI_INT, 0,
+    const std::vector<int> row_counts = rows_of_each_rank(rows.firsts);
+    MPI_Gatherv(lengths.data(), static_cast<int>(local), MPI_INT, all_lengths.data(), row_counts.data(), rows.firsts.data(), MPI_INT, 0,
                 PETSC_COMM_WORLD);
     MPI_Gatherv(columns.data(), mine, MPI_INT, root ? out->innerIndexPtr() : nullptr, entries.data(), starts.data(), MPI_INT, 0,
                 PETSC_COMM_WORLD);
