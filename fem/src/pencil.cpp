@@ -161,7 +161,7 @@ AssembledRows Pencil::assemble_on_ranks(const std::vector<dealii::DoFHandler<3>:
     long long entries = 0;
     for (const auto& cell : list) entries += maps.start[(cell.first + 1) * dofs] - maps.start[cell.first * dofs];
     const auto n_cells = static_cast<long long>(list.size());
-    const long long ints = 3 * n_cells + n_cells * dofs + entries, reals = 12 * n_cells + (dofs_.fields->curved ? n_cells * dofs : 0) + entries;
+    const long long ints = 7 * n_cells + n_cells * dofs + entries, reals = 12 * n_cells + (dofs_.fields->curved ? n_cells * dofs : 0) + entries;
     if (std::max(ints, reals) + 2 * static_cast<long long>(extra_k.row.size() + extra_m.row.size() + solids.size()) + 64 > INT_MAX) {
       for (int rest = 1; rest < ranks; ++rest) send_no_cells(rest);
       throw std::runtime_error("the cells of rank " + std::to_string(r) + " are more than 2^31 numbers: use more ranks");
@@ -195,8 +195,10 @@ CellBatch Pencil::batch_of(const std::vector<std::pair<int, char>>& list) const 
     b.group.push_back(static_cast<int>(cell->material_id()));
     b.cell_index.push_back(c);
     b.counted.push_back(counted);
-    for (unsigned v = 0; v < 4; ++v)
+    for (unsigned v = 0; v < 4; ++v) {
       for (unsigned d = 0; d < 3; ++d) b.corners.push_back(cell->vertex(v)[d]);
+      b.vertices.push_back(static_cast<int>(cell->vertex_index(v)));
+    }
     if (b.curved) {
       cell->get_dof_indices(local);
       for (const DofMap::Index i : local) b.positions.push_back(dofs_.fields->positions[i]);

@@ -333,6 +333,7 @@ void batch_fields(Archive& a, Batch& b) {
   a.array(b.cell_index);
   a.array(b.counted);
   a.array(b.corners);
+  a.array(b.vertices);
   a.array(b.positions);
   a.array(b.maps.start);
   a.array(b.maps.index);
@@ -361,10 +362,11 @@ void send_cells(const CellBatch& b, int to) {
     const std::vector<int>& cell_index;
     const std::vector<char>& counted;
     const std::vector<double>& corners;
+    const std::vector<int>& vertices;
     const std::vector<double>& positions;
     const Entries& extra_k;
     const Entries& extra_m;
-  } view{b.order, b.curved, b.reference_first, b.maps, {}, b.group, b.cell_index, b.counted, b.corners, b.positions, b.extra_k, b.extra_m};
+  } view{b.order, b.curved, b.reference_first, b.maps, {}, b.group, b.cell_index, b.counted, b.corners, b.vertices, b.positions, b.extra_k, b.extra_m};
   for (const Solid& s : b.solids) view.solid_values.insert(view.solid_values.end(), {s.youngs_modulus, s.poisson_ratio, s.density});
   Pack message;
   batch_fields(message, view);
@@ -378,13 +380,13 @@ std::vector<dealii::DoFHandler<3>::active_cell_iterator> separate_cells(const Ce
   if (cells == 0) return list;
   std::vector<Point<3>> vertices;
   vertices.reserve(4 * cells);
-  std::map<std::array<double, 3>, unsigned> vertex_at;  // shared_corners: each corner once, by its exact position
+  std::unordered_map<int, unsigned> vertex_at;  // shared_corners: each vertex of the mesh once
   std::vector<CellData<3>> data(cells, CellData<3>(4));
   for (std::size_t c = 0; c < cells; ++c) {
     for (unsigned v = 0; v < 4; ++v) {
       const double* x = b.corners.data() + 12 * c + 3 * v;
       auto vertex = static_cast<unsigned>(vertices.size());
-      if (shared_corners) vertex = vertex_at.emplace(std::array<double, 3>{{x[0], x[1], x[2]}}, vertex).first->second;
+      if (shared_corners) vertex = vertex_at.emplace(b.vertices.at(4 * c + v), vertex).first->second;
       if (vertex == vertices.size()) vertices.emplace_back(x[0], x[1], x[2]);
       data[c].vertices[v] = vertex;
     }
@@ -491,10 +493,11 @@ CellBatch receive_cells() {
     std::vector<int>& cell_index;
     std::vector<char>& counted;
     std::vector<double>& corners;
+    std::vector<int>& vertices;
     std::vector<double>& positions;
     Entries& extra_k;
     Entries& extra_m;
-  } view{b.order, b.curved, b.reference_first, b.maps, {}, b.group, b.cell_index, b.counted, b.corners, b.positions, b.extra_k, b.extra_m};
+  } view{b.order, b.curved, b.reference_first, b.maps, {}, b.group, b.cell_index, b.counted, b.corners, b.vertices, b.positions, b.extra_k, b.extra_m};
   batch_fields(message, view);
   if (!message.done() || view.solid_values.size() % 3 != 0) throw std::logic_error("receive_cells: a batch of the wrong length");
   for (std::size_t s = 0; s < view.solid_values.size(); s += 3)

@@ -70,6 +70,7 @@ struct CellBatch {
   std::vector<int> group, cell_index;
   std::vector<char> counted;
   std::vector<double> corners;    ///< 4 × 3 per cell
+  std::vector<int> vertices;      ///< 4 per cell: the corners' vertex numbers in the mesh
   std::vector<double> positions;  ///< curved: the position of each cell-local coordinate's support point
   int reference_first = 0;        ///< the first reference or extra coordinate (assemble_rows())
   CellMaps maps;
@@ -93,8 +94,8 @@ AssembledRows assemble_batch(const CellBatch& batch, int n, int first, int count
 CellBatch receive_cells();
 /// A batch's cells as a triangulation of separate cells in `fields` (made for the batch's order),
 /// in the batch's order; none for an empty batch (rows of extra coordinates alone: deal.II has no
-/// empty triangulation). With `shared_corners`, cells whose corners lie at the same position share
-/// that vertex (and the DoFs on it): the batch's piece of the mesh, connected as in the mesh.
+/// empty triangulation). With `shared_corners`, cells that share a vertex of the mesh share it here
+/// (and the DoFs on it): the batch's piece of the mesh, connected as in the mesh.
 std::vector<dealii::DoFHandler<3>::active_cell_iterator> separate_cells(const CellBatch& batch, Discretisation& fields,
                                                                         bool shared_corners = false);
 /// The last rank's reference rows completed from the other ranks' ReferenceEntries, added in rank
