@@ -13,6 +13,7 @@
 #include <regex>
 #include <sstream>
 
+#include <Eigen/Dense>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <zlib.h>
@@ -788,15 +789,17 @@ std::map<std::array<double, 3>, std::vector<double>> point_values(const std::vec
 
 /// --vtu FILE.pvtu: under mpirun each rank writes its cells of the fit as its piece, with the mode
 /// fields of the ranks' kept modes, and no rank gathers them. The pieces hold every cell once and,
-/// point by point, the values of one file of the whole mesh that rank 0 writes from the gathered
-/// modes of the same solve (the same numbers: a run on two ranks repeats itself). A rank without
-/// cells writes no piece; a piece's path that cannot be written stops the run before the solve.
+/// point by point, the modes of one file of the whole mesh that rank 0 writes from the gathered
+/// modes of another two-rank solve: each mode within the span of that file's modes of its
+/// frequency (the rigid ones together; two runs of SLEPc on a loaded machine can turn a repeated
+/// eigenspace's basis), to the VTU's single precision. A rank without cells writes no piece; a
+/// piece's path that cannot be written stops the run before the solve.
 TEST_F(FemMpi, AModeFieldPvtuHasOnePiecePerRankWithTheValuesOfTheWholeFile) {
   ASSERT_FALSE(std::string(GEARVIB_MPIEXEC).empty()) << "no mpirun: scripts/install-deps.sh installs openmpi-bin";
   const std::string fem = std::string(GEARVIB_EXECUTABLE) + " fem " + kScenes + "n1_spur_pair.toml --mesh " + coarse_n1_mesh() + " -q --vtu ";
-  auto r = run_command(mpirun(2) + fem + path("whole.vtu"));
+  auto r = run_command(mpirun(2) + fem + path("whole.vtu") + " --json " + path("whole.json"));
   ASSERT_EQ(r.status, 0) << r.output;
-  r = run_command(mpirun(2) + fem + path("pieces.pvtu"));
+  r = run_command(mpirun(2) + fem + path("pieces.pvtu") + " --json " + path("pieces.json"));
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string record = read(path("pieces.pvtu"));
   EXPECT_NE(record.find("<Piece Source=\"pieces_0.vtu\"/>\n<Piece Source=\"pieces_1.vtu\"/>"), std::string::npos) << record;
@@ -807,17 +810,33 @@ TEST_F(FemMpi, AModeFieldPvtuHasOnePiecePerRankWithTheValuesOfTheWholeFile) {
   EXPECT_GT(whole_cells, 100u);
   EXPECT_EQ(piece_cells, whole_cells);
   ASSERT_EQ(pieces.size(), whole.size());
-  double largest = 0.0, difference = 0.0;
+  const auto f = nlohmann::json::parse(read(path("whole.json")))["frequencies_hz"].get<std::vector<double>>();
+  const auto g = nlohmann::json::parse(read(path("pieces.json")))["frequencies_hz"].get<std::vector<double>>();
+  ASSERT_EQ(g.size(), f.size());
+  const auto modes = static_cast<Eigen::Index>(f.size()), points = static_cast<Eigen::Index>(whole.size());
+  ASSERT_EQ(whole.begin()->second.size(), static_cast<std::size_t>(3 * modes + 1));
+  Eigen::MatrixXd a(3 * points, modes), b(3 * points, modes);  // the displacements of each mode, point by point
+  Eigen::Index p = 0;
   for (const auto& [x, values] : whole) {
     const auto other = pieces.find(x);
     ASSERT_NE(other, pieces.end());
     ASSERT_EQ(other->second.size(), values.size());
-    ASSERT_GT(values.size(), 4u);
-    for (std::size_t k = 0; k < values.size(); ++k)
-      largest = std::max(largest, std::abs(values[k])), difference = std::max(difference, std::abs(values[k] - other->second[k]));
+    EXPECT_EQ(other->second.back(), values.back()) << "body";
+    for (Eigen::Index j = 0; j < modes; ++j)
+      for (int c = 0; c < 3; ++c) a(3 * p + c, j) = values[3 * j + c], b(3 * p + c, j) = other->second[3 * j + c];
+    ++p;
   }
-  EXPECT_GT(largest, 0.1);
-  EXPECT_LE(difference, 1e-6 * largest);
+  for (Eigen::Index j = 0; j < modes; ++j) {
+    EXPECT_NEAR(g[j], f[j], 1e-8 * f[j]) << "mode " << j + 1;
+    std::vector<Eigen::Index> same;  // the whole file's modes of mode j's frequency
+    for (Eigen::Index i = 0; i < modes; ++i)
+      if (std::abs(f[i] - f[j]) <= 1e-6 * f[j]) same.push_back(i);
+    Eigen::MatrixXd span(3 * points, static_cast<Eigen::Index>(same.size()));
+    for (std::size_t k = 0; k < same.size(); ++k) span.col(static_cast<Eigen::Index>(k)) = a.col(same[k]);
+    const Eigen::VectorXd left = b.col(j) - span * span.colPivHouseholderQr().solve(b.col(j));
+    EXPECT_GT(b.col(j).norm(), 1.0) << "mode " << j + 1;
+    EXPECT_LE(left.norm(), 1e-5 * b.col(j).norm()) << "mode " << j + 1 << " outside the span of " << same.size() << " modes";
+  }
   // On one process the whole mesh is the one piece.
   r = run_command(mpi_leak_stacks() + fem + path("one.pvtu"));
   ASSERT_EQ(r.status, 0) << r.output;
