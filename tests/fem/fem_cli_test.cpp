@@ -727,12 +727,13 @@ TEST_F(FemMpi, TwoAndThreeRanksGiveTheModesOfOneOnTheSpurPairAndOnAUserMeshOfFre
 std::map<std::string, std::vector<double>> vtu_arrays(const std::string& text) {
   const auto base64 = [](const std::string& in) {
     std::string out;
-    int bits = 0, value = 0;
+    int bits = 0;
+    std::uint32_t value = 0;  // the bits not yet taken: at most 14, kept below 2^24
     for (const char c : in) {
       const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
       const char* at = std::strchr(table, c);
       if (c == '=' || !at || c == '\0') continue;
-      value = (value << 6) | static_cast<int>(at - table), bits += 6;
+      value = ((value << 6) | static_cast<std::uint32_t>(at - table)) & 0xffffffu, bits += 6;
       if (bits >= 8) bits -= 8, out.push_back(static_cast<char>((value >> bits) & 0xff));
     }
     return out;
