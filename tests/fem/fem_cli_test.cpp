@@ -782,7 +782,7 @@ std::map<std::array<double, 3>, std::vector<double>> point_values(const std::vec
       for (const auto& [name, v] : a)
         if (name.rfind("mode_", 0) == 0) values.insert(values.end(), v.begin() + 3 * i, v.begin() + 3 * i + 3);
       values.push_back(a["body"].at(i));
-      out[{x[3 * i], x[3 * i + 1], x[3 * i + 2]}] = values;
+      out[{{x[3 * i], x[3 * i + 1], x[3 * i + 2]}}] = values;
     }
   }
   return out;
