@@ -36,6 +36,8 @@ add_library(gearvib_fem
   src/problem.cpp
   src/model.cpp
   src/dof_map.cpp
+  src/ties.cpp
+  src/rank_dofs.cpp
   src/pencil.cpp
   src/row_assembly.cpp
   src/mpi_messages.cpp
@@ -68,5 +70,5 @@ target_link_libraries(gearvib_fem gearvib_lumped nlohmann_json::nlohmann_json ${
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")
   set_source_files_properties(src/model.cpp src/dof_map.cpp src/pencil.cpp src/row_assembly.cpp src/eigensolve.cpp
                               src/spectra_lanczos.cpp src/accuracy.cpp src/condensation.cpp src/body_fit.cpp
-                              src/rank_modes.cpp PROPERTIES COMPILE_OPTIONS "-O2")
+                              src/rank_modes.cpp src/rank_dofs.cpp src/ties.cpp PROPERTIES COMPILE_OPTIONS "-O2")
 endif()

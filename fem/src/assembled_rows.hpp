@@ -52,9 +52,9 @@ struct AssembledRows {
   long long k_entries = 0;        ///< entries of K
 };
 
-/// On a rank r > 0 of an MPI run: receives its cells from rank 0 (send_cells() there), assembles
-/// its rows [first, first + count) of n and adds the totals up on rank 0 (reduce_totals()).
-/// Defined in row_assembly.cpp.
+/// On a rank r > 0 of an MPI run: assembles its rows [first, first + count) of n from the cells of
+/// its part (rank_dofs.hpp) and adds the totals up on rank 0 (reduce_totals()). Defined in
+/// row_assembly.cpp.
 AssembledRows receive_and_assemble(int n, int first, int count);
 
 /// The totals of every rank's AssembledRows, on rank 0: masses and folded cells added, the lowest

@@ -4,14 +4,17 @@
 #include <algorithm>
 #include <climits>
 #include <future>
+#include <map>
 
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/mpi.templates.h>
 #include <deal.II/base/quadrature_lib.h>
 
 #include "gearvib/fem/mpi.hpp"
 #include "field_pieces.hpp"
 #include "mpi_messages.hpp"
 #include "mpi_runtime.hpp"
-#include "pencil.hpp"
+#include "rank_dofs.hpp"
 #include "rank_modes.hpp"
 #include "row_assembly.hpp"
 
@@ -226,69 +229,66 @@ void reduce_onto_rank_0(FitSums& sums) {
   });
 }
 
-/// A rank's sums over its batch: the batch's maps renumbered onto the rows they name, whose values
-/// come from the ranks that keep the modes (rank_modes.hpp), or else in rank 0's message. With
-/// `piece`, also the batch's piece of the mode fields.
-FitSums sum_rank_batch(const FitBodies& bodies, int count, CellBatch batch, bool kept, std::unique_ptr<Discretisation>* piece) {
+/// A batch's maps renumbered onto the rows they name (rows_named()), whose values come from the
+/// ranks that keep the modes (rank_modes.hpp): those values.
+Eigen::MatrixXd values_of_batch(CellBatch& batch) {
   const std::vector<int> rows = rows_named(batch);
   for (int& i : batch.maps.index) i = static_cast<int>(std::lower_bound(rows.begin(), rows.end(), i) - rows.begin());
-  Eigen::MatrixXd values;
-  if (kept) {
-    values = kept_values(rows);
-  } else {
-    values.resize(static_cast<Eigen::Index>(rows.size()), count);
-    Unpack message = receive_message(0, kFitValuesTag);
-    std::vector<double> column;
-    for (int j = 0; j < count; ++j) {
-      message.array(column);
-      if (column.size() != rows.size()) throw std::logic_error("fit: mode values of the wrong length");
-      values.col(j) = Eigen::Map<const Eigen::VectorXd>(column.data(), static_cast<Eigen::Index>(column.size()));
-    }
-  }
+  return kept_values(rows);
+}
+
+/// A rank's sums over the cells it counts (RankDofs::batch()), from the modes kept on the ranks.
+/// With `piece`, also the batch's piece of the mode fields.
+FitSums sum_rank_batch(const FitBodies& bodies, int count, std::unique_ptr<Discretisation>* piece) {
+  CellBatch batch = rank_dofs()->batch(false);
+  const Eigen::MatrixXd values = values_of_batch(batch);
   if (piece) *piece = piece_of_batch(batch, values);
   return sum_batch(bodies, count, batch, values);
 }
 
-/// Rank 0's side of the fit under mpirun: to each rank the bodies and the cells it counted in
-/// the assembly, and (for modes rank 0 holds whole, `phi`) the values of the coordinates those
-/// cells touch; its own cells' sums; the sum over the ranks. Modes kept on the ranks (`phi` of
-/// no rows) reach each rank's cells from the ranks that hold them.
-FitSums fit_on_ranks(const FitBodies& bodies, const Pencil& pencil, const Eigen::MatrixXd& phi, std::unique_ptr<Discretisation>* piece) {
-  const int count = static_cast<int>(phi.cols());
-  const bool kept = phi.rows() == 0 && modes_on_ranks();
-  // A rank's values are at most all rows: checked before any rank starts, as no rank may be left
-  // waiting in the reduction for a message that is not sent.
-  const int n = kept ? kept_modes().firsts.back() : static_cast<int>(phi.rows());
-  if (static_cast<long long>(n) * count + count > INT_MAX)
-    throw std::runtime_error("the fit's mode values are more than 2^31 numbers per rank: use more ranks or fewer modes");
+/// Rank 0's side of the fit under mpirun: the bodies to every rank; its own cells' sums; the sum
+/// over the ranks. Each rank integrates the cells it counts, with the values of the modes kept on
+/// the ranks.
+FitSums fit_on_ranks(const FitBodies& bodies, int count, std::unique_ptr<Discretisation>* piece) {
   Command fit;
-  fit.kind = CommandKind::fit, fit.columns = count, fit.which = kept ? 1 : 0, fit.nev = piece ? 1 : 0;
+  fit.kind = CommandKind::fit, fit.columns = count, fit.nev = piece ? 1 : 0;
   broadcast_command(fit);
   for (int r = 1; r < mpi_ranks(); ++r) {
     Pack message;
     bodies_fields(message, bodies);
     send_message(message, r, kFitBodiesTag, "the bodies of the fit");
-    const CellBatch batch = pencil.counted_cells(r);
-    send_cells(batch, r);
-    if (kept) continue;
-    const std::vector<int> rows = rows_named(batch);
-    Pack values;
-    values.reals.reserve(rows.size() * static_cast<std::size_t>(count) + static_cast<std::size_t>(count));
-    std::vector<double> column(rows.size());
-    for (int j = 0; j < count; ++j) {
-      for (std::size_t k = 0; k < rows.size(); ++k) column[k] = phi(rows[k], j);
-      values.array(column);
-    }
-    send_message(values, r, kFitValuesTag, "the mode values of rank " + std::to_string(r));
   }
-  FitSums sums = [&] {
-    if (kept) return sum_rank_batch(bodies, count, pencil.counted_cells(0), true, piece);
-    const CellBatch batch = pencil.counted_cells(0);
-    if (piece) *piece = piece_of_batch(batch, phi);
-    return sum_batch(bodies, count, batch, phi);
-  }();
+  FitSums sums = sum_rank_batch(bodies, count, piece);
   reduce_onto_rank_0(sums);
   return sums;
+}
+
+/// The cells of a batch in the order of `order` ((batch, cell) pairs), in one batch whose maps
+/// name the rows of the batches' values stacked (`offset`: the first row of each batch's).
+CellBatch joined(const std::vector<CellBatch>& batches, const std::vector<std::pair<std::size_t, std::size_t>>& order,
+                 const std::vector<int>& offset) {
+  CellBatch whole;
+  whole.order = batches[0].order, whole.curved = batches[0].curved, whole.solids = batches[0].solids;
+  whole.maps.dofs = batches[0].maps.dofs;
+  const unsigned dofs = whole.maps.dofs;
+  const auto copy = [](const auto& from, std::size_t first, std::size_t count, auto& to) {
+    to.insert(to.end(), from.begin() + static_cast<std::ptrdiff_t>(first), from.begin() + static_cast<std::ptrdiff_t>(first + count));
+  };
+  for (const auto& [b, c] : order) {
+    const CellBatch& from = batches[b];
+    whole.group.push_back(from.group[c]), whole.cell_index.push_back(from.cell_index[c]), whole.counted.push_back(1);
+    copy(from.corners, 12 * c, 12, whole.corners);
+    copy(from.vertices, 4 * c, 4, whole.vertices);
+    if (whole.curved) copy(from.positions, dofs * c, dofs, whole.positions);
+    for (unsigned i = 0; i < dofs; ++i) {
+      for (int e = from.maps.start[c * dofs + i]; e < from.maps.start[c * dofs + i + 1]; ++e) {
+        whole.maps.index.push_back(offset[b] + from.maps.index[static_cast<std::size_t>(e)]);
+        whole.maps.weight.push_back(from.maps.weight[static_cast<std::size_t>(e)]);
+      }
+      whole.maps.start.push_back(static_cast<int>(whole.maps.index.size()));
+    }
+  }
+  return whole;
 }
 
 }  // namespace
@@ -298,25 +298,179 @@ std::unique_ptr<Discretisation>& kept_piece() {
   return piece;
 }
 
-void fit_on_this_rank(int count, bool kept, bool piece) {
+void fit_on_this_rank(int count, bool piece) {
   FitBodies bodies;
   {
     Unpack message = receive_message(0, kFitBodiesTag);
     bodies_fields(message, bodies);
   }
   kept_piece().reset();  // an earlier solve's
-  FitSums sums = sum_rank_batch(bodies, count, receive_cells(), kept, piece ? &kept_piece() : nullptr);
+  FitSums sums = sum_rank_batch(bodies, count, piece ? &kept_piece() : nullptr);
   reduce_onto_rank_0(sums);
 }
 
-void fit_rigid_motions(const Problem& problem, const DofMap& dofs, const Pencil& pencil, const Eigen::MatrixXd& phi,
-                       const Eigen::MatrixXd& extra_values, Solution& s, std::unique_ptr<Discretisation>* piece) {
+std::unique_ptr<Discretisation> gather_fields(int count) {
+  Command gather;
+  gather.kind = CommandKind::gather_fields, gather.columns = count;
+  broadcast_command(gather);
+  // every rank's counted cells (each cell of the mesh on one) with the values their maps name
+  std::vector<CellBatch> batches;
+  std::vector<int> offset;
+  batches.push_back(rank_dofs()->batch(false));
+  Eigen::MatrixXd all = values_of_batch(batches.back());
+  offset.push_back(0);
+  for (int r = 1; r < mpi_ranks(); ++r) {
+    batches.push_back(receive_cells(r));
+    Unpack message = receive_message(r, kFitValuesTag);
+    const auto rows = static_cast<Eigen::Index>(rows_named(batches.back()).size());
+    offset.push_back(static_cast<int>(all.rows()));
+    all.conservativeResize(all.rows() + rows, Eigen::NoChange);
+    std::vector<double> column;
+    for (int j = 0; j < count; ++j) {
+      message.array(column);
+      if (static_cast<Eigen::Index>(column.size()) != rows) throw std::logic_error("gather_fields: mode values of the wrong length");
+      all.col(j).tail(rows) = Eigen::Map<const Eigen::VectorXd>(column.data(), rows);
+    }
+  }
+  std::vector<std::pair<int, std::pair<std::size_t, std::size_t>>> cells;  // (mesh cell, (batch, cell))
+  for (std::size_t b = 0; b < batches.size(); ++b)
+    for (std::size_t c = 0; c < batches[b].cell_index.size(); ++c) cells.push_back({batches[b].cell_index[c], {b, c}});
+  std::sort(cells.begin(), cells.end());
+  std::vector<std::pair<std::size_t, std::size_t>> order;
+  for (const auto& cell : cells) order.push_back(cell.second);
+  const CellBatch whole = joined(batches, order, offset);
+  batches.clear();
+  return piece_of_batch(whole, all);
+}
+
+void gather_fields_on_this_rank() {
+  CellBatch batch = rank_dofs()->batch(false);
+  const Eigen::MatrixXd values = values_of_batch(batch);  // its maps now name the rows of `values`
+  send_cells(batch, 0);
+  Pack message;
+  std::vector<double> column(static_cast<std::size_t>(values.rows()));
+  for (Eigen::Index j = 0; j < values.cols(); ++j) {
+    Eigen::Map<Eigen::VectorXd>(column.data(), values.rows()) = values.col(j);
+    message.array(column);
+  }
+  send_message(message, 0, kFitValuesTag, "the mode values of rank " + std::to_string(mpi_rank()));
+}
+
+namespace {
+
+/// This rank's part of fit_operator() under mpirun (`g` on rank 0 only).
+void fit_operator_here(const FitBodies& bodies, Eigen::SparseMatrix<double, Eigen::RowMajor>& g, std::vector<Eigen::Matrix<double, 6, 6>>& gram) {
+  using Index = dealii::types::global_dof_index;
+  const RankDofs& dofs = *rank_dofs();
+  const MPI_Comm comm = solve_communicator();
+  std::vector<Index> coordinate;
+  const CellBatch batch = dofs.batch(false, &coordinate);
+  const std::size_t n_ref = bodies.bodies();
+  gram.assign(n_ref, Eigen::Matrix<double, 6, 6>::Zero());
+  // per coordinate this rank sees: ∫ρ φ_i Gᵀ over its counted cells, and the last of them (by
+  // mesh cell) with its body, as on one process
+  struct Integral {
+    Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+    int cell = -1, body = -1;
+  };
+  std::vector<Integral> seen(dofs.n_seen());
+  if (!batch.group.empty()) {
+    Discretisation fields(batch.order);
+    std::vector<BodyQuadrature::Cell> cells = separate_cells(batch, fields);
+    const BodyQuadrature quadrature(bodies, fields, std::move(cells));
+    const auto values = quadrature.make_values();
+    const unsigned n_local = quadrature.dofs_per_cell();
+    std::size_t cell = 0;
+    int r = -1;
+    quadrature.integrate(
+        0, quadrature.cells().size(), false, *values, [&](std::size_t c, int, int body) { cell = c, r = body; },
+        [&](unsigned q, double w, const Eigen::Matrix<double, 3, 6>* gq) {
+          gram[static_cast<std::size_t>(r)].noalias() += w * gq->transpose() * *gq;
+          for (unsigned i = 0; i < n_local; ++i) {
+            Integral& e = seen[dofs.seen_at(coordinate[cell * n_local + i])];
+            e.b.noalias() += w * values->shape_value(i, q) * gq->row(quadrature.local_component()[i]).transpose();
+            e.cell = batch.cell_index[cell], e.body = r;
+          }
+        },
+        [](int) {});
+  }
+  // the integrals of the others' coordinates to their owners: (coordinate, cell, body, b)
+  std::map<unsigned, std::vector<double>> to_owner;
+  for (std::size_t at = 0; at < seen.size(); ++at) {
+    const Index i = dofs.seen_coordinate(at);
+    const int owner = dofs.owner(i);
+    if (seen[at].cell < 0 || owner == mpi_rank()) continue;
+    std::vector<double>& out = to_owner[static_cast<unsigned>(owner)];
+    out.insert(out.end(), {static_cast<double>(i), static_cast<double>(seen[at].cell), static_cast<double>(seen[at].body)});
+    out.insert(out.end(), seen[at].b.data(), seen[at].b.data() + 6);
+  }
+  for (const auto& [from, list] : dealii::Utilities::MPI::some_to_some(comm, to_owner))
+    for (std::size_t k = 0; k + 8 < list.size(); k += 9) {
+      Integral& e = seen[dofs.seen_at(static_cast<Index>(list[k]))];
+      e.b += Eigen::Map<const Eigen::Matrix<double, 6, 1>>(&list[k + 3]);
+      if (static_cast<int>(list[k + 1]) > e.cell) e.cell = static_cast<int>(list[k + 1]), e.body = static_cast<int>(list[k + 2]);
+    }
+  for (auto& a : gram) dealii::Utilities::MPI::sum(dealii::ArrayView<const double>(a.data(), 36), comm, dealii::ArrayView<double>(a.data(), 36));
+  // each owner's entries of F
+  std::vector<int> rows, columns;
+  std::vector<double> entries;
+  CellMaps map;
+  for (std::size_t at = 0; at < seen.size(); ++at) {
+    const Index i = dofs.seen_coordinate(at);
+    if (seen[at].body < 0 || dofs.owner(i) != mpi_rank()) continue;
+    const Eigen::Matrix<double, 6, 1> f = gram[static_cast<std::size_t>(seen[at].body)].ldlt().solve(seen[at].b);
+    map = CellMaps();
+    dofs.append_map(i, map);
+    for (std::size_t e = 0; e < map.index.size(); ++e)
+      for (int a = 0; a < 6; ++a) rows.push_back(6 * seen[at].body + a), columns.push_back(map.index[e]), entries.push_back(map.weight[e] * f(a));
+  }
+  const bool root = mpi_rank() == 0;
+  std::vector<std::vector<int>> r = dealii::Utilities::MPI::gather(comm, rows, 0), c = dealii::Utilities::MPI::gather(comm, columns, 0);
+  std::vector<std::vector<double>> v = dealii::Utilities::MPI::gather(comm, entries, 0);
+  if (!root) return;
+  std::vector<Eigen::Triplet<double>> triplets;
+  for (std::size_t k = 0; k < r.size(); ++k)
+    for (std::size_t e = 0; e < r[k].size(); ++e) triplets.emplace_back(r[k][e], c[k][e], v[k][e]);
+  g.resize(6 * static_cast<Eigen::Index>(n_ref), dofs.n);
+  g.setFromTriplets(triplets.begin(), triplets.end());
+}
+
+}  // namespace
+
+void fit_operator(const Problem& problem, const DofMap* whole, Eigen::SparseMatrix<double, Eigen::RowMajor>& g,
+                  std::vector<Eigen::Matrix<double, 6, 6>>& gram) {
+  if (whole) return fit_operator(BodyQuadrature(problem, *whole), *whole, g, gram);
+  Command start;
+  start.kind = CommandKind::fit_operator;
+  broadcast_command(start);
+  const FitBodies bodies = fit_bodies(problem);
+  for (int r = 1; r < mpi_ranks(); ++r) {
+    Pack message;
+    bodies_fields(message, bodies);
+    send_message(message, r, kFitBodiesTag, "the bodies of the fit");
+  }
+  fit_operator_here(bodies, g, gram);
+}
+
+void fit_operator_on_this_rank() {
+  FitBodies bodies;
+  {
+    Unpack message = receive_message(0, kFitBodiesTag);
+    bodies_fields(message, bodies);
+  }
+  Eigen::SparseMatrix<double, Eigen::RowMajor> g;
+  std::vector<Eigen::Matrix<double, 6, 6>> gram;
+  fit_operator_here(bodies, g, gram);
+}
+
+void fit_rigid_motions(const Problem& problem, const DofMap* whole, const Eigen::MatrixXd& phi, const Eigen::MatrixXd& extra_values,
+                       Solution& s, std::unique_ptr<Discretisation>* piece) {
   const int count = static_cast<int>(phi.cols());
   const std::size_t n_ref = problem.references.size();
   const FitSums sums = [&] {
-    if (mpi_ranks() > 1) return fit_on_ranks(fit_bodies(problem), pencil, phi, piece);
-    const BodyQuadrature quadrature(problem, dofs);
-    return sum_on_threads(quadrature, dofs.cell_maps(), phi);
+    if (!whole) return fit_on_ranks(fit_bodies(problem), count, piece);
+    const BodyQuadrature quadrature(problem, *whole);
+    return sum_on_threads(quadrature, whole->cell_maps(), phi);
   }();
   const std::vector<Eigen::Matrix<double, 6, 6>>& a = sums.a;
   const std::vector<Eigen::MatrixXd>& b = sums.b;
@@ -337,7 +491,7 @@ void fit_rigid_motions(const Problem& problem, const DofMap& dofs, const Pencil&
   // Shares of the total kinetic energy (φᵀMφ = 1 includes the engine and load inertias).
   for (int j = 0; j < count; ++j) {
     double total = energy.col(j).sum();
-    for (int e = 0; e < dofs.n_extra; ++e) total += problem.extra_mass(e) * extra_values(e, j) * extra_values(e, j);
+    for (int e = 0; e < static_cast<int>(problem.extra.size()); ++e) total += problem.extra_mass(e) * extra_values(e, j) * extra_values(e, j);
     if (total > 0.0) s.group_energy.col(j) /= total;
   }
 }

@@ -95,6 +95,14 @@ class BodyQuadrature {
 
 /// The fit operator on the solved coordinates: per body b the rows 6b … 6b+5 of
 /// F = A_b⁻¹ ∫ρ Gᵀ N dV (tied coordinates through their constraint lines), and A_b = ∫ρ GᵀG dV.
+/// On one process over the cells of `whole`; under mpirun (`whole` null) on rank 0 from the
+/// ranks' parts (rank_dofs.hpp): each rank integrates the cells it counts, each coordinate's
+/// integral is summed on its owner, which gives its entries of F.
+void fit_operator(const Problem& problem, const DofMap* whole, Eigen::SparseMatrix<double, Eigen::RowMajor>& g,
+                  std::vector<Eigen::Matrix<double, 6, 6>>& gram);
+/// On a worker rank: its part of rank 0's fit_operator().
+void fit_operator_on_this_rank();
+/// The fit operator over the cells of `quadrature` (fit_operator()).
 void fit_operator(const BodyQuadrature& quadrature, const DofMap& dofs, Eigen::SparseMatrix<double, Eigen::RowMajor>& g,
                   std::vector<Eigen::Matrix<double, 6, 6>>& gram);
 
@@ -102,16 +110,24 @@ void fit_operator(const BodyQuadrature& quadrature, const DofMap& dofs, Eigen::S
 /// motion (into s.fitted, at its reference offset), the share of its kinetic energy that motion
 /// carries (s.body_rigidity), and each group's share of the mode's kinetic energy (s.group_energy;
 /// `extra_values` the extra coordinates × modes, whose inertias `problem.extra_mass` count in the
-/// total). Under mpirun every rank integrates the cells it counted in `pencil`'s assembly, which
-/// rank 0 sends it, with the mode values of the coordinates they touch (those alone: from the
-/// ranks that keep the modes when `phi` has no rows, rank_modes.hpp, else from rank 0), and the
-/// sums are reduced onto rank 0. Under mpirun with `piece`: every rank also keeps its cells of
-/// the fit, connected, with the mode fields on them (this rank's into *piece, the others' in
-/// kept_piece()): the mesh in one piece per rank, each cell in one, for write_vtu()'s .pvtu.
-void fit_rigid_motions(const Problem& problem, const DofMap& dofs, const Pencil& pencil, const Eigen::MatrixXd& phi,
-                       const Eigen::MatrixXd& extra_values, Solution& s, std::unique_ptr<Discretisation>* piece = nullptr);
-/// On a worker rank: its part of rank 0's fit_rigid_motions() of `count` modes (`kept`: on the
-/// ranks; `piece`: it keeps its piece of the mode fields, else none).
-void fit_on_this_rank(int count, bool kept, bool piece);
+/// total). On one process over the cells of `whole`; under mpirun (`whole` null, the modes kept
+/// on the ranks, rank_modes.hpp) every rank integrates the cells it counts (RankDofs::batch()),
+/// with the values of the coordinates they touch from the ranks that keep them, and the sums are
+/// reduced onto rank 0; `phi` then only gives the number of modes. Under mpirun with `piece`:
+/// every rank also keeps its cells of the fit, connected, with the mode fields on them (this
+/// rank's into *piece, the others' in kept_piece()): the mesh in one piece per rank, each cell in
+/// one, for write_vtu()'s .pvtu.
+void fit_rigid_motions(const Problem& problem, const DofMap* whole, const Eigen::MatrixXd& phi, const Eigen::MatrixXd& extra_values,
+                       Solution& s, std::unique_ptr<Discretisation>* piece = nullptr);
+/// On a worker rank: its part of rank 0's fit_rigid_motions() of `count` modes (`piece`: it keeps
+/// its piece of the mode fields, else none).
+void fit_on_this_rank(int count, bool piece);
+
+/// Under mpirun, on rank 0: the mode fields of the `count` modes kept on the ranks on the whole
+/// mesh, joined from every rank's counted cells in the mesh's order (cells that share a vertex
+/// share it), for the outputs that draw the whole mesh. The ranks keep their modes.
+std::unique_ptr<Discretisation> gather_fields(int count);
+/// On a worker rank: its part of gather_fields().
+void gather_fields_on_this_rank();
 
 }  // namespace gearvib::fem

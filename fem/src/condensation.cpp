@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "body_fit.hpp"
-#include "dof_map.hpp"
 #include "pencil.hpp"
+#include "solved_coordinates.hpp"
 #include "shifted_factor.hpp"
 
 namespace gearvib::fem {
@@ -74,7 +74,7 @@ Refined refine(const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& app
 /// with the factor of A = K − σM that the modal solve has: A_ii⁻¹ by the bordered solve on the
 /// extra coordinates, and K_ii Y = K_ie by refinement on it (contraction |σ| / (λ_ii + |σ|) per
 /// round, λ_ii the interior's fixed-interface eigenvalues), so no mass is left in the result.
-int condense(const Problem& problem, const DofMap& dofs, const Pencil& pencil, const ShiftedFactor& factor, Solution& s) {
+int condense(const Problem& problem, const SolvedCoordinates& dofs, const Pencil& pencil, const ShiftedFactor& factor, Solution& s) {
   const int n_extra = dofs.n_extra;
   std::vector<int> row(static_cast<std::size_t>(n_extra));
   for (int a = 0; a < n_extra; ++a) row[static_cast<std::size_t>(a)] = dofs.extra_row(a);
@@ -109,7 +109,7 @@ namespace {
 /// meshes out) is (D + X)⁻¹, X the springs on the hubs and the solids' stiffness between the hubs
 /// with the fitted motions free (condensed_stiffness, the teeth nodes condensed out), D what
 /// holding the fitted motions adds: the discs. D⁻¹ = (I − C X)⁻¹ C; its diagonal blocks.
-void hub_compliance(const Problem& problem, const DofMap& dofs, const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& k_reg,
+void hub_compliance(const Problem& problem, const SolvedCoordinates& dofs, const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& k_reg,
                     const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& solve_reg_a, const Eigen::MatrixXd& y_g_h,
                     const Eigen::SparseMatrix<double, Eigen::RowMajor>& g, Solution& s) {
   const int n_ref = static_cast<int>(problem.references.size());
@@ -173,7 +173,8 @@ void hub_compliance(const Problem& problem, const DofMap& dofs, const std::funct
 ///   K(r, q) = [[S_r + DᵀH⁻¹D, DᵀH⁻¹], [H⁻¹D, H⁻¹ − W]],  S_r = K_rr − K_ruY_r.
 /// Each mesh b_i then acts in series: internal compliance P = K_reg⁻¹ − Y_G H⁻¹ Y_Gᵀ, transfer
 /// X = [−Y_r + Y_G H⁻¹D, Y_G H⁻¹] from (r, q) to the interior.
-CalibrationCost calibrate(const Problem& problem, const DofMap& dofs, const Pencil& pencil, const ShiftedFactor& factor, Solution& s) {
+CalibrationCost calibrate(const Problem& problem, const SolvedCoordinates& dofs, const DofMap* whole, const Pencil& pencil,
+                          const ShiftedFactor& factor, Solution& s) {
   const int n = dofs.n;
   const int n_ref = static_cast<int>(problem.references.size());
   const int n_mesh = static_cast<int>(problem.gear_mesh_vectors.size());
@@ -198,7 +199,7 @@ CalibrationCost calibrate(const Problem& problem, const DofMap& dofs, const Penc
   // The fit operator, the regularisation W = ω² A_b per body and its Woodbury pieces.
   Eigen::SparseMatrix<double, Eigen::RowMajor> g;
   std::vector<Eigen::Matrix<double, 6, 6>> gram;
-  fit_operator(BodyQuadrature(problem, dofs), dofs, g, gram);
+  fit_operator(problem, whole, g, gram);
   const double omega2 = 25.0 * std::abs(s.shift);
   Eigen::MatrixXd w = Eigen::MatrixXd::Zero(6 * n_ref, 6 * n_ref);
   for (int b = 0; b < n_ref; ++b) w.block<6, 6>(6 * b, 6 * b) = omega2 * gram[static_cast<std::size_t>(b)];

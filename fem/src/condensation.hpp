@@ -14,6 +14,7 @@
 
 namespace gearvib::fem {
 
+struct SolvedCoordinates;
 class DofMap;
 class Pencil;
 class ShiftedFactor;
@@ -58,7 +59,7 @@ Refined refine(const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& app
 /// The elastic solids' stiffness condensed onto the extra coordinates, minus their springs, into
 /// s.condensed_stiffness (nothing when an extra coordinate is constrained). Returns the
 /// refinement rounds.
-int condense(const Problem& problem, const DofMap& dofs, const Pencil& pencil, const ShiftedFactor& factor, Solution& s);
+int condense(const Problem& problem, const SolvedCoordinates& dofs, const Pencil& pencil, const ShiftedFactor& factor, Solution& s);
 
 /// The FE stiffness on the lumped coordinates (each body's fitted rigid motion) and the engine
 /// and load coordinates, without the mesh springs, with each mesh side's transfer and compliance
@@ -68,6 +69,7 @@ int condense(const Problem& problem, const DofMap& dofs, const Pencil& pencil, c
 struct CalibrationCost {
   int right_hand_sides = 0, rounds = 0;
 };
-CalibrationCost calibrate(const Problem& problem, const DofMap& dofs, const Pencil& pencil, const ShiftedFactor& factor, Solution& s);
+CalibrationCost calibrate(const Problem& problem, const SolvedCoordinates& dofs, const DofMap* whole, const Pencil& pencil,
+                          const ShiftedFactor& factor, Solution& s);
 
 }  // namespace gearvib::fem

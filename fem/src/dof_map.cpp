@@ -11,6 +11,7 @@
 
 #include "gearvib/core/error.hpp"
 #include "gearvib/fem/mpi.hpp"
+#include "ties.hpp"
 
 namespace gearvib::fem {
 
@@ -35,7 +36,6 @@ DofMap::DofMap(const Problem& problem, bool curved) : problem_(problem) {
   dof_handler.distribute_dofs(fields->fe);
   const auto& fe = fields->fe;
   n_fe = dof_handler.n_dofs();
-  if (mpi_ranks() > 1) partition();
   if (curved) make_curved_mapping();
   n_extra = static_cast<int>(problem_.extra.size());
   n_total = n_fe + static_cast<Index>(n_extra);
@@ -53,29 +53,7 @@ DofMap::DofMap(const Problem& problem, bool curved) : problem_(problem) {
   reduced.assign(n_total, -1);
   for (Index i = 0; i < n_total; ++i)
     if (!constraints.is_constrained(i)) reduced[i] = n++;
-}
-
-/// Under mpirun: METIS splits the cells into one subdomain per rank (by their faces, equal
-/// counts), and the FE coordinates are numbered subdomain by subdomain, so that rank r's block of
-/// rows (row_split()) is the coordinates of its subdomain and only the cells along the
-/// subdomains' interfaces touch two ranks' rows. A coordinate on an interface belongs to one of
-/// its subdomains (deal.II's DoFTools::get_subdomain_association). The whole mesh stays on rank 0.
-void DofMap::partition() {
-  using namespace dealii;
-  const auto ranks = static_cast<unsigned>(mpi_ranks());
-  if (fields->triangulation.n_active_cells() < 2 * ranks) return;  // too few cells: the even split
-  GridTools::partition_triangulation(ranks, fields->triangulation, SparsityTools::Partitioner::metis);
-  DoFRenumbering::subdomain_wise(fields->dof_handler);
-  std::vector<types::subdomain_id> owner(n_fe);
-  DoFTools::get_subdomain_association(fields->dof_handler, owner);
-  subdomain_first.assign(ranks + 1, n_fe);
-  for (Index i = n_fe; i-- > 0;) {
-    if (owner[i] >= ranks || (i + 1 < n_fe && owner[i] > owner[i + 1]))
-      throw std::logic_error("partition: the FE coordinates are not numbered subdomain by subdomain");
-    subdomain_first[owner[i]] = i;
-  }
-  subdomain_first[0] = 0;
-  for (unsigned r = ranks; r-- > 1;) subdomain_first[r - 1] = std::min(subdomain_first[r - 1], subdomain_first[r]);
+  constrained = static_cast<int>(constraints.n_constraints());
 }
 
 /// The isoparametric map of curved P2 cells: MappingFEField on the displacement's own P2 space,
@@ -118,80 +96,42 @@ void DofMap::make_curved_mapping() {
 }
 
 /// The FE coordinates tied to `ref`: every coordinate of its body, those within its hub radius,
-/// or those on the faces of its rim, a patch of its rim or its bore (faces on the body's boundary
-/// or its interface with another body whose normal is radial about the body's axis, a line along
-/// X through its centre). Throws io::InputError for a bore on a solid disc, for a body without
-/// the surface, and for a tie whose points lie on one line (it cannot hold the rotation about it).
-std::vector<DofMap::Index> DofMap::coupled_dofs(const ReferenceNode& ref) const {
+/// or those on the faces of its rim, a patch of its rim or its bore (ties.hpp). Throws
+/// io::InputError for a bore on a solid disc, for a body without the surface, and for a tie whose
+/// points lie on one line (it cannot hold the rotation about it).
+std::vector<DofMap::Index> DofMap::coupled_dofs(const ReferenceNode& ref, int node) const {
   using namespace dealii;
   const auto& dof_handler = fields->dof_handler;
   const auto& fe = fields->fe;
-  const std::string body = "body '" + problem_.mesh.groups[ref.group].name + "'";
-  const std::string set_by = ref.key.empty() ? "" : " (" + ref.key + ")";
-  const auto radius = [&](const Point<3>& p) { return std::hypot(p[1] - ref.centre.y(), p[2] - ref.centre.z()); };
   std::vector<Index> coupled, local(fe.n_dofs_per_cell());
   if (ref.tie == Tie::body || ref.tie == Tie::hub_zone) {
     for (const auto& cell : dof_handler.active_cell_iterators())
       if (static_cast<int>(cell->material_id()) == ref.group) {
         cell->get_dof_indices(local);
         for (const auto i : local)
-          if (ref.tie == Tie::body || radius(support[i]) <= ref.hub_radius * (1.0 + 1e-3)) coupled.push_back(i);
+          if (holds_point(support[i], ref)) coupled.push_back(i);
       }
   } else {
-    struct Face {
-      DoFHandler<3>::active_cell_iterator cell;
-      unsigned face;
-      double r_min, r_max, angle;
-    };
-    std::vector<Face> faces;
+    std::vector<std::pair<DoFHandler<3>::active_cell_iterator, std::pair<unsigned, RadialFace>>> faces;
     for (const auto& cell : dof_handler.active_cell_iterators()) {
       if (static_cast<int>(cell->material_id()) != ref.group) continue;
-      for (const unsigned f : cell->face_indices()) {
-        if (!cell->face(f)->at_boundary() && static_cast<int>(cell->neighbor(f)->material_id()) == ref.group) continue;
-        const auto face = cell->face(f);
-        const Tensor<1, 3> normal = cross_product_3d(face->vertex(1) - face->vertex(0), face->vertex(2) - face->vertex(0));
-        const Point<3> centroid = face->center();
-        Tensor<1, 3> radial;
-        radial[1] = centroid[1] - ref.centre.y();
-        radial[2] = centroid[2] - ref.centre.z();
-        if (radial.norm() < 1e-12 || normal.norm() == 0.0) continue;
-        if (std::abs(normal * radial) < 0.9 * normal.norm() * radial.norm()) continue;
-        double r_min = 1e300, r_max = 0.0;
-        for (unsigned v = 0; v < face->n_vertices(); ++v) {
-          r_min = std::min(r_min, radius(face->vertex(v)));
-          r_max = std::max(r_max, radius(face->vertex(v)));
-        }
-        faces.push_back({cell, f, r_min, r_max, std::atan2(radial[2], radial[1])});
-      }
+      for (const unsigned f : cell->face_indices())
+        if (const auto face = radial_face(cell, f, ref)) faces.push_back({cell, {f, *face}});
     }
     double outer = 0.0, inner = 1e300;
-    for (const Face& f : faces) outer = std::max(outer, f.r_max), inner = std::min(inner, f.r_min);
-    constexpr double kTolerance = 1e-3;  // relative; the nodes of a cylinder lie on it
-    if (ref.tie == Tie::bore && !(inner < outer * (1.0 - kTolerance)))
-      throw io::InputError(problem_.mesh.source + ": " + body + " has no bore (its only cylindrical face is its rim): use "
-                           "coupling_surface = \"split\", \"rim\" or \"body\"", "fem.coupling_surface");
-    const double patch_angle = std::atan2(ref.patch_point.z() - ref.centre.z(), ref.patch_point.y() - ref.centre.y());
+    for (const auto& f : faces) outer = std::max(outer, f.second.second.r_max), inner = std::min(inner, f.second.second.r_min);
+    if (no_bore(ref, inner, outer)) throw_tie_error(problem_, {TieError::Kind::no_bore, node});
     std::vector<Index> face_dofs;
-    for (const Face& f : faces) {
-      const bool on_rim = f.r_min >= outer * (1.0 - kTolerance);
-      bool take = ref.tie == Tie::bore ? f.r_max <= inner * (1.0 + kTolerance) : on_rim;
-      if (take && ref.tie == Tie::rim_patch)
-        take = std::abs(std::remainder(f.angle - patch_angle, 2.0 * M_PI)) <= ref.patch_half_angle;
-      if (!take) continue;
-      face_dofs.resize(fe.n_dofs_per_face(f.face));
-      f.cell->face(f.face)->get_dof_indices(face_dofs);
+    for (const auto& [cell, face] : faces) {
+      if (!holds_face(face.second, ref, inner, outer)) continue;
+      face_dofs.resize(fe.n_dofs_per_face(face.first));
+      cell->face(face.first)->get_dof_indices(face_dofs);
       coupled.insert(coupled.end(), face_dofs.begin(), face_dofs.end());
     }
   }
   std::sort(coupled.begin(), coupled.end());
   coupled.erase(std::unique(coupled.begin(), coupled.end()), coupled.end());
-  const std::string refine = ref.tie == Tie::rim_patch ? "raise fem.patch_pitches or fem.curvature_elements, or choose a smaller element size"
-                             : ref.tie == Tie::hub_zone ? "raise fem.hub_radius or choose a smaller element size"
-                                                        : "check the mesh";
-  if (coupled.empty())
-    throw io::InputError(problem_.mesh.source + ": " + body + ": its " + to_string(ref.tie) + set_by + " holds no FE node to tie '" +
-                             ref.name + "' to: " + refine,
-                         ref.key);
+  if (coupled.empty()) throw_tie_error(problem_, {TieError::Kind::no_node, node});
   // The tied points must span a plane, or the node's rotation about their line is free.
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto i : coupled) mean += Eigen::Vector3d(support[i][0], support[i][1], support[i][2]);
@@ -201,11 +141,7 @@ std::vector<DofMap::Index> DofMap::coupled_dofs(const ReferenceNode& ref) const 
     const Eigen::Vector3d d = Eigen::Vector3d(support[i][0], support[i][1], support[i][2]) - mean;
     scatter += d * d.transpose();
   }
-  const Eigen::Vector3d spread = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvalues();
-  if (!(spread(1) > 1e-8 * spread(2)))
-    throw io::InputError(problem_.mesh.source + ": " + body + ": the FE nodes of its " + to_string(ref.tie) + set_by +
-                             " lie on one line, so the tie of '" + ref.name + "' cannot hold the rotation about it: " + refine,
-                         ref.key);
+  if (!spans_a_plane(scatter)) throw_tie_error(problem_, {TieError::Kind::on_one_line, node});
   return coupled;
 }
 
@@ -213,59 +149,21 @@ std::vector<DofMap::Index> DofMap::coupled_dofs(const ReferenceNode& ref) const 
 /// input checks of the coupling geometry happen here, before any assembly.
 void DofMap::tie_reference_nodes() {
   std::vector<int> owner(n_fe, -1);
-  std::vector<const ReferenceNode*> nodes;
-  for (const auto& r : problem_.references) nodes.push_back(&r);
-  for (const auto& r : problem_.teeth_nodes) nodes.push_back(&r);
+  const std::vector<const ReferenceNode*> nodes = tied_nodes(problem_);
   for (std::size_t r = 0; r < nodes.size(); ++r) {
     const ReferenceNode& ref = *nodes[r];
     const Index base = n_fe + static_cast<Index>(ref.offset);
-    for (const Index i : coupled_dofs(ref)) {
-      if (owner[i] >= 0) {
-        const ReferenceNode& other = *nodes[static_cast<std::size_t>(owner[i])];
-        if (other.group == ref.group)
-          throw io::InputError(problem_.mesh.source + ": body '" + problem_.mesh.groups[ref.group].name + "': its " + to_string(other.tie) +
-                                   " and its " + to_string(ref.tie) + " share FE nodes" +
-                                   (other.tie == Tie::hub_zone ? ": fem.hub_radius reaches the teeth; choose a smaller one" : ""),
-                               other.tie == Tie::hub_zone ? "fem.hub_radius" : "");
-        throw io::InputError(problem_.mesh.source + ": bodies '" + problem_.mesh.groups[other.group].name + "' and '" +
-                             problem_.mesh.groups[ref.group].name + "' share nodes on their coupling surfaces");
-      }
+    for (const Index i : coupled_dofs(ref, static_cast<int>(r))) {
+      if (owner[i] >= 0) throw_tie_error(problem_, {TieError::Kind::shared, static_cast<int>(r), owner[i]});
       owner[i] = static_cast<int>(r);
-      const double rx = support[i][0] - ref.centre.x(), ry = support[i][1] - ref.centre.y(), rz = support[i][2] - ref.centre.z();
       constraints.add_line(i);
-      switch (component[i]) {
-        case 0:  // u_x + θ_y r_z − θ_z r_y
-          constraints.add_entries(i, {{base + 0, 1.0}, {base + 4, rz}, {base + 5, -ry}});
-          break;
-        case 1:  // u_y + θ_z r_x − θ_x r_z
-          constraints.add_entries(i, {{base + 1, 1.0}, {base + 5, rx}, {base + 3, -rz}});
-          break;
-        default:  // u_z + θ_x r_y − θ_y r_x
-          constraints.add_entries(i, {{base + 2, 1.0}, {base + 3, ry}, {base + 4, -rx}});
-      }
+      for (const auto& [k, weight] : tie_line(component[i], support[i], ref)) constraints.add_entry(i, base + static_cast<Index>(k), weight);
     }
   }
   if (problem_.clamped)
     for (Index i = 0; i < n_fe; ++i)
       if (owner[i] < 0 && problem_.clamped(Eigen::Vector3d(support[i][0], support[i][1], support[i][2]))) constraints.add_line(i);
   constraints.close();
-}
-
-/// Under mpirun: the first solved row of each rank, then n (assembled_rows.hpp). Rank r's rows
-/// are the solved coordinates of METIS subdomain r (partition()); the last rank's also the
-/// reference and extra coordinates, numbered after the FE ones.
-std::vector<int> DofMap::row_split() const {
-  const int ranks = mpi_ranks();
-  if (subdomain_first.empty()) return even_row_split(n - n_extra, n, ranks);
-  std::vector<int> firsts(static_cast<std::size_t>(ranks) + 1, n);
-  firsts[0] = 0;
-  int solved = 0;
-  Index i = 0;
-  for (int r = 1; r < ranks; ++r) {
-    for (; i < subdomain_first[static_cast<std::size_t>(r)]; ++i) solved += reduced[i] >= 0;
-    firsts[static_cast<std::size_t>(r)] = solved;
-  }
-  return firsts;
 }
 
 /// How the local coordinates of each cell (in the order of the active cells) enter the solved

@@ -12,35 +12,26 @@
 
 #include "discretisation.hpp"
 #include "row_assembly.hpp"
+#include "solved_coordinates.hpp"
 #include "gearvib/fem/model.hpp"
 
 namespace gearvib::fem {
 
-class DofMap {
+class DofMap : public SolvedCoordinates {
  public:
-  using Index = dealii::types::global_dof_index;
-  /// The grid of `problem`'s mesh and its DoFs (METIS subdomains under mpirun), the curved map
-  /// when `curved`, the ties and clamps, the solved numbering. Throws io::InputError for a
+  /// The grid of `problem`'s mesh and its DoFs, the curved map when `curved`, the ties and
+  /// clamps, the solved numbering. Throws io::InputError for a
   /// coupling surface the mesh does not have (coupled_dofs()).
   DofMap(const Problem& problem, bool curved);
 
   std::shared_ptr<Discretisation> fields;  ///< triangulation, DoFs, mapping; later the mode fields
-  Index n_fe = 0, n_total = 0;         ///< FE coordinates; and with the extra ones
-  int n_extra = 0;
-  int n = 0;                           ///< solved coordinates
+  Index n_total = 0;                   ///< FE and extra coordinates
   std::vector<dealii::Point<3>> support;  ///< support point of each FE coordinate
   std::vector<unsigned> local_component;  ///< displacement component of each cell-local coordinate
   std::vector<unsigned> component;        ///< and of each global FE coordinate
   dealii::AffineConstraints<double> constraints;
   std::vector<int> reduced;               ///< solved index of each coordinate, −1 when constrained
-  /// Under mpirun: the first FE coordinate of each METIS subdomain, then n_fe (empty: even split).
-  std::vector<Index> subdomain_first;
 
-  /// Solved index of extra coordinate a (−1 when constrained).
-  int extra_row(int a) const { return reduced[n_fe + static_cast<Index>(a)]; }
-  int n_constrained() const { return static_cast<int>(constraints.n_constraints()); }
-  /// Under mpirun: the first solved row of each rank, then n (assembled_rows.hpp).
-  std::vector<int> row_split() const;
   /// How the local coordinates of each cell enter the solved ones (row_assembly.hpp).
   CellMaps cell_maps() const;
   /// The same for one cell, appended to `into` (`local`: room for its DoF indices).
@@ -50,9 +41,8 @@ class DofMap {
   Eigen::MatrixXd free_body_motions() const;
 
  private:
-  void partition();
   void make_curved_mapping();
-  std::vector<Index> coupled_dofs(const ReferenceNode& ref) const;
+  std::vector<Index> coupled_dofs(const ReferenceNode& ref, int node) const;
   void tie_reference_nodes();
 
   const Problem& problem_;

@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "block_lanczos.hpp"
-#include "dof_map.hpp"
+#include "solved_coordinates.hpp"
 #include "eigensolvers.hpp"
 #include "pencil.hpp"
 #include "slepc_eigensolver.hpp"
@@ -11,13 +11,13 @@
 
 namespace gearvib::fem {
 
-IterationPlan plan_iteration(const Problem& problem, const DofMap& dofs, const Pencil& pencil, const SolveOptions& options,
-                             Solution& s) {
+IterationPlan plan_iteration(const Problem& problem, const SolvedCoordinates& dofs, const std::function<Eigen::MatrixXd()>& rigid_motions,
+                             const Pencil& pencil, const SolveOptions& options, Solution& s) {
   IterationPlan plan;
   const bool deflate = options.deflate_rigid_bodies && problem.references.empty() && !problem.clamped && dofs.n_extra == 0 &&
                        dofs.n_constrained() == 0;
   if (deflate) {  // M-orthonormal: R L⁻ᵀ with L Lᵀ = Rᵀ M R
-    plan.rigid = dofs.free_body_motions();
+    plan.rigid = rigid_motions();
     const Eigen::MatrixXd gram = plan.rigid.transpose() * pencil.mass_times(plan.rigid);
     const Eigen::MatrixXd l = gram.llt().matrixL();
     plan.rigid = l.triangularView<Eigen::Lower>().solve(plan.rigid.transpose()).transpose();

@@ -15,7 +15,7 @@
 
 namespace gearvib::fem {
 
-class DofMap;
+struct SolvedCoordinates;
 class Pencil;
 
 enum class EigenStatus {
@@ -47,9 +47,10 @@ struct IterationPlan {
   Eigen::MatrixXd rigid, m_rigid;
 };
 /// The plan of a problem's iteration; fills `s`'s n_requested, n_asked, rigid_deflated and
-/// rigid_residual.
-IterationPlan plan_iteration(const Problem& problem, const DofMap& dofs, const Pencil& pencil, const SolveOptions& options,
-                             Solution& s);
+/// rigid_residual. `rigid_motions` gives the free bodies' rigid-body motions on the solved
+/// coordinates (called only when they are deflated).
+IterationPlan plan_iteration(const Problem& problem, const SolvedCoordinates& dofs, const std::function<Eigen::MatrixXd()>& rigid_motions,
+                             const Pencil& pencil, const SolveOptions& options, Solution& s);
 
 /// Every mode of a small pencil held whole (Eigen's generalized self-adjoint solver).
 RitzPairs dense_modes(const Eigen::MatrixXd& k, const Eigen::MatrixXd& m);

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
 
 #include "gearvib/core/error.hpp"
@@ -23,6 +24,7 @@
 #include "mpi_runtime.hpp"
 #include "rank_modes.hpp"
 #include "pencil.hpp"
+#include "rank_dofs.hpp"
 #include "shifted_factor.hpp"
 #include "slepc_eigensolver.hpp"
 #include "stage_clock.hpp"
@@ -109,30 +111,46 @@ class ModalSolver {
     if (modes_on_ranks()) drop_kept_modes();  // a solve before this one that stopped early
     clock_.start();
     describe_problem();
-    const DofMap dofs(problem_, s_.curved);  // the input checks of the coupling geometry, before any assembly
+    // The coordinates: of the whole mesh on one process, of each rank's part under mpirun; the
+    // input checks of the coupling geometry, before any assembly.
+    std::unique_ptr<const DofMap> whole;
+    if (mpi_ranks() > 1)
+      RankDofs::distribute(problem_, s_.curved);
+    else
+      whole = std::make_unique<const DofMap>(problem_, s_.curved);
+    whole_ = whole.get();
+    const SolvedCoordinates& dofs = whole ? static_cast<const SolvedCoordinates&>(*whole) : *rank_dofs();
     s_.n_fe_dofs = static_cast<int>(dofs.n_fe);
     s_.n_constrained = dofs.n_constrained();
     s_.n_dofs = dofs.n;
     clock_.done("setup", io::with_commas(static_cast<long long>(dofs.n_fe)) + " FE coordinates on " + io::with_commas(s_.n_cells) +
                              " cells (P" + std::to_string(problem_.order) + "), " + io::with_commas(s_.n_constrained) +
-                             " tied or clamped, " + io::with_commas(dofs.n) + " solved");
+                             " tied or clamped, " + io::with_commas(dofs.n) + " solved" +
+                             (whole ? "" : ", each rank its part of the mesh"));
     s_.shift = options_.shift < 0.0 ? options_.shift : default_shift();
-    Pencil pencil(problem_, dofs, s_.shift, s_);
+    const std::unique_ptr<Pencil> assembled = whole ? std::make_unique<Pencil>(problem_, *whole, s_.shift, s_)
+                                                    : std::make_unique<Pencil>(problem_, *rank_dofs(), s_.shift, s_);
+    Pencil& pencil = *assembled;
     clock_.done("assembly", io::with_commas(pencil.k_entries) + " non-zeros in K" + pencil.detail);
     if (options_.keep_matrices) {
       s_.stiffness = pencil.gather(0);
       s_.mass = pencil.gather(1);
     }
     Accuracy accuracy;
-    if (!solve_bound_and_condense(dofs, pencil, accuracy)) return s_;
+    const auto rigid_motions = [&] { return whole ? whole->free_body_motions() : rank_dofs()->rigid_motions; };
+    if (!solve_bound_and_condense(dofs, rigid_motions, pencil, accuracy)) return s_;
     pencil.release();  // the ranks' K and M go before the fit
     select_modes(accuracy, dofs.n);
     check_accuracy(accuracy, pencil, lambda_, phi_, options_, s_, warnings_);
-    orient_modes(dofs);
-    const bool pieces = options_.keep_fields && options_.field_pieces && mpi_ranks() > 1;
-    if (options_.keep_fields && !pieces) reconstruct_fields(dofs);
+    if (!whole && !modes_on_ranks()) {  // solved on rank 0 (dense, block or single-vector Lanczos): kept on the ranks from here
+      keep_on_ranks(phi_, rank_dofs()->firsts);
+      phi_.resize(0, phi_.cols());
+    }
+    orient_modes(whole.get(), dofs);
+    const bool pieces = options_.keep_fields && options_.field_pieces && !whole;
+    if (options_.keep_fields && !pieces) reconstruct_fields(whole.get());
     std::unique_ptr<Discretisation> piece;
-    fit_rigid_motions(problem_, dofs, pencil, phi_, extra_values_, s_, pieces ? &piece : nullptr);
+    fit_rigid_motions(problem_, whole.get(), phi_, extra_values_, s_, pieces ? &piece : nullptr);
     if (pieces) keep_piece(std::move(piece));
     if (modes_on_ranks()) drop_kept_modes();
     clock_.done("fit", "rigid-body motion of " + std::to_string(problem_.references.size()) + " bodies fitted" +
@@ -145,14 +163,15 @@ class ModalSolver {
  private:
   void describe_problem();
   double default_shift() const;
-  bool solve_bound_and_condense(const DofMap& dofs, Pencil& pencil, Accuracy& accuracy);
-  std::unique_ptr<ShiftedFactor> eigensolve(const DofMap& dofs, Pencil& pencil, bool dense);
+  using RigidMotions = std::function<Eigen::MatrixXd()>;
+  bool solve_bound_and_condense(const SolvedCoordinates& dofs, const RigidMotions& rigid, Pencil& pencil, Accuracy& accuracy);
+  std::unique_ptr<ShiftedFactor> eigensolve(const SolvedCoordinates& dofs, const RigidMotions& rigid, Pencil& pencil, bool dense);
   std::unique_ptr<ShiftedFactor> factor_pencil(Pencil& pencil);
   void not_factored(const std::string& why);
-  void condense_onto_lumped(const DofMap& dofs, const Pencil& pencil, const ShiftedFactor& factor);
+  void condense_onto_lumped(const SolvedCoordinates& dofs, const Pencil& pencil, const ShiftedFactor& factor);
   void select_modes(Accuracy& accuracy, int n);
-  void orient_modes(const DofMap& dofs);
-  void reconstruct_fields(const DofMap& dofs);
+  void orient_modes(const DofMap* whole, const SolvedCoordinates& dofs);
+  void reconstruct_fields(const DofMap* whole);
   void keep_piece(std::unique_ptr<Discretisation> piece);
   void finish();
 
@@ -166,19 +185,20 @@ class ModalSolver {
   int nev_ = 0;                     ///< modes the eigen-solve computed
   std::vector<SolverWarning> warnings_;
   Eigen::MatrixXd extra_values_;    ///< extra coordinates × modes
+  const DofMap* whole_ = nullptr;   ///< the whole mesh's coordinates on one process (null under mpirun: rank_dofs())
 };
 
 /// The factor of K − σM, the eigen-solve on it, the bounds with it and, when asked, the
 /// condensation on it: every stage that needs the factor, once, whatever the solver. A PETSc,
 /// MUMPS or SLEPc call that fails becomes a status, as the other solvers' failures are.
-bool ModalSolver::solve_bound_and_condense(const DofMap& dofs, Pencil& pencil, Accuracy& accuracy) {
+bool ModalSolver::solve_bound_and_condense(const SolvedCoordinates& dofs, const RigidMotions& rigid, Pencil& pencil, Accuracy& accuracy) {
   const int wanted = std::max(problem_.expected_rigid, 0) + options_.modes;
   const bool dense = dofs.n <= kDenseLimit || (2 * wanted >= dofs.n && dofs.n <= kDenseAllModesLimit);
   // SLEPc's Krylov-Schur needs MUMPS's factor, and under mpirun every factor is MUMPS's: it is
   // the one that factors and solves on all ranks
   const bool petsc = !dense && (eigensolver_ == SolveOptions::Eigensolver::slepc || mpi_ranks() > 1);
   try {
-    const std::unique_ptr<ShiftedFactor> factor = eigensolve(dofs, pencil, dense);
+    const std::unique_ptr<ShiftedFactor> factor = eigensolve(dofs, rigid, pencil, dense);
     if (!factor) return false;
     accuracy = bound_errors(pencil, *factor, s_.shift, lambda_, phi_);
     if (options_.condense) condense_onto_lumped(dofs, pencil, *factor);
@@ -193,7 +213,7 @@ bool ModalSolver::solve_bound_and_condense(const DofMap& dofs, Pencil& pencil, A
 
 /// The modes: every one by a dense solve of a small pencil (gathered whole on rank 0), else the
 /// iterative eigensolver on the factor. Returns the factor (null, with s_.message, on failure).
-std::unique_ptr<ShiftedFactor> ModalSolver::eigensolve(const DofMap& dofs, Pencil& pencil, bool dense) {
+std::unique_ptr<ShiftedFactor> ModalSolver::eigensolve(const SolvedCoordinates& dofs, const RigidMotions& rigid, Pencil& pencil, bool dense) {
   std::unique_ptr<ShiftedFactor> factor;
   RitzPairs pairs;
   if (dense) {
@@ -213,7 +233,7 @@ std::unique_ptr<ShiftedFactor> ModalSolver::eigensolve(const DofMap& dofs, Penci
   } else {
     factor = factor_pencil(pencil);
     if (!factor) return nullptr;
-    const IterationPlan plan = plan_iteration(problem_, dofs, pencil, options_, s_);
+    const IterationPlan plan = plan_iteration(problem_, dofs, rigid, pencil, options_, s_);
     pairs = iterate(eigensolver_, *factor, pencil, s_.shift, plan, options_, [this](const std::string& line) { clock_.say(line); });
     s_.solver = pairs.solver;
     s_.n_converged = pairs.n_converged;
@@ -269,12 +289,12 @@ void ModalSolver::not_factored(const std::string& why) {
 
 /// The condensed stiffness between the reference nodes and the calibrated model on the bodies'
 /// fitted motions (condensation.hpp), on the solve's factor.
-void ModalSolver::condense_onto_lumped(const DofMap& dofs, const Pencil& pencil, const ShiftedFactor& factor) {
+void ModalSolver::condense_onto_lumped(const SolvedCoordinates& dofs, const Pencil& pencil, const ShiftedFactor& factor) {
   const int rounds = condense(problem_, dofs, pencil, factor, s_);
   const std::string n_extra = std::to_string(dofs.n_extra);
   if (rounds >= 0)
     clock_.done("condensation", n_extra + " extra coordinates, " + std::to_string(rounds) + " refinement rounds of " + n_extra + " solves");
-  const CalibrationCost cost = calibrate(problem_, dofs, pencil, factor, s_);
+  const CalibrationCost cost = calibrate(problem_, dofs, whole_, pencil, factor, s_);
   if (cost.right_hand_sides > 0)
     clock_.done("calibration", std::to_string(cost.right_hand_sides) + " right-hand sides, " + std::to_string(cost.rounds) +
                                    " refinement rounds: the FE stiffness on the bodies' fitted motions");
@@ -344,59 +364,38 @@ void ModalSolver::select_modes(Accuracy& accuracy, int n) {
 /// Each mode's sign fixed: its largest displacement component over the FE coordinates (a tied one
 /// through its constraint line, as AffineConstraints::distribute() sums it; the first in the FE
 /// numbering on a tie) is positive. Then the extra coordinates' values, which the fitted motions
-/// start from. With the modes on the ranks, each rank gives its largest free value and the last
-/// rank the reference and extra rows, from which rank 0 makes the tied ones: the same rule.
-void ModalSolver::orient_modes(const DofMap& dofs) {
-  using Index = DofMap::Index;
+/// start from. Under mpirun each rank gives its largest value, free or tied, and the last rank
+/// the reference and extra rows: the same rule (rank_modes.hpp).
+void ModalSolver::orient_modes(const DofMap* whole, const SolvedCoordinates& dofs) {
   const int count = static_cast<int>(lambda_.size());
-  const bool on_ranks = modes_on_ranks();
-  const int limit = dofs.n - dofs.n_extra;  // the reference and extra rows, numbered last
-  ModeExtremes extremes;
-  if (on_ranks) extremes = kept_extremes(limit);
-  const auto solved = [&](int row, int j) {
-    if (!on_ranks) return phi_(row, j);
-    if (row < limit) throw std::logic_error("orient_modes: a tie to a coordinate of the FE rows");
-    return extremes.tail(row - limit, j);
-  };
-  const auto value = [&](Index i, int j) {
-    if (dofs.reduced[i] >= 0) return solved(dofs.reduced[i], j);
-    double v = dofs.constraints.get_inhomogeneity(i);
-    if (const auto* line = dofs.constraints.get_constraint_entries(i))
-      for (const auto& [column, weight] : *line) v += solved(dofs.reduced[column], j) * weight;
-    return v;
-  };
-  std::vector<Index> fe_of_row;  // the FE coordinate of each solved row of the ranks' largest values
-  if (on_ranks) {
-    fe_of_row.assign(static_cast<std::size_t>(dofs.n), 0);
-    for (Index i = 0; i < dofs.n_fe; ++i)
-      if (dofs.reduced[i] >= 0) fe_of_row[static_cast<std::size_t>(dofs.reduced[i])] = i;
-  }
   std::vector<double> sign(static_cast<std::size_t>(count), 1.0);
-  for (int j = 0; j < count; ++j) {
-    double largest = 0.0;
-    if (!on_ranks) {
-      for (Index i = 0; i < dofs.n_fe; ++i)
-        if (const double v = value(i, j); std::abs(v) > std::abs(largest)) largest = v;
-    } else {
-      largest = extremes.value[static_cast<std::size_t>(j)];
-      const int row = extremes.row[static_cast<std::size_t>(j)];
-      Index at = row < 0 ? dofs.n_fe : fe_of_row[static_cast<std::size_t>(row)];
-      for (Index i = 0; i < dofs.n_fe; ++i) {
-        if (dofs.reduced[i] >= 0) continue;  // a free one: on the ranks
-        const double v = value(i, j);
-        if (std::abs(v) > std::abs(largest) || (std::abs(v) == std::abs(largest) && i < at)) largest = v, at = i;
-      }
-    }
-    if (largest < 0.0) sign[static_cast<std::size_t>(j)] = -1.0;
-  }
   extra_values_.resize(dofs.n_extra, count);
-  for (int j = 0; j < count; ++j)
-    for (int a = 0; a < dofs.n_extra; ++a) extra_values_(a, j) = sign[static_cast<std::size_t>(j)] * value(dofs.n_fe + static_cast<Index>(a), j);
-  if (on_ranks) {
+  if (!whole) {
+    const ModeExtremes extremes = kept_extremes(dofs.n - dofs.n_extra);
+    for (int j = 0; j < count; ++j)
+      if (extremes.value[static_cast<std::size_t>(j)] < 0.0) sign[static_cast<std::size_t>(j)] = -1.0;
+    for (int j = 0; j < count; ++j) extra_values_.col(j) = sign[static_cast<std::size_t>(j)] * extremes.tail.col(j);
     std::vector<int> same(static_cast<std::size_t>(count));
     std::iota(same.begin(), same.end(), 0);
     reorder_kept_modes(same, sign);
   } else {
+    using Index = DofMap::Index;
+    const DofMap& map = *whole;
+    const auto value = [&](Index i, int j) {
+      if (map.reduced[i] >= 0) return phi_(map.reduced[i], j);
+      double v = map.constraints.get_inhomogeneity(i);
+      if (const auto* line = map.constraints.get_constraint_entries(i))
+        for (const auto& [column, weight] : *line) v += phi_(map.reduced[column], j) * weight;
+      return v;
+    };
+    for (int j = 0; j < count; ++j) {
+      double largest = 0.0;
+      for (Index i = 0; i < map.n_fe; ++i)
+        if (const double v = value(i, j); std::abs(v) > std::abs(largest)) largest = v;
+      if (largest < 0.0) sign[static_cast<std::size_t>(j)] = -1.0;
+    }
+    for (int j = 0; j < count; ++j)
+      for (int a = 0; a < dofs.n_extra; ++a) extra_values_(a, j) = sign[static_cast<std::size_t>(j)] * value(map.n_fe + static_cast<Index>(a), j);
     for (int j = 0; j < count; ++j) phi_.col(j) *= sign[static_cast<std::size_t>(j)];
   }
   const auto fitted = problem_.extra.size() - 6 * problem_.teeth_nodes.size();
@@ -404,12 +403,18 @@ void ModalSolver::orient_modes(const DofMap& dofs) {
   s_.fitted = extra_values_.topRows(static_cast<Eigen::Index>(fitted));
 }
 
-/// The mode fields on the whole mesh (constraints.distribute), for the outputs.
-void ModalSolver::reconstruct_fields(const DofMap& dofs) {
+/// The mode fields on the whole mesh, for the outputs: on one process by constraints.distribute;
+/// under mpirun joined on rank 0 from the ranks' cells and kept modes (body_fit.hpp).
+void ModalSolver::reconstruct_fields(const DofMap* whole) {
   const int count = static_cast<int>(lambda_.size());
-  const bool gathered = phi_.rows() == 0 && modes_on_ranks();
-  if (gathered) phi_ = gather_kept_modes();  // an output asks for them: the one gather
+  if (!whole) {
+    std::unique_ptr<Discretisation> fields = gather_fields(count);
+    fields->frequencies_hz = s_.frequencies_hz;
+    s_.fields = std::move(fields);
+    return;
+  }
   using namespace dealii;
+  const DofMap& dofs = *whole;
   dofs.fields->modes.resize(static_cast<std::size_t>(count));
   for (int j = 0; j < count; ++j) {
     Vector<double> full(dofs.n_total);
@@ -422,7 +427,6 @@ void ModalSolver::reconstruct_fields(const DofMap& dofs) {
   }
   dofs.fields->frequencies_hz = s_.frequencies_hz;
   s_.fields = dofs.fields;
-  if (gathered) phi_.resize(0, count);  // the ranks keep theirs for the fit
 }
 
 /// Rank 0's piece of the mode fields as the solution's (field_pieces.hpp; an empty one when rank 0

@@ -63,7 +63,8 @@ class Unpack {
 };
 
 /// The tags of the messages (each kind uses `tag`, `tag` + 1 and `tag` + 2).
-constexpr int kCellsTag = 31, kReferenceEntriesTag = 41, kFitBodiesTag = 51, kFitValuesTag = 61, kPiecePathTag = 71, kPieceReplyTag = 81;
+constexpr int kCellsTag = 31, kReferenceEntriesTag = 41, kFitBodiesTag = 51, kFitValuesTag = 61, kPiecePathTag = 71, kPieceReplyTag = 81,
+              kRankProblemTag = 91;
 
 /// Sends a packed message to rank `to`: its two sizes, then its integers and its reals. Throws
 /// std::runtime_error naming `what` for a message beyond MPI's int counts, after telling `to` that

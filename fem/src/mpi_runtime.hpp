@@ -24,14 +24,17 @@ enum class CommandKind : int {
   assemble = 1, factor, eigenpairs, solve, residual_sums, times, gather, destroy, fit, peak_memory,
   reorder_modes, mode_extremes, gather_modes, drop_modes,  // the kept modes (rank_modes.hpp)
   write_piece,  // each rank's piece of the mode fields (write_fem.hpp's write_vtu() of a .pvtu)
+  distribute,   // each rank's part of the mesh, its DoFs and ties (rank_dofs.hpp)
+  scatter_modes, gather_fields,  // modes solved on rank 0 kept on the ranks; the fields on the whole mesh
+  fit_operator,  // the fit operator of the calibration (body_fit.hpp)
   stop
 };
 
 /// One command and its numbers; the fields a kind does not use stay 0.
 struct Command {
   CommandKind kind = CommandKind::stop;
-  int columns = 0;     ///< solve, residual_sums, times: the columns of the block; fit: the modes; mode_extremes: the first reference row
-  int which = 0;       ///< times, gather: 0 = K, 1 = M; residual_sums, fit: 1 = of the modes kept on the ranks
+  int columns = 0;     ///< solve, residual_sums, times: the columns of the block; fit, scatter_modes, gather_fields: the modes; mode_extremes: the first reference row
+  int which = 0;       ///< times, gather: 0 = K, 1 = M; residual_sums: 1 = of the modes kept on the ranks
   int nev = 0;         ///< eigenpairs: the eigenvalues asked for; fit: 1 = each rank keeps its piece of the mode fields
   int ncv = 0;         ///< eigenpairs: the basis vectors
   int n_rigid = 0;     ///< eigenpairs: the rigid-body vectors deflated

@@ -11,6 +11,7 @@
 #include <Eigen/SparseCore>
 
 #include "dof_map.hpp"
+#include "rank_dofs.hpp"
 #include "residual_sums.hpp"
 #include "slepc_eigensolver.hpp"
 
@@ -21,10 +22,12 @@ class ShiftedFactor;
 class Pencil {
  public:
   using SpMat = Eigen::SparseMatrix<double>;
-  /// Assembles K and M of `dofs` (the ranks' rows, with PETSc's copies set up for the shift
-  /// `sigma`, under mpirun). Fills `s`'s body masses and, under mpirun, its split of rows and
-  /// cells. Throws io::InputError naming the mesh for a cell folded at a quadrature point.
+  /// Assembles K and M of `dofs` on one process, or under mpirun each rank its rows of PETSc
+  /// matrices set up for the shift `sigma`. Fills `s`'s body masses and, under mpirun, its split
+  /// of rows and cells. Throws io::InputError naming the mesh for a cell folded at a quadrature
+  /// point.
   Pencil(const Problem& problem, const DofMap& dofs, double sigma, Solution& s);
+  Pencil(const Problem& problem, const RankDofs& dofs, double sigma, Solution& s);
 
   int n() const { return n_; }
   /// Under mpirun, while the ranks hold K and M.
@@ -47,26 +50,15 @@ class Pencil {
   ResidualSums residual_sums(const Eigen::MatrixXd& phi, const ShiftedFactor& factor) const;
   /// Drops the ranks' copies (after the last solve that needs them; before the fit).
   void release() { ranks_.reset(); }
-  /// Under mpirun: the cells that rank r counted in the assembly (each cell of the mesh counts on
-  /// one rank), as the batch that rank 0 sends it, for the fit of the modes (body_fit.hpp).
-  CellBatch counted_cells(int r) const;
-
   double k_norm = 0.0, m_norm = 0.0;  ///< the 1-norms of K and M, for the residual check
   long long k_entries = 0;            ///< entries of K
   std::string detail;                 ///< under mpirun: the cells each rank assembled
 
  private:
-  AssembledRows assemble_on_ranks(const std::vector<dealii::DoFHandler<3>::active_cell_iterator>& cells, const CellMaps& maps,
-                                  const std::vector<Solid>& solids, const Entries& extra_k, const Entries& extra_m, int first,
-                                  int count, Solution& s);
-
-  /// The batch of cells `list` (index, counted) of the mesh: corners, positions, maps.
-  CellBatch batch_of(const std::vector<std::pair<int, char>>& list) const;
+  void keep_totals(const AssembledRows& a, Solution& s);
 
   const Problem& problem_;
-  const DofMap& dofs_;
   int n_ = 0;
-  std::vector<std::vector<int>> counted_;  ///< under mpirun: the cells each rank counted
   SpMat K_, M_;
   std::unique_ptr<SlepcShiftInvert> ranks_;
 };

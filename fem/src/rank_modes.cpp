@@ -9,6 +9,7 @@
 
 #include "gearvib/fem/mpi.hpp"
 #include "assembled_rows.hpp"
+#include "rank_dofs.hpp"
 
 namespace gearvib::fem {
 
@@ -71,49 +72,51 @@ void reorder_here(const std::vector<int>& order, const std::vector<double>& sign
     if (sign[static_cast<std::size_t>(j)] != 1.0) x.col(j) *= sign[static_cast<std::size_t>(j)];
 }
 
-/// This rank's part of kept_extremes(): its largest |value| below `limit` per mode, gathered on
-/// rank 0 with its row, and its rows from `limit` on.
+/// This rank's part of kept_extremes(): the rows from `limit` on (the reference and extra rows,
+/// the last rank's) to every rank; its largest |value| over its own FE coordinates, free and tied
+/// (RankDofs::largest_values()), gathered on rank 0 with the coordinate.
 ModeExtremes extremes_here(int limit) {
   const Eigen::MatrixXd& x = g_modes.local;
-  const int modes = static_cast<int>(x.cols()), first = g_modes.first(), rows = static_cast<int>(x.rows());
-  const int ranks = mpi_ranks();
+  const int modes = static_cast<int>(x.cols()), first = g_modes.first();
+  const int ranks = mpi_ranks(), last = ranks - 1;
   const bool root = mpi_rank() == 0;
-  std::vector<double> value(static_cast<std::size_t>(modes), 0.0);
-  std::vector<int> row(static_cast<std::size_t>(modes), -1);
-  for (int j = 0; j < modes; ++j)
-    for (int i = 0; i < rows && first + i < limit; ++i)
-      if (std::abs(x(i, j)) > std::abs(value[static_cast<std::size_t>(j)])) value[static_cast<std::size_t>(j)] = x(i, j), row[static_cast<std::size_t>(j)] = first + i;
-  std::vector<double> all_values(root ? static_cast<std::size_t>(modes * ranks) : 0);
-  std::vector<int> all_rows(all_values.size());
-  MPI_Gather(value.data(), modes, MPI_DOUBLE, all_values.data(), modes, MPI_DOUBLE, 0, solve_communicator());
-  MPI_Gather(row.data(), modes, MPI_INT, all_rows.data(), modes, MPI_INT, 0, solve_communicator());
-  // the rows from `limit` on, rank by rank (contiguous and ascending), mode by mode
-  const int tail_first = std::max(first, limit), tail_rows = std::max(first + rows - tail_first, 0);
   const int n = g_modes.firsts.back();
+  if (g_modes.firsts[static_cast<std::size_t>(last)] > limit) throw std::logic_error("kept_extremes: reference rows off the last rank");
   ModeExtremes out;
-  if (root) out.tail.resize(std::max(n - limit, 0), modes);
-  std::vector<int> counts(root ? static_cast<std::size_t>(ranks) : 0), starts(counts.size());
-  for (int r = 0; root && r < ranks; ++r) {
-    const int f = std::max(g_modes.firsts[static_cast<std::size_t>(r)], limit), l = std::max(g_modes.firsts[static_cast<std::size_t>(r) + 1], limit);
-    counts[static_cast<std::size_t>(r)] = l - f, starts[static_cast<std::size_t>(r)] = f - limit;
-  }
-  std::vector<double> mine(static_cast<std::size_t>(tail_rows));
-  for (int j = 0; j < modes; ++j) {
-    for (int i = 0; i < tail_rows; ++i) mine[static_cast<std::size_t>(i)] = x(tail_first - first + i, j);
-    MPI_Gatherv(mine.data(), tail_rows, MPI_DOUBLE, root ? out.tail.col(j).data() : nullptr, counts.data(), starts.data(), MPI_DOUBLE, 0,
-                solve_communicator());
-  }
+  out.tail.resize(std::max(n - limit, 0), modes);
+  if (mpi_rank() == last) out.tail = x.bottomRows(out.tail.rows());
+  MPI_Bcast(out.tail.data(), static_cast<int>(out.tail.size()), MPI_DOUBLE, last, solve_communicator());
+  std::vector<double> value, coordinate;
+  rank_dofs()->largest_values(x, first, out.tail, value, coordinate);
+  std::vector<double> all_values(root ? static_cast<std::size_t>(modes * ranks) : 0), all_coordinates(all_values.size());
+  MPI_Gather(value.data(), modes, MPI_DOUBLE, all_values.data(), modes, MPI_DOUBLE, 0, solve_communicator());
+  MPI_Gather(coordinate.data(), modes, MPI_DOUBLE, all_coordinates.data(), modes, MPI_DOUBLE, 0, solve_communicator());
   if (!root) return out;
-  // the largest over the ranks; on a tie the lowest row, which the lowest rank holds
+  // the largest over the ranks; on a tie the first coordinate, which the lowest rank holds
   out.value.assign(static_cast<std::size_t>(modes), 0.0);
-  out.row.assign(static_cast<std::size_t>(modes), -1);
+  out.coordinate.assign(static_cast<std::size_t>(modes), -1.0);
   for (int r = 0; r < ranks; ++r)
     for (int j = 0; j < modes; ++j) {
-      const double v = all_values[static_cast<std::size_t>(r * modes + j)];
-      if (std::abs(v) > std::abs(out.value[static_cast<std::size_t>(j)]))
-        out.value[static_cast<std::size_t>(j)] = v, out.row[static_cast<std::size_t>(j)] = all_rows[static_cast<std::size_t>(r * modes + j)];
+      const auto at = static_cast<std::size_t>(r * modes + j);
+      if (std::abs(all_values[at]) > std::abs(out.value[static_cast<std::size_t>(j)]))
+        out.value[static_cast<std::size_t>(j)] = all_values[at], out.coordinate[static_cast<std::size_t>(j)] = all_coordinates[at];
     }
   return out;
+}
+
+/// This rank's rows of `phi` (rank 0's, whole; `modes` columns) scattered by `firsts`, kept.
+void scatter_here(const Eigen::MatrixXd& phi, std::vector<int> firsts, int modes) {
+  const bool root = mpi_rank() == 0;
+  int size = static_cast<int>(firsts.size());
+  MPI_Bcast(&size, 1, MPI_INT, 0, solve_communicator());
+  firsts.resize(static_cast<std::size_t>(size));
+  MPI_Bcast(firsts.data(), size, MPI_INT, 0, solve_communicator());
+  g_modes.firsts = firsts;
+  g_modes.local.resize(firsts[static_cast<std::size_t>(mpi_rank()) + 1] - g_modes.first(), modes);
+  const std::vector<int> counts = rows_of_each_rank(firsts);
+  for (int j = 0; j < modes; ++j)
+    MPI_Scatterv(root ? phi.col(j).data() : nullptr, counts.data(), firsts.data(), MPI_DOUBLE, g_modes.local.col(j).data(),
+                 static_cast<int>(g_modes.local.rows()), MPI_DOUBLE, 0, solve_communicator());
 }
 
 /// This rank's part of gather_kept_modes().
@@ -162,6 +165,12 @@ Eigen::MatrixXd kept_values(const std::vector<int>& rows) {
   return Eigen::Map<const RowMajor>(values.data(), static_cast<Eigen::Index>(rows.size()), modes);
 }
 
+void keep_on_ranks(const Eigen::MatrixXd& phi, const std::vector<int>& firsts) {
+  if (phi.rows() != firsts.back()) throw std::logic_error("keep_on_ranks: modes of the wrong length");
+  broadcast_command(command(CommandKind::scatter_modes, static_cast<int>(phi.cols())));
+  scatter_here(phi, firsts, static_cast<int>(phi.cols()));
+}
+
 void reorder_kept_modes(const std::vector<int>& order, const std::vector<double>& sign) {
   broadcast_command(command(CommandKind::reorder_modes));
   std::vector<int> o = order;
@@ -197,6 +206,7 @@ void run_rank_modes_command(const Command& c) {
     case CommandKind::mode_extremes: extremes_here(c.columns); break;
     case CommandKind::gather_modes: gather_here(); break;
     case CommandKind::drop_modes: g_modes = RankModes(); break;
+    case CommandKind::scatter_modes: scatter_here(Eigen::MatrixXd(), {}, c.columns); break;
     default: throw std::logic_error("run_rank_modes_command: not a command of the kept modes");
   }
 }

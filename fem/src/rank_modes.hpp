@@ -33,22 +33,27 @@ Eigen::MatrixXd kept_values(const std::vector<int>& rows);
 /// (the others are dropped).
 void reorder_kept_modes(const std::vector<int>& order, const std::vector<double>& sign);
 
-/// Per mode, the largest |value| over the rows below `limit` (on every rank; the lowest row on a
-/// tie) and that row; and the rows from `limit` on, whole.
+/// Per mode, the largest |value| over the FE coordinates, free and tied (through their constraint
+/// lines), on every rank's part (rank_dofs.hpp), the first coordinate in its numbering on a tie,
+/// and that coordinate; and the rows from `limit` on (the reference and extra rows), whole.
 struct ModeExtremes {
   std::vector<double> value;
-  std::vector<int> row;
+  std::vector<double> coordinate;  ///< −1: no FE coordinate moves
   Eigen::MatrixXd tail;  ///< (n − limit) × modes
 };
 /// On rank 0.
 ModeExtremes kept_extremes(int limit);
+
+/// On rank 0: the modes `phi` (whole: solved coordinates × modes) kept on the ranks from here on,
+/// each rank its rows [firsts[rank], firsts[rank + 1]).
+void keep_on_ranks(const Eigen::MatrixXd& phi, const std::vector<int>& firsts);
 
 /// On rank 0: the kept modes whole (n × modes; the ranks keep theirs).
 Eigen::MatrixXd gather_kept_modes();
 /// On rank 0: every rank frees its kept modes.
 void drop_kept_modes();
 
-/// On a worker rank: its part of rank 0's reorder, extremes, gather or drop.
+/// On a worker rank: its part of rank 0's reorder, extremes, gather, drop or scatter.
 void run_rank_modes_command(const Command& command);
 
 }  // namespace gearvib::fem

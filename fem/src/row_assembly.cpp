@@ -1,5 +1,6 @@
 // K and M assembled into compressed rows of the solved coordinates (row_assembly.hpp).
 #include "row_assembly.hpp"
+#include "rank_dofs.hpp"
 
 #include <algorithm>
 #include <array>
@@ -480,8 +481,8 @@ void merge_reference_rows(AssembledRows& mine, const ReferenceEntries& reference
   mine.k_entries = static_cast<long long>(mine.k.columns.size());
 }
 
-CellBatch receive_cells() {
-  Unpack message = receive_message(0, kCellsTag);  // rank 0 sent none: it reports why
+CellBatch receive_cells(int from) {
+  Unpack message = receive_message(from, kCellsTag);  // the sender sent none: it reports why
   CellBatch b;
   struct View {
     int& order;
@@ -506,7 +507,7 @@ CellBatch receive_cells() {
 }
 
 AssembledRows receive_and_assemble(int n, int first, int count) {
-  AssembledRows out = assemble_batch(receive_cells(), n, first, count);
+  AssembledRows out = assemble_batch(rank_dofs()->batch(true), n, first, count);
   reduce_totals(out);
   return out;
 }

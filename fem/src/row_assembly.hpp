@@ -15,6 +15,8 @@
 namespace gearvib::fem {
 
 struct Discretisation;  // discretisation.hpp
+struct Problem;         // gearvib/fem/problem.hpp
+
 
 /// How each cell-local coordinate of a list of cells enters the solved coordinates: local
 /// coordinate i of cell c has the entries [start[c dofs + i], start[c dofs + i + 1]) of `index`
@@ -39,6 +41,10 @@ struct Entries {
   std::vector<int> row, column;
   std::vector<double> value;
 };
+
+/// The springs and inertias of the problem's extra coordinates as entries, extra coordinate a
+/// being solved row first_row + a.
+void extra_entries(const Problem& problem, int first_row, Entries& k, Entries& m);
 
 /// Rows [first, first + count) of K (step-8 elasticity) and M (consistent mass) of the n solved
 /// coordinates from `cells` (the material id of each indexes `solids`), whose coordinates `maps`
@@ -89,9 +95,9 @@ void send_no_cells(int to);
 /// assembles this way, rank 0 included, so that both triangles of K and M come out of the same
 /// arithmetic. Collective.
 AssembledRows assemble_batch(const CellBatch& batch, int n, int first, int count);
-/// On a worker rank: the batch rank 0 sends it (send_cells()); throws std::runtime_error when rank
-/// 0 sent none (send_no_cells()).
-CellBatch receive_cells();
+/// The batch rank `from` sends this rank (send_cells()); throws std::runtime_error when it sent
+/// none (send_no_cells()).
+CellBatch receive_cells(int from = 0);
 /// A batch's cells as a triangulation of separate cells in `fields` (made for the batch's order),
 /// in the batch's order; none for an empty batch (rows of extra coordinates alone: deal.II has no
 /// empty triangulation). With `shared_corners`, cells that share a vertex of the mesh share it here

@@ -19,6 +19,7 @@
 #include "body_fit.hpp"
 #include "field_pieces.hpp"
 #include "rank_modes.hpp"
+#include "rank_dofs.hpp"
 
 #include <algorithm>
 #include <climits>
@@ -614,11 +615,15 @@ void run_worker_command(const Command& c) {
     case CommandKind::times: impl->times(c.which, c.columns, nullptr, nullptr); break;
     case CommandKind::gather: impl->gather(c.which, nullptr); break;
     case CommandKind::destroy: impl.reset(); break;
-    case CommandKind::fit: fit_on_this_rank(c.columns, c.which == 1, c.nev == 1); break;
+    case CommandKind::fit: fit_on_this_rank(c.columns, c.nev == 1); break;
+    case CommandKind::distribute: RankDofs::receive(); break;
+    case CommandKind::gather_fields: gather_fields_on_this_rank(); break;
+    case CommandKind::fit_operator: fit_operator_on_this_rank(); break;
     case CommandKind::reorder_modes:
     case CommandKind::mode_extremes:
     case CommandKind::gather_modes:
-    case CommandKind::drop_modes: run_rank_modes_command(c); break;
+    case CommandKind::drop_modes:
+    case CommandKind::scatter_modes: run_rank_modes_command(c); break;
     case CommandKind::peak_memory: gather_peak_rss_mb(); break;
     case CommandKind::write_piece: write_piece_on_this_rank(); break;
     case CommandKind::stop: break;

@@ -843,14 +843,26 @@ TEST_F(FemMpi, AModeFieldPvtuHasOnePiecePerRankWithTheValuesOfTheWholeFile) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(read(path("one.pvtu")).find("<Piece Source=\"one_0.vtu\"/>\n</PUnstructuredGrid>"), std::string::npos);
   EXPECT_FALSE(fs::exists(path("one_1.vtu")));
-  // Three ranks of which two have no rows and no cells: the last rank's piece alone.
-  const std::string body = write("body.toml", read(kScenes + "n1_spur_pair.toml") + "\n[fem]\ncoupling_surface = \"body\"\nmodes = 10\n");
-  r = run_command(mpirun(3) + GEARVIB_EXECUTABLE + " fem " + body + " --mesh " + path("coarse.msh") + " -q --vtu " + path("body.pvtu"));
+  // Three ranks on a mesh of two cells: a rank that counts no cell (each cell counts on the first
+  // rank whose rows it touches) writes no piece and is not listed.
+  const std::string two_cells = write("two_cells.msh",
+                                      "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n1\n3 1 \"block\"\n$EndPhysicalNames\n"
+                                      "$Nodes\n5\n1 0 0 0\n2 0.1 0 0\n3 0 0.1 0\n4 0 0 0.1\n5 0.1 0.1 0.1\n$EndNodes\n"
+                                      "$Elements\n2\n1 4 2 1 1 1 2 3 4\n2 4 2 1 1 2 3 4 5\n$EndElements\n");
+  const std::string steel = write("steel.toml", "[material]\nyoungs_modulus = 2.06e11\npoisson_ratio = 0.3\ndensity = 7850.0\n");
+  r = run_command(mpirun(3) + GEARVIB_EXECUTABLE + " fem " + steel + " --mesh " + two_cells + " --order 1 --modes 3 -q --vtu " +
+                  path("two.pvtu"));
   ASSERT_EQ(r.status, 0) << r.output;
-  const std::string tied = read(path("body.pvtu"));
-  EXPECT_NE(tied.find("<Piece Source=\"body_2.vtu\"/>\n</PUnstructuredGrid>"), std::string::npos) << tied;
-  EXPECT_FALSE(fs::exists(path("body_0.vtu")));
-  EXPECT_FALSE(fs::exists(path("body_1.vtu")));
+  const std::string listing = read(path("two.pvtu"));
+  int written = 0;
+  for (int rank = 0; rank < 3; ++rank) {
+    const std::string piece = "two_" + std::to_string(rank) + ".vtu";
+    const bool listed = listing.find("<Piece Source=\"" + piece + "\"/>") != std::string::npos;
+    EXPECT_EQ(listed, fs::exists(path(piece))) << piece << "\n" << listing;
+    written += listed;
+  }
+  EXPECT_GE(written, 1) << listing;
+  EXPECT_LT(written, 3) << listing;
   // A piece that is a folder: the error names it, before any solve.
   fs::create_directory(path("bad_1.vtu"));
   r = run_command(mpirun(2) + fem + path("bad.pvtu"));
@@ -872,18 +884,23 @@ TEST_F(FemMpi, ASmallModelAssembledOnTheRanksIsGatheredWholeForTheDenseSolve) {
 }
 
 /// Gears tied whole to their reference nodes leave only the 14 reference and extra coordinates,
-/// all on the last rank: the other ranks own no rows and assemble no cells (an empty batch), and
-/// the run is that of one process.
-TEST_F(FemMpi, RanksWithoutRowsAssembleNoCellsAndTheModesAreThoseOfOne) {
+/// all on the last rank: the other ranks own no rows, each rank assembles its own cells (all of
+/// their coordinates tied: their masses and their entries among the reference coordinates, which
+/// reach the last rank), each cell on one rank, and the run is that of one process.
+TEST_F(FemMpi, RanksWithoutRowsAssembleTheirOwnTiedCellsAndTheModesAreThoseOfOne) {
   ASSERT_FALSE(std::string(GEARVIB_MPIEXEC).empty()) << "no mpirun: scripts/install-deps.sh installs openmpi-bin";
   const std::string scene = write("body.toml", read(kScenes + "n1_spur_pair.toml") + "\n[fem]\ncoupling_surface = \"body\"\nmodes = 10\n");
   const auto [one, three] = one_and_on_ranks(scene + " --mesh " + coarse_n1_mesh(), 3);
   EXPECT_EQ(three["status"], "success") << three["message"];
   EXPECT_EQ(one["dofs"], 14);
   EXPECT_EQ(three["rows_per_rank"], nlohmann::json::parse("[0, 0, 14]"));
-  EXPECT_EQ(three["cells_per_rank"][0], 0);
-  EXPECT_EQ(three["cells_per_rank"][1], 0);
-  EXPECT_EQ(three["cells_per_rank"][2], three["cells"]);
+  long long cells = 0;
+  for (int rank = 0; rank < 3; ++rank) {
+    EXPECT_GT(three["cells_per_rank"][rank].get<long long>(), 0) << rank;
+    cells += three["cells_per_rank"][rank].get<long long>();
+  }
+  EXPECT_EQ(cells, three["cells"].get<long long>());
+  EXPECT_EQ(three["cells_on_two_or_more_ranks"], 0);
   expect_identical(one, three);
 }
 
