@@ -7,15 +7,9 @@
 namespace gearvib::fem {
 
 /// Rows [firsts[r], firsts[r + 1]) of an n-row matrix are rank r's: contiguous and rank-ascending,
-/// as PETSc needs; firsts has ranks + 1 entries, from 0 to n. The rows from `fe_rows` on (the
-/// reference and extra coordinates, numbered last) are all the last rank's. Under mpirun the
-/// model's split follows its METIS subdomains (model.cpp, row_split()); this one splits the FE
-/// rows evenly, for a mesh too small to partition.
-inline std::vector<int> even_row_split(int fe_rows, int n, int ranks) {
-  std::vector<int> firsts(static_cast<std::size_t>(ranks) + 1, n);
-  for (int r = 0; r < ranks; ++r) firsts[static_cast<std::size_t>(r)] = static_cast<int>((static_cast<long long>(fe_rows) * r) / ranks);
-  return firsts;
-}
+/// as PETSc needs; firsts has ranks + 1 entries, from 0 to n. Under mpirun the split is each
+/// rank's free FE coordinates, then the reference and extra ones on the last rank
+/// (rank_dofs.hpp).
 
 /// The rank whose rows hold `row`, under the split `firsts`.
 inline int rank_of_row(const std::vector<int>& firsts, int row) {

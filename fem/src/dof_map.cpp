@@ -4,13 +4,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include <deal.II/dofs/dof_renumbering.h>
 #include <deal.II/dofs/dof_tools.h>
-#include <deal.II/grid/grid_tools.h>
 #include <deal.II/grid/tria.h>
 
 #include "gearvib/core/error.hpp"
-#include "gearvib/fem/mpi.hpp"
 #include "ties.hpp"
 
 namespace gearvib::fem {

@@ -1,8 +1,9 @@
 #pragma once
-// The FE solve's coordinates (private header): the triangulation and DoFs of the elastic solids,
-// the reference-node ties and clamps as constraint lines, and the numbering of the solved
-// coordinates (free FE coordinates, then the reference and extra ones). The coupling geometry is
-// checked here, before any assembly.
+// The FE solve's coordinates on one process (private header): the triangulation and DoFs of the
+// elastic solids, the reference-node ties and clamps as constraint lines (ties.hpp), and the
+// numbering of the solved coordinates (free FE coordinates, then the reference and extra ones).
+// The coupling geometry is checked here, before any assembly. Under mpirun each rank holds its
+// part instead (rank_dofs.hpp).
 #include <memory>
 #include <vector>
 

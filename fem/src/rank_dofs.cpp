@@ -114,14 +114,12 @@ RankProblem part_of(const Problem& problem, bool curved, const Description& d, c
   return p;
 }
 
-/// This rank's problem and description from rank 0.
-std::unique_ptr<RankDofs> receive_part() {
-  Unpack message = receive_message(0, kRankProblemTag);
-  RankProblem p;
-  std::vector<char> bytes;
-  problem_fields(message, p, bytes);
-  if (!message.done()) throw std::logic_error("RankDofs: a problem of the wrong length");
-  return std::make_unique<RankDofs>(std::move(p), dealii::Utilities::unpack<Description>(bytes, false));
+/// Whether every rank has its part: rank 0 says, after sending them all or failing to (a part
+/// beyond MPI's counts), so that no rank starts the collective construction alone.
+bool all_have_parts(bool sent) {
+  int ok = sent ? 1 : 0;
+  MPI_Bcast(&ok, 1, MPI_INT, 0, solve_communicator());
+  return ok == 1;
 }
 
 }  // namespace
@@ -151,22 +149,25 @@ void RankDofs::distribute(const Problem& problem, bool curved) {
   Command start;
   start.kind = CommandKind::distribute;
   broadcast_command(start);
+  rank_dofs().reset();  // an earlier solve's
   const bool deflate = problem.references.empty() && problem.teeth_nodes.empty() && !problem.clamped && problem.extra.empty();
   const std::vector<int> pieces = deflate ? piece_of_cell(problem.mesh) : std::vector<int>();
   Entries extra_k, extra_m;  // by extra index
   extra_entries(problem, 0, extra_k, extra_m);
-  std::unique_ptr<RankDofs> mine;
+  RankProblem own;
+  Description own_description;
+  std::string failure;
   {
     dealii::Triangulation<3> whole;  // rank 0's alone, for the split and the descriptions; freed here
     whole_triangulation(problem.mesh, whole);
     dealii::GridTools::partition_triangulation(static_cast<unsigned>(ranks), whole, dealii::SparsityTools::Partitioner::metis);
     const auto settings = dealii::TriangulationDescription::Settings::default_setting;
-    for (int r = ranks; r-- > 0;) {  // rank 0's last: the others build theirs meanwhile
+    for (int r = ranks; r-- > 0;) {  // rank 0's last
       Description d = dealii::TriangulationDescription::Utilities::create_description_from_triangulation(
           whole, solve_communicator(), settings, static_cast<unsigned>(r));
       RankProblem p = part_of(problem, curved, d, pieces, extra_k, extra_m, r);
       if (r == 0) {
-        mine = std::make_unique<RankDofs>(std::move(p), std::move(d));
+        own = std::move(p), own_description = std::move(d);
         break;
       }
       Pack message;
@@ -174,20 +175,33 @@ void RankDofs::distribute(const Problem& problem, bool curved) {
       problem_fields(message, std::as_const(p), bytes);
       try {
         send_message(message, r, kRankProblemTag, "the cells of rank " + std::to_string(r));
-      } catch (const std::runtime_error&) {
+      } catch (const std::runtime_error& e) {
+        failure = e.what();
         for (int rest = r - 1; rest > 0; --rest) send_no_message(rest, kRankProblemTag);
-        throw;
+        break;
       }
     }
   }
-  rank_dofs() = std::move(mine);
+  if (!all_have_parts(failure.empty())) throw std::runtime_error(failure);
+  rank_dofs() = std::make_unique<RankDofs>(std::move(own), std::move(own_description));
   // every rank decided the same ties: the first error, if any, everywhere
   if (rank_dofs()->error_.kind != TieError::Kind::none) throw_tie_error(problem, rank_dofs()->error_);
 }
 
 void RankDofs::receive() {
   rank_dofs().reset();  // an earlier solve's
-  rank_dofs() = receive_part();
+  RankProblem p;
+  std::vector<char> bytes;
+  bool received = true;
+  try {
+    Unpack message = receive_message(0, kRankProblemTag);
+    problem_fields(message, p, bytes);
+    if (!message.done()) throw std::logic_error("RankDofs: a problem of the wrong length");
+  } catch (const std::runtime_error&) {
+    received = false;  // rank 0 reports why
+  }
+  if (!all_have_parts(received) || !received) throw std::runtime_error("no part of the mesh");
+  rank_dofs() = std::make_unique<RankDofs>(std::move(p), dealii::Utilities::unpack<Description>(bytes, false));
 }
 
 RankDofs::~RankDofs() = default;

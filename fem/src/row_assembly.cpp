@@ -350,8 +350,6 @@ void reference_fields(Archive& a, Reference& r) {
 
 }  // namespace
 
-void send_no_cells(int to) { send_no_message(to, kCellsTag); }
-
 void send_cells(const CellBatch& b, int to) {
   struct View {  // the batch as batch_fields() reads it
     const int order;

@@ -1,8 +1,9 @@
 #pragma once
 // The assembly of K and M on the solved coordinates, straight into compressed rows (private
 // header). One process assembles all rows from its triangulation; under mpirun every rank
-// assembles its own block of rows from the cells that touch it, which rank 0 sends it as a batch
-// of separate cells (their corners, curved positions, material and coordinate maps).
+// assembles its own block of rows from the cells of its part of the mesh that touch it, as a
+// batch of separate cells (their corners, curved positions, material and coordinate maps) that it
+// builds itself (rank_dofs.hpp).
 #include <vector>
 
 #include <deal.II/base/quadrature.h>
@@ -83,12 +84,9 @@ struct CellBatch {
   Entries extra_k, extra_m;
 };
 
-/// Rank 0's batch for rank `to` (> 0), sent point to point; its own it assembles in place.
-/// Throws std::runtime_error for a batch beyond MPI's counts, after telling rank `to`.
+/// A batch to rank `to`, point to point (a rank's cells of the mode fields to rank 0). Throws
+/// std::runtime_error for a batch beyond MPI's counts, after telling rank `to`.
 void send_cells(const CellBatch& batch, int to);
-/// Tells rank `to` that no batch comes (its receive_and_assemble() throws): every rank still
-/// waiting for one must hear it, so that none hangs.
-void send_no_cells(int to);
 /// Assembles rows [first, first + count) of n from a batch: its cells as a triangulation of
 /// separate cells with their own DoFs (the cell-local numbering is the mesh's: the same corners in
 /// the same order), then assemble_rows() and merge_reference_rows(). Every rank of an MPI run
@@ -96,8 +94,8 @@ void send_no_cells(int to);
 /// arithmetic. Collective.
 AssembledRows assemble_batch(const CellBatch& batch, int n, int first, int count);
 /// The batch rank `from` sends this rank (send_cells()); throws std::runtime_error when it sent
-/// none (send_no_cells()).
-CellBatch receive_cells(int from = 0);
+/// none.
+CellBatch receive_cells(int from);
 /// A batch's cells as a triangulation of separate cells in `fields` (made for the batch's order),
 /// in the batch's order; none for an empty batch (rows of extra coordinates alone: deal.II has no
 /// empty triangulation). With `shared_corners`, cells that share a vertex of the mesh share it here

@@ -1,9 +1,9 @@
 // SLEPc Krylov–Schur + MUMPS Cholesky, on one process or on the ranks of an MPI run (see
 // slepc_eigensolver.hpp).
 //
-// Under MPI, rank 0 runs the program (mesh, constraints, fit, outputs), and every rank assembles
-// its own rows of K and M from the cells rank 0 sends it (row_assembly.hpp): no process holds
-// the whole of either. The PETSc matrices and every Krylov vector are split over the ranks by
+// Under MPI, rank 0 runs the program (the mesh, which it splits, and the outputs), and every rank
+// assembles its own rows of K and M from its part of the mesh (rank_dofs.hpp, row_assembly.hpp):
+// no process holds the whole of either. The PETSc matrices and every Krylov vector are split over the ranks by
 // contiguous, rank-ascending blocks of rows (Rows; the reference coordinates, numbered last,
 // fall on the last rank): rank 0 scatters the deflation vectors and right-hand sides before they
 // are used, and gathers the solutions; the eigenvectors stay on the ranks (rank_modes.hpp). So SLEPc's orthogonalization and products

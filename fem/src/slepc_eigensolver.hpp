@@ -37,8 +37,8 @@ class SlepcShiftInvert {
   SlepcShiftInvert(const Eigen::SparseMatrix<double>& K, const Eigen::SparseMatrix<double>& M, double sigma);
   /// Under mpirun: K and M assembled by the ranks, each its own rows [firsts[r], firsts[r + 1])
   /// (assembled_rows.hpp; rank 0 sends the split to the others). On rank 0 `assemble(first,
-  /// count)` sends the other ranks their cells (receive_and_assemble() there) and returns its own
-  /// rows; the totals are the caller's to keep.
+  /// count)` returns its own rows, as receive_and_assemble() does on the others; the totals are
+  /// the caller's to keep.
   SlepcShiftInvert(std::vector<int> firsts, double sigma, const std::function<AssembledRows(int first, int count)>& assemble);
   ~SlepcShiftInvert();
   SlepcShiftInvert(const SlepcShiftInvert&) = delete;
