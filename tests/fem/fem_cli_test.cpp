@@ -961,6 +961,37 @@ TEST_F(FemMpi, BadInputIsOneLineAndExit2FromEveryRank) {
   }
 }
 
+/// The ties are decided on the ranks, each on its own cells, with the claims on a coordinate
+/// decided by its owner: a rim patch, a face-based tie whose faces an angle about the axis
+/// selects, gives the modes of one process on two and three ranks; a patch too narrow to hold a
+/// node is the error of one process, one line from rank 0 and exit 2 from every rank, whichever
+/// rank's cells the patch lies on.
+TEST_F(FemMpi, TheRanksTieTheCoordinatesOfTheirOwnCellsAsOneProcessDoes) {
+  ASSERT_FALSE(std::string(GEARVIB_MPIEXEC).empty()) << "no mpirun: scripts/install-deps.sh installs openmpi-bin";
+  const std::string n1 = read(kScenes + "n1_spur_pair.toml");
+  const std::string patch = write("patch.toml", n1 + "\n[fem]\nmesh_tie = \"patch\"\nmodes = 8\n");
+  for (const int ranks : {2, 3}) {
+    const auto [one, on_ranks] = one_and_on_ranks(patch + " --mesh " + coarse_n1_mesh(), ranks);
+    EXPECT_EQ(one["constrained_dofs"], on_ranks["constrained_dofs"]) << ranks;
+    EXPECT_EQ(one["dofs"], on_ranks["dofs"]) << ranks;
+    expect_identical(one, on_ranks);
+  }
+  const std::string narrow = write("narrow.toml", n1 + "\n[fem]\nmesh_tie = \"patch\"\npatch_pitches = 0.05\n");
+  const std::string fem = std::string(GEARVIB_EXECUTABLE) + " fem " + narrow + " -q --modes 3";  // the scene's own, finer mesh
+  const auto alone = run_command(fem);
+  ASSERT_EQ(alone.status, 2) << alone.output;
+  EXPECT_NE(alone.output.find("its rim patch (fem.patch_pitches) holds no FE node to tie 'pinion1.mesh_node' to"), std::string::npos)
+      << alone.output;
+  const std::string status_file = path("status.") + "$OMPI_COMM_WORLD_RANK";
+  for (const int ranks : {2, 3}) {
+    for (int k = 0; k < ranks; ++k) fs::remove(path("status." + std::to_string(k)));
+    const auto r = run_command(mpirun(ranks) + "sh -c '" + fem + "; echo $? > " + status_file + "'");
+    EXPECT_EQ(r.status, 0) << r.output << " (124: a rank hung)";
+    for (int k = 0; k < ranks; ++k) EXPECT_EQ(read(path("status." + std::to_string(k))), "2\n") << ranks << " ranks, rank " << k;
+    EXPECT_EQ(r.output, alone.output) << ranks << " ranks";
+  }
+}
+
 /// MUMPS stopping for its own reasons is named by its code, and not blamed on the matrix: here
 /// its working memory limited to 1 MB per rank (ICNTL(23), set through PETSC_OPTIONS with the
 /// prefix of SLEPc's spectral transformation, as docs/scale.md says), on one process and on two.
