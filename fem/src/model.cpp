@@ -128,7 +128,7 @@ class ModalSolver {
                              " tied or clamped, " + io::with_commas(dofs.n) + " solved" +
                              (whole ? "" : ", each rank its part of the mesh"));
     s_.shift = options_.shift < 0.0 ? options_.shift : default_shift();
-    const std::unique_ptr<Pencil> assembled = whole ? std::make_unique<Pencil>(problem_, *whole, s_.shift, s_)
+    const std::unique_ptr<Pencil> assembled = whole ? std::make_unique<Pencil>(problem_, *whole, s_)
                                                     : std::make_unique<Pencil>(problem_, *rank_dofs(), s_.shift, s_);
     Pencil& pencil = *assembled;
     clock_.done("assembly", io::with_commas(pencil.k_entries) + " non-zeros in K" + pencil.detail);
@@ -146,9 +146,9 @@ class ModalSolver {
       keep_on_ranks(phi_, rank_dofs()->firsts);
       phi_.resize(0, phi_.cols());
     }
-    orient_modes(whole.get(), dofs);
+    orient_modes(dofs);
     const bool pieces = options_.keep_fields && options_.field_pieces && !whole;
-    if (options_.keep_fields && !pieces) reconstruct_fields(whole.get());
+    if (options_.keep_fields && !pieces) reconstruct_fields();
     std::unique_ptr<Discretisation> piece;
     fit_rigid_motions(problem_, whole.get(), phi_, extra_values_, s_, pieces ? &piece : nullptr);
     if (pieces) keep_piece(std::move(piece));
@@ -170,8 +170,8 @@ class ModalSolver {
   void not_factored(const std::string& why);
   void condense_onto_lumped(const SolvedCoordinates& dofs, const Pencil& pencil, const ShiftedFactor& factor);
   void select_modes(Accuracy& accuracy, int n);
-  void orient_modes(const DofMap* whole, const SolvedCoordinates& dofs);
-  void reconstruct_fields(const DofMap* whole);
+  void orient_modes(const SolvedCoordinates& dofs);
+  void reconstruct_fields();
   void keep_piece(std::unique_ptr<Discretisation> piece);
   void finish();
 
@@ -366,11 +366,11 @@ void ModalSolver::select_modes(Accuracy& accuracy, int n) {
 /// numbering on a tie) is positive. Then the extra coordinates' values, which the fitted motions
 /// start from. Under mpirun each rank gives its largest value, free or tied, and the last rank
 /// the reference and extra rows: the same rule (rank_modes.hpp).
-void ModalSolver::orient_modes(const DofMap* whole, const SolvedCoordinates& dofs) {
+void ModalSolver::orient_modes(const SolvedCoordinates& dofs) {
   const int count = static_cast<int>(lambda_.size());
   std::vector<double> sign(static_cast<std::size_t>(count), 1.0);
   extra_values_.resize(dofs.n_extra, count);
-  if (!whole) {
+  if (!whole_) {
     const ModeExtremes extremes = kept_extremes(dofs.n - dofs.n_extra);
     for (int j = 0; j < count; ++j)
       if (extremes.value[static_cast<std::size_t>(j)] < 0.0) sign[static_cast<std::size_t>(j)] = -1.0;
@@ -380,7 +380,7 @@ void ModalSolver::orient_modes(const DofMap* whole, const SolvedCoordinates& dof
     reorder_kept_modes(same, sign);
   } else {
     using Index = DofMap::Index;
-    const DofMap& map = *whole;
+    const DofMap& map = *whole_;
     const auto value = [&](Index i, int j) {
       if (map.reduced[i] >= 0) return phi_(map.reduced[i], j);
       double v = map.constraints.get_inhomogeneity(i);
@@ -405,16 +405,16 @@ void ModalSolver::orient_modes(const DofMap* whole, const SolvedCoordinates& dof
 
 /// The mode fields on the whole mesh, for the outputs: on one process by constraints.distribute;
 /// under mpirun joined on rank 0 from the ranks' cells and kept modes (body_fit.hpp).
-void ModalSolver::reconstruct_fields(const DofMap* whole) {
+void ModalSolver::reconstruct_fields() {
   const int count = static_cast<int>(lambda_.size());
-  if (!whole) {
+  if (!whole_) {
     std::unique_ptr<Discretisation> fields = gather_fields(count);
     fields->frequencies_hz = s_.frequencies_hz;
     s_.fields = std::move(fields);
     return;
   }
   using namespace dealii;
-  const DofMap& dofs = *whole;
+  const DofMap& dofs = *whole_;
   dofs.fields->modes.resize(static_cast<std::size_t>(count));
   for (int j = 0; j < count; ++j) {
     Vector<double> full(dofs.n_total);

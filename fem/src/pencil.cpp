@@ -14,16 +14,11 @@
 
 namespace gearvib::fem {
 
-namespace {
-
-/// The groups' materials, as the assembly takes them.
 std::vector<Solid> solids_of(const Problem& problem) {
   std::vector<Solid> solids;
   for (const lumped::Material& m : problem.materials) solids.push_back({m.youngs_modulus, m.poisson_ratio, m.density});
   return solids;
 }
-
-}  // namespace
 
 void extra_entries(const Problem& problem, int first_row, Entries& k, Entries& m) {
   const auto n_extra = static_cast<int>(problem.extra.size());
@@ -40,8 +35,7 @@ void extra_entries(const Problem& problem, int first_row, Entries& k, Entries& m
 
 /// K and M on the solved coordinates (row_assembly.hpp), all rows from the triangulation, into K_
 /// and M_; then the totals.
-Pencil::Pencil(const Problem& problem, const DofMap& dofs, double sigma, Solution& s) : problem_(problem), n_(dofs.n) {
-  (void)sigma;  // one process: the factor takes the shift
+Pencil::Pencil(const Problem& problem, const DofMap& dofs, Solution& s) : problem_(problem), n_(dofs.n) {
   const CellMaps maps = dofs.cell_maps();
   Entries extra_k, extra_m;
   extra_entries(problem_, dofs.extra_row(0), extra_k, extra_m);

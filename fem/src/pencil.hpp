@@ -26,7 +26,7 @@ class Pencil {
   /// matrices set up for the shift `sigma`. Fills `s`'s body masses and, under mpirun, its split
   /// of rows and cells. Throws io::InputError naming the mesh for a cell folded at a quadrature
   /// point.
-  Pencil(const Problem& problem, const DofMap& dofs, double sigma, Solution& s);
+  Pencil(const Problem& problem, const DofMap& dofs, Solution& s);
   Pencil(const Problem& problem, const RankDofs& dofs, double sigma, Solution& s);
 
   int n() const { return n_; }

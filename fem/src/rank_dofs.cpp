@@ -97,7 +97,7 @@ RankProblem part_of(const Problem& problem, bool curved, const Description& d, c
     p.nodes.back().name.clear(), p.nodes.back().key.clear();
   }
   p.n_extra = static_cast<int>(problem.extra.size());
-  for (const lumped::Material& m : problem.materials) p.solids.push_back({m.youngs_modulus, m.poisson_ratio, m.density});
+  p.solids = solids_of(problem);
   if (r == mpi_ranks() - 1) p.extra_k = extra_k, p.extra_m = extra_m;
   for (const auto id : d.coarse_cell_index_to_coarse_cell_id) p.cell.push_back(static_cast<int>(id));
   std::sort(p.cell.begin(), p.cell.end());

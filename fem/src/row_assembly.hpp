@@ -43,6 +43,8 @@ struct Entries {
   std::vector<double> value;
 };
 
+/// The problem's materials, one per mesh group, as the assembly takes them.
+std::vector<Solid> solids_of(const Problem& problem);
 /// The springs and inertias of the problem's extra coordinates as entries, extra coordinate a
 /// being solved row first_row + a.
 void extra_entries(const Problem& problem, int first_row, Entries& k, Entries& m);
