@@ -139,6 +139,7 @@ void add_mesh_command(CLI::App& app, MeshCommandOptions& o) {
       ->check(whole_number_in(6, 360));
   add_corner_refinement_option(cmd, o.corner_refinement);
   cmd->add_flag("-v,--verbose", o.verbose, "show Gmsh's log");
+  cmd->add_flag("-q,--quiet", o.quiet, "print nothing but errors and warnings");
 }
 
 int run_mesh(const MeshCommandOptions& o) {
@@ -155,14 +156,16 @@ int run_mesh(const MeshCommandOptions& o) {
   fem::check_mesh_fits(layout, mo.element_size, /*order=*/0, o.scene);
   const fem::MeshData mesh = fem::write_mesh(layout, mo, o.output);
   const fem::MeshStatistics statistics = fem::mesh_statistics(mesh);
-  std::cout << "gearvib mesh: wrote " << o.output << " (element size " << mo.element_size << " m, order "
-            << mo.order << (mo.order == 2 ? (mo.straight_edges ? ", straight" : ", curved") : "") << "): " << statistics.all.cells << " tetrahedra\n"
-            << fem::mesh_statistics_table(statistics)
-            << "  quality: mean ratio 12 (3V)^(2/3) / sum of squared edges, 1 for a regular tetrahedron\n";
-  if (mo.order == 1 && fem::curved_geometry(scene))
-    std::cout << "  note: 4-node tetrahedra: 'gearvib fem --mesh " << o.output
-              << "' solves P2 on straight-sided cells, not on the curved cells of the mesh gearvib fem makes itself; "
-                 "--order 2 writes those\n";
+  if (!o.quiet) {
+    std::cout << "gearvib mesh: wrote " << o.output << " (element size " << mo.element_size << " m, order "
+              << mo.order << (mo.order == 2 ? (mo.straight_edges ? ", straight" : ", curved") : "") << "): " << statistics.all.cells << " tetrahedra\n"
+              << fem::mesh_statistics_table(statistics)
+              << "  quality: mean ratio 12 (3V)^(2/3) / sum of squared edges, 1 for a regular tetrahedron\n";
+    if (mo.order == 1 && fem::curved_geometry(scene))
+      std::cout << "  note: 4-node tetrahedra: 'gearvib fem --mesh " << o.output
+                << "' solves P2 on straight-sided cells, not on the curved cells of the mesh gearvib fem makes itself; "
+                   "--order 2 writes those\n";
+  }
   if (o.element_size > 0 || scene.fem.element_size)
     if (const std::string w = fem::size_saturation_warning(mo.element_size, statistics); !w.empty())
       std::cerr << "gearvib: warning: " << o.scene << ": " << w << "\n";

@@ -41,7 +41,7 @@ struct MeshCommandOptions {
   double element_size = 0.0;
   int curvature_elements = 0;
   double corner_refinement = 0.0;
-  bool straight = false, verbose = false;
+  bool straight = false, verbose = false, quiet = false;
 };
 void add_mesh_command(CLI::App& app, MeshCommandOptions& options);
 int run_mesh(const MeshCommandOptions& options);

@@ -133,7 +133,11 @@ TEST_F(FemCli, FemSolvesTheExampleAndWritesJsonAndVtu) {
 }
 
 TEST_F(FemCli, AMaterialOnlySceneSolvesTheFreeBodiesOfAMeshFile) {
-  ASSERT_EQ(run_gearvib("mesh " + kScenes + "n1_spur_pair.toml -o " + path("pair.msh") + " --element-size 0.015").status, 0);
+  // -q: the mesh is written and nothing is said
+  const auto meshed = run_gearvib("mesh " + kScenes + "n1_spur_pair.toml -o " + path("pair.msh") + " --element-size 0.015 -q");
+  ASSERT_EQ(meshed.status, 0) << meshed.output;
+  EXPECT_EQ(meshed.output, "");
+  ASSERT_TRUE(fs::exists(path("pair.msh")));
   const std::string scene = write("steel.toml", "[material]\nyoungs_modulus = 2.06e11\npoisson_ratio = 0.3\ndensity = 7850.0\n");
   const auto r = run_gearvib("fem " + scene + " --mesh " + path("pair.msh") + " --modes 6 --order 1 -q --json " + path("free.json"));
   ASSERT_EQ(r.status, 0) << r.output;
